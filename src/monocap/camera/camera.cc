@@ -1,0 +1,58 @@
+#include "monocap/camera/camera.h"
+
+#include <cmath>
+#include <numbers>
+
+#include "monocap/util/error.h"
+
+namespace monocap {
+
+Camera Camera::FromK(int width, int height, double k) {
+  Camera c;
+  c.width = width;
+  c.height = height;
+  c.cx = 0.5 * width;
+  c.cy = 0.5 * height;
+  c.k = k;
+  if (const std::string e = c.Validate(); !e.empty()) ThrowInputError("camera: ", e);
+  return c;
+}
+
+Camera Camera::FromFocalPx(int width, int height, double focal_px) {
+  if (!(std::isfinite(focal_px) && focal_px > 0))
+    ThrowInputError("focal length must be a positive number of pixels, got ", focal_px);
+  return FromK(width, height, 1.0 / focal_px);
+}
+
+Camera Camera::FromFovDeg(int width, int height, double fov_deg) {
+  if (!(std::isfinite(fov_deg) && fov_deg > 0 && fov_deg < 180))
+    ThrowInputError("field of view must be between 0 and 180 degrees, got ", fov_deg);
+  if (width <= 0) ThrowInputError("image width must be positive to use a field of view");
+  const double f = 0.5 * width / std::tan(0.5 * fov_deg * std::numbers::pi / 180.0);
+  return FromFocalPx(width, height, f);
+}
+
+double Camera::HorizontalFovDeg() const {
+  return 2.0 * std::atan(0.5 * width * k) * 180.0 / std::numbers::pi;
+}
+
+Eigen::Vector2d Camera::Project(const Eigen::Vector3d& point) const {
+  const double s = k * point.z();
+  return {point.x() / s + cx, point.y() / s + cy};
+}
+
+Eigen::Vector3d Camera::Backproject(const Eigen::Vector2d& px, double s) const {
+  const Eigen::Vector2d uv = Centre(px);
+  return {s * uv.x(), s * uv.y(), s / k};
+}
+
+std::string Camera::Validate() const {
+  if (width <= 0 || height <= 0)
+    return internal::StrCat("image size must be positive, got ", width, "x", height);
+  if (!(std::isfinite(k) && k > 0))
+    return internal::StrCat("k = 1/f must be positive and finite, got ", k);
+  if (!std::isfinite(cx) || !std::isfinite(cy)) return "principal point is not finite";
+  return {};
+}
+
+}  // namespace monocap

@@ -1,0 +1,35 @@
+// monocap <command>: a thin dispatcher; every command lives in its own file.
+#include <cstdio>
+#include <exception>
+#include <iostream>
+
+#include "commands.h"
+#include "monocap/util/error.h"
+
+int main(int argc, char** argv) {
+  using namespace monocap::cli;
+  CLI::App app{"monocap: 3D human motion from one uncalibrated camera (Zou et al. 2009)"};
+  app.require_subcommand(1);
+  app.set_version_flag("--version", "monocap 0.1.0");
+  // PENDING RegisterLiftCommand(app);
+  // PENDING RegisterCalibrateCommand(app);
+  // PENDING RegisterProjectCommand(app);
+  // PENDING RegisterEvalCommand(app);
+  // PENDING RegisterDemoCommand(app);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int code = app.exit(e);
+    return code == 0 ? kExitOk : kExitUsage;
+  } catch (const monocap::InputError& e) {
+    std::cerr << "monocap: error: " << e.what() << "\n";
+    return kExitInput;
+  } catch (const monocap::Interrupted& e) {
+    std::cerr << "monocap: interrupted: " << e.what() << "\n";
+    return kExitInterrupted;
+  } catch (const std::exception& e) {
+    std::cerr << "monocap: internal error: " << e.what() << "\n";
+    return kExitInternal;
+  }
+  return kExitOk;
+}

@@ -1,0 +1,44 @@
+#include "monocap/lifting/depth.h"
+
+#include <cmath>
+
+namespace monocap {
+
+DepthRoots SolveChildDepth(const Eigen::Vector2d& p, double sp, const Eigen::Vector2d& c,
+                           double length, double k) {
+  const double a = sp * (p.x() - c.x());
+  const double b = sp * (p.y() - c.y());
+  const double A = 1.0 + k * k * c.squaredNorm();
+  const double B = -2.0 * k * (a * c.x() + b * c.y());
+  const double C = a * a + b * b - length * length;
+  const double mid = -B / (2.0 * A);
+  const double disc = mid * mid - C / A;  // (B^2 - 4AC) / 4A^2
+  DepthRoots r;
+  r.discriminant = disc;
+  if (disc < 0) {
+    r.nearer = r.farther = mid;
+    r.clamped = true;
+    return r;
+  }
+  const double half = std::sqrt(disc);
+  r.nearer = mid - half;
+  r.farther = mid + half;
+  return r;
+}
+
+DepthRoots SolveChildDepthOrthographic(const Eigen::Vector2d& p, const Eigen::Vector2d& c,
+                                       double length, double s) {
+  const double d2 = length * length - s * s * (p - c).squaredNorm();
+  DepthRoots r;
+  r.discriminant = d2;
+  if (d2 < 0) {
+    r.clamped = true;
+    return r;
+  }
+  const double h = std::sqrt(d2);
+  r.nearer = -h;
+  r.farther = h;
+  return r;
+}
+
+}  // namespace monocap

@@ -1,0 +1,209 @@
+#include "monocap/lifting/lifter.h"
+
+#include <cmath>
+#include <sstream>
+
+#include "monocap/util/error.h"
+
+namespace monocap {
+namespace {
+constexpr size_t kHistoryLength = 4;
+}
+
+std::string ProjectionModelName(ProjectionModel model) {
+  return model == ProjectionModel::kPerspective ? "perspective" : "orthographic";
+}
+
+std::string RootScaleModeName(RootScaleMode mode) {
+  switch (mode) {
+    case RootScaleMode::kFirstFrameReference: return "first-frame-reference";
+    case RootScaleMode::kFirstFrameAllSegments: return "first-frame-all";
+    case RootScaleMode::kGiven: return "given";
+  }
+  return "?";
+}
+
+std::string LiftOptions::Check() const {
+  if (root_reference_segment < 0 || root_reference_segment >= kNumSegments)
+    return "root reference segment out of range";
+  if (root_scale == RootScaleMode::kGiven) {
+    if (root_scales.empty()) return "root scale mode 'given' needs root_scales, one per frame";
+    for (size_t i = 0; i < root_scales.size(); ++i)
+      if (!(std::isfinite(root_scales[i]) && root_scales[i] > 0))
+        return internal::StrCat("given root scale of frame ", i, " is ", root_scales[i],
+                                "; expected a positive number");
+  }
+  return {};
+}
+
+int LiftedFrame::NumClamped() const {
+  int n = 0;
+  for (const auto& j : joints) n += j.clamped;
+  return n;
+}
+
+JointPositions LiftedFrame::Positions() const {
+  JointPositions p;
+  for (int j = 0; j < kNumJoints; ++j) p[j] = joints[j].camera;
+  return p;
+}
+
+std::string LiftSummary::BriefReport() const {
+  std::ostringstream out;
+  out << frames << " frames lifted, " << clamped_joints << " joint estimates clamped (no real root), "
+      << missing_joints << " missing; root scale of frame 0 = " << root_scale_first;
+  return out.str();
+}
+
+double RootScaleFromFrame(const KeypointFrame& frame, const Skeleton& skeleton,
+                          RootScaleMode mode, int reference_segment) {
+  auto image_length = [&](int seg) -> std::optional<double> {
+    const auto& a = frame.joints[ParentJointOfSegment(seg)];
+    const auto& b = frame.joints[ChildJoint(seg)];
+    if (!a || !b) return std::nullopt;
+    return (a->px - b->px).norm();
+  };
+  if (mode == RootScaleMode::kFirstFrameReference) {
+    const auto l = image_length(reference_segment);
+    if (!l)
+      ThrowInputError("frame ", frame.index, ": cannot set the root scale: segment ",
+                      SegmentName(reference_segment), " needs both its joints marked");
+    if (!(*l > 0))
+      ThrowInputError("frame ", frame.index, ": cannot set the root scale: segment ",
+                      SegmentName(reference_segment), " has zero length in the image");
+    return skeleton.Length(reference_segment) / *l;
+  }
+  MONOCAP_CHECK(mode == RootScaleMode::kFirstFrameAllSegments);
+  double num = 0, den = 0;
+  for (int seg = 0; seg < kNumSegments; ++seg) {
+    if (const auto l = image_length(seg)) {
+      num += skeleton.Length(seg) * *l;
+      den += *l * *l;
+    }
+  }
+  if (!(den > 0))
+    ThrowInputError("frame ", frame.index,
+                    ": cannot set the root scale: no segment has both joints marked apart");
+  return num / den;
+}
+
+Lifter::Lifter(Skeleton skeleton, Camera camera, LiftOptions options,
+               std::unique_ptr<DepthSignPolicy> sign_policy)
+    : skeleton_(std::move(skeleton)),
+      camera_(camera),
+      options_(std::move(options)),
+      policy_(std::move(sign_policy)) {
+  if (const std::string e = skeleton_.Validate(); !e.empty()) ThrowInputError("skeleton: ", e);
+  if (const std::string e = camera_.Validate(); !e.empty()) ThrowInputError("camera: ", e);
+  if (const std::string e = options_.Check(); !e.empty()) ThrowInputError("lift options: ", e);
+  MONOCAP_CHECK(policy_ != nullptr);
+}
+
+LiftedFrame Lifter::LiftFrame(const KeypointFrame& frame, double root_scale, int position) {
+  if (!(std::isfinite(root_scale) && root_scale > 0))
+    ThrowInputError("frame ", frame.index, ": root scale factor is ", root_scale,
+                    "; expected a positive number");
+  if (position != last_position_ + 1)
+    for (auto& h : history_) h.clear();
+  last_position_ = position;
+
+  LiftedFrame out;
+  out.index = frame.index;
+  out.root_scale = root_scale;
+  const bool ortho = options_.model == ProjectionModel::kScaledOrthographic;
+
+  for (int joint : DepthFirstJoints()) {
+    JointEstimate& est = out.joints[joint];
+    const auto& kp = frame.joints[joint];
+    if (!kp) continue;
+    est.image = kp->px;
+    est.confidence = kp->confidence;
+    const Eigen::Vector2d uv = camera_.Centre(kp->px);
+    if (joint == kPelvis) {
+      est.valid = true;
+      est.scale = root_scale;
+      est.camera = camera_.Backproject(kp->px, root_scale);
+      est.rule = "root";
+      continue;
+    }
+    const int parent = ParentJoint(joint);
+    const JointEstimate& pe = out.joints[parent];
+    if (!pe.valid) continue;  // an ancestor is missing: the subtree cannot be placed
+    const int seg = SegmentEndingAt(joint);
+    const Eigen::Vector2d puv = camera_.Centre(pe.image);
+    const double length = skeleton_.Length(seg);
+    SignQuery q;
+    q.frame = position;
+    q.frame_index = frame.index;
+    q.segment = seg;
+    q.roots = ortho ? SolveChildDepthOrthographic(puv, uv, length, root_scale)
+                    : SolveChildDepth(puv, pe.scale, uv, length, camera_.k);
+    q.history = &history_[seg];
+    SignDecision d;
+    if (q.roots.clamped) {
+      d.sign = 0;
+      d.rule = "clamped";
+    } else {
+      d = policy_->Choose(q);
+    }
+    est.valid = true;
+    est.dz = q.roots.clamped ? q.roots.nearer : q.roots.ForSign(d.sign);
+    est.sign = d.sign;
+    est.rule = d.rule;
+    est.margin = d.margin;
+    est.clamped = q.roots.clamped;
+    if (ortho) {
+      est.scale = root_scale;
+      est.camera = Eigen::Vector3d(root_scale * uv.x(), root_scale * uv.y(),
+                                   pe.camera.z() + est.dz);
+    } else {
+      est.scale = pe.scale + camera_.k * est.dz;
+      est.camera = camera_.Backproject(kp->px, est.scale);
+    }
+    auto& h = history_[seg];
+    h.push_back(est.dz);
+    if (h.size() > kHistoryLength) h.erase(h.begin());
+  }
+  // Segments whose joints are both known get angles by IK; others stay zero.
+  bool complete = true;
+  for (const auto& j : out.joints) complete &= j.valid;
+  if (complete) {
+    out.angles = InverseKinematics(out.Positions());
+  } else {
+    JointPositions p = out.Positions();
+    out.angles = InverseKinematics(p);
+    for (int seg = 0; seg < kNumSegments; ++seg)
+      if (!out.joints[ChildJoint(seg)].valid) out.angles[seg] = EulerZYX{};
+  }
+  return out;
+}
+
+LiftResult Lifter::LiftSequence(const KeypointSequence& sequence) {
+  LiftResult result;
+  policy_->Reset();
+  for (auto& h : history_) h.clear();
+  last_position_ = -2;
+  if (sequence.frames.empty()) ThrowInputError(sequence.source, ": no frames to lift");
+  if (options_.root_scale == RootScaleMode::kGiven &&
+      options_.root_scales.size() != sequence.frames.size())
+    ThrowInputError("given root scales: ", options_.root_scales.size(), " values for ",
+                    sequence.frames.size(), " frames");
+  double constant_scale = 0.0;
+  if (options_.root_scale != RootScaleMode::kGiven)
+    constant_scale = RootScaleFromFrame(sequence.frames.front(), skeleton_, options_.root_scale,
+                                        options_.root_reference_segment);
+  result.frames.reserve(sequence.frames.size());
+  for (size_t i = 0; i < sequence.frames.size(); ++i) {
+    const double s = options_.root_scale == RootScaleMode::kGiven ? options_.root_scales[i]
+                                                                   : constant_scale;
+    result.frames.push_back(LiftFrame(sequence.frames[i], s, static_cast<int>(i)));
+    const LiftedFrame& f = result.frames.back();
+    result.summary.clamped_joints += f.NumClamped();
+    for (const auto& j : f.joints) result.summary.missing_joints += !j.valid;
+  }
+  result.summary.frames = static_cast<int>(result.frames.size());
+  result.summary.root_scale_first = result.frames.front().root_scale;
+  return result;
+}
+
+}  // namespace monocap

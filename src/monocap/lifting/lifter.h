@@ -1,0 +1,121 @@
+// Lifting 2D joints to 3D, frame by frame, in depth-first order (paper §3.3.3).
+//
+// Conventions: camera axes and scale factors as in camera.h; 3D in the
+// skeleton's units (metres when the skeleton is metric). The root's scale
+// factor s_root (pelvis depth Z = s_root / k) comes from a RootScaleMode:
+// constant from the first frame as in the paper (§4.1, §5), or given per
+// frame (evaluation references). Each joint's depth follows from its
+// parent's by Eq. 5 (perspective) or with the root's scale for every joint
+// (scaled orthographic, §6.4); a DepthSignPolicy picks the root.
+#pragma once
+
+#include <array>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "monocap/camera/camera.h"
+#include "monocap/kinematics/kinematics.h"
+#include "monocap/lifting/sign_policy.h"
+#include "monocap/skeleton/keypoints.h"
+#include "monocap/skeleton/skeleton.h"
+
+namespace monocap {
+
+enum class ProjectionModel { kPerspective, kScaledOrthographic };
+std::string ProjectionModelName(ProjectionModel model);  // "perspective" / "orthographic"
+
+enum class RootScaleMode {
+  // The paper (§4.1): s = L_ref / |ref'| of the first frame's reference
+  // segment (the right lower arm), held for the whole sequence.
+  kFirstFrameReference,
+  // Same, but from all segments of the first frame: s = max_i L_i / |L_i'|
+  // would clamp nothing; we use the least-squares parallel-body fit
+  // s = sum L_i |L_i'| / sum |L_i'|^2 (the body assumed parallel to the image).
+  kFirstFrameAllSegments,
+  // One scale factor per frame, supplied in LiftOptions::root_scales.
+  kGiven,
+};
+std::string RootScaleModeName(RootScaleMode mode);
+
+struct LiftOptions {
+  ProjectionModel model = ProjectionModel::kPerspective;
+  RootScaleMode root_scale = RootScaleMode::kFirstFrameReference;
+  int root_reference_segment = kRightLowerArm;
+  std::vector<double> root_scales;  // kGiven: one per frame of the sequence
+  // Empty if valid, else what is wrong.
+  std::string Check() const;
+};
+
+struct JointEstimate {
+  bool valid = false;          // false when the joint (or an ancestor) is missing
+  Eigen::Vector2d image = Eigen::Vector2d::Zero();   // pixels, as given
+  Eigen::Vector3d camera = Eigen::Vector3d::Zero();  // camera axes, skeleton units
+  double scale = 0.0;          // s of this joint
+  double dz = 0.0;             // Z - Z_parent (0 for the root)
+  int sign = 0;                // -1 nearer, +1 farther, 0 root
+  std::string rule;            // which rule chose the sign ("root" for the pelvis)
+  double margin = 0.0;
+  bool clamped = false;        // Eq. 5 had no real root
+  double confidence = 1.0;     // from the 2D input
+};
+
+struct LiftedFrame {
+  int index = 0;  // source frame number
+  double root_scale = 0.0;
+  std::array<JointEstimate, kNumJoints> joints;
+  SegmentAngles angles{};  // Z-Y-X Euler angles by IK (kinematics.h)
+  int NumClamped() const;
+  JointPositions Positions() const;
+};
+
+struct LiftSummary {
+  int frames = 0;
+  int clamped_joints = 0;
+  int missing_joints = 0;
+  double root_scale_first = 0.0;
+  std::string BriefReport() const;
+};
+
+struct LiftResult {
+  std::vector<LiftedFrame> frames;
+  LiftSummary summary;
+};
+
+// Root scale of one frame as RootScaleMode kFirstFrameReference /
+// kFirstFrameAllSegments compute it. Throws InputError naming the frame when
+// the needed joints are missing or coincide.
+double RootScaleFromFrame(const KeypointFrame& frame, const Skeleton& skeleton,
+                          RootScaleMode mode, int reference_segment = kRightLowerArm);
+
+class Lifter {
+ public:
+  Lifter(Skeleton skeleton, Camera camera, LiftOptions options,
+         std::unique_ptr<DepthSignPolicy> sign_policy);
+
+  // Lifts one frame with a known root scale; `position` is the frame's place
+  // in the sequence (for the sign policy). Keeps per-segment dz history for
+  // the sign policy.
+  LiftedFrame LiftFrame(const KeypointFrame& frame, double root_scale, int position);
+
+  // Lifts a whole sequence (resets the sign policy first).
+  LiftResult LiftSequence(const KeypointSequence& sequence);
+
+  const Skeleton& skeleton() const { return skeleton_; }
+  const Camera& camera() const { return camera_; }
+  const LiftOptions& options() const { return options_; }
+  DepthSignPolicy& sign_policy() { return *policy_; }
+
+ private:
+  Skeleton skeleton_;
+  Camera camera_;
+  LiftOptions options_;
+  std::unique_ptr<DepthSignPolicy> policy_;
+  std::array<std::vector<double>, kNumSegments> history_;
+  int last_position_ = -2;
+};
+
+}  // namespace monocap

@@ -1,0 +1,14 @@
+# Unit tests live beside their modules (src/monocap/<module>/*_test.cc);
+# integration tests live here.
+file(GLOB unit_tests CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/monocap/*/*_test.cc)
+file(GLOB integration_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cc)
+add_executable(monocap_tests ${unit_tests} ${integration_tests}
+               ${CMAKE_CURRENT_SOURCE_DIR}/test_support.cc)
+target_include_directories(monocap_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(monocap_tests PRIVATE monocap GTest::gtest GTest::gtest_main)
+target_compile_definitions(monocap_tests PRIVATE
+  MONOCAP_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  MONOCAP_CLI="$<TARGET_FILE:monocap_cli>")
+add_dependencies(monocap_tests monocap_cli)
+include(GoogleTest)
+gtest_discover_tests(monocap_tests DISCOVERY_TIMEOUT 60)
