@@ -160,6 +160,15 @@ LiftedFrame Lifter::LiftFrame(const KeypointFrame& frame, double root_scale, int
       est.scale = pe.scale + camera_.k * est.dz;
       est.camera = camera_.Backproject(kp->px, est.scale);
     }
+    if (est.clamped) {
+      // No point on the child's ray is L from the parent: keep the closest
+      // direction but the segment's true length, so that the 3D body stays
+      // a rigid skeleton (FK of the IK angles reproduces it exactly).
+      const Eigen::Vector3d d = est.camera - pe.camera;
+      if (d.norm() > 0) est.camera = pe.camera + length * d.normalized();
+      est.dz = est.camera.z() - pe.camera.z();
+      if (!ortho) est.scale = camera_.ScaleAtDepth(est.camera.z());
+    }
     auto& h = history_[seg];
     h.push_back(est.dz);
     if (h.size() > kHistoryLength) h.erase(h.begin());

@@ -32,9 +32,8 @@ enum class RootScaleMode {
   // The paper (§4.1): s = L_ref / |ref'| of the first frame's reference
   // segment (the right lower arm), held for the whole sequence.
   kFirstFrameReference,
-  // Same, but from all segments of the first frame: s = max_i L_i / |L_i'|
-  // would clamp nothing; we use the least-squares parallel-body fit
-  // s = sum L_i |L_i'| / sum |L_i'|^2 (the body assumed parallel to the image).
+  // Same, from all segments of the first frame: the least-squares fit of a
+  // body parallel to the image, s = sum L_i |L_i'| / sum |L_i'|^2.
   kFirstFrameAllSegments,
   // One scale factor per frame, supplied in LiftOptions::root_scales.
   kGiven,
@@ -59,7 +58,9 @@ struct JointEstimate {
   int sign = 0;                // -1 nearer, +1 farther, 0 root
   std::string rule;            // which rule chose the sign ("root" for the pelvis)
   double margin = 0.0;
-  bool clamped = false;        // Eq. 5 had no real root
+  bool clamped = false;        // Eq. 5 had no real root: the child is placed
+                               // at the segment's length along the closest
+                               // direction (off its image ray)
   double confidence = 1.0;     // from the 2D input
 };
 
