@@ -26,6 +26,17 @@ DepthRoots SolveChildDepth(const Eigen::Vector2d& p, double sp, const Eigen::Vec
   return r;
 }
 
+int RootClosestTo(const DepthRoots& r, double dz) {
+  return std::abs(dz - r.nearer) <= std::abs(dz - r.farther) ? -1 : 1;
+}
+
+int TrueRootSign(const Eigen::Vector3d& parent, const Eigen::Vector3d& child, double k) {
+  const double sp = k * parent.z(), sc = k * child.z();
+  const DepthRoots r = SolveChildDepth(parent.head<2>() / sp, sp, child.head<2>() / sc,
+                                       (child - parent).norm(), k);
+  return RootClosestTo(r, child.z() - parent.z());
+}
+
 DepthRoots SolveChildDepthOrthographic(const Eigen::Vector2d& p, const Eigen::Vector2d& c,
                                        double length, double s) {
   const double d2 = length * length - s * s * (p - c).squaredNorm();

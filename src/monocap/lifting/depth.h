@@ -25,6 +25,15 @@ struct DepthRoots {
   double HalfGap() const { return 0.5 * (farther - nearer); }
 };
 
+// Which root (-1 nearer, +1 farther) lies closer to a known dz, e.g. the
+// ground truth. Note that under perspective the roots are not symmetric
+// about 0, so this is not always the sign of dz.
+int RootClosestTo(const DepthRoots& roots, double dz);
+
+// The sign that selects the true child position: roots solved from the
+// exact 3D points (camera axes) seen by a camera with scale constant k.
+int TrueRootSign(const Eigen::Vector3d& parent, const Eigen::Vector3d& child, double k);
+
 // Perspective (Eq. 5).
 DepthRoots SolveChildDepth(const Eigen::Vector2d& parent_uv, double parent_scale,
                            const Eigen::Vector2d& child_uv, double length, double k);

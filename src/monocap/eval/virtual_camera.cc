@@ -1,0 +1,128 @@
+#include "monocap/eval/virtual_camera.h"
+
+#include <cmath>
+#include <numbers>
+#include <random>
+
+#include <Eigen/Geometry>
+
+#include "monocap/lifting/depth.h"
+#include "monocap/util/error.h"
+
+namespace monocap {
+
+std::string VirtualCameraOptions::Check() const {
+  if (width <= 0 || height <= 0) return "image size must be positive";
+  if (!(focal_px > 0 && std::isfinite(focal_px))) return "focal length must be positive";
+  if (!(distance_m > 0 && std::isfinite(distance_m))) return "distance must be positive";
+  if (!std::isfinite(azimuth_deg) || !std::isfinite(elevation_deg) ||
+      std::abs(elevation_deg) >= 90)
+    return "azimuth must be finite and elevation within (-90, 90) degrees";
+  if (!(noise_px >= 0 && std::isfinite(noise_px))) return "noise must be >= 0";
+  return {};
+}
+
+Skeleton MeanSegmentLengths(const std::vector<JointPositions>& frames) {
+  if (frames.empty()) ThrowInputError("cannot measure segment lengths of an empty motion");
+  std::array<double, kNumSegments> lengths{};
+  for (const auto& f : frames)
+    for (int s = 0; s < kNumSegments; ++s)
+      lengths[s] += (f[ChildJoint(s)] - f[ParentJointOfSegment(s)]).norm() / frames.size();
+  Skeleton sk(lengths, true);
+  if (const std::string e = sk.Validate(); !e.empty()) ThrowInputError("motion: ", e);
+  return sk;
+}
+
+GroundTruthMotion Subsample(const GroundTruthMotion& m, int stride) {
+  MONOCAP_CHECK(stride >= 1);
+  GroundTruthMotion out;
+  out.fps = m.fps / stride;
+  out.source = m.source;
+  for (size_t i = 0; i < m.world.size(); i += stride) out.world.push_back(m.world[i]);
+  return out;
+}
+
+std::vector<LiftedFrame> ProjectedMotion::TruthFrames() const {
+  std::vector<LiftedFrame> out;
+  for (size_t i = 0; i < camera_truth.size(); ++i) {
+    LiftedFrame f;
+    f.index = keypoints.frames[i].index;
+    f.root_scale = true_root_scales[i];
+    for (int j = 0; j < kNumJoints; ++j) {
+      JointEstimate& e = f.joints[j];
+      e.valid = true;
+      e.image = image_truth[i][j];
+      e.camera = camera_truth[i][j];
+      e.scale = camera.ScaleAtDepth(e.camera.z());
+      const int p = ParentJoint(j);
+      e.dz = p < 0 ? 0.0 : e.camera.z() - camera_truth[i][p].z();
+      e.sign = p < 0 ? 0 : true_signs[i][SegmentEndingAt(j)];
+      e.rule = p < 0 ? "root" : "truth";
+    }
+    f.angles = InverseKinematics(f.Positions());
+    out.push_back(f);
+  }
+  return out;
+}
+
+ProjectedMotion ProjectMotion(const GroundTruthMotion& motion, const VirtualCameraOptions& o) {
+  if (const std::string e = o.Check(); !e.empty()) ThrowInputError("virtual camera: ", e);
+  if (motion.world.empty()) ThrowInputError(motion.source, ": motion has no frames");
+  ProjectedMotion out;
+  out.camera = Camera::FromFocalPx(o.width, o.height, o.focal_px);
+  out.skeleton = MeanSegmentLengths(motion.world);
+
+  const JointPositions& first = motion.world.front();
+  const Eigen::Vector3d up = Eigen::Vector3d::UnitY();
+  Eigen::Vector3d left = first[kLeftHip] - first[kRightHip];
+  left -= left.dot(up) * up;
+  if (left.norm() < 1e-9) ThrowInputError(motion.source, ": frame 0 hips coincide; cannot tell facing");
+  left.normalize();
+  const Eigen::Vector3d forward = left.cross(up);
+  const double az = o.azimuth_deg * std::numbers::pi / 180, el = o.elevation_deg * std::numbers::pi / 180;
+  const Eigen::Vector3d dir =
+      std::cos(el) * (std::cos(az) * forward + std::sin(az) * left) + std::sin(el) * up;
+  const Eigen::Vector3d target = first[kPelvis];
+  out.camera_centre = target + o.distance_m * dir;
+  const Eigen::Vector3d z = (target - out.camera_centre).normalized();
+  const Eigen::Vector3d x = z.cross(up).normalized();
+  const Eigen::Vector3d y = z.cross(x);
+  out.camera_from_world.row(0) = x;
+  out.camera_from_world.row(1) = y;
+  out.camera_from_world.row(2) = z;
+
+  std::mt19937 rng(o.seed);
+  std::normal_distribution<double> noise(0.0, o.noise_px > 0 ? o.noise_px : 1.0);
+  out.keypoints.width = o.width;
+  out.keypoints.height = o.height;
+  out.keypoints.fps = motion.fps;
+  out.keypoints.source = motion.source;
+  for (size_t i = 0; i < motion.world.size(); ++i) {
+    JointPositions cam;
+    std::array<Eigen::Vector2d, kNumJoints> image;
+    KeypointFrame kf;
+    kf.index = static_cast<int>(i);
+    for (int j = 0; j < kNumJoints; ++j) {
+      cam[j] = out.camera_from_world * (motion.world[i][j] - out.camera_centre);
+      if (!(cam[j].z() > 0))
+        ThrowInputError(motion.source, ": frame ", i, ": joint ", JointName(j),
+                        " is behind the virtual camera");
+      image[j] = out.camera.Project(cam[j]);
+      Keypoint kp;
+      kp.px = image[j];
+      if (o.noise_px > 0) kp.px += Eigen::Vector2d(noise(rng), noise(rng));
+      kf.joints[j] = kp;
+    }
+    std::array<int, kNumSegments> signs{};
+    for (int s = 0; s < kNumSegments; ++s)
+      signs[s] = TrueRootSign(cam[ParentJointOfSegment(s)], cam[ChildJoint(s)], out.camera.k);
+    out.camera_truth.push_back(cam);
+    out.image_truth.push_back(image);
+    out.true_signs.push_back(signs);
+    out.true_root_scales.push_back(out.camera.ScaleAtDepth(cam[kPelvis].z()));
+    out.keypoints.frames.push_back(std::move(kf));
+  }
+  return out;
+}
+
+}  // namespace monocap

@@ -1,0 +1,73 @@
+// Synthetic 2D input with exact 3D truth: 3D motion seen through a virtual
+// perspective camera (`monocap project`, the evaluation, the tests).
+//
+// Conventions:
+// - World: the motion's own axes, Y up, metres (BVH through its mapping).
+// - The subject's facing direction is taken from the first frame: left =
+//   left_hip - right_hip (horizontal part), forward = left x up.
+// - The camera is `distance_m` from the first frame's pelvis and aimed at it;
+//   azimuth 0 is in front of the subject, positive toward the subject's left;
+//   elevation positive above. Camera axes as camera.h (X right, Y down, Z
+//   forward), principal point at the image centre, focal length in pixels.
+// - Noise: independent Gaussian, `noise_px` standard deviation, per
+//   coordinate, added to the projected pixels (the truth keeps the exact
+//   projection).
+#pragma once
+
+#include <array>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "monocap/camera/camera.h"
+#include "monocap/kinematics/kinematics.h"
+#include "monocap/lifting/lifter.h"
+#include "monocap/skeleton/keypoints.h"
+#include "monocap/skeleton/skeleton.h"
+
+namespace monocap {
+
+struct GroundTruthMotion {
+  std::vector<JointPositions> world;  // metres, Y up
+  double fps = 30.0;
+  std::string source;
+};
+
+struct VirtualCameraOptions {
+  int width = 640;
+  int height = 480;
+  double focal_px = 850.0;
+  double distance_m = 3.5;
+  double azimuth_deg = 0.0;
+  double elevation_deg = 10.0;
+  double noise_px = 0.0;
+  unsigned seed = 1;
+  std::string Check() const;
+};
+
+struct ProjectedMotion {
+  KeypointSequence keypoints;                 // noisy pixels
+  std::vector<JointPositions> camera_truth;   // metres, camera axes
+  std::vector<std::array<Eigen::Vector2d, kNumJoints>> image_truth;  // noise-free pixels
+  std::vector<std::array<int, kNumSegments>> true_signs;  // the root (-1/+1) that gives the true dz
+  std::vector<double> true_root_scales;       // s of the pelvis, metres per pixel
+  Camera camera;
+  Skeleton skeleton;                          // mean segment lengths, metres
+  Eigen::Matrix3d camera_from_world = Eigen::Matrix3d::Identity();
+  Eigen::Vector3d camera_centre = Eigen::Vector3d::Zero();  // in world
+  // The truth as lifted frames (image = noise-free pixels, exact dz, signs,
+  // angles by IK), for writing truth.json in the poses.json format.
+  std::vector<LiftedFrame> TruthFrames() const;
+};
+
+// Mean length of every segment over the frames (mocap segments stretch a
+// little from frame to frame).
+Skeleton MeanSegmentLengths(const std::vector<JointPositions>& frames);
+
+ProjectedMotion ProjectMotion(const GroundTruthMotion& motion, const VirtualCameraOptions& options);
+
+// Keep every `stride`-th frame (e.g. 120 fps mocap to 30 fps).
+GroundTruthMotion Subsample(const GroundTruthMotion& motion, int stride);
+
+}  // namespace monocap
