@@ -11,11 +11,11 @@ int main(int argc, char** argv) {
   CLI::App app{"monocap: 3D human motion from one uncalibrated camera (Zou et al. 2009)"};
   app.require_subcommand(1);
   app.set_version_flag("--version", "monocap 0.1.0");
-  // PENDING RegisterLiftCommand(app);
-  // PENDING RegisterCalibrateCommand(app);
-  // PENDING RegisterProjectCommand(app);
-  // PENDING RegisterEvalCommand(app);
-  // PENDING RegisterDemoCommand(app);
+  RegisterLiftCommand(app);
+  RegisterCalibrateCommand(app);
+  RegisterProjectCommand(app);
+  RegisterEvalCommand(app);
+  RegisterDemoCommand(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

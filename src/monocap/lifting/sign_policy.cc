@@ -8,13 +8,22 @@ namespace monocap {
 
 PaperSignPolicy::PaperSignPolicy(std::array<std::optional<int>, kNumSegments> per_segment,
                                  int default_sign)
-    : per_segment_(per_segment), default_sign_(default_sign < 0 ? -1 : 1) {}
+    : per_segment_(per_segment), default_sign_(default_sign < 0 ? -1 : default_sign > 0 ? 1 : 0) {}
 
 SignDecision PaperSignPolicy::Choose(const SignQuery& q) {
   SignDecision d;
-  d.sign = per_segment_[q.segment].value_or(default_sign_);
-  d.rule = per_segment_[q.segment] ? "paper:given" : "paper:default";
   d.margin = 2.0 * q.roots.HalfGap();
+  if (per_segment_[q.segment]) {
+    d.sign = *per_segment_[q.segment];
+    d.rule = "paper:given";
+  } else if (default_sign_ != 0) {
+    d.sign = default_sign_;
+    d.rule = default_sign_ < 0 ? "paper:nearer" : "paper:farther";
+  } else {
+    d.sign = std::abs(q.roots.nearer) <= std::abs(q.roots.farther) ? -1 : 1;
+    d.rule = "paper:most-parallel";
+    d.margin = std::abs(std::abs(q.roots.nearer) - std::abs(q.roots.farther));
+  }
   return d;
 }
 

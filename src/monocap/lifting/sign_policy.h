@@ -49,11 +49,15 @@ class DepthSignPolicy {
 
 // The paper's rule (§3.3.3): the user says, per segment, whether the child
 // is nearer the camera than the parent; segments not named take
-// `default_sign` (the nearer root unless told otherwise).
+// `default_sign`: -1 the nearer root, +1 the farther, 0 (the default) the
+// root of smaller |dz| — the segment closest to parallel with the image, as
+// in the paper's initialisation pose. (Under perspective the roots are not
+// symmetric about 0: a segment parallel to the image has roots 0 and 2m,
+// so "nearer" would be wrong for it.)
 class PaperSignPolicy : public DepthSignPolicy {
  public:
   explicit PaperSignPolicy(std::array<std::optional<int>, kNumSegments> per_segment = {},
-                           int default_sign = -1);
+                           int default_sign = 0);
   std::string Name() const override { return "paper"; }
   SignDecision Choose(const SignQuery& query) override;
 

@@ -1,0 +1,383 @@
+#include "monocap/eval/experiments.h"
+
+#include <algorithm>
+#include <cmath>
+#include <iomanip>
+#include <map>
+#include <random>
+#include <sstream>
+
+#include "monocap/camera/calibration.h"
+#include "monocap/eval/metrics.h"
+#include "monocap/io/bvh.h"
+#include "monocap/lifting/lifter.h"
+#include "monocap/util/error.h"
+
+namespace monocap {
+namespace {
+
+// Picks, per frame and segment, the root nearest the true dz (an oracle for
+// evaluation only; its rule says "truth").
+class OracleSignPolicy : public DepthSignPolicy {
+ public:
+  explicit OracleSignPolicy(const std::vector<JointPositions>* truth) : truth_(truth) {}
+  std::string Name() const override { return "truth"; }
+  SignDecision Choose(const SignQuery& q) override {
+    const JointPositions& t = (*truth_)[q.frame];
+    const double dz = t[ChildJoint(q.segment)].z() - t[ParentJointOfSegment(q.segment)].z();
+    SignDecision d;
+    d.sign = RootClosestTo(q.roots, dz);
+    d.rule = "truth";
+    d.margin = 2 * q.roots.HalfGap();
+    return d;
+  }
+
+ private:
+  const std::vector<JointPositions>* truth_;
+};
+
+std::unique_ptr<DepthSignPolicy> MakePolicy(const std::string& name, const ProjectedMotion& pm) {
+  if (name == "truth") return std::make_unique<OracleSignPolicy>(&pm.camera_truth);
+  if (name == "nearer")
+    return std::make_unique<PaperSignPolicy>(std::array<std::optional<int>, kNumSegments>{}, -1);
+  if (name == "paper") return std::make_unique<PaperSignPolicy>();
+  if (name == "continuity") {
+    // Frame 0's signs are what the user tells (the paper's initialisation).
+    std::array<std::optional<int>, kNumSegments> first{};
+    for (int s = 0; s < kNumSegments; ++s) first[s] = pm.true_signs[0][s];
+    return std::make_unique<ContinuitySignPolicy>(PaperSignPolicy(first));
+  }
+  MONOCAP_CHECK(false, "unknown sign policy ", name);
+  return nullptr;
+}
+
+double Median(std::vector<double> v) { return Summarise(std::move(v)).median; }
+
+std::string Fixed(double v, int digits = 1) {
+  std::ostringstream o;
+  o << std::fixed << std::setprecision(digits) << v;
+  return o.str();
+}
+
+}  // namespace
+
+GroundTruthMotion LoadMocapMotion(const std::filesystem::path& path) {
+  const BvhMotion bvh = ReadBvh(path);
+  const BvhSkeletonMapping mapping = DetectBvhMapping(bvh);
+  GroundTruthMotion m;
+  m.fps = 1.0 / bvh.frame_time;
+  m.source = path.string();
+  for (int f = 0; f < static_cast<int>(bvh.frames.size()); ++f)
+    m.world.push_back(MappedJointPositions(bvh, mapping, f));
+  return m;
+}
+
+std::vector<std::filesystem::path> FindBvhFiles(const std::filesystem::path& folder) {
+  std::vector<std::filesystem::path> out;
+  if (!std::filesystem::is_directory(folder))
+    ThrowInputError(folder.string(), ": not a folder of BVH files");
+  for (const auto& e : std::filesystem::recursive_directory_iterator(folder))
+    if (e.is_regular_file() && e.path().extension() == ".bvh") out.push_back(e.path());
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+std::vector<LiftingConfig> DefaultLiftingConfigs() {
+  return {
+      {"reference: true signs, true root (upper bound)", "truth", "truth", "perspective", true},
+      {"reference: true signs, true root, orthographic", "truth", "truth", "orthographic", true},
+      {"true signs, root constant from frame 0 (paper)", "truth", "truth-first", "perspective", true},
+      {"continuity, true root", "continuity", "truth", "perspective", false},
+      {"continuity, true root, orthographic", "continuity", "truth", "orthographic", false},
+      {"always the nearer root, true root", "nearer", "truth", "perspective", false},
+      {"most parallel root, true root", "paper", "truth", "perspective", false},
+      {"continuity, root constant from frame 0 (paper)", "continuity", "truth-first", "perspective", false},
+      {"continuity, root from frame 0 fit", "continuity", "first-frame-all", "perspective", false},
+  };
+}
+
+LiftingExperimentResult RunLiftingExperiment(const std::vector<std::filesystem::path>& files,
+                                             const LiftingExperimentOptions& o) {
+  LiftingExperimentResult result;
+  std::vector<GroundTruthMotion> motions;
+  for (const auto& f : files) {
+    GroundTruthMotion m = LoadMocapMotion(f);
+    const int stride = std::max(1, static_cast<int>(std::lround(m.fps / o.target_fps)));
+    motions.push_back(Subsample(m, stride));
+    result.motions.push_back(f.filename().string());
+  }
+  for (double az : o.azimuths_deg) {
+    for (double noise : o.noise_px) {
+      std::vector<ProjectedMotion> projected;
+      for (size_t mi = 0; mi < motions.size(); ++mi) {
+        VirtualCameraOptions cam = o.camera;
+        cam.azimuth_deg = az;
+        cam.noise_px = noise;
+        cam.seed = 1000 + static_cast<unsigned>(mi);
+        projected.push_back(ProjectMotion(motions[mi], cam));
+      }
+      for (const LiftingConfig& config : o.configs) {
+        LiftingExperimentRow row;
+        row.config = config;
+        row.azimuth_deg = az;
+        row.noise_px = noise;
+        std::vector<double> mp, pa, per_motion;
+        long clamped = 0, segments = 0;
+        for (const ProjectedMotion& pm : projected) {
+          LiftOptions lo;
+          lo.model = config.model == "orthographic" ? ProjectionModel::kScaledOrthographic
+                                                    : ProjectionModel::kPerspective;
+          if (config.root == "truth") {
+            lo.root_scale = RootScaleMode::kGiven;
+            lo.root_scales = pm.true_root_scales;
+          } else if (config.root == "truth-first") {
+            lo.root_scale = RootScaleMode::kGiven;
+            lo.root_scales.assign(pm.true_root_scales.size(), pm.true_root_scales.front());
+          } else {
+            lo.root_scale = RootScaleMode::kFirstFrameAllSegments;
+          }
+          Lifter lifter(pm.skeleton, pm.camera, lo, MakePolicy(config.signs, pm));
+          const LiftResult lifted = lifter.LiftSequence(pm.keypoints);
+          std::vector<JointPositions> est;
+          for (const auto& f : lifted.frames) est.push_back(f.Positions());
+          const PoseErrorReport rep = Evaluate3D(est, pm.camera_truth);
+          double motion_sum = 0;
+          for (size_t i = 0; i < est.size(); ++i) {
+            const double e = RootAlignedError(est[i], pm.camera_truth[i]) * 1000;
+            mp.push_back(e);
+            motion_sum += e;
+            pa.push_back(ProcrustesAlignedError(est[i], pm.camera_truth[i]) * 1000);
+          }
+          per_motion.push_back(motion_sum / est.size());
+          clamped += lifted.summary.clamped_joints;
+          segments += static_cast<long>(lifted.frames.size()) * kNumSegments;
+          row.frames += static_cast<int>(est.size());
+          (void)rep;
+        }
+        const ErrorStats m = Summarise(mp), p = Summarise(pa);
+        row.mpjpe_median_mm = m.median;
+        row.mpjpe_mean_mm = m.mean;
+        row.pa_mpjpe_median_mm = p.median;
+        row.pa_mpjpe_mean_mm = p.mean;
+        row.motion_median_mpjpe_mm = Median(per_motion);
+        row.clamped_fraction = segments ? double(clamped) / segments : 0;
+        row.motions = static_cast<int>(projected.size());
+        result.rows.push_back(row);
+      }
+    }
+  }
+  return result;
+}
+
+std::string LiftingExperimentResult::ToMarkdown() const {
+  std::ostringstream o;
+  o << "Motions (" << motions.size() << "): ";
+  for (size_t i = 0; i < motions.size(); ++i) o << (i ? ", " : "") << motions[i];
+  o << "\n\n";
+  // One table per azimuth; columns per noise level.
+  std::vector<double> azimuths, noises;
+  for (const auto& r : rows) {
+    if (std::find(azimuths.begin(), azimuths.end(), r.azimuth_deg) == azimuths.end())
+      azimuths.push_back(r.azimuth_deg);
+    if (std::find(noises.begin(), noises.end(), r.noise_px) == noises.end())
+      noises.push_back(r.noise_px);
+  }
+  for (double az : azimuths) {
+    o << "### Azimuth " << Fixed(az, 0) << "°\n\n";
+    o << "Median MPJPE / PA-MPJPE over all frames, mm (mean MPJPE in brackets); clamped "
+         "segments at the largest noise.\n\n";
+    o << "| configuration | signs | root depth | model |";
+    for (double n : noises) o << " σ = " << Fixed(n, 0) << " px |";
+    o << " clamped |\n|---|---|---|---|";
+    for (size_t i = 0; i < noises.size(); ++i) o << "---|";
+    o << "---|\n";
+    std::vector<std::string> names;
+    for (const auto& r : rows)
+      if (r.azimuth_deg == az &&
+          std::find(names.begin(), names.end(), r.config.name) == names.end())
+        names.push_back(r.config.name);
+    for (const auto& name : names) {
+      const LiftingExperimentRow* first = nullptr;
+      std::ostringstream cells;
+      double clamped = 0;
+      for (double n : noises)
+        for (const auto& r : rows)
+          if (r.azimuth_deg == az && r.noise_px == n && r.config.name == name) {
+            if (!first) first = &r;
+            cells << " " << Fixed(r.mpjpe_median_mm) << " / " << Fixed(r.pa_mpjpe_median_mm)
+                  << " (" << Fixed(r.mpjpe_mean_mm) << ") |";
+            clamped = r.clamped_fraction;
+          }
+      o << "| " << name << " | " << first->config.signs << " | " << first->config.root << " | "
+        << first->config.model << " |" << cells.str() << " " << Fixed(100 * clamped) << "% |\n";
+    }
+    o << "\n";
+  }
+  return o.str();
+}
+
+nlohmann::json LiftingExperimentResult::ToJson() const {
+  nlohmann::json j;
+  j["motions"] = motions;
+  j["rows"] = nlohmann::json::array();
+  for (const auto& r : rows)
+    j["rows"].push_back({{"configuration", r.config.name},
+                         {"signs", r.config.signs},
+                         {"root", r.config.root},
+                         {"model", r.config.model},
+                         {"reference", r.config.reference},
+                         {"azimuth_deg", r.azimuth_deg},
+                         {"noise_px", r.noise_px},
+                         {"mpjpe_median_mm", r.mpjpe_median_mm},
+                         {"mpjpe_mean_mm", r.mpjpe_mean_mm},
+                         {"pa_mpjpe_median_mm", r.pa_mpjpe_median_mm},
+                         {"pa_mpjpe_mean_mm", r.pa_mpjpe_mean_mm},
+                         {"motion_median_mpjpe_mm", r.motion_median_mpjpe_mm},
+                         {"clamped_fraction", r.clamped_fraction},
+                         {"motions", r.motions},
+                         {"frames", r.frames}});
+  return j;
+}
+
+// --- §6.1 ------------------------------------------------------------------
+
+namespace {
+
+// The calibration gesture on a metric skeleton, in camera axes.
+JointPositions GesturePose(const Skeleton& sk, double tilt, double alpha,
+                           const Eigen::Vector3d& pelvis) {
+  SegmentAngles a{};
+  a[kRightUpperArm].gamma = -tilt;
+  a[kRightUpperArm].alpha = alpha;
+  a[kRightLowerArm].gamma = tilt;  // forearm back parallel to the image
+  return ForwardKinematics(pelvis, a, sk);
+}
+
+KeypointFrame Mark(const JointPositions& p, const Camera& cam, std::mt19937& rng, double sigma,
+                   int index) {
+  std::normal_distribution<double> n(0, sigma > 0 ? sigma : 1);
+  KeypointFrame f;
+  f.index = index;
+  for (int j = 0; j < kNumJoints; ++j) {
+    Eigen::Vector2d px = cam.Project(p[j]);
+    if (sigma > 0) px += Eigen::Vector2d(n(rng), n(rng));
+    f.joints[j] = Keypoint{px, 1};
+  }
+  return f;
+}
+
+}  // namespace
+
+CalibrationExperimentResult RunCalibrationExperiment(const GroundTruthMotion& motion,
+                                                     const CalibrationExperimentOptions& o) {
+  CalibrationExperimentResult result;
+  result.test_motion = motion.source;
+  const Camera true_cam = Camera::FromFocalPx(640, 480, o.focal_px);
+  result.true_k = true_cam.k;
+  VirtualCameraOptions vc;
+  vc.focal_px = o.focal_px;
+  vc.distance_m = o.distance_m;
+  const ProjectedMotion test = ProjectMotion(motion, vc);
+  const Skeleton& sk = test.skeleton;
+  Camera geometry = true_cam;  // only size and principal point are used by calibration
+
+  auto mpjpe_with_k = [&](double k) {
+    Camera cam = true_cam;
+    cam.k = k;
+    LiftOptions lo;
+    lo.root_scale = RootScaleMode::kGiven;
+    lo.root_scales = test.true_root_scales;
+    Lifter lifter(sk, cam, lo, std::make_unique<OracleSignPolicy>(&test.camera_truth));
+    const LiftResult r = lifter.LiftSequence(test.keypoints);
+    double sum = 0;
+    for (size_t i = 0; i < r.frames.size(); ++i)
+      sum += RootAlignedError(r.frames[i].Positions(), test.camera_truth[i]);
+    return 1000 * sum / r.frames.size();
+  };
+
+  std::mt19937 rng(o.seed);
+  std::uniform_real_distribution<double> tilt(0.4, 1.0), alpha(-0.6, -0.2), shift(-0.3, 0.3);
+  for (double sigma : o.noise_px) {
+    CalibrationExperimentRow row;
+    row.noise_px = sigma;
+    std::vector<double> errs, mpjpes;
+    int fails = 0;
+    for (int t = 0; t < o.trials; ++t) {
+      const Eigen::Vector3d pelvis(shift(rng), shift(rng), o.distance_m);
+      const KeypointFrame f = Mark(GesturePose(sk, tilt(rng), alpha(rng), pelvis), true_cam, rng,
+                                   sigma, t);
+      try {
+        const KCalibration c = CalibrateK(f, geometry, sk, {}, std::max(sigma, 0.5));
+        errs.push_back(std::abs(c.k - true_cam.k) / true_cam.k);
+        if (t < 40) mpjpes.push_back(mpjpe_with_k(c.k));
+      } catch (const InputError&) {
+        ++fails;
+      }
+    }
+    std::sort(errs.begin(), errs.end());
+    row.single_fail_fraction = double(fails) / o.trials;
+    if (!errs.empty()) {
+      row.single_k_median_rel_error = Median(errs);
+      row.single_k_p90_rel_error = errs[std::min(errs.size() - 1, size_t(0.9 * errs.size()))];
+      row.single_mpjpe_mm = Median(mpjpes);
+    }
+    std::vector<double> rerrs, rsig, rmp;
+    for (int t = 0; t < 20; ++t) {
+      std::vector<KeypointFrame> seq;
+      for (int i = 0; i < o.sequence_frames; ++i) {
+        const Eigen::Vector3d pelvis(shift(rng), shift(rng), o.distance_m);
+        seq.push_back(Mark(GesturePose(sk, tilt(rng), alpha(rng), pelvis), true_cam, rng, sigma, i));
+      }
+      RobustKOptions ro;
+      ro.marking_sigma_px = std::max(sigma, 0.5);
+      try {
+        const RobustKSummary s = EstimateKRobust(seq, geometry, sk, ro);
+        rerrs.push_back(std::abs(s.k - true_cam.k) / true_cam.k);
+        rsig.push_back(s.k_sigma / true_cam.k);
+        if (t < 10) rmp.push_back(mpjpe_with_k(s.k));
+      } catch (const InputError&) {
+      }
+    }
+    if (!rerrs.empty()) {
+      row.robust_k_rel_error = Median(rerrs);
+      row.robust_k_sigma_rel = Median(rsig);
+      row.robust_mpjpe_mm = Median(rmp);
+    }
+    result.rows.push_back(row);
+  }
+  return result;
+}
+
+std::string CalibrationExperimentResult::ToMarkdown() const {
+  std::ostringstream o;
+  o << "True k = " << true_k << " (f = " << Fixed(1 / true_k, 0) << " px). MPJPE: lifting "
+    << std::filesystem::path(test_motion).filename().string()
+    << " with true signs and true root depth, so only k differs.\n\n";
+  o << "| marking σ (px) | one frame: median |Δk|/k | 90th pct | cannot calibrate | MPJPE (mm) | "
+       "robust (100 frames): median |Δk|/k | reported σk/k | MPJPE (mm) |\n";
+  o << "|---|---|---|---|---|---|---|---|\n";
+  for (const auto& r : rows)
+    o << "| " << Fixed(r.noise_px, 0) << " | " << Fixed(100 * r.single_k_median_rel_error) << "% | "
+      << Fixed(100 * r.single_k_p90_rel_error) << "% | " << Fixed(100 * r.single_fail_fraction)
+      << "% | " << Fixed(r.single_mpjpe_mm) << " | " << Fixed(100 * r.robust_k_rel_error) << "% | "
+      << Fixed(100 * r.robust_k_sigma_rel) << "% | " << Fixed(r.robust_mpjpe_mm) << " |\n";
+  return o.str();
+}
+
+nlohmann::json CalibrationExperimentResult::ToJson() const {
+  nlohmann::json j;
+  j["true_k"] = true_k;
+  j["test_motion"] = test_motion;
+  for (const auto& r : rows)
+    j["rows"].push_back({{"noise_px", r.noise_px},
+                         {"single_k_median_rel_error", r.single_k_median_rel_error},
+                         {"single_k_p90_rel_error", r.single_k_p90_rel_error},
+                         {"single_fail_fraction", r.single_fail_fraction},
+                         {"single_mpjpe_mm", r.single_mpjpe_mm},
+                         {"robust_k_rel_error", r.robust_k_rel_error},
+                         {"robust_k_sigma_rel", r.robust_k_sigma_rel},
+                         {"robust_mpjpe_mm", r.robust_mpjpe_mm}});
+  return j;
+}
+
+}  // namespace monocap

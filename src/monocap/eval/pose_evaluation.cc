@@ -1,0 +1,92 @@
+#include "monocap/eval/pose_evaluation.h"
+
+#include <iomanip>
+#include <map>
+#include <sstream>
+
+#include "monocap/util/error.h"
+
+namespace monocap {
+
+PoseEvaluation EvaluatePoses(const PosesFile& est, const PosesFile& truth) {
+  std::map<int, const LiftedFrame*> by_index;
+  for (const auto& f : truth.frames) by_index[f.index] = &f;
+  std::vector<JointPositions> e3, t3;
+  std::vector<ImagePoints> e2, t2;
+  for (const auto& f : est.frames) {
+    const auto it = by_index.find(f.index);
+    if (it == by_index.end()) continue;
+    const LiftedFrame& t = *it->second;
+    bool all_valid = true;
+    for (int j = 0; j < kNumJoints; ++j) all_valid &= f.joints[j].valid && t.joints[j].valid;
+    if (!all_valid) continue;
+    e3.push_back(f.Positions());
+    t3.push_back(t.Positions());
+    ImagePoints ei, ti;
+    for (int j = 0; j < kNumJoints; ++j) {
+      ei[j] = f.joints[j].image;
+      ti[j] = t.joints[j].image;
+    }
+    e2.push_back(ei);
+    t2.push_back(ti);
+  }
+  if (e3.empty())
+    ThrowInputError("evaluation: no frame index is in both files with every joint valid");
+  PoseEvaluation r;
+  r.frames = static_cast<int>(e3.size());
+  r.metric = truth.metric;
+  if (est.metric != truth.metric) {
+    double le = 0, lt = 0;
+    for (size_t i = 0; i < e3.size(); ++i)
+      for (int s = 0; s < kNumSegments; ++s) {
+        le += (e3[i][ChildJoint(s)] - e3[i][ParentJointOfSegment(s)]).norm();
+        lt += (t3[i][ChildJoint(s)] - t3[i][ParentJointOfSegment(s)]).norm();
+      }
+    const double scale = lt / le;
+    for (auto& f : e3)
+      for (auto& p : f) p *= scale;
+    r.scale_aligned = true;
+  }
+  r.error3d = Evaluate3D(e3, t3);
+  r.pixels = EvaluatePixels(e2, t2);
+  return r;
+}
+
+std::string PoseEvaluation::ToMarkdown() const {
+  const double unit = metric ? 1000.0 : 1.0;
+  const std::string u = metric ? "mm" : "units";
+  std::ostringstream o;
+  o << std::fixed << std::setprecision(1);
+  o << frames << " frames. MPJPE " << error3d.mpjpe.mean * unit << " " << u << " (median "
+    << error3d.mpjpe.median * unit << "), PA-MPJPE " << error3d.pa_mpjpe.mean * unit << " " << u
+    << " (median " << error3d.pa_mpjpe.median * unit << ")"
+    << (scale_aligned ? ", estimate scaled to the truth's segment lengths" : "") << ".\n\n";
+  o << "| joint | average pixel error (Eq. 19) | max pixel error | 3D error (" << u << ") |\n";
+  o << "|---|---|---|---|\n";
+  for (int j = 0; j < kNumJoints; ++j)
+    o << "| " << JointName(j) << " | " << std::setprecision(2) << pixels.average[j] << " | "
+      << pixels.max[j] << " | " << std::setprecision(1) << error3d.per_joint_mpjpe[j] * unit
+      << " |\n";
+  o << "| limbs (elbows, wrists, knees, ankles) | " << std::setprecision(2) << pixels.limb_mean
+    << " | | |\n";
+  return o.str();
+}
+
+nlohmann::json PoseEvaluation::ToJson() const {
+  nlohmann::json j;
+  j["frames"] = frames;
+  j["units"] = metric ? "m" : "relative";
+  j["scale_aligned"] = scale_aligned;
+  j["mpjpe"] = {{"mean", error3d.mpjpe.mean}, {"median", error3d.mpjpe.median}, {"max", error3d.mpjpe.max}};
+  j["pa_mpjpe"] = {{"mean", error3d.pa_mpjpe.mean},
+                   {"median", error3d.pa_mpjpe.median},
+                   {"max", error3d.pa_mpjpe.max}};
+  j["limb_pixel_error"] = pixels.limb_mean;
+  for (int k = 0; k < kNumJoints; ++k)
+    j["joints"][std::string(JointName(k))] = {{"average_pixel_error", pixels.average[k]},
+                                              {"max_pixel_error", pixels.max[k]},
+                                              {"error3d", error3d.per_joint_mpjpe[k]}};
+  return j;
+}
+
+}  // namespace monocap

@@ -1,0 +1,115 @@
+// monocap calibrate KEYPOINTS [--frame N ...] [--segments a,b,c ...] -o calibration.json
+#include <iostream>
+#include <memory>
+
+#include <nlohmann/json.hpp>
+
+#include "commands.h"
+#include "monocap/camera/calibration.h"
+#include "monocap/io/atomic_file.h"
+#include "monocap/util/error.h"
+#include "options.h"
+
+namespace monocap::cli {
+namespace {
+
+struct CalibrateFlags {
+  KeypointFlags keypoints;
+  SkeletonFlags skeleton;
+  std::vector<int> frames;
+  std::vector<std::string> segments;
+  bool all_triples = false;
+  double marking_sigma_px = 1.0;
+  std::string out = "calibration.json";
+};
+
+void RunCalibrate(const CalibrateFlags& f) {
+  const KeypointSequence seq = f.keypoints.Read();
+  std::string skeleton_how;
+  const Skeleton sk = f.skeleton.Make(seq, &skeleton_how);
+  Camera geometry;  // only the size and principal point matter here
+  geometry.width = seq.width;
+  geometry.height = seq.height;
+  geometry.cx = 0.5 * seq.width;
+  geometry.cy = 0.5 * seq.height;
+
+  std::vector<KeypointFrame> frames;
+  if (f.frames.empty()) {
+    frames = seq.frames;
+  } else {
+    for (int index : f.frames) {
+      bool found = false;
+      for (const auto& fr : seq.frames)
+        if (fr.index == index) {
+          frames.push_back(fr);
+          found = true;
+        }
+      if (!found) ThrowInputError(seq.source, ": --frame ", index, ": no such frame");
+    }
+  }
+  std::vector<LinkedSegments> triples;
+  if (f.all_triples) triples = AllLinkedTriples();
+  for (const auto& s : f.segments) triples.push_back(ParseLinkedSegments(s));
+  if (triples.empty()) triples.push_back(LinkedSegments{});
+
+  nlohmann::json out;
+  out["source"] = seq.source;
+  out["skeleton_source"] = skeleton_how;
+  out["image_size"] = {seq.width, seq.height};
+  if (frames.size() == 1 && triples.size() == 1) {
+    const KCalibration c = CalibrateK(frames[0], geometry, sk, triples[0], f.marking_sigma_px);
+    out["method"] = "three linked segments, one frame (paper 3.3.2)";
+    out["frame"] = frames[0].index;
+    out["segments"] = triples[0].Name();
+    out["k"] = c.k;
+    out["k_sigma"] = c.k_sigma;
+    out["dz"] = c.dz;
+    out["s_ab"] = c.s_ab;
+    out["s_cd"] = c.s_cd;
+    std::cout << "k = " << c.k << " +- " << c.k_sigma << " for " << f.marking_sigma_px
+              << " px marking error (f = " << 1.0 / c.k << " px), frame " << frames[0].index
+              << ", " << triples[0].Name() << "\n";
+  } else {
+    RobustKOptions ro;
+    ro.triples = triples;
+    ro.marking_sigma_px = f.marking_sigma_px;
+    const RobustKSummary s = EstimateKRobust(frames, geometry, sk, ro);
+    out["method"] = "robust combination of frames and segment triples";
+    out["k"] = s.k;
+    out["k_sigma"] = s.k_sigma;
+    out["k_median"] = s.k_median;
+    out["spread_sigma"] = s.spread_sigma;
+    out["observations"] = s.observations;
+    out["inliers"] = s.inliers;
+    out["cannot_calibrate"] = s.cannot_calibrate;
+    out["ill_conditioned"] = s.ill_conditioned;
+    out["outliers"] = s.outliers;
+    std::cout << s.BriefReport() << "\n";
+  }
+  out["focal_px"] = 1.0 / out["k"].get<double>();
+  out["marking_sigma_px"] = f.marking_sigma_px;
+  WriteFileAtomically(f.out, out.dump(2) + "\n");
+  std::cout << "wrote " << f.out << "\n";
+}
+
+}  // namespace
+
+void RegisterCalibrateCommand(CLI::App& app) {
+  auto flags = std::make_shared<CalibrateFlags>();
+  CLI::App* cmd = app.add_subcommand(
+      "calibrate", "Estimate k = 1/f from marked frames with three linked segments (paper 3.3.2)");
+  flags->keypoints.Add(*cmd, "Keypoints with the calibration frame(s)");
+  flags->skeleton.Add(*cmd);
+  cmd->add_option("--frame", flags->frames, "Frame(s) to use (default: every frame)");
+  cmd->add_option("--segments", flags->segments,
+                  "Three linked segments a,b,c: a and c parallel to the image, b not (default "
+                  "right_clavicle,right_upper_arm,right_lower_arm); repeat for more");
+  cmd->add_flag("--all-triples", flags->all_triples, "Use every linked triple of the skeleton");
+  cmd->add_option("--marking-sigma-px", flags->marking_sigma_px,
+                  "Expected marking error per joint, for the uncertainty")
+      ->capture_default_str();
+  cmd->add_option("-o,--out", flags->out, "Output calibration.json")->capture_default_str();
+  cmd->callback([flags] { RunCalibrate(*flags); });
+}
+
+}  // namespace monocap::cli

@@ -1,0 +1,92 @@
+// monocap demo -o OUTDIR: the built-in demo on data the project makes
+// itself — the paper's 6.3 arm spiral, seen by a virtual camera, lifted to
+// 3D and compared with its ground truth.
+#include <iostream>
+#include <memory>
+
+#include "commands.h"
+#include "monocap/eval/pose_evaluation.h"
+#include "monocap/eval/synthetic_motion.h"
+#include "monocap/eval/virtual_camera.h"
+#include "monocap/io/atomic_file.h"
+#include "monocap/io/keypoints_io.h"
+#include "monocap/io/motion_outputs.h"
+#include "monocap/io/poses_io.h"
+#include "monocap/io/skeleton_io.h"
+#include "monocap/lifting/lifter.h"
+#include "options.h"
+
+namespace monocap::cli {
+namespace {
+
+struct DemoFlags {
+  std::string out_dir = "out/demo";
+  double noise_px = 1.0;
+  int frames = 300;
+};
+
+void RunDemo(const DemoFlags& f) {
+  ArmSpiralOptions so;
+  so.frames = f.frames;
+  const GroundTruthMotion motion = MakeArmSpiralMotion(so);
+  VirtualCameraOptions vc;
+  vc.elevation_deg = 0;
+  vc.noise_px = f.noise_px;
+  const ProjectedMotion pm = ProjectMotion(motion, vc);
+  MakeOutputDir(f.out_dir);
+  const std::filesystem::path dir(f.out_dir);
+  WriteKeypointsJson(dir / "keypoints.json", pm.keypoints);
+  WriteSkeletonFile(dir / "skeleton.json", pm.skeleton);
+
+  PosesMetadata truth_meta;
+  truth_meta.source = motion.source;
+  truth_meta.camera = pm.camera;
+  truth_meta.skeleton = pm.skeleton;
+  truth_meta.projection_model = "perspective";
+  truth_meta.sign_policy = "truth";
+  truth_meta.root_scale_mode = "truth";
+  truth_meta.fps = motion.fps;
+  truth_meta.extra["ground_truth"] = true;
+  LiftResult truth;
+  truth.frames = pm.TruthFrames();
+  WritePosesJson(dir / "truth.json", truth, truth_meta);
+
+  // Lift as a user would: known focal length and lengths, the paper's
+  // constant root scale from frame 0 (standing parallel to the image), and
+  // continuity of the depth signs.
+  LiftOptions lo;
+  lo.root_scale = RootScaleMode::kFirstFrameAllSegments;
+  Lifter lifter(pm.skeleton, pm.camera, lo, std::make_unique<ContinuitySignPolicy>());
+  const LiftResult result = lifter.LiftSequence(pm.keypoints);
+  PosesMetadata meta = truth_meta;
+  meta.source = (dir / "keypoints.json").string();
+  meta.sign_policy = lifter.sign_policy().Name();
+  meta.root_scale_mode = RootScaleModeName(lo.root_scale);
+  meta.extra = nlohmann::json::object();
+  WriteMotionOutputs(dir, result, meta);
+
+  PosesFile est_file{result.frames, {}, true};
+  PosesFile truth_file{truth.frames, {}, true};
+  const PoseEvaluation ev = EvaluatePoses(est_file, truth_file);
+  WriteFileAtomically(dir / "eval.md", ev.ToMarkdown());
+  WriteFileAtomically(dir / "eval.json", ev.ToJson().dump(2) + "\n");
+  std::cout << "monocap demo: the paper's 6.3 left-arm spiral, " << motion.world.size()
+            << " frames, 640x480, f = 850 px, 2D noise " << f.noise_px << " px\n"
+            << result.summary.BriefReport() << "\n\n"
+            << ev.ToMarkdown() << "\nwrote keypoints.json, truth.json, skeleton.json, poses.json, "
+            << "poses.csv, motion.bvh, eval.md, eval.json in " << f.out_dir << "\n";
+}
+
+}  // namespace
+
+void RegisterDemoCommand(CLI::App& app) {
+  auto f = std::make_shared<DemoFlags>();
+  CLI::App* cmd = app.add_subcommand("demo", "Built-in demo: the paper's arm spiral, lifted to 3D");
+  cmd->add_option("-o,--out", f->out_dir, "Output folder")->capture_default_str();
+  cmd->add_option("--noise-px", f->noise_px, "2D noise added to the projected joints")
+      ->capture_default_str();
+  cmd->add_option("--frames", f->frames, "Number of frames")->capture_default_str();
+  cmd->callback([f] { RunDemo(*f); });
+}
+
+}  // namespace monocap::cli

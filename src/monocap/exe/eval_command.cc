@@ -1,0 +1,89 @@
+// monocap eval POSES --truth TRUTH [-o report.json] [--markdown report.md]
+// monocap experiment lifting|calibration --mocap DIR -o OUT.md
+#include <iostream>
+#include <memory>
+
+#include "commands.h"
+#include "monocap/eval/experiments.h"
+#include "monocap/eval/pose_evaluation.h"
+#include "monocap/io/atomic_file.h"
+#include "monocap/util/error.h"
+
+namespace monocap::cli {
+namespace {
+
+struct EvalFlags {
+  std::string poses, truth, json_out, markdown_out;
+};
+
+void RunEval(const EvalFlags& f) {
+  const PoseEvaluation ev = EvaluatePoses(ReadPosesJson(f.poses), ReadPosesJson(f.truth));
+  const std::string md = ev.ToMarkdown();
+  std::cout << md;
+  if (!f.json_out.empty()) WriteFileAtomically(f.json_out, ev.ToJson().dump(2) + "\n");
+  if (!f.markdown_out.empty()) WriteFileAtomically(f.markdown_out, md);
+}
+
+struct ExperimentFlags {
+  std::string which;
+  std::string mocap;
+  std::string out;
+  std::string json_out;
+  std::vector<double> noise;
+  std::vector<double> azimuths;
+};
+
+void RunExperiment(const ExperimentFlags& f) {
+  std::string md;
+  nlohmann::json js;
+  if (f.which == "lifting") {
+    LiftingExperimentOptions o;
+    if (!f.noise.empty()) o.noise_px = f.noise;
+    if (!f.azimuths.empty()) o.azimuths_deg = f.azimuths;
+    const auto r = RunLiftingExperiment(FindBvhFiles(f.mocap), o);
+    md = r.ToMarkdown();
+    js = r.ToJson();
+  } else if (f.which == "calibration") {
+    const auto files = FindBvhFiles(f.mocap);
+    if (files.empty()) ThrowInputError(f.mocap, ": no BVH files");
+    GroundTruthMotion m = LoadMocapMotion(files.front());
+    m = Subsample(m, std::max(1, static_cast<int>(std::lround(m.fps / 30.0))));
+    CalibrationExperimentOptions o;
+    if (!f.noise.empty()) o.noise_px = f.noise;
+    const auto r = RunCalibrationExperiment(m, o);
+    md = r.ToMarkdown();
+    js = r.ToJson();
+  } else {
+    ThrowInputError("experiment: expected 'lifting' or 'calibration', got '", f.which, "'");
+  }
+  std::cout << md;
+  if (!f.out.empty()) WriteFileAtomically(f.out, md);
+  if (!f.json_out.empty()) WriteFileAtomically(f.json_out, js.dump(2) + "\n");
+}
+
+}  // namespace
+
+void RegisterEvalCommand(CLI::App& app) {
+  auto f = std::make_shared<EvalFlags>();
+  CLI::App* cmd = app.add_subcommand(
+      "eval", "Errors of poses.json against ground truth: Eq. 19 pixel error, MPJPE, PA-MPJPE");
+  cmd->add_option("poses", f->poses, "poses.json of a run")->required();
+  cmd->add_option("--truth", f->truth, "Ground truth in the poses.json format (truth.json)")
+      ->required();
+  cmd->add_option("-o,--json", f->json_out, "Write the figures as JSON");
+  cmd->add_option("--markdown", f->markdown_out, "Write the table as markdown");
+  cmd->callback([f] { RunEval(*f); });
+
+  auto e = std::make_shared<ExperimentFlags>();
+  CLI::App* ex = app.add_subcommand(
+      "experiment", "The paper's experiments over motion capture: lifting (6.2) or calibration (6.1)");
+  ex->add_option("which", e->which, "lifting or calibration")->required();
+  ex->add_option("--mocap", e->mocap, "Folder of BVH motions (../shared/data/mocap)")->required();
+  ex->add_option("-o,--out", e->out, "Write the markdown table here");
+  ex->add_option("--json", e->json_out, "Write the figures as JSON");
+  ex->add_option("--noise-px", e->noise, "2D noise levels (default 0 1 2; calibration 0 1 2 4)");
+  ex->add_option("--azimuth-deg", e->azimuths, "Camera azimuths (default 0 45)");
+  ex->callback([e] { RunExperiment(*e); });
+}
+
+}  // namespace monocap::cli

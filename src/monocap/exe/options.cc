@@ -1,0 +1,128 @@
+#include "options.h"
+
+#include <filesystem>
+
+#include <nlohmann/json.hpp>
+
+#include "monocap/io/atomic_file.h"
+#include "monocap/io/skeleton_io.h"
+#include "monocap/util/error.h"
+
+namespace monocap::cli {
+
+void CameraFlags::Add(CLI::App& app) {
+  auto* f = app.add_option("--focal-px", focal_px, "Focal length in pixels (k = 1/f)");
+  auto* v = app.add_option("--fov-deg", fov_deg, "Horizontal field of view in degrees");
+  auto* c = app.add_option("--calibration", calibration,
+                           "calibration.json written by `monocap calibrate`");
+  f->excludes(v)->excludes(c);
+  v->excludes(c);
+  app.add_option("--cx", cx, "Principal point x in pixels (default: image centre)");
+  app.add_option("--cy", cy, "Principal point y in pixels (default: image centre)");
+}
+
+Camera CameraFlags::Make(int width, int height, std::string* how) const {
+  Camera cam;
+  if (focal_px) {
+    cam = Camera::FromFocalPx(width, height, *focal_px);
+    *how = "focal length given";
+  } else if (fov_deg) {
+    cam = Camera::FromFovDeg(width, height, *fov_deg);
+    *how = "field of view given";
+  } else if (!calibration.empty()) {
+    const std::string text = ReadTextFile(calibration);
+    nlohmann::json j;
+    try {
+      j = nlohmann::json::parse(text);
+    } catch (const nlohmann::json::exception& e) {
+      ThrowInputError(calibration, ": not valid JSON: ", e.what());
+    }
+    if (!j.contains("k") || !j["k"].is_number())
+      ThrowInputError(calibration, ": expected a number \"k\" (from `monocap calibrate`)");
+    cam = Camera::FromK(width, height, j["k"].get<double>());
+    *how = "calibrated (" + calibration + ")";
+  } else {
+    cam = Camera::FromFovDeg(width, height, kDefaultFovDeg);
+    *how = "default field of view (60 deg): give --focal-px, --fov-deg or --calibration";
+  }
+  if (cx) cam.cx = *cx;
+  if (cy) cam.cy = *cy;
+  if (const std::string e = cam.Validate(); !e.empty()) ThrowInputError("camera: ", e);
+  return cam;
+}
+
+void SkeletonFlags::Add(CLI::App& app) {
+  auto* s = app.add_option("--skeleton", skeleton_file,
+                           "Skeleton file with the performer's segment lengths");
+  auto* l = app.add_option("--lengths-from-frame", lengths_from_frame,
+                           "Estimate the lengths from this frame, in which the body is parallel "
+                           "to the image (paper 4.1, scaled by the lower arm)");
+  s->excludes(l);
+  app.add_option("--height-m", height_m,
+                 "Performer's height in metres: 3D comes out in metres");
+}
+
+Skeleton SkeletonFlags::Make(const KeypointSequence& keypoints, std::string* how) const {
+  Skeleton sk;
+  *how = "Table 2 default lengths";
+  if (!skeleton_file.empty()) {
+    sk = ReadSkeletonFile(skeleton_file);
+    *how = "from " + skeleton_file;
+  } else if (lengths_from_frame) {
+    const KeypointFrame* frame = nullptr;
+    for (const auto& f : keypoints.frames)
+      if (f.index == *lengths_from_frame) frame = &f;
+    if (!frame)
+      ThrowInputError(keypoints.source, ": --lengths-from-frame ", *lengths_from_frame,
+                      ": no such frame");
+    sk = EstimateLengthsFromParallelFrame(frame->joints);
+    *how = "estimated from frame " + std::to_string(*lengths_from_frame);
+  }
+  if (height_m) {
+    sk = sk.WithHeightMetres(*height_m);
+    *how += ", scaled to a height of " + std::to_string(*height_m) + " m";
+  }
+  return sk;
+}
+
+void KeypointFlags::Add(CLI::App& app, const std::string& help) {
+  app.add_option("keypoints", path, help)->required();
+  app.add_option("--format", format, "Keypoint format: auto, monocap, openpose, coco")
+      ->capture_default_str();
+  app.add_option("--image-size", image_size, "Image size WxH (needed for OpenPose input)");
+  app.add_option("--min-confidence", min_confidence,
+                 "Joints below this confidence are treated as missing")
+      ->capture_default_str();
+  app.add_option("--input-fps", fps, "Frame rate for formats that carry none")
+      ->capture_default_str();
+  app.add_option("--outside-tolerance-px", outside_tolerance_px,
+                 "How far outside the image a joint may be before it is an error")
+      ->capture_default_str();
+}
+
+KeypointSequence KeypointFlags::Read() const {
+  KeypointReadOptions o;
+  o.format = KeypointFormatFromName(format);
+  o.min_confidence = min_confidence;
+  o.fps = fps;
+  o.outside_tolerance_px = outside_tolerance_px;
+  if (!image_size.empty()) {
+    int w = 0, h = 0;
+    char x = 0;
+    std::istringstream in(image_size);
+    if (!(in >> w >> x >> h) || (x != 'x' && x != 'X') || w <= 0 || h <= 0)
+      ThrowInputError("--image-size: expected WxH with positive integers, got '", image_size, "'");
+    o.image_width = w;
+    o.image_height = h;
+  }
+  return ReadKeypoints(path, o);
+}
+
+void MakeOutputDir(const std::string& dir) {
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec || !std::filesystem::is_directory(dir))
+    ThrowInputError(dir, ": cannot create the output folder: ", ec.message());
+}
+
+}  // namespace monocap::cli

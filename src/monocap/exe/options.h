@@ -1,0 +1,53 @@
+// Option groups shared by several commands: the camera, the skeleton, the
+// keypoint reader. Each group adds its flags to a CLI11 subcommand and then
+// builds the library object, so commands stay thin.
+#pragma once
+
+#include <optional>
+#include <string>
+
+#include <CLI/CLI.hpp>
+
+#include "monocap/camera/camera.h"
+#include "monocap/io/keypoints_io.h"
+#include "monocap/skeleton/keypoints.h"
+#include "monocap/skeleton/skeleton.h"
+
+namespace monocap::cli {
+
+// Default horizontal field of view when the user gives no camera options.
+inline constexpr double kDefaultFovDeg = 60.0;
+
+struct CameraFlags {
+  std::optional<double> focal_px;
+  std::optional<double> fov_deg;
+  std::string calibration;  // calibration.json from `monocap calibrate`
+  std::optional<double> cx, cy;
+  void Add(CLI::App& app);
+  // The camera for an image of this size; `how` says where k came from.
+  Camera Make(int width, int height, std::string* how) const;
+};
+
+struct SkeletonFlags {
+  std::string skeleton_file;
+  std::optional<int> lengths_from_frame;  // §4.1: estimate from this frame (parallel body)
+  std::optional<double> height_m;
+  void Add(CLI::App& app);
+  Skeleton Make(const KeypointSequence& keypoints, std::string* how) const;
+};
+
+struct KeypointFlags {
+  std::string path;
+  std::string format = "auto";
+  std::string image_size;  // "WxH"
+  double min_confidence = 0.05;
+  double fps = 30.0;
+  double outside_tolerance_px = 0.0;
+  void Add(CLI::App& app, const std::string& positional_help);
+  KeypointSequence Read() const;
+};
+
+// Creates the output folder or says why it cannot.
+void MakeOutputDir(const std::string& dir);
+
+}  // namespace monocap::cli

@@ -1,0 +1,89 @@
+// monocap project MOTION.bvh -o OUTDIR [camera options]
+#include <iostream>
+#include <memory>
+
+#include "commands.h"
+#include "monocap/eval/experiments.h"
+#include "monocap/eval/virtual_camera.h"
+#include "monocap/io/keypoints_io.h"
+#include "monocap/io/poses_io.h"
+#include "monocap/io/skeleton_io.h"
+#include "options.h"
+
+namespace monocap::cli {
+namespace {
+
+struct ProjectFlags {
+  std::string bvh;
+  std::string out_dir;
+  VirtualCameraOptions camera;
+  double fps = 30.0;
+  int first = 0;
+  int count = -1;
+};
+
+void RunProject(const ProjectFlags& f) {
+  GroundTruthMotion m = LoadMocapMotion(f.bvh);
+  const int stride = std::max(1, static_cast<int>(std::lround(m.fps / f.fps)));
+  m = Subsample(m, stride);
+  if (f.first > 0 || f.count >= 0) {
+    const size_t begin = std::min<size_t>(f.first, m.world.size());
+    const size_t end = f.count < 0 ? m.world.size() : std::min(m.world.size(), begin + f.count);
+    m.world = std::vector<JointPositions>(m.world.begin() + begin, m.world.begin() + end);
+  }
+  const ProjectedMotion pm = ProjectMotion(m, f.camera);
+  MakeOutputDir(f.out_dir);
+  const std::filesystem::path dir(f.out_dir);
+  WriteKeypointsJson(dir / "keypoints.json", pm.keypoints);
+  WriteSkeletonFile(dir / "skeleton.json", pm.skeleton);
+  LiftResult truth;
+  truth.frames = pm.TruthFrames();
+  PosesMetadata meta;
+  meta.source = f.bvh;
+  meta.camera = pm.camera;
+  meta.skeleton = pm.skeleton;
+  meta.projection_model = "perspective";
+  meta.sign_policy = "truth";
+  meta.root_scale_mode = "truth";
+  meta.fps = m.fps;
+  meta.extra["ground_truth"] = true;
+  meta.extra["virtual_camera"] = {{"focal_px", f.camera.focal_px},
+                                  {"distance_m", f.camera.distance_m},
+                                  {"azimuth_deg", f.camera.azimuth_deg},
+                                  {"elevation_deg", f.camera.elevation_deg},
+                                  {"noise_px", f.camera.noise_px},
+                                  {"seed", f.camera.seed}};
+  WritePosesJson(dir / "truth.json", truth, meta);
+  std::cout << "projected " << pm.keypoints.frames.size() << " frames at " << m.fps
+            << " fps; wrote keypoints.json, truth.json, skeleton.json in " << f.out_dir << "\n";
+}
+
+}  // namespace
+
+void RegisterProjectCommand(CLI::App& app) {
+  auto f = std::make_shared<ProjectFlags>();
+  CLI::App* cmd = app.add_subcommand(
+      "project", "3D motion from a BVH through a virtual camera: keypoints plus 3D ground truth");
+  cmd->add_option("motion", f->bvh, "BVH motion (CMU or our own export)")->required();
+  cmd->add_option("-o,--out", f->out_dir, "Output folder")->required();
+  cmd->add_option("--focal-px", f->camera.focal_px, "Focal length, pixels")->capture_default_str();
+  cmd->add_option("--width", f->camera.width, "Image width")->capture_default_str();
+  cmd->add_option("--height", f->camera.height, "Image height")->capture_default_str();
+  cmd->add_option("--distance-m", f->camera.distance_m, "Camera to first-frame pelvis")
+      ->capture_default_str();
+  cmd->add_option("--azimuth-deg", f->camera.azimuth_deg,
+                  "0 = in front of the subject, positive toward the subject's left")
+      ->capture_default_str();
+  cmd->add_option("--elevation-deg", f->camera.elevation_deg, "Positive = above")
+      ->capture_default_str();
+  cmd->add_option("--noise-px", f->camera.noise_px, "2D Gaussian noise, pixels")
+      ->capture_default_str();
+  cmd->add_option("--seed", f->camera.seed, "Noise seed")->capture_default_str();
+  cmd->add_option("--fps", f->fps, "Output frame rate (the motion is subsampled)")
+      ->capture_default_str();
+  cmd->add_option("--first", f->first, "First output frame")->capture_default_str();
+  cmd->add_option("--count", f->count, "Number of output frames (default: all)");
+  cmd->callback([f] { RunProject(*f); });
+}
+
+}  // namespace monocap::cli
