@@ -12,3 +12,8 @@ target_compile_definitions(monocap_tests PRIVATE
 add_dependencies(monocap_tests monocap_cli)
 include(GoogleTest)
 gtest_discover_tests(monocap_tests DISCOVERY_TIMEOUT 60)
+
+# The installed package works for a program outside this tree.
+add_test(NAME InstalledPackageConsumer
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/consumer_test.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+set_tests_properties(InstalledPackageConsumer PROPERTIES TIMEOUT 600)

@@ -114,6 +114,7 @@ LiftingExperimentResult RunLiftingExperiment(const std::vector<std::filesystem::
         cam.azimuth_deg = az;
         cam.noise_px = noise;
         cam.seed = 1000 + static_cast<unsigned>(mi);
+        cam.drop_near_frames = true;
         projected.push_back(ProjectMotion(motions[mi], cam));
       }
       for (const LiftingConfig& config : o.configs) {
@@ -152,6 +153,7 @@ LiftingExperimentResult RunLiftingExperiment(const std::vector<std::filesystem::
           clamped += lifted.summary.clamped_joints;
           segments += static_cast<long>(lifted.frames.size()) * kNumSegments;
           row.frames += static_cast<int>(est.size());
+          row.dropped_frames += pm.dropped_frames;
           (void)rep;
         }
         const ErrorStats m = Summarise(mp), p = Summarise(pa);
@@ -235,7 +237,8 @@ nlohmann::json LiftingExperimentResult::ToJson() const {
                          {"motion_median_mpjpe_mm", r.motion_median_mpjpe_mm},
                          {"clamped_fraction", r.clamped_fraction},
                          {"motions", r.motions},
-                         {"frames", r.frames}});
+                         {"frames", r.frames},
+                         {"dropped_frames", r.dropped_frames}});
   return j;
 }
 
@@ -277,6 +280,7 @@ CalibrationExperimentResult RunCalibrationExperiment(const GroundTruthMotion& mo
   VirtualCameraOptions vc;
   vc.focal_px = o.focal_px;
   vc.distance_m = o.distance_m;
+  vc.drop_near_frames = true;
   const ProjectedMotion test = ProjectMotion(motion, vc);
   const Skeleton& sk = test.skeleton;
   Camera geometry = true_cam;  // only size and principal point are used by calibration
@@ -353,8 +357,8 @@ std::string CalibrationExperimentResult::ToMarkdown() const {
   o << "True k = " << true_k << " (f = " << Fixed(1 / true_k, 0) << " px). MPJPE: lifting "
     << std::filesystem::path(test_motion).filename().string()
     << " with true signs and true root depth, so only k differs.\n\n";
-  o << "| marking σ (px) | one frame: median |Δk|/k | 90th pct | cannot calibrate | MPJPE (mm) | "
-       "robust (100 frames): median |Δk|/k | reported σk/k | MPJPE (mm) |\n";
+  o << "| marking σ (px) | one frame: median error of k | 90th percentile | cannot calibrate | MPJPE (mm) | "
+       "robust (100 frames): median error of k | reported σ(k) / k | MPJPE (mm) |\n";
   o << "|---|---|---|---|---|---|---|---|\n";
   for (const auto& r : rows)
     o << "| " << Fixed(r.noise_px, 0) << " | " << Fixed(100 * r.single_k_median_rel_error) << "% | "

@@ -48,6 +48,7 @@ struct LiftingExperimentRow {
   double motion_median_mpjpe_mm = 0;  // median over motions of their mean MPJPE
   double clamped_fraction = 0;        // of segment estimates
   int motions = 0, frames = 0;
+  int dropped_frames = 0;  // nearer the camera than its minimum depth
 };
 
 struct LiftingExperimentResult {

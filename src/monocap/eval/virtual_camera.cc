@@ -19,6 +19,7 @@ std::string VirtualCameraOptions::Check() const {
       std::abs(elevation_deg) >= 90)
     return "azimuth must be finite and elevation within (-90, 90) degrees";
   if (!(noise_px >= 0 && std::isfinite(noise_px))) return "noise must be >= 0";
+  if (!(min_depth_m > 0)) return "minimum depth must be positive";
   return {};
 }
 
@@ -102,11 +103,22 @@ ProjectedMotion ProjectMotion(const GroundTruthMotion& motion, const VirtualCame
     std::array<Eigen::Vector2d, kNumJoints> image;
     KeypointFrame kf;
     kf.index = static_cast<int>(i);
+    bool too_near = false;
     for (int j = 0; j < kNumJoints; ++j) {
       cam[j] = out.camera_from_world * (motion.world[i][j] - out.camera_centre);
-      if (!(cam[j].z() > 0))
-        ThrowInputError(motion.source, ": frame ", i, ": joint ", JointName(j),
-                        " is behind the virtual camera");
+      if (!(cam[j].z() >= o.min_depth_m)) {
+        if (!o.drop_near_frames)
+          ThrowInputError(motion.source, ": frame ", i, ": joint ", JointName(j), " is ",
+                          cam[j].z(), " m in front of the virtual camera (less than ",
+                          o.min_depth_m, " m): the motion passes the camera; move it back");
+        too_near = true;
+      }
+    }
+    if (too_near) {
+      ++out.dropped_frames;
+      continue;
+    }
+    for (int j = 0; j < kNumJoints; ++j) {
       image[j] = out.camera.Project(cam[j]);
       Keypoint kp;
       kp.px = image[j];
@@ -122,6 +134,9 @@ ProjectedMotion ProjectMotion(const GroundTruthMotion& motion, const VirtualCame
     out.true_root_scales.push_back(out.camera.ScaleAtDepth(cam[kPelvis].z()));
     out.keypoints.frames.push_back(std::move(kf));
   }
+  if (out.keypoints.frames.empty())
+    ThrowInputError(motion.source, ": every frame is nearer the virtual camera than ",
+                    o.min_depth_m, " m");
   return out;
 }
 

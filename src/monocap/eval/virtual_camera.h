@@ -43,6 +43,10 @@ struct VirtualCameraOptions {
   double elevation_deg = 10.0;
   double noise_px = 0.0;
   unsigned seed = 1;
+  // Frames with a joint nearer than this to the camera (or behind it): an
+  // error naming the frame, or, with drop_near_frames, left out and counted.
+  double min_depth_m = 0.5;
+  bool drop_near_frames = false;
   std::string Check() const;
 };
 
@@ -56,6 +60,7 @@ struct ProjectedMotion {
   Skeleton skeleton;                          // mean segment lengths, metres
   Eigen::Matrix3d camera_from_world = Eigen::Matrix3d::Identity();
   Eigen::Vector3d camera_centre = Eigen::Vector3d::Zero();  // in world
+  int dropped_frames = 0;  // with drop_near_frames
   // The truth as lifted frames (image = noise-free pixels, exact dz, signs,
   // angles by IK), for writing truth.json in the poses.json format.
   std::vector<LiftedFrame> TruthFrames() const;

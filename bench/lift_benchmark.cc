@@ -1,0 +1,48 @@
+// Lifting throughput: poses (frames of 16 joints) per second, one core.
+// Run: build/bench/monocap_bench --benchmark_min_time=1
+// Reduce variance: an idle machine, `taskset -c 0`, the Release build.
+#include <memory>
+#include <random>
+
+#include <benchmark/benchmark.h>
+
+#include "monocap/eval/synthetic_motion.h"
+#include "monocap/eval/virtual_camera.h"
+#include "monocap/lifting/lifter.h"
+
+namespace monocap {
+namespace {
+
+const ProjectedMotion& Spiral() {
+  static const ProjectedMotion pm = [] {
+    VirtualCameraOptions vc;
+    vc.noise_px = 1.0;
+    return ProjectMotion(MakeArmSpiralMotion(), vc);
+  }();
+  return pm;
+}
+
+void BM_LiftSequence(benchmark::State& state, ProjectionModel model, const char* policy) {
+  const ProjectedMotion& pm = Spiral();
+  LiftOptions lo;
+  lo.model = model;
+  lo.root_scale = RootScaleMode::kFirstFrameAllSegments;
+  Lifter lifter(pm.skeleton, pm.camera, lo, MakeSignPolicy(policy));
+  for (auto _ : state) {
+    LiftResult r = lifter.LiftSequence(pm.keypoints);
+    benchmark::DoNotOptimize(r);
+  }
+  state.counters["poses_per_s"] = benchmark::Counter(
+      static_cast<double>(state.iterations() * pm.keypoints.frames.size()),
+      benchmark::Counter::kIsRate);
+}
+
+BENCHMARK_CAPTURE(BM_LiftSequence, perspective_continuity, ProjectionModel::kPerspective,
+                  "continuity")->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_LiftSequence, perspective_paper, ProjectionModel::kPerspective, "paper")
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_LiftSequence, orthographic_continuity, ProjectionModel::kScaledOrthographic,
+                  "continuity")->Unit(benchmark::kMillisecond);
+
+}  // namespace
+}  // namespace monocap
