@@ -23,6 +23,9 @@ include(GNUInstallDirs)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(CLI11 REQUIRED)
+set(MONOCAP_OPENCV_COMPONENTS core imgproc imgcodecs videoio video tracking highgui)
+find_package(OpenCV 4 REQUIRED COMPONENTS ${MONOCAP_OPENCV_COMPONENTS})
+set(MONOCAP_OPENCV_LIBS ${OpenCV_LIBS})
 
 add_subdirectory(src/monocap)
 
@@ -50,6 +53,7 @@ install(TARGETS monocap_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(DIRECTORY src/monocap DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}
         FILES_MATCHING PATTERN "*.h" PATTERN "exe" EXCLUDE)
 install(EXPORT monocapTargets NAMESPACE monocap:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/monocap)
+string(REPLACE ";" " " MONOCAP_OPENCV_COMPONENTS_STR "${MONOCAP_OPENCV_COMPONENTS}")
 configure_package_config_file(cmake/monocapConfig.cmake.in
   ${CMAKE_CURRENT_BINARY_DIR}/monocapConfig.cmake
   INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/monocap)

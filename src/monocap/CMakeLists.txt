@@ -1,7 +1,7 @@
 # One library, one module per folder. Sources: every *.cc of a module that is
 # not a test (*_test.cc) and not the CLI (exe/). Tests are collected by
 # ../../tests/CMakeLists.txt.
-set(MONOCAP_MODULES util skeleton camera kinematics lifting io eval)
+set(MONOCAP_MODULES util skeleton camera kinematics lifting io eval video render appearance tracking)
 set(MONOCAP_SOURCES)
 foreach(module ${MONOCAP_MODULES})
   file(GLOB module_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/*.cc)
@@ -14,7 +14,7 @@ add_library(monocap::monocap ALIAS monocap)
 target_include_directories(monocap PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/src>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_link_libraries(monocap PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json)
+target_link_libraries(monocap PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json ${MONOCAP_OPENCV_LIBS})
 target_compile_options(monocap PRIVATE -Wall -Wextra)
 
 file(GLOB cli_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/exe/*.cc)
