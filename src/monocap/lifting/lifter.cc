@@ -87,6 +87,57 @@ double RootScaleFromFrame(const KeypointFrame& frame, const Skeleton& skeleton,
   return num / den;
 }
 
+JointEstimate PlaceRootJoint(const Keypoint& pelvis, double root_scale, const Camera& camera) {
+  JointEstimate est;
+  est.valid = true;
+  est.image = pelvis.px;
+  est.confidence = pelvis.confidence;
+  est.scale = root_scale;
+  est.camera = camera.Backproject(pelvis.px, root_scale);
+  est.rule = "root";
+  return est;
+}
+
+DepthRoots ChildDepthRoots(const JointEstimate& parent, const Eigen::Vector2d& child_px,
+                           double length, const Camera& camera, ProjectionModel model,
+                           double root_scale) {
+  const Eigen::Vector2d puv = camera.Centre(parent.image), uv = camera.Centre(child_px);
+  return model == ProjectionModel::kScaledOrthographic
+             ? SolveChildDepthOrthographic(puv, uv, length, root_scale)
+             : SolveChildDepth(puv, parent.scale, uv, length, camera.k);
+}
+
+JointEstimate PlaceChildJoint(const JointEstimate& pe, const Keypoint& child,
+                              const DepthRoots& roots, int sign, double length,
+                              const Camera& camera, ProjectionModel model, double root_scale) {
+  JointEstimate est;
+  est.valid = true;
+  est.image = child.px;
+  est.confidence = child.confidence;
+  est.clamped = roots.clamped;
+  est.sign = roots.clamped ? 0 : (sign < 0 ? -1 : 1);
+  est.dz = roots.clamped ? roots.nearer : roots.ForSign(est.sign);
+  const Eigen::Vector2d uv = camera.Centre(child.px);
+  const bool ortho = model == ProjectionModel::kScaledOrthographic;
+  if (ortho) {
+    est.scale = root_scale;
+    est.camera = Eigen::Vector3d(root_scale * uv.x(), root_scale * uv.y(), pe.camera.z() + est.dz);
+  } else {
+    est.scale = pe.scale + camera.k * est.dz;
+    est.camera = camera.Backproject(child.px, est.scale);
+  }
+  if (est.clamped) {
+    // No point on the child's ray is L from the parent: keep the closest
+    // direction but the segment's true length, so that the 3D body stays
+    // a rigid skeleton (FK of the IK angles reproduces it exactly).
+    const Eigen::Vector3d d = est.camera - pe.camera;
+    if (d.norm() > 0) est.camera = pe.camera + length * d.normalized();
+    est.dz = est.camera.z() - pe.camera.z();
+    if (!ortho) est.scale = camera.ScaleAtDepth(est.camera.z());
+  }
+  return est;
+}
+
 Lifter::Lifter(Skeleton skeleton, Camera camera, LiftOptions options,
                std::unique_ptr<DepthSignPolicy> sign_policy)
     : skeleton_(std::move(skeleton)),
@@ -110,34 +161,23 @@ LiftedFrame Lifter::LiftFrame(const KeypointFrame& frame, double root_scale, int
   LiftedFrame out;
   out.index = frame.index;
   out.root_scale = root_scale;
-  const bool ortho = options_.model == ProjectionModel::kScaledOrthographic;
 
   for (int joint : DepthFirstJoints()) {
-    JointEstimate& est = out.joints[joint];
     const auto& kp = frame.joints[joint];
     if (!kp) continue;
-    est.image = kp->px;
-    est.confidence = kp->confidence;
-    const Eigen::Vector2d uv = camera_.Centre(kp->px);
     if (joint == kPelvis) {
-      est.valid = true;
-      est.scale = root_scale;
-      est.camera = camera_.Backproject(kp->px, root_scale);
-      est.rule = "root";
+      out.joints[joint] = PlaceRootJoint(*kp, root_scale, camera_);
       continue;
     }
-    const int parent = ParentJoint(joint);
-    const JointEstimate& pe = out.joints[parent];
+    const JointEstimate& pe = out.joints[ParentJoint(joint)];
     if (!pe.valid) continue;  // an ancestor is missing: the subtree cannot be placed
     const int seg = SegmentEndingAt(joint);
-    const Eigen::Vector2d puv = camera_.Centre(pe.image);
     const double length = skeleton_.Length(seg);
     SignQuery q;
     q.frame = position;
     q.frame_index = frame.index;
     q.segment = seg;
-    q.roots = ortho ? SolveChildDepthOrthographic(puv, uv, length, root_scale)
-                    : SolveChildDepth(puv, pe.scale, uv, length, camera_.k);
+    q.roots = ChildDepthRoots(pe, kp->px, length, camera_, options_.model, root_scale);
     q.history = &history_[seg];
     SignDecision d;
     if (q.roots.clamped) {
@@ -146,29 +186,10 @@ LiftedFrame Lifter::LiftFrame(const KeypointFrame& frame, double root_scale, int
     } else {
       d = policy_->Choose(q);
     }
-    est.valid = true;
-    est.dz = q.roots.clamped ? q.roots.nearer : q.roots.ForSign(d.sign);
-    est.sign = d.sign;
+    JointEstimate& est = out.joints[joint];
+    est = PlaceChildJoint(pe, *kp, q.roots, d.sign, length, camera_, options_.model, root_scale);
     est.rule = d.rule;
     est.margin = d.margin;
-    est.clamped = q.roots.clamped;
-    if (ortho) {
-      est.scale = root_scale;
-      est.camera = Eigen::Vector3d(root_scale * uv.x(), root_scale * uv.y(),
-                                   pe.camera.z() + est.dz);
-    } else {
-      est.scale = pe.scale + camera_.k * est.dz;
-      est.camera = camera_.Backproject(kp->px, est.scale);
-    }
-    if (est.clamped) {
-      // No point on the child's ray is L from the parent: keep the closest
-      // direction but the segment's true length, so that the 3D body stays
-      // a rigid skeleton (FK of the IK angles reproduces it exactly).
-      const Eigen::Vector3d d = est.camera - pe.camera;
-      if (d.norm() > 0) est.camera = pe.camera + length * d.normalized();
-      est.dz = est.camera.z() - pe.camera.z();
-      if (!ortho) est.scale = camera_.ScaleAtDepth(est.camera.z());
-    }
     auto& h = history_[seg];
     h.push_back(est.dz);
     if (h.size() > kHistoryLength) h.erase(h.begin());

@@ -86,6 +86,20 @@ struct LiftResult {
   LiftSummary summary;
 };
 
+// Places a child joint given its parent's estimate and the chosen root
+// (sign -1/+1; ignored when clamped): scale factor, camera position, dz; a
+// clamped child keeps the segment's length along the closest direction.
+// `root_scale` is used by the scaled-orthographic model only.
+JointEstimate PlaceChildJoint(const JointEstimate& parent, const Keypoint& child,
+                              const DepthRoots& roots, int sign, double length,
+                              const Camera& camera, ProjectionModel model, double root_scale);
+// The roots of Eq. 5 (or the orthographic model) for a child of `parent`.
+DepthRoots ChildDepthRoots(const JointEstimate& parent, const Eigen::Vector2d& child_px,
+                           double length, const Camera& camera, ProjectionModel model,
+                           double root_scale);
+// The root joint of a frame at a given scale factor.
+JointEstimate PlaceRootJoint(const Keypoint& pelvis, double root_scale, const Camera& camera);
+
 // Root scale of one frame as RootScaleMode kFirstFrameReference /
 // kFirstFrameAllSegments compute it. Throws InputError naming the frame when
 // the needed joints are missing or coincide.
