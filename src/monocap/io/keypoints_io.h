@@ -19,15 +19,19 @@
 namespace monocap {
 
 enum class KeypointFormat { kAuto, kMonocap, kOpenPose, kCoco };
-// "auto", "monocap", "openpose", "coco".
+// "auto", "monocap", "openpose", "coco". InputError listing the valid names
+// for anything else.
 KeypointFormat KeypointFormatFromName(const std::string& name);
+std::string KeypointFormatName(KeypointFormat format);
 
 struct KeypointReadOptions {
   KeypointFormat format = KeypointFormat::kAuto;
   // Joints with a lower confidence are treated as missing.
   double min_confidence = 0.05;
-  // Image size for formats that do not carry one (OpenPose); 0 = unknown,
-  // which is an error for OpenPose input.
+  // Image size for formats that do not carry one (OpenPose, COCO results,
+  // COCO annotations whose images lack width/height); 0 = unknown, which is
+  // an error for such input ("pass --image-size WxH"). Ignored when the file
+  // carries a size.
   int image_width = 0;
   int image_height = 0;
   // Frame rate for formats that do not carry one (OpenPose, COCO).
@@ -37,8 +41,16 @@ struct KeypointReadOptions {
   std::string Check() const;
 };
 
-// `path` is a file (own JSON or COCO JSON) or a folder (OpenPose per-frame
-// files *_keypoints.json, in frame-number order). kAuto looks at the content.
+// `path` is a file (own JSON, COCO JSON, or one OpenPose file) or a folder
+// (OpenPose per-frame files <name><frame number>_keypoints.json, in
+// frame-number order; other files are ignored). kAuto looks at the content:
+// a top-level array or an object with "annotations"/"images" is COCO, an
+// object with "frames"/"image_size" is ours, one with "people" is OpenPose.
+// Frames come out sorted by index. OpenPose and COCO keep, per frame, the
+// person with the largest bounding box of confident keypoints (COCO results:
+// the highest score) and map its points to our joints as docs/formats.md's
+// table says (derived joints take the minimum of their sources'
+// confidences). The options are checked first (Check()).
 KeypointSequence ReadKeypoints(const std::filesystem::path& path,
                                const KeypointReadOptions& options = {});
 
@@ -48,5 +60,21 @@ nlohmann::json KeypointsToJson(const KeypointSequence& sequence);
 // Parses the project's own format from JSON already read; `source` names it in messages.
 KeypointSequence KeypointsFromJson(const nlohmann::json& json, const std::string& source,
                                    const KeypointReadOptions& options = {});
+
+// The other formats from JSON already read. An OpenPose file is one frame
+// (`index`); COCO JSON is either form (a dataset object with "annotations",
+// or a results array).
+KeypointSequence CocoKeypointsFromJson(const nlohmann::json& json, const std::string& source,
+                                       const KeypointReadOptions& options = {});
+Keypoints2D OpenPoseFrameFromJson(const nlohmann::json& json, const std::string& source,
+                                  int index, int width, int height,
+                                  const KeypointReadOptions& options = {});
+
+// JSON parsing shared by the readers of io/. Malformed JSON, including a
+// number too large for a double, throws InputError
+// "<source>: malformed JSON at byte B (line L, column C), near <json path>: ...".
+nlohmann::json ParseJsonText(const std::string& text, const std::string& source);
+// ReadTextFile + ParseJsonText, with the path as the source.
+nlohmann::json ReadJsonFile(const std::filesystem::path& path);
 
 }  // namespace monocap

@@ -11,6 +11,23 @@
 // `camera` is in metres when the skeleton is metric (metadata.units = "m"),
 // else in the skeleton's relative units ("relative"). Files are written
 // atomically; `complete` false marks a run that stopped early.
+//
+// Details (docs/formats.md):
+// - A joint with "valid": false has null image, camera, scale, dz, margin and
+//   confidence, sign 0 and clamped false. A segment whose child joint is not
+//   valid has "euler_zyx_deg": null (read back as zero angles, as the lifter
+//   leaves them). Non-finite numbers are written as null.
+// - euler_zyx_deg are LiftedFrame::angles (alpha, beta, gamma) in degrees.
+// - Joints also carry "confidence" (from the 2D input); frames "root_scale".
+// - metadata: {"format": "monocap-poses", "format_version": 1, "units",
+//   "source", "fps", "complete", "projection_model", "sign_policy",
+//   "root_scale_mode", "camera": {"image_size": [W, H], "principal_point":
+//   [cx, cy], "focal_px": f, "k": k}, "skeleton": {"units", "lengths"} (a
+//   valid skeleton file), "num_frames", "summary": {LiftSummary}}, with
+//   PosesMetadata::extra merged in last (json::update, objects merged).
+// - The CSV writes shortest round-trip numbers (std::to_chars); an invalid
+//   joint has nine empty cells, a segment without angles three; clamped is
+//   0/1.
 #pragma once
 
 #include <filesystem>
@@ -54,6 +71,13 @@ struct PosesFile {
   nlohmann::json metadata_json;
   bool metric = false;
 };
+// Frames come out sorted by index; InputError "<source>: <place>: <what>"
+// (e.g. "poses.json: frames[2].joints.left_knee.camera: expected [X, Y, Z] of
+// finite numbers, got null") for malformed JSON, wrong types, missing fields
+// (frames, and per frame index and joints; per valid joint image, camera,
+// scale, dz, sign), unknown joint or segment names, non-finite numbers and a
+// negative or repeated frame index. A joint absent from a frame is invalid.
 PosesFile ReadPosesJson(const std::filesystem::path& path);
+PosesFile PosesFromJson(const nlohmann::json& json, const std::string& source);
 
 }  // namespace monocap

@@ -1,0 +1,116 @@
+#include "monocap/io/atomic_file.h"
+
+#include <algorithm>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include "monocap/util/error.h"
+#include "test_support.h"
+
+namespace monocap {
+namespace {
+
+namespace fs = std::filesystem;
+using ::testing::AllOf;
+using ::testing::HasSubstr;
+
+template <typename F>
+std::string ErrorOf(F&& f) {
+  try {
+    f();
+  } catch (const InputError& e) {
+    return e.what();
+  } catch (const std::exception& e) {
+    return std::string("<not an InputError: ") + e.what() + ">";
+  }
+  return "<no exception>";
+}
+
+// Names of the files in `dir`.
+std::vector<std::string> Listing(const fs::path& dir) {
+  std::vector<std::string> names;
+  for (const auto& entry : fs::directory_iterator(dir)) names.push_back(entry.path().filename());
+  std::sort(names.begin(), names.end());
+  return names;
+}
+
+class AtomicFileTest : public ::testing::Test {
+ protected:
+  void SetUp() override { dir_ = testing::MakeTempDir("monocap-atomic-file"); }
+  void TearDown() override { fs::remove_all(dir_); }
+  fs::path dir_;
+};
+
+TEST_F(AtomicFileTest, WritesAndReadsBack) {
+  const fs::path path = dir_ / "out.txt";
+  WriteFileAtomically(path, "hello\nworld\n");
+  EXPECT_EQ(ReadTextFile(path), "hello\nworld\n");
+  EXPECT_EQ(Listing(dir_), std::vector<std::string>{"out.txt"}) << "no temporary file left";
+}
+
+TEST_F(AtomicFileTest, OverwritesAndKeepsBinaryContents) {
+  const fs::path path = dir_ / "data.bin";
+  WriteFileAtomically(path, std::string(10000, 'x'));
+  const std::string binary("a\0b\r\n\xff", 6);
+  WriteFileAtomically(path, binary);
+  EXPECT_EQ(ReadTextFile(path), binary);
+  WriteFileAtomically(path, "");
+  EXPECT_EQ(ReadTextFile(path), "");
+  EXPECT_EQ(fs::file_size(path), 0u);
+  EXPECT_EQ(Listing(dir_), std::vector<std::string>{"data.bin"});
+}
+
+TEST_F(AtomicFileTest, RelativePathInCurrentFolder) {
+  const fs::path old = fs::current_path();
+  fs::current_path(dir_);
+  WriteFileAtomically("relative.txt", "r");
+  fs::current_path(old);
+  EXPECT_EQ(ReadTextFile(dir_ / "relative.txt"), "r");
+}
+
+TEST_F(AtomicFileTest, ErrorMissingFolderNamesPathAndLeavesNothing) {
+  const fs::path path = dir_ / "no_such_folder" / "out.json";
+  EXPECT_THAT(ErrorOf([&] { WriteFileAtomically(path, "x"); }),
+              AllOf(HasSubstr(path.string()), HasSubstr("does not exist")));
+  EXPECT_TRUE(Listing(dir_).empty());
+}
+
+TEST_F(AtomicFileTest, ErrorTargetIsAFolder) {
+  const fs::path path = dir_ / "folder";
+  fs::create_directory(path);
+  EXPECT_THAT(ErrorOf([&] { WriteFileAtomically(path, "x"); }),
+              AllOf(HasSubstr(path.string()), HasSubstr("is a folder")));
+  EXPECT_EQ(Listing(dir_), std::vector<std::string>{"folder"});
+}
+
+TEST_F(AtomicFileTest, ErrorReadMissingOrFolder) {
+  EXPECT_THAT(ErrorOf([&] { ReadTextFile(dir_ / "missing.txt"); }),
+              AllOf(HasSubstr("missing.txt"), HasSubstr("no such file")));
+  EXPECT_THAT(ErrorOf([&] { ReadTextFile(dir_); }),
+              AllOf(HasSubstr(dir_.string()), HasSubstr("folder")));
+}
+
+TEST_F(AtomicFileTest, ConcurrentWritersNeverInterleave) {
+  const fs::path path = dir_ / "shared.txt";
+  std::vector<std::string> contents;
+  for (int t = 0; t < 4; ++t) contents.push_back(std::string(200000, static_cast<char>('a' + t)));
+  std::vector<std::thread> threads;
+  for (int t = 0; t < 4; ++t)
+    threads.emplace_back([&, t] {
+      for (int i = 0; i < 5; ++i) WriteFileAtomically(path, contents[t]);
+    });
+  for (auto& thread : threads) thread.join();
+  const std::string final_contents = ReadTextFile(path);
+  EXPECT_NE(std::find(contents.begin(), contents.end(), final_contents), contents.end())
+      << "the file is not one writer's whole contents (" << final_contents.size() << " bytes)";
+  EXPECT_EQ(Listing(dir_), std::vector<std::string>{"shared.txt"});
+}
+
+}  // namespace
+}  // namespace monocap

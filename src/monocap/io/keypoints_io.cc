@@ -1,0 +1,981 @@
+#include "monocap/io/keypoints_io.h"
+
+#include <algorithm>
+#include <charconv>
+#include <climits>
+#include <cmath>
+#include <map>
+#include <optional>
+#include <string_view>
+#include <system_error>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "monocap/io/atomic_file.h"
+#include "monocap/util/error.h"
+
+namespace monocap {
+namespace {
+
+namespace fs = std::filesystem;
+using json = nlohmann::json;
+using internal::StrCat;
+
+// ---------------------------------------------------------------------------
+// Messages.
+
+// A JSON value as it would appear in the file, shortened for messages.
+std::string Describe(const json& value) {
+  std::string text = value.dump(-1, ' ', false, json::error_handler_t::replace);
+  if (text.size() > 80) text = text.substr(0, 77) + "...";
+  return text;
+}
+
+// Throws "<source>: <place>: <what>" (no place when empty).
+template <typename... Args>
+[[noreturn]] void Fail(const std::string& source, const std::string& place,
+                       const Args&... what) {
+  if (place.empty()) ThrowInputError(source, ": ", what...);
+  ThrowInputError(source, ": ", place, ": ", what...);
+}
+
+std::string ValidJointNames() {
+  std::string names;
+  for (int j = 0; j < kNumJoints; ++j) {
+    if (j > 0) names += ", ";
+    names += JointName(j);
+  }
+  return names;
+}
+
+// ---------------------------------------------------------------------------
+// JSON parsing that remembers where it is: a SAX handler forwarding to
+// nlohmann's DOM builder while keeping the path of the value being parsed.
+
+class PathTrackingSax {
+ public:
+  using number_integer_t = json::number_integer_t;
+  using number_unsigned_t = json::number_unsigned_t;
+  using number_float_t = json::number_float_t;
+  using string_t = json::string_t;
+  using binary_t = json::binary_t;
+
+  explicit PathTrackingSax(json& root) : dom_(root, /*allow_exceptions=*/true) {}
+
+  bool null() { return Value() && dom_.null(); }
+  bool boolean(bool value) { return Value() && dom_.boolean(value); }
+  bool number_integer(number_integer_t value) { return Value() && dom_.number_integer(value); }
+  bool number_unsigned(number_unsigned_t value) {
+    return Value() && dom_.number_unsigned(value);
+  }
+  bool number_float(number_float_t value, const string_t& text) {
+    return Value() && dom_.number_float(value, text);
+  }
+  bool string(string_t& value) { return Value() && dom_.string(value); }
+  bool binary(binary_t& value) { return Value() && dom_.binary(value); }
+  bool start_object(std::size_t size) {
+    Value();
+    stack_.push_back({false, -1, {}});
+    return dom_.start_object(size);
+  }
+  bool key(string_t& key) {
+    stack_.back().key = key;
+    return dom_.key(key);
+  }
+  bool end_object() {
+    stack_.pop_back();
+    return dom_.end_object();
+  }
+  bool start_array(std::size_t size) {
+    Value();
+    stack_.push_back({true, -1, {}});
+    return dom_.start_array(size);
+  }
+  bool end_array() {
+    stack_.pop_back();
+    return dom_.end_array();
+  }
+  template <class Exception>
+  bool parse_error(std::size_t position, const std::string& /*token*/,
+                   const Exception& error) {
+    failed_ = true;
+    error_position_ = position;
+    error_id_ = error.id;
+    error_text_ = error.what();
+    // Drop nlohmann's "[json.exception.parse_error.101] " prefix.
+    if (!error_text_.empty() && error_text_[0] == '[') {
+      const size_t close = error_text_.find("] ");
+      if (close != std::string::npos) error_text_ = error_text_.substr(close + 2);
+    }
+    error_path_ = Path();
+    return false;
+  }
+
+  bool failed() const { return failed_; }
+  std::size_t error_position() const { return error_position_; }
+  int error_id() const { return error_id_; }
+  const std::string& error_text() const { return error_text_; }
+  const std::string& error_path() const { return error_path_; }
+
+ private:
+  struct Level {
+    bool is_array = false;
+    long index = -1;  // last element started (arrays)
+    std::string key;  // last key seen (objects)
+  };
+
+  bool Value() {
+    if (!stack_.empty() && stack_.back().is_array) ++stack_.back().index;
+    return true;
+  }
+
+  // The path of the value being parsed when the error happened: in the
+  // innermost array, the element after the last one started.
+  std::string Path() const {
+    std::string path;
+    for (size_t i = 0; i < stack_.size(); ++i) {
+      const Level& level = stack_[i];
+      if (level.is_array) {
+        path += StrCat("[", i + 1 == stack_.size() ? level.index + 1 : level.index, "]");
+      } else if (!level.key.empty()) {
+        if (!path.empty()) path += ".";
+        path += level.key;
+      }
+    }
+    return path.empty() ? "the top level" : path;
+  }
+
+  nlohmann::detail::json_sax_dom_parser<json> dom_;
+  std::vector<Level> stack_;
+  bool failed_ = false;
+  std::size_t error_position_ = 0;
+  int error_id_ = 0;
+  std::string error_text_;
+  std::string error_path_;
+};
+
+// ---------------------------------------------------------------------------
+// Value helpers.
+
+bool IsFiniteNumber(const json& value) {
+  return value.is_number() && std::isfinite(value.get<double>());
+}
+
+// An integer-valued JSON number (1 or 1.0) that fits a long long.
+std::optional<long long> AsInteger(const json& value) {
+  if (value.is_number_integer() && !value.is_number_unsigned()) return value.get<long long>();
+  if (value.is_number_unsigned()) {
+    const auto u = value.get<unsigned long long>();
+    if (u <= static_cast<unsigned long long>(LLONG_MAX)) return static_cast<long long>(u);
+    return std::nullopt;
+  }
+  if (value.is_number_float()) {
+    const double d = value.get<double>();
+    if (std::isfinite(d) && std::floor(d) == d && std::fabs(d) < 9e18)
+      return static_cast<long long>(d);
+  }
+  return std::nullopt;
+}
+
+// [W, H] of two positive integers.
+void ParseImageSize(const json& value, const std::string& source, const std::string& place,
+                    int* width, int* height) {
+  const auto bad = [&] {
+    Fail(source, place, "expected [width, height] of two positive integers (pixels), got ",
+         Describe(value));
+  };
+  if (!value.is_array() || value.size() != 2) bad();
+  const auto w = AsInteger(value[0]);
+  const auto h = AsInteger(value[1]);
+  if (!w || !h || *w <= 0 || *h <= 0 || *w > INT_MAX || *h > INT_MAX) bad();
+  *width = static_cast<int>(*w);
+  *height = static_cast<int>(*h);
+}
+
+// Throws when `point` lies outside the width x height image by more than the
+// tolerance.
+void CheckInsideImage(const Keypoint& point, int width, int height, double tolerance,
+                      const std::string& source, const std::string& place, int frame_index,
+                      std::string_view joint) {
+  const double x = point.px.x();
+  const double y = point.px.y();
+  if (x < -tolerance || x > width + tolerance || y < -tolerance || y > height + tolerance)
+    Fail(source, place, "frame ", frame_index, ", joint ", joint, ": point (", x, ", ", y,
+         ") lies outside the ", width, "x", height, " image by more than ", tolerance,
+         " px (allowed: x in [0, ", width, "], y in [0, ", height, "])");
+}
+
+void CheckFramesInsideImage(const KeypointFrame& frame, int width, int height,
+                            double tolerance, const std::string& source,
+                            const std::string& place) {
+  for (int j = 0; j < kNumJoints; ++j)
+    if (frame.joints[j])
+      CheckInsideImage(*frame.joints[j], width, height, tolerance, source, place, frame.index,
+                       JointName(j));
+}
+
+// Sorts by index; throws on a repeated index (`places` names each frame's
+// origin in the input, parallel to `frames`).
+void SortFrames(std::vector<KeypointFrame>* frames, std::vector<std::string>* places,
+                const std::string& source) {
+  std::vector<size_t> order(frames->size());
+  for (size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::stable_sort(order.begin(), order.end(),
+                   [&](size_t a, size_t b) { return (*frames)[a].index < (*frames)[b].index; });
+  for (size_t i = 1; i < order.size(); ++i) {
+    const KeypointFrame& previous = (*frames)[order[i - 1]];
+    const KeypointFrame& current = (*frames)[order[i]];
+    if (previous.index == current.index) {
+      const size_t first = std::min(order[i - 1], order[i]);
+      const size_t second = std::max(order[i - 1], order[i]);
+      Fail(source, (*places)[second], "frame index ", current.index, " repeats ",
+           (*places)[first], "; every frame index must be unique");
+    }
+  }
+  std::vector<KeypointFrame> sorted;
+  std::vector<std::string> sorted_places;
+  sorted.reserve(order.size());
+  for (size_t i : order) {
+    sorted.push_back(std::move((*frames)[i]));
+    sorted_places.push_back(std::move((*places)[i]));
+  }
+  *frames = std::move(sorted);
+  *places = std::move(sorted_places);
+}
+
+// ---------------------------------------------------------------------------
+// Detector layouts (OpenPose BODY_25 and COCO-18, COCO-17) and their mapping
+// to our 16 joints (docs/formats.md).
+
+struct BodyLayout {
+  std::string_view name;
+  int num_points;
+  const std::string_view* point_names;
+  // Indices of the points we use; -1 when the layout lacks the point.
+  int nose, neck, r_shoulder, r_elbow, r_wrist, l_shoulder, l_elbow, l_wrist, mid_hip, r_hip,
+      r_knee, r_ankle, l_hip, l_knee, l_ankle, r_eye, l_eye, r_ear, l_ear;
+};
+
+constexpr std::string_view kBody25Names[25] = {
+    "Nose",   "Neck",   "RShoulder", "RElbow",   "RWrist",    "LShoulder", "LElbow",
+    "LWrist", "MidHip", "RHip",      "RKnee",    "RAnkle",    "LHip",      "LKnee",
+    "LAnkle", "REye",   "LEye",      "REar",     "LEar",      "LBigToe",   "LSmallToe",
+    "LHeel",  "RBigToe", "RSmallToe", "RHeel"};
+constexpr std::string_view kCoco18Names[18] = {
+    "Nose", "Neck",  "RShoulder", "RElbow", "RWrist", "LShoulder", "LElbow", "LWrist", "RHip",
+    "RKnee", "RAnkle", "LHip",    "LKnee",  "LAnkle", "REye",      "LEye",   "REar",   "LEar"};
+constexpr std::string_view kCoco17Names[17] = {
+    "nose",       "left_eye",    "right_eye",      "left_ear",        "right_ear",
+    "left_shoulder", "right_shoulder", "left_elbow", "right_elbow", "left_wrist",
+    "right_wrist", "left_hip",   "right_hip",      "left_knee",       "right_knee",
+    "left_ankle", "right_ankle"};
+
+//                                                 nose neck rsh rel rwr lsh lel lwr mhip rhip rkn rank lhip lkn lank reye leye rear lear
+constexpr BodyLayout kBody25{"BODY_25", 25, kBody25Names, 0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17, 18};
+constexpr BodyLayout kCoco18{"COCO-18", 18, kCoco18Names, 0, 1, 2, 3, 4, 5, 6, 7, -1, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17};
+constexpr BodyLayout kCoco17{"COCO-17", 17, kCoco17Names, 0, -1, 6, 8, 10, 5, 7, 9, -1, 12, 14, 16, 11, 13, 15, 2, 1, 4, 3};
+
+using SourcePoints = std::vector<std::optional<Keypoint>>;
+
+// How a layout's (x, y, third value) triples are read.
+enum class TripleKind {
+  kConfidence,  // OpenPose, COCO results: (0, 0, 0) or c < min_confidence = missing
+  kVisibility,  // COCO annotations: v in {0, 1, 2}, v = 0 missing, else confidence 1
+};
+
+SourcePoints ParseTriples(const json& values, const BodyLayout& layout, TripleKind kind,
+                          double min_confidence, const std::string& source,
+                          const std::string& place) {
+  SourcePoints points(layout.num_points);
+  for (size_t i = 0; i < values.size(); ++i)
+    if (!IsFiniteNumber(values[i]))
+      Fail(source, StrCat(place, "[", i, "]"), "expected a finite number (",
+           layout.point_names[i / 3], " ", "xyc"[i % 3], "), got ", Describe(values[i]));
+  for (int p = 0; p < layout.num_points; ++p) {
+    const double x = values[3 * p].get<double>();
+    const double y = values[3 * p + 1].get<double>();
+    const double c = values[3 * p + 2].get<double>();
+    if (kind == TripleKind::kVisibility) {
+      if (c != 0 && c != 1 && c != 2)
+        Fail(source, StrCat(place, "[", 3 * p + 2, "]"), "expected a visibility 0, 1 or 2 (",
+             layout.point_names[p], "), got ", Describe(values[3 * p + 2]));
+      if (c == 0) continue;
+      points[p] = Keypoint{Eigen::Vector2d(x, y), 1.0};
+    } else {
+      if ((x == 0 && y == 0 && c == 0) || c < min_confidence) continue;
+      points[p] = Keypoint{Eigen::Vector2d(x, y), c};
+    }
+  }
+  return points;
+}
+
+// Area of the bounding box of the present points; -1 when none is present.
+// Ties between people are broken by the number of points, then input order.
+std::pair<double, int> BoundingBoxSize(const SourcePoints& points) {
+  Eigen::Vector2d lo(INFINITY, INFINITY), hi(-INFINITY, -INFINITY);
+  int count = 0;
+  for (const auto& p : points) {
+    if (!p) continue;
+    lo = lo.cwiseMin(p->px);
+    hi = hi.cwiseMax(p->px);
+    ++count;
+  }
+  if (count == 0) return {-1.0, 0};
+  return {(hi - lo).prod(), count};
+}
+
+std::optional<Keypoint> Midpoint(const std::optional<Keypoint>& a,
+                                 const std::optional<Keypoint>& b) {
+  if (!a || !b) return std::nullopt;
+  return Keypoint{0.5 * (a->px + b->px), std::min(a->confidence, b->confidence)};
+}
+
+// Table 2: the chest lies L1 / (L1 + L2) = 20/54 of the way from the pelvis
+// to the neck base.
+double ChestFraction() {
+  const auto& l = DefaultRelativeLengths();
+  return l[kLowerTorso] / (l[kLowerTorso] + l[kUpperTorso]);
+}
+
+Keypoints2D MapToOurJoints(const BodyLayout& layout, const SourcePoints& points) {
+  const auto get = [&](int i) -> std::optional<Keypoint> {
+    return i < 0 ? std::nullopt : points[i];
+  };
+  Keypoints2D out;
+  out[kRightShoulder] = get(layout.r_shoulder);
+  out[kRightElbow] = get(layout.r_elbow);
+  out[kRightWrist] = get(layout.r_wrist);
+  out[kLeftShoulder] = get(layout.l_shoulder);
+  out[kLeftElbow] = get(layout.l_elbow);
+  out[kLeftWrist] = get(layout.l_wrist);
+  out[kRightHip] = get(layout.r_hip);
+  out[kRightKnee] = get(layout.r_knee);
+  out[kRightAnkle] = get(layout.r_ankle);
+  out[kLeftHip] = get(layout.l_hip);
+  out[kLeftKnee] = get(layout.l_knee);
+  out[kLeftAnkle] = get(layout.l_ankle);
+  out[kPelvis] = layout.mid_hip >= 0 ? get(layout.mid_hip)
+                                     : Midpoint(get(layout.r_hip), get(layout.l_hip));
+  out[kNeckBase] = layout.neck >= 0 ? get(layout.neck)
+                                    : Midpoint(get(layout.r_shoulder), get(layout.l_shoulder));
+  if (out[kPelvis] && out[kNeckBase]) {
+    const double t = ChestFraction();
+    out[kChest] = Keypoint{(1 - t) * out[kPelvis]->px + t * out[kNeckBase]->px,
+                           std::min(out[kPelvis]->confidence, out[kNeckBase]->confidence)};
+  }
+  if (auto ears = Midpoint(get(layout.r_ear), get(layout.l_ear))) {
+    out[kHead] = ears;
+  } else if (auto nose = get(layout.nose)) {
+    out[kHead] = nose;
+  } else {
+    out[kHead] = Midpoint(get(layout.r_eye), get(layout.l_eye));
+  }
+  return out;
+}
+
+// Checks the keypoints array of a COCO record: 51 numbers.
+const json& CocoKeypointsArray(const json& record, const std::string& source,
+                               const std::string& place) {
+  const auto it = record.find("keypoints");
+  if (it == record.end())
+    Fail(source, place + ".keypoints", "missing; expected 51 numbers (17 x, y, v triples)");
+  if (!it->is_array() || it->size() != 51)
+    Fail(source, place + ".keypoints", "expected 51 numbers (17 x, y, v triples), got ",
+         it->is_array() ? StrCat(it->size(), " values") : Describe(*it));
+  return *it;
+}
+
+// An image id: an integer or a string; returns its key for maps.
+std::string ImageIdKey(const json& value, const std::string& source, const std::string& place) {
+  if (AsInteger(value)) return StrCat(*AsInteger(value));
+  if (value.is_string()) return "\"" + value.get<std::string>() + "\"";
+  Fail(source, place, "expected an image id (an integer or a string), got ", Describe(value));
+}
+
+// Frame index per image: the image id when every id is an integer (negative
+// ids are errors), else the position in `ordered_ids`.
+std::vector<int> FrameIndicesForImages(const std::vector<json>& ordered_ids,
+                                       const std::vector<std::string>& places,
+                                       const std::string& source) {
+  bool all_integers = true;
+  for (const json& id : ordered_ids) all_integers &= AsInteger(id).has_value();
+  std::vector<int> indices(ordered_ids.size());
+  for (size_t i = 0; i < ordered_ids.size(); ++i) {
+    if (!all_integers) {
+      indices[i] = static_cast<int>(i);
+      continue;
+    }
+    const long long id = *AsInteger(ordered_ids[i]);
+    if (id < 0 || id > INT_MAX)
+      Fail(source, places[i], "image id ", id,
+           " cannot be a frame index; expected a non-negative integer");
+    indices[i] = static_cast<int>(id);
+  }
+  return indices;
+}
+
+KeypointSequence CocoDatasetFromJson(const json& root, const std::string& source,
+                                     const KeypointReadOptions& options) {
+  KeypointSequence sequence;
+  sequence.source = source;
+  sequence.fps = options.fps;
+  const auto annotations = root.find("annotations");
+  if (annotations == root.end())
+    Fail(source, "annotations", "missing; expected the COCO \"annotations\" array");
+  if (!annotations->is_array())
+    Fail(source, "annotations", "expected an array of annotations, got ",
+         Describe(*annotations));
+
+  // Images, in the order listed (or of first appearance in the annotations).
+  std::vector<json> ids;
+  std::vector<std::string> id_places;
+  std::map<std::string, size_t> slot_of_id;
+  std::optional<std::pair<int, int>> size;
+  std::string size_place;
+  const auto images = root.find("images");
+  const bool has_images = images != root.end();
+  if (has_images) {
+    if (!images->is_array())
+      Fail(source, "images", "expected an array of images, got ", Describe(*images));
+    for (size_t i = 0; i < images->size(); ++i) {
+      const json& image = (*images)[i];
+      const std::string place = StrCat("images[", i, "]");
+      if (!image.is_object())
+        Fail(source, place, "expected an image object {\"id\", \"width\", \"height\"}, got ",
+             Describe(image));
+      const auto id = image.find("id");
+      if (id == image.end()) Fail(source, place + ".id", "missing; every image needs an id");
+      const std::string key = ImageIdKey(*id, source, place + ".id");
+      if (const auto seen = slot_of_id.find(key); seen != slot_of_id.end())
+        Fail(source, place + ".id", "image id ", Describe(*id), " repeats ",
+             id_places[seen->second]);
+      slot_of_id[key] = ids.size();
+      ids.push_back(*id);
+      id_places.push_back(place + ".id");
+      const bool has_w = image.contains("width"), has_h = image.contains("height");
+      if (has_w || has_h) {
+        int w = 0, h = 0;
+        const json pair = json::array({has_w ? image["width"] : json(nullptr),
+                                       has_h ? image["height"] : json(nullptr)});
+        ParseImageSize(pair, source, place + ".width/height", &w, &h);
+        if (size && (size->first != w || size->second != h))
+          Fail(source, place, "image size ", w, "x", h, " differs from ", size_place, "'s ",
+               size->first, "x", size->second, "; all images must have the same size");
+        if (!size) {
+          size = std::make_pair(w, h);
+          size_place = place;
+        }
+      }
+    }
+  }
+
+  // The chosen annotation per image: the person with the largest bounding box.
+  struct Choice {
+    SourcePoints points;
+    std::pair<double, int> box{-2.0, 0};
+    std::string place;
+  };
+  std::vector<Choice> choices(ids.size());
+  for (size_t i = 0; i < annotations->size(); ++i) {
+    const json& annotation = (*annotations)[i];
+    const std::string place = StrCat("annotations[", i, "]");
+    if (!annotation.is_object())
+      Fail(source, place, "expected an annotation object {\"image_id\", \"keypoints\"}, got ",
+           Describe(annotation));
+    const auto image_id = annotation.find("image_id");
+    if (image_id == annotation.end())
+      Fail(source, place + ".image_id", "missing; every annotation needs an image_id");
+    const std::string key = ImageIdKey(*image_id, source, place + ".image_id");
+    auto slot = slot_of_id.find(key);
+    if (slot == slot_of_id.end()) {
+      if (has_images)
+        Fail(source, place + ".image_id", "image ", Describe(*image_id),
+             " is not in the images list");
+      slot = slot_of_id.emplace(key, ids.size()).first;
+      ids.push_back(*image_id);
+      id_places.push_back(place + ".image_id");
+      choices.emplace_back();
+    }
+    if (const auto crowd = annotation.find("iscrowd");
+        crowd != annotation.end() && AsInteger(*crowd) == 1)
+      continue;  // crowd regions carry no single person
+    const json& values = CocoKeypointsArray(annotation, source, place);
+    SourcePoints points = ParseTriples(values, kCoco17, TripleKind::kVisibility,
+                                       options.min_confidence, source, place + ".keypoints");
+    const auto box = BoundingBoxSize(points);
+    Choice& choice = choices[slot->second];
+    if (box > choice.box) choice = Choice{std::move(points), box, place};
+  }
+
+  if (size) {
+    sequence.width = size->first;
+    sequence.height = size->second;
+  } else if (options.image_width > 0) {
+    sequence.width = options.image_width;
+    sequence.height = options.image_height;
+  } else {
+    Fail(source, "images",
+         "no image carries width and height; pass the image size with --image-size WxH");
+  }
+
+  const std::vector<int> indices = FrameIndicesForImages(ids, id_places, source);
+  std::vector<std::string> places;
+  for (size_t i = 0; i < ids.size(); ++i) {
+    KeypointFrame frame;
+    frame.index = indices[i];
+    if (!choices[i].points.empty()) {
+      frame.joints = MapToOurJoints(kCoco17, choices[i].points);
+      CheckFramesInsideImage(frame, sequence.width, sequence.height,
+                             options.outside_tolerance_px, source, choices[i].place);
+    }
+    sequence.frames.push_back(std::move(frame));
+    places.push_back(id_places[i]);
+  }
+  SortFrames(&sequence.frames, &places, source);
+  return sequence;
+}
+
+KeypointSequence CocoResultsFromJson(const json& root, const std::string& source,
+                                     const KeypointReadOptions& options) {
+  KeypointSequence sequence;
+  sequence.source = source;
+  sequence.fps = options.fps;
+  if (options.image_width <= 0)
+    Fail(source, "",
+         "COCO results carry no image size; pass the image size with --image-size WxH");
+  sequence.width = options.image_width;
+  sequence.height = options.image_height;
+
+  struct Choice {
+    SourcePoints points;
+    double score = -INFINITY;
+    std::string place;
+  };
+  std::vector<json> ids;
+  std::vector<std::string> id_places;
+  std::map<std::string, size_t> slot_of_id;
+  std::vector<Choice> choices;
+  for (size_t i = 0; i < root.size(); ++i) {
+    const json& result = root[i];
+    const std::string place = StrCat("[", i, "]");
+    if (!result.is_object())
+      Fail(source, place,
+           "expected a result object {\"image_id\", \"keypoints\", \"score\"}, got ",
+           Describe(result));
+    const auto image_id = result.find("image_id");
+    if (image_id == result.end())
+      Fail(source, place + ".image_id", "missing; every result needs an image_id");
+    const std::string key = ImageIdKey(*image_id, source, place + ".image_id");
+    const auto score = result.find("score");
+    if (score == result.end())
+      Fail(source, place + ".score", "missing; every result needs a score");
+    if (!IsFiniteNumber(*score))
+      Fail(source, place + ".score", "expected a finite number, got ", Describe(*score));
+    const json& values = CocoKeypointsArray(result, source, place);
+    SourcePoints points = ParseTriples(values, kCoco17, TripleKind::kConfidence,
+                                       options.min_confidence, source, place + ".keypoints");
+    auto slot = slot_of_id.find(key);
+    if (slot == slot_of_id.end()) {
+      slot = slot_of_id.emplace(key, ids.size()).first;
+      ids.push_back(*image_id);
+      id_places.push_back(place + ".image_id");
+      choices.emplace_back();
+    }
+    Choice& choice = choices[slot->second];
+    if (score->get<double>() > choice.score)
+      choice = Choice{std::move(points), score->get<double>(), place};
+  }
+
+  const std::vector<int> indices = FrameIndicesForImages(ids, id_places, source);
+  std::vector<std::string> places;
+  for (size_t i = 0; i < ids.size(); ++i) {
+    KeypointFrame frame;
+    frame.index = indices[i];
+    frame.joints = MapToOurJoints(kCoco17, choices[i].points);
+    CheckFramesInsideImage(frame, sequence.width, sequence.height, options.outside_tolerance_px,
+                           source, choices[i].place);
+    sequence.frames.push_back(std::move(frame));
+    places.push_back(id_places[i]);
+  }
+  SortFrames(&sequence.frames, &places, source);
+  return sequence;
+}
+
+// ---------------------------------------------------------------------------
+// OpenPose folders.
+
+constexpr std::string_view kOpenPoseSuffix = "_keypoints.json";
+
+// The frame number of an OpenPose file name "<anything><digits>_keypoints.json"
+// (the digits right before the suffix); nullopt when the name does not match.
+std::optional<long long> OpenPoseFrameNumber(const std::string& name) {
+  if (name.size() <= kOpenPoseSuffix.size() || !name.ends_with(kOpenPoseSuffix))
+    return std::nullopt;
+  const std::string_view stem(name.data(), name.size() - kOpenPoseSuffix.size());
+  size_t begin = stem.size();
+  while (begin > 0 && stem[begin - 1] >= '0' && stem[begin - 1] <= '9') --begin;
+  if (begin == stem.size()) return std::nullopt;
+  std::string_view digits = stem.substr(begin);
+  while (digits.size() > 1 && digits.front() == '0') digits.remove_prefix(1);
+  if (digits.size() > 18) return LLONG_MAX;
+  long long number = 0;
+  std::from_chars(digits.data(), digits.data() + digits.size(), number);
+  return number;
+}
+
+void RequireImageSize(const KeypointReadOptions& options, const std::string& source) {
+  if (options.image_width <= 0 || options.image_height <= 0)
+    Fail(source, "",
+         "OpenPose files carry no image size; pass the image size with --image-size WxH "
+         "(e.g. --image-size 1920x1080)");
+}
+
+KeypointSequence ReadOpenPoseFolder(const fs::path& folder, const KeypointReadOptions& options) {
+  const std::string source = folder.string();
+  struct Entry {
+    long long number;
+    fs::path path;
+  };
+  std::vector<Entry> entries;
+  std::error_code ec;
+  fs::directory_iterator it(folder, ec);
+  if (ec) Fail(source, "", "cannot list the folder: ", ec.message());
+  for (const fs::directory_entry& entry : it) {
+    std::error_code type_ec;
+    if (!entry.is_regular_file(type_ec)) continue;
+    const std::string name = entry.path().filename().string();
+    const auto number = OpenPoseFrameNumber(name);
+    if (!number) continue;  // not an OpenPose file: ignored
+    if (*number > INT_MAX)
+      Fail(entry.path().string(), "", "the frame number in the file name is too large");
+    entries.push_back({*number, entry.path()});
+  }
+  if (entries.empty())
+    Fail(source, "",
+         "no OpenPose files in this folder; expected files named "
+         "<name>_<frame number>_keypoints.json (e.g. video_000000000000_keypoints.json)");
+  std::sort(entries.begin(), entries.end(), [](const Entry& a, const Entry& b) {
+    return a.number != b.number ? a.number < b.number : a.path < b.path;
+  });
+  for (size_t i = 1; i < entries.size(); ++i)
+    if (entries[i].number == entries[i - 1].number)
+      Fail(entries[i].path.string(), "", "frame number ", entries[i].number,
+           " repeats the one of ", entries[i - 1].path.filename().string());
+  RequireImageSize(options, source);
+
+  KeypointSequence sequence;
+  sequence.source = source;
+  sequence.width = options.image_width;
+  sequence.height = options.image_height;
+  sequence.fps = options.fps;
+  for (const Entry& entry : entries) {
+    const std::string file = entry.path.string();
+    KeypointFrame frame;
+    frame.index = static_cast<int>(entry.number);
+    frame.joints = OpenPoseFrameFromJson(ReadJsonFile(entry.path), file, frame.index,
+                                         sequence.width, sequence.height, options);
+    sequence.frames.push_back(std::move(frame));
+  }
+  return sequence;
+}
+
+// Which format a parsed file is in (kAuto).
+KeypointFormat DetectFormat(const json& root, const std::string& source) {
+  if (root.is_array()) return KeypointFormat::kCoco;
+  if (root.is_object()) {
+    if (root.contains("annotations") || root.contains("images")) return KeypointFormat::kCoco;
+    if (root.contains("frames") || root.contains("image_size")) return KeypointFormat::kMonocap;
+    if (root.contains("people")) return KeypointFormat::kOpenPose;
+  }
+  Fail(source, "",
+       "cannot tell the keypoint format: expected a monocap object with \"image_size\" and "
+       "\"frames\", a COCO object with \"annotations\" or array of results, or an OpenPose "
+       "object with \"people\"; got ",
+       Describe(root));
+}
+
+}  // namespace
+
+// ---------------------------------------------------------------------------
+// Public API.
+
+KeypointFormat KeypointFormatFromName(const std::string& name) {
+  if (name == "auto") return KeypointFormat::kAuto;
+  if (name == "monocap") return KeypointFormat::kMonocap;
+  if (name == "openpose") return KeypointFormat::kOpenPose;
+  if (name == "coco") return KeypointFormat::kCoco;
+  ThrowInputError("unknown keypoint format \"", name,
+                  "\"; expected one of: auto, monocap, openpose, coco");
+}
+
+std::string KeypointFormatName(KeypointFormat format) {
+  switch (format) {
+    case KeypointFormat::kAuto: return "auto";
+    case KeypointFormat::kMonocap: return "monocap";
+    case KeypointFormat::kOpenPose: return "openpose";
+    case KeypointFormat::kCoco: return "coco";
+  }
+  return "unknown";
+}
+
+std::string KeypointReadOptions::Check() const {
+  if (!(std::isfinite(min_confidence) && min_confidence >= 0))
+    return StrCat("min_confidence must be a finite number >= 0, got ", min_confidence);
+  if (image_width < 0 || image_height < 0 || (image_width == 0) != (image_height == 0))
+    return StrCat("image size must be two positive integers (or both 0 when unknown), got ",
+                  image_width, "x", image_height);
+  if (!(std::isfinite(fps) && fps > 0))
+    return StrCat("fps must be a positive number, got ", fps);
+  if (!(std::isfinite(outside_tolerance_px) && outside_tolerance_px >= 0))
+    return StrCat("outside_tolerance_px must be a finite number >= 0, got ",
+                  outside_tolerance_px);
+  return {};
+}
+
+json ParseJsonText(const std::string& text, const std::string& source) {
+  json root;
+  PathTrackingSax sax(root);
+  const bool ok = json::sax_parse(text, &sax);
+  if (ok && !sax.failed()) return root;
+  const size_t byte = sax.error_position();
+  // Line and column of the byte (1-based), counting the bytes read so far.
+  size_t line = 1, column = 1;
+  for (size_t i = 0; i + 1 < byte && i < text.size(); ++i) {
+    if (text[i] == '\n') {
+      ++line;
+      column = 1;
+    } else {
+      ++column;
+    }
+  }
+  if (sax.error_id() == 406)  // number overflow: not a finite double
+    Fail(source, sax.error_path(), "expected a finite number, got a number too large for a "
+         "double (byte ", byte, ", line ", line, ", column ", column, "): ", sax.error_text());
+  ThrowInputError(source, ": malformed JSON at byte ", byte, " (line ", line, ", column ", column,
+                  "), near ", sax.error_path(), ": ", sax.error_text());
+}
+
+json ReadJsonFile(const fs::path& path) { return ParseJsonText(ReadTextFile(path), path.string()); }
+
+KeypointSequence KeypointsFromJson(const json& root, const std::string& source,
+                                   const KeypointReadOptions& options) {
+  if (!root.is_object())
+    Fail(source, "",
+         "expected a JSON object {\"image_size\": [W, H], \"fps\": F, \"frames\": [...]}, got ",
+         Describe(root));
+  KeypointSequence sequence;
+  sequence.source = source;
+  const auto image_size = root.find("image_size");
+  if (image_size == root.end())
+    Fail(source, "image_size", "missing; expected [width, height] in pixels");
+  ParseImageSize(*image_size, source, "image_size", &sequence.width, &sequence.height);
+  sequence.fps = options.fps;
+  if (const auto fps = root.find("fps"); fps != root.end() && !fps->is_null()) {
+    if (!IsFiniteNumber(*fps) || fps->get<double>() <= 0)
+      Fail(source, "fps", "expected a positive number of frames per second, got ",
+           Describe(*fps));
+    sequence.fps = fps->get<double>();
+  }
+  const auto frames = root.find("frames");
+  if (frames == root.end()) Fail(source, "frames", "missing; expected an array of frames");
+  if (!frames->is_array())
+    Fail(source, "frames", "expected an array of frames, got ", Describe(*frames));
+
+  std::vector<std::string> places;
+  for (size_t i = 0; i < frames->size(); ++i) {
+    const json& f = (*frames)[i];
+    const std::string place = StrCat("frames[", i, "]");
+    if (!f.is_object())
+      Fail(source, place, "expected a frame object {\"index\": n, \"joints\": {...}}, got ",
+           Describe(f));
+    KeypointFrame frame;
+    frame.index = static_cast<int>(i);
+    if (const auto index = f.find("index"); index != f.end()) {
+      const auto value = AsInteger(*index);
+      if (!value || *value < 0 || *value > INT_MAX)
+        Fail(source, place + ".index", "expected a non-negative integer frame number, got ",
+             Describe(*index));
+      frame.index = static_cast<int>(*value);
+    }
+    const auto joints = f.find("joints");
+    if (joints == f.end())
+      Fail(source, place + ".joints",
+           "missing; expected an object mapping joint names to [x, y] or [x, y, confidence]");
+    if (!joints->is_object())
+      Fail(source, place + ".joints",
+           "expected an object mapping joint names to [x, y] or [x, y, confidence], got ",
+           Describe(*joints));
+    for (const auto& [name, value] : joints->items()) {
+      const std::string joint_place = place + ".joints." + name;
+      const int joint = JointFromName(name);
+      if (joint < 0)
+        Fail(source, joint_place, "unknown joint name \"", name, "\"; valid names: ",
+             ValidJointNames());
+      if (value.is_null()) continue;
+      const bool shape_ok = value.is_array() && (value.size() == 2 || value.size() == 3) &&
+                            std::all_of(value.begin(), value.end(), IsFiniteNumber);
+      if (!shape_ok)
+        Fail(source, joint_place,
+             "expected [x, y] or [x, y, confidence] of finite numbers, got ", Describe(value));
+      Keypoint point{Eigen::Vector2d(value[0].get<double>(), value[1].get<double>()),
+                     value.size() == 3 ? value[2].get<double>() : 1.0};
+      if (point.confidence < options.min_confidence) continue;
+      CheckInsideImage(point, sequence.width, sequence.height, options.outside_tolerance_px,
+                       source, joint_place, frame.index, name);
+      frame.joints[joint] = point;
+    }
+    sequence.frames.push_back(std::move(frame));
+    places.push_back(place + ".index");
+  }
+  SortFrames(&sequence.frames, &places, source);
+  return sequence;
+}
+
+KeypointSequence CocoKeypointsFromJson(const json& root, const std::string& source,
+                                       const KeypointReadOptions& options) {
+  if (root.is_array()) return CocoResultsFromJson(root, source, options);
+  if (root.is_object()) return CocoDatasetFromJson(root, source, options);
+  Fail(source, "",
+       "expected COCO keypoints: an object with \"images\" and \"annotations\", or an array "
+       "of results {\"image_id\", \"keypoints\", \"score\"}; got ",
+       Describe(root));
+}
+
+Keypoints2D OpenPoseFrameFromJson(const json& root, const std::string& source, int index,
+                                  int width, int height, const KeypointReadOptions& options) {
+  if (!root.is_object())
+    Fail(source, "", "expected an OpenPose object {\"version\": ..., \"people\": [...]}, got ",
+         Describe(root));
+  const auto people = root.find("people");
+  if (people == root.end())
+    Fail(source, "people", "missing; expected the array of detected people");
+  if (!people->is_array())
+    Fail(source, "people", "expected an array of people, got ", Describe(*people));
+  SourcePoints best;
+  const BodyLayout* best_layout = nullptr;
+  std::pair<double, int> best_box{-2.0, 0};
+  std::string best_place;
+  for (size_t i = 0; i < people->size(); ++i) {
+    const json& person = (*people)[i];
+    const std::string place = StrCat("people[", i, "]");
+    if (!person.is_object())
+      Fail(source, place, "expected a person object with \"pose_keypoints_2d\", got ",
+           Describe(person));
+    const auto values = person.find("pose_keypoints_2d");
+    const std::string values_place = place + ".pose_keypoints_2d";
+    if (values == person.end())
+      Fail(source, values_place, "missing; expected the person's body keypoints");
+    if (!values->is_array())
+      Fail(source, values_place, "expected an array of x, y, confidence triples, got ",
+           Describe(*values));
+    if (values->empty()) continue;  // OpenPose run without the body model
+    const BodyLayout* layout = values->size() == 75   ? &kBody25
+                               : values->size() == 54 ? &kCoco18
+                                                      : nullptr;
+    if (layout == nullptr)
+      Fail(source, values_place,
+           "expected 75 numbers (BODY_25) or 54 numbers (COCO-18: 18 x, y, confidence "
+           "triples), got ",
+           values->size());
+    SourcePoints points = ParseTriples(*values, *layout, TripleKind::kConfidence,
+                                       options.min_confidence, source, values_place);
+    const auto box = BoundingBoxSize(points);
+    if (box > best_box) {
+      best = std::move(points);
+      best_layout = layout;
+      best_box = box;
+      best_place = place;
+    }
+  }
+  KeypointFrame frame;
+  frame.index = index;
+  if (best_layout != nullptr) {
+    frame.joints = MapToOurJoints(*best_layout, best);
+    CheckFramesInsideImage(frame, width, height, options.outside_tolerance_px, source,
+                           best_place);
+  }
+  return frame.joints;
+}
+
+KeypointSequence ReadKeypoints(const fs::path& path, const KeypointReadOptions& options) {
+  if (const std::string e = options.Check(); !e.empty())
+    ThrowInputError("keypoint options: ", e);
+  const std::string source = path.string();
+  std::error_code ec;
+  const fs::file_status status = fs::status(path, ec);
+  if (!fs::exists(status)) Fail(source, "", "no such file or folder");
+  if (fs::is_directory(status)) {
+    if (options.format != KeypointFormat::kAuto && options.format != KeypointFormat::kOpenPose)
+      Fail(source, "", "is a folder; only OpenPose output is read from a folder, not format \"",
+           KeypointFormatName(options.format), "\"");
+    return ReadOpenPoseFolder(path, options);
+  }
+  const json root = ReadJsonFile(path);
+  const KeypointFormat format =
+      options.format == KeypointFormat::kAuto ? DetectFormat(root, source) : options.format;
+  switch (format) {
+    case KeypointFormat::kCoco:
+      return CocoKeypointsFromJson(root, source, options);
+    case KeypointFormat::kOpenPose: {
+      // One OpenPose file: one frame, numbered from its name when it has one.
+      RequireImageSize(options, source);
+      KeypointSequence sequence;
+      sequence.source = source;
+      sequence.width = options.image_width;
+      sequence.height = options.image_height;
+      sequence.fps = options.fps;
+      KeypointFrame frame;
+      const auto number = OpenPoseFrameNumber(path.filename().string());
+      frame.index = number && *number <= INT_MAX ? static_cast<int>(*number) : 0;
+      frame.joints = OpenPoseFrameFromJson(root, source, frame.index, sequence.width,
+                                           sequence.height, options);
+      sequence.frames.push_back(std::move(frame));
+      return sequence;
+    }
+    case KeypointFormat::kMonocap:
+    case KeypointFormat::kAuto:
+      break;
+  }
+  return KeypointsFromJson(root, source, options);
+}
+
+json KeypointsToJson(const KeypointSequence& sequence) {
+  json frames = json::array();
+  for (const KeypointFrame& frame : sequence.frames) {
+    json joints = json::object();
+    for (int j = 0; j < kNumJoints; ++j) {
+      const auto& point = frame.joints[j];
+      if (!point) continue;
+      MONOCAP_CHECK(point->px.allFinite() && std::isfinite(point->confidence),
+                    "frame ", frame.index, " joint ", JointName(j), " is not finite");
+      joints[std::string(JointName(j))] = {point->px.x(), point->px.y(), point->confidence};
+    }
+    frames.push_back({{"index", frame.index}, {"joints", std::move(joints)}});
+  }
+  return {{"image_size", {sequence.width, sequence.height}},
+          {"fps", sequence.fps},
+          {"frames", std::move(frames)}};
+}
+
+void WriteKeypointsJson(const fs::path& path, const KeypointSequence& sequence) {
+  MONOCAP_CHECK(sequence.width > 0 && sequence.height > 0, "image size ", sequence.width, "x",
+                sequence.height);
+  const json root = KeypointsToJson(sequence);
+  // One frame per line: readable, and diffs line up with frames.
+  std::string text = "{\n";
+  for (const auto& [key, value] : root.items()) {
+    if (key == "frames") continue;
+    text += "  \"" + key + "\": " + value.dump() + ",\n";
+  }
+  text += "  \"frames\": [";
+  const json& frames = root["frames"];
+  for (size_t i = 0; i < frames.size(); ++i) {
+    text += i == 0 ? "\n    " : ",\n    ";
+    text += frames[i].dump();
+  }
+  text += frames.empty() ? "]\n}\n" : "\n  ]\n}\n";
+  WriteFileAtomically(path, text);
+}
+
+}  // namespace monocap

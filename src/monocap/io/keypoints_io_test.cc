@@ -1,0 +1,790 @@
+#include "monocap/io/keypoints_io.h"
+
+#include <array>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <map>
+#include <string>
+#include <vector>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "monocap/util/error.h"
+#include "test_support.h"
+
+namespace monocap {
+namespace {
+
+namespace fs = std::filesystem;
+using json = nlohmann::json;
+using ::testing::AllOf;
+using ::testing::HasSubstr;
+using ::testing::Not;
+
+void WriteText(const fs::path& path, const std::string& text) {
+  std::ofstream out(path, std::ios::binary);
+  out << text;
+  ASSERT_TRUE(out.good()) << path;
+}
+
+// The InputError message of f(), or a text that no test expects.
+template <typename F>
+std::string ErrorOf(F&& f) {
+  try {
+    f();
+  } catch (const InputError& e) {
+    return e.what();
+  } catch (const std::exception& e) {
+    return std::string("<not an InputError: ") + e.what() + ">";
+  }
+  return "<no exception>";
+}
+
+void ExpectPoint(const std::optional<Keypoint>& point, double x, double y, double confidence,
+                 const char* what) {
+  ASSERT_TRUE(point.has_value()) << what;
+  EXPECT_NEAR(point->px.x(), x, 1e-12) << what;
+  EXPECT_NEAR(point->px.y(), y, 1e-12) << what;
+  EXPECT_NEAR(point->confidence, confidence, 1e-12) << what;
+}
+
+class KeypointsIoTest : public ::testing::Test {
+ protected:
+  void SetUp() override { dir_ = testing::MakeTempDir("monocap-keypoints-io"); }
+  void TearDown() override { fs::remove_all(dir_); }
+
+  // Writes `text` to <dir>/<name> and returns the path.
+  fs::path File(const std::string& name, const std::string& text) {
+    const fs::path path = dir_ / name;
+    WriteText(path, text);
+    return path;
+  }
+
+  // An own-format file with one frame whose joints are `joints`.
+  fs::path OwnFile(const std::string& joints, const std::string& name = "keys.json") {
+    return File(name, R"({"image_size": [640, 480], "fps": 30, "frames": [{"index": 0, "joints": )" +
+                          joints + "}]}");
+  }
+
+  fs::path dir_;
+};
+
+// ---------------------------------------------------------------------------
+// Own format.
+
+KeypointSequence ExampleSequence() {
+  KeypointSequence sequence;
+  sequence.width = 640;
+  sequence.height = 480;
+  sequence.fps = 25.0;
+  for (int index : {0, 3, 7}) {
+    KeypointFrame frame;
+    frame.index = index;
+    for (int j = 0; j < kNumJoints; ++j) {
+      if ((j + index) % 5 == 0) continue;  // some joints missing
+      frame.joints[j] = Keypoint{Eigen::Vector2d(10.123456789012345 + 37.1 * j + index / 3.0,
+                                                 470.0 - 29.987654321 * j),
+                                 0.1 + 0.05 * j};
+    }
+    sequence.frames.push_back(frame);
+  }
+  return sequence;
+}
+
+void ExpectSameSequence(const KeypointSequence& a, const KeypointSequence& b) {
+  EXPECT_EQ(a.width, b.width);
+  EXPECT_EQ(a.height, b.height);
+  EXPECT_EQ(a.fps, b.fps);
+  ASSERT_EQ(a.frames.size(), b.frames.size());
+  for (size_t f = 0; f < a.frames.size(); ++f) {
+    EXPECT_EQ(a.frames[f].index, b.frames[f].index);
+    for (int j = 0; j < kNumJoints; ++j) {
+      const auto& pa = a.frames[f].joints[j];
+      const auto& pb = b.frames[f].joints[j];
+      ASSERT_EQ(pa.has_value(), pb.has_value()) << "frame " << f << " joint " << JointName(j);
+      if (!pa) continue;
+      // Exact: the writer keeps every digit.
+      EXPECT_EQ(pa->px, pb->px) << "frame " << f << " joint " << JointName(j);
+      EXPECT_EQ(pa->confidence, pb->confidence);
+    }
+  }
+}
+
+TEST_F(KeypointsIoTest, OwnFormatRoundTripIsExact) {
+  const KeypointSequence sequence = ExampleSequence();
+  const fs::path path = dir_ / "keys.json";
+  WriteKeypointsJson(path, sequence);
+  const KeypointSequence read = ReadKeypoints(path);
+  ExpectSameSequence(sequence, read);
+  EXPECT_EQ(read.source, path.string());
+  // In memory too, and with the format forced.
+  ExpectSameSequence(sequence, KeypointsFromJson(KeypointsToJson(sequence), "memory"));
+  KeypointReadOptions options;
+  options.format = KeypointFormat::kMonocap;
+  ExpectSameSequence(sequence, ReadKeypoints(path, options));
+}
+
+TEST_F(KeypointsIoTest, OwnFormatWritesNamedJointsAndSkipsMissingOnes) {
+  const json j = KeypointsToJson(ExampleSequence());
+  EXPECT_EQ(j["image_size"], json::array({640, 480}));
+  EXPECT_EQ(j["fps"], 25.0);
+  ASSERT_EQ(j["frames"].size(), 3u);
+  EXPECT_EQ(j["frames"][1]["index"], 3);
+  EXPECT_TRUE(j["frames"][0]["joints"].contains("chest"));
+  EXPECT_FALSE(j["frames"][0]["joints"].contains("pelvis"));  // missing in frame 0
+  EXPECT_EQ(j["frames"][0]["joints"]["chest"].size(), 3u);
+}
+
+TEST_F(KeypointsIoTest, OwnFormatMissingNullAndLowConfidenceJoints) {
+  const fs::path path = OwnFile(
+      R"({"pelvis": [100, 200], "chest": null, "head": [300, 50, 0.01], "left_knee": [5, 6, 0.5]})");
+  const KeypointSequence read = ReadKeypoints(path);
+  ASSERT_EQ(read.frames.size(), 1u);
+  const Keypoints2D& joints = read.frames[0].joints;
+  ExpectPoint(joints[kPelvis], 100, 200, 1.0, "pelvis without confidence");
+  EXPECT_FALSE(joints[kChest].has_value());
+  EXPECT_FALSE(joints[kHead].has_value()) << "confidence 0.01 < 0.05";
+  ExpectPoint(joints[kLeftKnee], 5, 6, 0.5, "left_knee");
+  EXPECT_FALSE(joints[kRightWrist].has_value()) << "absent";
+  KeypointReadOptions options;
+  options.min_confidence = 0.0;
+  ExpectPoint(ReadKeypoints(path, options).frames[0].joints[kHead], 300, 50, 0.01, "head kept");
+  options.min_confidence = 0.6;
+  EXPECT_FALSE(ReadKeypoints(path, options).frames[0].joints[kLeftKnee].has_value());
+}
+
+TEST_F(KeypointsIoTest, OwnFormatFramesComeOutSortedAndFpsDefaults) {
+  const fs::path path = File("keys.json", R"({"image_size": [640, 480], "frames": [
+      {"index": 9, "joints": {}}, {"index": 2, "joints": {"pelvis": [1, 2]}},
+      {"index": 5, "joints": {}}]})");
+  KeypointReadOptions options;
+  options.fps = 12.5;
+  const KeypointSequence read = ReadKeypoints(path, options);
+  ASSERT_EQ(read.frames.size(), 3u);
+  EXPECT_EQ(read.frames[0].index, 2);
+  EXPECT_EQ(read.frames[1].index, 5);
+  EXPECT_EQ(read.frames[2].index, 9);
+  EXPECT_TRUE(read.frames[0].joints[kPelvis].has_value());
+  EXPECT_EQ(read.fps, 12.5);
+}
+
+TEST_F(KeypointsIoTest, OwnFormatOutsideTolerance) {
+  const fs::path path = OwnFile(R"({"right_wrist": [642, -1.5]})");
+  EXPECT_THAT(ErrorOf([&] { ReadKeypoints(path); }), HasSubstr("outside"));
+  KeypointReadOptions options;
+  options.outside_tolerance_px = 2.0;
+  EXPECT_TRUE(ReadKeypoints(path, options).frames[0].joints[kRightWrist].has_value());
+}
+
+TEST_F(KeypointsIoTest, OwnFormatErrorMalformedJsonNamesFileAndByte) {
+  const fs::path path = File("keys.json", R"({"image_size": [640, 480], "frames": [)");
+  EXPECT_THAT(ErrorOf([&] { ReadKeypoints(path); }),
+              AllOf(HasSubstr("keys.json"), HasSubstr("malformed JSON at byte"),
+                    HasSubstr("line 1")));
+}
+
+TEST_F(KeypointsIoTest, OwnFormatErrorMalformedJsonNamesNearestPath) {
+  const fs::path path = File("keys.json", "{\"image_size\": [640, 480],\n \"frames\": [{\"index\": 0, "
+                                          "\"joints\": {\"pelvis\": [1, ]}}]}");
+  EXPECT_THAT(ErrorOf([&] { ReadKeypoints(path); }),
+              AllOf(HasSubstr("keys.json"), HasSubstr("malformed JSON at byte"),
+                    HasSubstr("line 2"), HasSubstr("near frames[0].joints.pelvis[1]")));
+}
+
+TEST_F(KeypointsIoTest, OwnFormatErrorNumberTooLargeIsNotFinite) {
+  const fs::path path = OwnFile(R"({"pelvis": [1e999, 2]})");
+  EXPECT_THAT(ErrorOf([&] { ReadKeypoints(path); }),
+              AllOf(HasSubstr("keys.json: frames[0].joints.pelvis[0]"), HasSubstr("finite")));
+}
+
+TEST_F(KeypointsIoTest, OwnFormatErrorNonFiniteInMemory) {
+  json j = {{"image_size", {640, 480}},
+            {"frames", {{{"index", 0},
+                         {"joints", {{"neck_base", {std::numeric_limits<double>::quiet_NaN(), 1.0}}}}}}}};
+  EXPECT_THAT(ErrorOf([&] { KeypointsFromJson(j, "mem.json"); }),
+              AllOf(HasSubstr("mem.json: frames[0].joints.neck_base"),
+                    HasSubstr("of finite numbers")));
+}
+
+TEST_F(KeypointsIoTest, OwnFormatErrorWrongJointValueType) {
+  const fs::path path = File("keys.json", R"({"image_size": [640, 480], "frames": [
+      {"index": 0, "joints": {}}, {"index": 1, "joints": {}}, {"index": 2, "joints": {}},
+      {"index": 3, "joints": {"left_knee": [1, "a"]}}]})");
+  EXPECT_THAT(ErrorOf([&] { ReadKeypoints(path); }),
+              HasSubstr("keys.json: frames[3].joints.left_knee: expected [x, y] or "
+                        "[x, y, confidence] of finite numbers, got [1,\"a\"]"));
+  const fs::path four = OwnFile(R"({"left_knee": [1, 2, 0.5, 7]})", "four.json");
+  EXPECT_THAT(ErrorOf([&] { ReadKeypoints(four); }),
+              AllOf(HasSubstr("four.json: frames[0].joints.left_knee"), HasSubstr("[1,2,0.5,7]")));
+  const fs::path object = OwnFile(R"({"head": {"x": 1}})", "object.json");
+  EXPECT_THAT(ErrorOf([&] { ReadKeypoints(object); }),
+              HasSubstr("object.json: frames[0].joints.head: expected [x, y]"));
+}
+
+TEST_F(KeypointsIoTest, OwnFormatErrorUnknownJointNameListsValidNames) {
+  const fs::path path = OwnFile(R"({"pelvis": [1, 2], "left_kne": [1, 2]})");
+  EXPECT_THAT(ErrorOf([&] { ReadKeypoints(path); }),
+              AllOf(HasSubstr("keys.json: frames[0].joints.left_kne"),
+                    HasSubstr("unknown joint name \"left_kne\""),
+                    HasSubstr("valid names: pelvis, chest, neck_base, right_shoulder"),
+                    HasSubstr("left_ankle, head")));
+}
+
+TEST_F(KeypointsIoTest, OwnFormatErrorMissingImageSize) {
+  const fs::path path = File("keys.json", R"({"frames": []})");
+  EXPECT_THAT(ErrorOf([&] { ReadKeypoints(path, {.format = KeypointFormat::kMonocap}); }),
+              AllOf(HasSubstr("keys.json: image_size"), HasSubstr("missing")));
+}
+
+TEST_F(KeypointsIoTest, OwnFormatErrorMissingOrWrongFrames) {
+  const fs::path missing = File("keys.json", R"({"image_size": [640, 480]})");
+  EXPECT_THAT(ErrorOf([&] { ReadKeypoints(missing); }),
+              AllOf(HasSubstr("keys.json: frames"), HasSubstr("missing")));
+  const fs::path wrong = File("wrong.json", R"({"image_size": [640, 480], "frames": {}})");
+  EXPECT_THAT(ErrorOf([&] { ReadKeypoints(wrong); }),
+              HasSubstr("wrong.json: frames: expected an array of frames, got {}"));
+  const fs::path frame = File("frame.json", R"({"image_size": [640, 480], "frames": [3]})");
+  EXPECT_THAT(ErrorOf([&] { ReadKeypoints(frame); }),
+              HasSubstr("frame.json: frames[0]: expected a frame object"));
+  const fs::path joints = File("joints.json", R"({"image_size": [640, 480], "frames": [{"index": 0}]})");
+  EXPECT_THAT(ErrorOf([&] { ReadKeypoints(joints); }),
+              AllOf(HasSubstr("joints.json: frames[0].joints"), HasSubstr("missing")));
+  const fs::path top = File("top.json", "[1, 2]");
+  EXPECT_THAT(ErrorOf([&] { ReadKeypoints(top, {.format = KeypointFormat::kMonocap}); }),
+              HasSubstr("top.json: expected a JSON object"));
+}
+
+TEST_F(KeypointsIoTest, OwnFormatErrorBadImageSize) {
+  for (const std::string size : {"[640]", "[640, 0]", "[640.5, 480]", "\"640x480\"", "[-1, 480]",
+                                 "[640, 480, 3]", "[640, null]"}) {
+    const fs::path path = File("keys.json", "{\"image_size\": " + size + ", \"frames\": []}");
+    EXPECT_THAT(ErrorOf([&] { ReadKeypoints(path); }),
+                AllOf(HasSubstr("keys.json: image_size: expected [width, height] of two "
+                                "positive integers"),
+                      HasSubstr("got " + json::parse(size).dump())))
+        << size;
+  }
+  // Integral floating-point values are accepted.
+  const fs::path ok = File("ok.json", R"({"image_size": [640.0, 480], "frames": []})");
+  EXPECT_EQ(ReadKeypoints(ok).width, 640);
+}
+
+TEST_F(KeypointsIoTest, OwnFormatErrorBadFps) {
+  const fs::path path = File("keys.json", R"({"image_size": [640, 480], "fps": -3, "frames": []})");
+  EXPECT_THAT(ErrorOf([&] { ReadKeypoints(path); }), HasSubstr("keys.json: fps: expected a positive"));
+}
+
+TEST_F(KeypointsIoTest, OwnFormatErrorNegativeOrNonIntegerFrameIndex) {
+  const fs::path path = File("keys.json", R"({"image_size": [640, 480], "frames": [
+      {"index": 0, "joints": {}}, {"index": -4, "joints": {}}]})");
+  EXPECT_THAT(ErrorOf([&] { ReadKeypoints(path); }),
+              AllOf(HasSubstr("keys.json: frames[1].index"), HasSubstr("non-negative integer"),
+                    HasSubstr("got -4")));
+  const fs::path text = File("text.json", R"({"image_size": [640, 480], "frames": [
+      {"index": "a", "joints": {}}]})");
+  EXPECT_THAT(ErrorOf([&] { ReadKeypoints(text); }), HasSubstr("text.json: frames[0].index"));
+}
+
+TEST_F(KeypointsIoTest, OwnFormatErrorRepeatedFrameIndex) {
+  const fs::path path = File("keys.json", R"({"image_size": [640, 480], "frames": [
+      {"index": 4, "joints": {}}, {"index": 1, "joints": {}}, {"index": 4, "joints": {}}]})");
+  EXPECT_THAT(ErrorOf([&] { ReadKeypoints(path); }),
+              AllOf(HasSubstr("keys.json: frames[2].index"), HasSubstr("frame index 4"),
+                    HasSubstr("repeats frames[0].index")));
+}
+
+TEST_F(KeypointsIoTest, OwnFormatErrorJointOutsideImage) {
+  const fs::path path = File("keys.json", R"({"image_size": [640, 480], "frames": [
+      {"index": 4, "joints": {"pelvis": [320, 240], "right_wrist": [700, 20]}}]})");
+  EXPECT_THAT(ErrorOf([&] { ReadKeypoints(path); }),
+              AllOf(HasSubstr("keys.json: frames[0].joints.right_wrist"), HasSubstr("frame 4"),
+                    HasSubstr("joint right_wrist"), HasSubstr("(700, 20)"),
+                    HasSubstr("640x480 image")));
+  // A low-confidence (dropped) joint is not checked.
+  const fs::path dropped = OwnFile(R"({"right_wrist": [700, 20, 0.01]})", "dropped.json");
+  EXPECT_FALSE(ReadKeypoints(dropped).frames[0].joints[kRightWrist].has_value());
+}
+
+TEST_F(KeypointsIoTest, ErrorMissingFileNamesIt) {
+  EXPECT_THAT(ErrorOf([&] { ReadKeypoints(dir_ / "nope.json"); }),
+              AllOf(HasSubstr("nope.json"), HasSubstr("no such file")));
+}
+
+TEST_F(KeypointsIoTest, ErrorUnknownContentAsksForFormat) {
+  const fs::path path = File("other.json", R"({"hello": 1})");
+  EXPECT_THAT(ErrorOf([&] { ReadKeypoints(path); }),
+              AllOf(HasSubstr("other.json"), HasSubstr("cannot tell the keypoint format")));
+}
+
+TEST(KeypointFormatTest, Names) {
+  EXPECT_EQ(KeypointFormatFromName("auto"), KeypointFormat::kAuto);
+  EXPECT_EQ(KeypointFormatFromName("monocap"), KeypointFormat::kMonocap);
+  EXPECT_EQ(KeypointFormatFromName("openpose"), KeypointFormat::kOpenPose);
+  EXPECT_EQ(KeypointFormatFromName("coco"), KeypointFormat::kCoco);
+  for (auto f : {KeypointFormat::kAuto, KeypointFormat::kMonocap, KeypointFormat::kOpenPose,
+                 KeypointFormat::kCoco})
+    EXPECT_EQ(KeypointFormatFromName(KeypointFormatName(f)), f);
+  EXPECT_THAT(ErrorOf([] { KeypointFormatFromName("mpii"); }),
+              AllOf(HasSubstr("\"mpii\""), HasSubstr("auto, monocap, openpose, coco")));
+}
+
+TEST(KeypointReadOptionsTest, Check) {
+  EXPECT_EQ(KeypointReadOptions{}.Check(), "");
+  KeypointReadOptions o;
+  o.image_width = 640;
+  EXPECT_THAT(o.Check(), HasSubstr("image size"));
+  o.image_height = 480;
+  EXPECT_EQ(o.Check(), "");
+  o.fps = 0;
+  EXPECT_THAT(o.Check(), HasSubstr("fps"));
+  o = {};
+  o.min_confidence = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_THAT(o.Check(), HasSubstr("min_confidence"));
+  o = {};
+  o.outside_tolerance_px = -1;
+  EXPECT_THAT(o.Check(), HasSubstr("outside_tolerance_px"));
+  EXPECT_THAT(ErrorOf([&] { ReadKeypoints("whatever.json", o); }),
+              HasSubstr("keypoint options"));
+}
+
+// ---------------------------------------------------------------------------
+// OpenPose.
+
+using Triple = std::array<double, 3>;
+
+// A person of `n` keypoints (25 or 18), zero triples except `points`.
+json OpenPosePerson(int n, const std::map<int, Triple>& points) {
+  std::vector<double> values(3 * n, 0.0);
+  for (const auto& [i, p] : points)
+    for (int k = 0; k < 3; ++k) values[3 * i + k] = p[k];
+  return {{"person_id", {-1}},
+          {"pose_keypoints_2d", values},
+          {"face_keypoints_2d", json::array()},
+          {"hand_left_keypoints_2d", json::array()}};
+}
+
+std::string OpenPoseFile(const std::vector<json>& people) {
+  return json{{"version", 1.3}, {"people", people}}.dump();
+}
+
+// A standing person facing the camera, BODY_25 indices, shifted by dx.
+std::map<int, Triple> Body25Points(double dx) {
+  return {{0, {320 + dx, 100, 0.9}},  {1, {320 + dx, 140, 0.8}},  {2, {290 + dx, 140, 0.9}},
+          {3, {280 + dx, 180, 0.9}},  {4, {275 + dx, 220, 0.9}},  {5, {350 + dx, 140, 0.9}},
+          {6, {360 + dx, 180, 0.9}},  {7, {365 + dx, 220, 0.9}},  {8, {320 + dx, 240, 0.7}},
+          {9, {305 + dx, 240, 0.9}},  {10, {303 + dx, 300, 0.9}}, {11, {302 + dx, 360, 0.9}},
+          {12, {335 + dx, 240, 0.9}}, {13, {337 + dx, 300, 0.9}}, {14, {338 + dx, 360, 0.9}},
+          {15, {315 + dx, 95, 0.9}},  {16, {325 + dx, 95, 0.9}},  {17, {310 + dx, 100, 0.6}},
+          {18, {330 + dx, 100, 0.5}}, {19, {340 + dx, 370, 0.9}}, {22, {300 + dx, 370, 0.9}}};
+}
+
+// The same person in COCO-18 order.
+std::map<int, Triple> Coco18Points(double dx) {
+  const auto b = Body25Points(dx);
+  const int body25_of_coco18[18] = {0, 1, 2, 3, 4, 5, 6, 7, 9, 10, 11, 12, 13, 14, 15, 16, 17, 18};
+  std::map<int, Triple> out;
+  for (int i = 0; i < 18; ++i) out[i] = b.at(body25_of_coco18[i]);
+  return out;
+}
+
+constexpr double kChestFraction = 20.0 / 54.0;  // Table 2: L1 / (L1 + L2)
+
+// Checks the standing person of Body25Points(dx) mapped to our joints.
+void ExpectStandingPerson(const Keypoints2D& j, double dx, double pelvis_confidence) {
+  ExpectPoint(j[kPelvis], 320 + dx, 240, pelvis_confidence, "pelvis");
+  ExpectPoint(j[kNeckBase], 320 + dx, 140, 0.8, "neck_base");
+  ExpectPoint(j[kChest], 320 + dx, 240 + kChestFraction * (140 - 240), std::min(pelvis_confidence, 0.8),
+              "chest at 20/54 from the pelvis");
+  ExpectPoint(j[kHead], 320 + dx, 100, 0.5, "head = ears' midpoint");
+  ExpectPoint(j[kRightShoulder], 290 + dx, 140, 0.9, "right_shoulder");
+  ExpectPoint(j[kRightElbow], 280 + dx, 180, 0.9, "right_elbow");
+  ExpectPoint(j[kRightWrist], 275 + dx, 220, 0.9, "right_wrist");
+  ExpectPoint(j[kLeftShoulder], 350 + dx, 140, 0.9, "left_shoulder");
+  ExpectPoint(j[kLeftElbow], 360 + dx, 180, 0.9, "left_elbow");
+  ExpectPoint(j[kLeftWrist], 365 + dx, 220, 0.9, "left_wrist");
+  ExpectPoint(j[kRightHip], 305 + dx, 240, 0.9, "right_hip");
+  ExpectPoint(j[kRightKnee], 303 + dx, 300, 0.9, "right_knee");
+  ExpectPoint(j[kRightAnkle], 302 + dx, 360, 0.9, "right_ankle");
+  ExpectPoint(j[kLeftHip], 335 + dx, 240, 0.9, "left_hip");
+  ExpectPoint(j[kLeftKnee], 337 + dx, 300, 0.9, "left_knee");
+  ExpectPoint(j[kLeftAnkle], 338 + dx, 360, 0.9, "left_ankle");
+}
+
+KeypointReadOptions WithSize(int width = 640, int height = 480) {
+  KeypointReadOptions options;
+  options.image_width = width;
+  options.image_height = height;
+  return options;
+}
+
+TEST_F(KeypointsIoTest, OpenPoseBody25FolderWithGapStrayFileAndTwoPeople) {
+  const fs::path folder = dir_ / "openpose";
+  fs::create_directory(folder);
+  // Frame 0: one person. Frame 1: a small person listed first, then the big one.
+  WriteText(folder / "clip_000000000000_keypoints.json",
+            OpenPoseFile({OpenPosePerson(25, Body25Points(0))}));
+  WriteText(folder / "clip_000000000001_keypoints.json",
+            OpenPoseFile({OpenPosePerson(25, {{0, {10, 10, 0.9}}, {8, {20, 30, 0.9}}}),
+                          OpenPosePerson(25, Body25Points(50))}));
+  // Frame 2 is missing (a gap). Frame 3: no person. Frame 4: ears and nose gone,
+  // a (0, 0, 0) wrist and a low-confidence one.
+  WriteText(folder / "clip_000000000003_keypoints.json", OpenPoseFile({}));
+  auto points = Body25Points(-20);
+  points[17] = {0, 0, 0};
+  points[18] = {330, 100, 0.01};
+  points[0] = {0, 0, 0};
+  points[7] = {0, 0, 0};
+  points[4] = {275, 220, 0.02};
+  WriteText(folder / "clip_000000000004_keypoints.json",
+            OpenPoseFile({OpenPosePerson(25, points)}));
+  // Files to ignore.
+  WriteText(folder / "notes.txt", "not json");
+  WriteText(folder / "clip_keypoints.json", "{}");
+  WriteText(folder / "clip_000000000009_keypoints.json.bak", "garbage");
+  fs::create_directory(folder / "sub_000000000005_keypoints.json");
+
+  KeypointReadOptions options = WithSize(640, 480);
+  options.fps = 24;
+  const KeypointSequence read = ReadKeypoints(folder, options);
+  EXPECT_EQ(read.width, 640);
+  EXPECT_EQ(read.height, 480);
+  EXPECT_EQ(read.fps, 24);
+  ASSERT_EQ(read.frames.size(), 4u);
+  EXPECT_EQ(read.frames[0].index, 0);
+  EXPECT_EQ(read.frames[1].index, 1);
+  EXPECT_EQ(read.frames[2].index, 3);
+  EXPECT_EQ(read.frames[3].index, 4);
+  ExpectStandingPerson(read.frames[0].joints, 0, 0.7);
+  ExpectStandingPerson(read.frames[1].joints, 50, 0.7);  // the larger person
+  for (int j = 0; j < kNumJoints; ++j)
+    EXPECT_FALSE(read.frames[2].joints[j].has_value()) << "no person: " << JointName(j);
+  const Keypoints2D& j4 = read.frames[3].joints;
+  ExpectPoint(j4[kHead], 300, 95, 0.9, "head = eyes' midpoint without ears and nose");
+  EXPECT_FALSE(j4[kLeftWrist].has_value()) << "(0, 0, 0) is missing";
+  EXPECT_FALSE(j4[kRightWrist].has_value()) << "confidence 0.02 < 0.05";
+  ExpectPoint(j4[kLeftElbow], 340, 180, 0.9, "left_elbow");
+}
+
+TEST_F(KeypointsIoTest, OpenPoseHeadFallsBackToNose) {
+  const fs::path folder = dir_ / "op";
+  fs::create_directory(folder);
+  auto points = Body25Points(0);
+  points.erase(18);  // one ear only
+  WriteText(folder / "x_000000000007_keypoints.json", OpenPoseFile({OpenPosePerson(25, points)}));
+  const KeypointSequence read = ReadKeypoints(folder, WithSize());
+  ASSERT_EQ(read.frames.size(), 1u);
+  EXPECT_EQ(read.frames[0].index, 7);
+  ExpectPoint(read.frames[0].joints[kHead], 320, 100, 0.9, "head = nose");
+}
+
+TEST_F(KeypointsIoTest, OpenPoseDerivedJointMissingWithItsSource) {
+  const fs::path folder = dir_ / "op";
+  fs::create_directory(folder);
+  auto points = Body25Points(0);
+  points[8] = {0, 0, 0};  // MidHip missing: pelvis and chest missing
+  WriteText(folder / "x_000000000000_keypoints.json", OpenPoseFile({OpenPosePerson(25, points)}));
+  const Keypoints2D j = ReadKeypoints(folder, WithSize()).frames[0].joints;
+  EXPECT_FALSE(j[kPelvis].has_value());
+  EXPECT_FALSE(j[kChest].has_value());
+  EXPECT_TRUE(j[kNeckBase].has_value());
+  EXPECT_TRUE(j[kRightHip].has_value());
+}
+
+TEST_F(KeypointsIoTest, OpenPoseCoco18Folder) {
+  const fs::path folder = dir_ / "coco18";
+  fs::create_directory(folder);
+  WriteText(folder / "run_000000000010_keypoints.json",
+            OpenPoseFile({OpenPosePerson(18, Coco18Points(0))}));
+  WriteText(folder / "run_000000000012_keypoints.json",
+            OpenPoseFile({OpenPosePerson(18, Coco18Points(30)),
+                          OpenPosePerson(18, {{1, {600, 400, 0.9}}, {2, {610, 420, 0.9}}})}));
+  WriteText(folder / "README.md", "stray");
+  const KeypointSequence read = ReadKeypoints(folder, WithSize());
+  ASSERT_EQ(read.frames.size(), 2u);
+  EXPECT_EQ(read.frames[0].index, 10);
+  EXPECT_EQ(read.frames[1].index, 12);
+  // COCO-18 has no MidHip: the pelvis is the hips' midpoint (confidence 0.9).
+  ExpectStandingPerson(read.frames[0].joints, 0, 0.9);
+  ExpectStandingPerson(read.frames[1].joints, 30, 0.9);
+}
+
+TEST_F(KeypointsIoTest, OpenPoseSingleFile) {
+  const fs::path path =
+      File("shot_000000000042_keypoints.json", OpenPoseFile({OpenPosePerson(25, Body25Points(0))}));
+  const KeypointSequence read = ReadKeypoints(path, WithSize());
+  ASSERT_EQ(read.frames.size(), 1u);
+  EXPECT_EQ(read.frames[0].index, 42);
+  ExpectStandingPerson(read.frames[0].joints, 0, 0.7);
+}
+
+TEST_F(KeypointsIoTest, OpenPoseErrorNoImageSize) {
+  const fs::path folder = dir_ / "op_folder";
+  fs::create_directory(folder);
+  WriteText(folder / "x_000000000000_keypoints.json", OpenPoseFile({}));
+  EXPECT_THAT(ErrorOf([&] { ReadKeypoints(folder); }),
+              AllOf(HasSubstr("op_folder"), HasSubstr("--image-size WxH")));
+}
+
+TEST_F(KeypointsIoTest, OpenPoseErrorFolderWithoutOpenPoseFiles) {
+  const fs::path folder = dir_ / "empty_folder";
+  fs::create_directory(folder);
+  WriteText(folder / "notes.txt", "hello");
+  EXPECT_THAT(ErrorOf([&] { ReadKeypoints(folder, WithSize()); }),
+              AllOf(HasSubstr("empty_folder"), HasSubstr("no OpenPose files")));
+  EXPECT_THAT(ErrorOf([&] { ReadKeypoints(folder, {.format = KeypointFormat::kCoco}); }),
+              AllOf(HasSubstr("empty_folder"), HasSubstr("is a folder")));
+}
+
+TEST_F(KeypointsIoTest, OpenPoseErrorFileThatFailsToParse) {
+  const fs::path folder = dir_ / "op";
+  fs::create_directory(folder);
+  WriteText(folder / "x_000000000000_keypoints.json", OpenPoseFile({}));
+  WriteText(folder / "x_000000000001_keypoints.json", R"({"people": [)");
+  EXPECT_THAT(ErrorOf([&] { ReadKeypoints(folder, WithSize()); }),
+              AllOf(HasSubstr("x_000000000001_keypoints.json"), HasSubstr("malformed JSON")));
+}
+
+TEST_F(KeypointsIoTest, OpenPoseErrorWrongStructure) {
+  const fs::path folder = dir_ / "op";
+  fs::create_directory(folder);
+  const fs::path file = folder / "x_000000000003_keypoints.json";
+  const auto error = [&](const std::string& text) {
+    WriteText(file, text);
+    return ErrorOf([&] { ReadKeypoints(folder, WithSize()); });
+  };
+  EXPECT_THAT(error(R"({"version": 1.3})"),
+              AllOf(HasSubstr("x_000000000003_keypoints.json: people"), HasSubstr("missing")));
+  EXPECT_THAT(error(R"({"people": 3})"),
+              HasSubstr("x_000000000003_keypoints.json: people: expected an array"));
+  EXPECT_THAT(error(R"({"people": [{"face_keypoints_2d": []}]})"),
+              AllOf(HasSubstr("x_000000000003_keypoints.json: people[0].pose_keypoints_2d"),
+                    HasSubstr("missing")));
+  EXPECT_THAT(error(json{{"people", {{{"pose_keypoints_2d", std::vector<double>(51, 1.0)}}}}}.dump()),
+              AllOf(HasSubstr("x_000000000003_keypoints.json: people[0].pose_keypoints_2d"),
+                    HasSubstr("75 numbers (BODY_25) or 54"), HasSubstr("got 51")));
+  json person = OpenPosePerson(25, Body25Points(0));
+  person["pose_keypoints_2d"][4] = "a";
+  EXPECT_THAT(error(json{{"people", {OpenPosePerson(25, {}), person}}}.dump()),
+              AllOf(HasSubstr("x_000000000003_keypoints.json: people[1].pose_keypoints_2d[4]"),
+                    HasSubstr("finite number (Neck y)")));
+}
+
+TEST_F(KeypointsIoTest, OpenPoseErrorJointOutsideImage) {
+  const fs::path folder = dir_ / "op";
+  fs::create_directory(folder);
+  WriteText(folder / "x_000000000002_keypoints.json",
+            OpenPoseFile({OpenPosePerson(25, Body25Points(0))}));
+  EXPECT_THAT(ErrorOf([&] { ReadKeypoints(folder, WithSize(320, 480)); }),
+              AllOf(HasSubstr("x_000000000002_keypoints.json: people[0]"), HasSubstr("frame 2"),
+                    HasSubstr("joint left_shoulder"), HasSubstr("(350, 140)"),
+                    HasSubstr("320x480 image")));
+}
+
+TEST_F(KeypointsIoTest, OpenPoseErrorRepeatedFrameNumber) {
+  const fs::path folder = dir_ / "op";
+  fs::create_directory(folder);
+  WriteText(folder / "a_000000000002_keypoints.json", OpenPoseFile({}));
+  WriteText(folder / "b_2_keypoints.json", OpenPoseFile({}));
+  EXPECT_THAT(ErrorOf([&] { ReadKeypoints(folder, WithSize()); }),
+              AllOf(HasSubstr("_keypoints.json"), HasSubstr("frame number 2 repeats")));
+}
+
+// ---------------------------------------------------------------------------
+// COCO.
+
+// A standing person as COCO-17 keypoints (x, y, v), shifted by dx.
+std::vector<double> Coco17Keypoints(double dx, double v = 2) {
+  const std::array<std::array<double, 2>, 17> xy = {{{320, 100}, {325, 95}, {315, 95},
+                                                     {330, 100}, {310, 100}, {350, 140},
+                                                     {290, 140}, {360, 180}, {280, 180},
+                                                     {365, 220}, {275, 220}, {335, 240},
+                                                     {305, 240}, {337, 300}, {303, 300},
+                                                     {338, 360}, {302, 360}}};
+  std::vector<double> out;
+  for (const auto& p : xy) {
+    out.push_back(p[0] + dx);
+    out.push_back(p[1]);
+    out.push_back(v);
+  }
+  return out;
+}
+
+// Checks Coco17Keypoints(dx) mapped to our joints with confidence c.
+void ExpectCocoPerson(const Keypoints2D& j, double dx, double c) {
+  ExpectPoint(j[kPelvis], 320 + dx, 240, c, "pelvis = hips' midpoint");
+  ExpectPoint(j[kNeckBase], 320 + dx, 140, c, "neck_base = shoulders' midpoint");
+  ExpectPoint(j[kChest], 320 + dx, 240 - kChestFraction * 100, c, "chest");
+  ExpectPoint(j[kHead], 320 + dx, 100, c, "head = ears' midpoint");
+  ExpectPoint(j[kLeftShoulder], 350 + dx, 140, c, "left_shoulder");
+  ExpectPoint(j[kRightShoulder], 290 + dx, 140, c, "right_shoulder");
+  ExpectPoint(j[kLeftElbow], 360 + dx, 180, c, "left_elbow");
+  ExpectPoint(j[kRightElbow], 280 + dx, 180, c, "right_elbow");
+  ExpectPoint(j[kLeftWrist], 365 + dx, 220, c, "left_wrist");
+  ExpectPoint(j[kRightWrist], 275 + dx, 220, c, "right_wrist");
+  ExpectPoint(j[kLeftHip], 335 + dx, 240, c, "left_hip");
+  ExpectPoint(j[kRightHip], 305 + dx, 240, c, "right_hip");
+  ExpectPoint(j[kLeftKnee], 337 + dx, 300, c, "left_knee");
+  ExpectPoint(j[kRightKnee], 303 + dx, 300, c, "right_knee");
+  ExpectPoint(j[kLeftAnkle], 338 + dx, 360, c, "left_ankle");
+  ExpectPoint(j[kRightAnkle], 302 + dx, 360, c, "right_ankle");
+}
+
+json CocoImage(const json& id, int width = 640, int height = 480) {
+  return {{"id", id}, {"width", width}, {"height", height}, {"file_name", "x.jpg"}};
+}
+
+json CocoAnnotation(const json& image_id, const std::vector<double>& keypoints) {
+  return {{"image_id", image_id}, {"category_id", 1}, {"keypoints", keypoints},
+          {"num_keypoints", 17}, {"iscrowd", 0}};
+}
+
+TEST_F(KeypointsIoTest, CocoDatasetForm) {
+  std::vector<double> small(51, 0.0);
+  small[0] = 10, small[1] = 10, small[2] = 2;
+  small[33] = 12, small[34] = 20, small[35] = 2;
+  std::vector<double> no_ears = Coco17Keypoints(-40);
+  no_ears[3 * 3 + 2] = 0;  // left ear not labelled: head = nose
+  json dataset = {
+      {"images", {CocoImage(7), CocoImage(3), CocoImage(5)}},
+      {"annotations",
+       {CocoAnnotation(7, small), CocoAnnotation(7, Coco17Keypoints(60)),
+        CocoAnnotation(3, no_ears)}},
+      {"categories", {{{"id", 1}, {"name", "person"}}}}};
+  const fs::path path = File("person_keypoints.json", dataset.dump());
+  const KeypointSequence read = ReadKeypoints(path);  // auto: COCO
+  EXPECT_EQ(read.width, 640);
+  EXPECT_EQ(read.height, 480);
+  ASSERT_EQ(read.frames.size(), 3u);
+  EXPECT_EQ(read.frames[0].index, 3);
+  EXPECT_EQ(read.frames[1].index, 5);
+  EXPECT_EQ(read.frames[2].index, 7);
+  ExpectPoint(read.frames[0].joints[kHead], 280, 100, 1.0, "head = nose");
+  for (int j = 0; j < kNumJoints; ++j)
+    EXPECT_FALSE(read.frames[1].joints[j].has_value()) << "image 5 has no annotation";
+  ExpectCocoPerson(read.frames[2].joints, 60, 1.0);  // the larger person
+}
+
+TEST_F(KeypointsIoTest, CocoDatasetStringIdsFollowTheImagesList) {
+  json dataset = {{"images", {CocoImage("b"), CocoImage("a")}},
+                  {"annotations", {CocoAnnotation("a", Coco17Keypoints(5))}}};
+  const KeypointSequence read = CocoKeypointsFromJson(dataset, "ds.json");
+  ASSERT_EQ(read.frames.size(), 2u);
+  EXPECT_EQ(read.frames[0].index, 0);
+  EXPECT_FALSE(read.frames[0].joints[kPelvis].has_value());  // image "b"
+  EXPECT_EQ(read.frames[1].index, 1);
+  ExpectCocoPerson(read.frames[1].joints, 5, 1.0);
+}
+
+TEST_F(KeypointsIoTest, CocoDatasetSizeFromOptionsWhenImagesLackIt) {
+  json dataset = {{"annotations", {CocoAnnotation(2, Coco17Keypoints(0)),
+                                   CocoAnnotation(1, Coco17Keypoints(1))}}};
+  const fs::path path = File("ann.json", dataset.dump());
+  EXPECT_THAT(ErrorOf([&] { ReadKeypoints(path); }),
+              AllOf(HasSubstr("ann.json"), HasSubstr("--image-size WxH")));
+  const KeypointSequence read = ReadKeypoints(path, WithSize(800, 600));
+  EXPECT_EQ(read.width, 800);
+  ASSERT_EQ(read.frames.size(), 2u);
+  EXPECT_EQ(read.frames[0].index, 1);
+  ExpectCocoPerson(read.frames[0].joints, 1, 1.0);
+}
+
+TEST_F(KeypointsIoTest, CocoDatasetErrors) {
+  const auto error = [&](const json& dataset) {
+    const fs::path path = File("coco.json", dataset.dump());
+    return ErrorOf([&] { ReadKeypoints(path); });
+  };
+  EXPECT_THAT(error({{"images", {CocoImage(1), CocoImage(2, 1280, 720)}}, {"annotations", json::array()}}),
+              AllOf(HasSubstr("coco.json: images[1]"), HasSubstr("1280x720 differs from images[0]"),
+                    HasSubstr("640x480")));
+  EXPECT_THAT(error({{"images", {CocoImage(1)}},
+                     {"annotations", {CocoAnnotation(1, std::vector<double>(48, 1.0))}}}),
+              AllOf(HasSubstr("coco.json: annotations[0].keypoints"), HasSubstr("51 numbers"),
+                    HasSubstr("got 48 values")));
+  EXPECT_THAT(error({{"images", {CocoImage(1)}},
+                     {"annotations", {CocoAnnotation(1, Coco17Keypoints(0)),
+                                      CocoAnnotation(9, Coco17Keypoints(0))}}}),
+              AllOf(HasSubstr("coco.json: annotations[1].image_id"),
+                    HasSubstr("image 9 is not in the images list")));
+  std::vector<double> bad_v = Coco17Keypoints(0);
+  bad_v[2] = 3;
+  EXPECT_THAT(error({{"images", {CocoImage(1)}}, {"annotations", {CocoAnnotation(1, bad_v)}}}),
+              AllOf(HasSubstr("coco.json: annotations[0].keypoints[2]"), HasSubstr("visibility")));
+  EXPECT_THAT(error({{"images", {CocoImage(-2)}}, {"annotations", json::array()}}),
+              AllOf(HasSubstr("coco.json: images[0].id"), HasSubstr("non-negative")));
+  EXPECT_THAT(error({{"images", {CocoImage(4), CocoImage(4)}}, {"annotations", json::array()}}),
+              AllOf(HasSubstr("coco.json: images[1].id"), HasSubstr("repeats images[0].id")));
+  EXPECT_THAT(error({{"images", {CocoImage(4, 0, 480)}}, {"annotations", json::array()}}),
+              AllOf(HasSubstr("coco.json: images[0].width/height"),
+                    HasSubstr("two positive integers")));
+  EXPECT_THAT(error({{"images", {CocoImage(4)}}}),
+              AllOf(HasSubstr("coco.json: annotations"), HasSubstr("missing")));
+  EXPECT_THAT(error({{"images", {CocoImage(4)}}, {"annotations", {{{"keypoints", Coco17Keypoints(0)}}}}}),
+              AllOf(HasSubstr("coco.json: annotations[0].image_id"), HasSubstr("missing")));
+  EXPECT_THAT(error({{"images", {CocoImage(1, 320, 240)}},
+                     {"annotations", {CocoAnnotation(1, Coco17Keypoints(0))}}}),
+              AllOf(HasSubstr("coco.json: annotations[0]"), HasSubstr("frame 1"),
+                    HasSubstr("outside the 320x240 image")));
+}
+
+TEST_F(KeypointsIoTest, CocoResultsFormKeepsHighestScore) {
+  std::vector<double> low = Coco17Keypoints(0, 0.8);
+  low[3 * 9 + 2] = 0.01;  // left wrist below min_confidence
+  json results = json::array({
+      {{"image_id", 12}, {"category_id", 1}, {"keypoints", Coco17Keypoints(100, 0.3)}, {"score", 0.5}},
+      {{"image_id", 12}, {"category_id", 1}, {"keypoints", low}, {"score", 0.9}},
+      {{"image_id", 11}, {"category_id", 1}, {"keypoints", Coco17Keypoints(20, 0.7)}, {"score", 0.2}},
+  });
+  const fs::path path = File("results.json", results.dump());
+  EXPECT_THAT(ErrorOf([&] { ReadKeypoints(path); }),
+              AllOf(HasSubstr("results.json"), HasSubstr("--image-size WxH")));
+  const KeypointSequence read = ReadKeypoints(path, WithSize());
+  ASSERT_EQ(read.frames.size(), 2u);
+  EXPECT_EQ(read.frames[0].index, 11);
+  ExpectCocoPerson(read.frames[0].joints, 20, 0.7);
+  EXPECT_EQ(read.frames[1].index, 12);
+  const Keypoints2D& j = read.frames[1].joints;
+  EXPECT_FALSE(j[kLeftWrist].has_value());
+  ExpectPoint(j[kPelvis], 320, 240, 0.8, "pelvis of the 0.9-score result");
+  ExpectPoint(j[kLeftElbow], 360, 180, 0.8, "left_elbow");
+}
+
+TEST_F(KeypointsIoTest, CocoResultsErrors) {
+  const auto error = [&](const json& results) {
+    const fs::path path = File("res.json", results.dump());
+    return ErrorOf([&] { ReadKeypoints(path, WithSize()); });
+  };
+  EXPECT_THAT(error(json::array({{{"image_id", 1}, {"keypoints", Coco17Keypoints(0)}}})),
+              AllOf(HasSubstr("res.json: [0].score"), HasSubstr("missing")));
+  EXPECT_THAT(error(json::array({{{"image_id", 1}, {"keypoints", Coco17Keypoints(0)}, {"score", 1}},
+                                 {{"image_id", 2}, {"keypoints", {1, 2, 3}}, {"score", 1}}})),
+              AllOf(HasSubstr("res.json: [1].keypoints"), HasSubstr("51 numbers")));
+  EXPECT_THAT(error(json::array({{{"image_id", true}, {"keypoints", Coco17Keypoints(0)}, {"score", 1}}})),
+              AllOf(HasSubstr("res.json: [0].image_id"), HasSubstr("image id")));
+  EXPECT_THAT(error(json::array({7})), HasSubstr("res.json: [0]: expected a result object"));
+  std::vector<double> text_value = Coco17Keypoints(0);
+  json bad = {{"image_id", 1}, {"keypoints", text_value}, {"score", 1}};
+  bad["keypoints"][10] = nullptr;
+  EXPECT_THAT(error(json::array({bad})),
+              AllOf(HasSubstr("res.json: [0].keypoints[10]"), HasSubstr("finite number")));
+  EXPECT_THAT(error(json::array({{{"image_id", -1}, {"keypoints", Coco17Keypoints(0)}, {"score", 1}}})),
+              AllOf(HasSubstr("res.json: [0].image_id"), HasSubstr("non-negative")));
+}
+
+TEST(JsonParseTest, MessagesNameSourceBytePathAndLine) {
+  EXPECT_EQ(ParseJsonText(R"({"a": [1, 2.5]})", "x.json")["a"][1], 2.5);
+  EXPECT_THAT(ErrorOf([] { ParseJsonText("{\"a\": {\"b\": [1,\n 2, tru]}}", "x.json"); }),
+              AllOf(HasSubstr("x.json: malformed JSON at byte"), HasSubstr("line 2"),
+                    HasSubstr("near a.b[2]")));
+  EXPECT_THAT(ErrorOf([] { ParseJsonText("", "empty.json"); }),
+              AllOf(HasSubstr("empty.json: malformed JSON at byte"), HasSubstr("the top level")));
+  EXPECT_THAT(ErrorOf([] { ParseJsonText("[1, 2] 3", "trail.json"); }),
+              HasSubstr("trail.json: malformed JSON"));
+  EXPECT_THAT(ErrorOf([] { ParseJsonText(R"({"k": [0, -2e400]})", "big.json"); }),
+              AllOf(HasSubstr("big.json: k[1]"), HasSubstr("finite")));
+}
+
+}  // namespace
+}  // namespace monocap

@@ -1,0 +1,384 @@
+#include "monocap/io/poses_io.h"
+
+#include <algorithm>
+#include <charconv>
+#include <climits>
+#include <cmath>
+#include <limits>
+#include <map>
+#include <numbers>
+#include <optional>
+#include <string>
+
+#include "monocap/io/atomic_file.h"
+#include "monocap/io/keypoints_io.h"
+#include "monocap/io/skeleton_io.h"
+#include "monocap/util/error.h"
+
+namespace monocap {
+namespace {
+
+using json = nlohmann::json;
+using internal::StrCat;
+
+constexpr double kDegPerRad = 180.0 / std::numbers::pi;
+
+std::string Describe(const json& value) {
+  std::string text = value.dump(-1, ' ', false, json::error_handler_t::replace);
+  if (text.size() > 80) text = text.substr(0, 77) + "...";
+  return text;
+}
+
+template <typename... Args>
+[[noreturn]] void Fail(const std::string& source, const std::string& place,
+                       const Args&... what) {
+  if (place.empty()) ThrowInputError(source, ": ", what...);
+  ThrowInputError(source, ": ", place, ": ", what...);
+}
+
+bool IsFiniteNumber(const json& value) {
+  return value.is_number() && std::isfinite(value.get<double>());
+}
+
+std::optional<long long> AsInteger(const json& value) {
+  if (value.is_number_unsigned()) {
+    const auto u = value.get<unsigned long long>();
+    if (u <= static_cast<unsigned long long>(LLONG_MAX)) return static_cast<long long>(u);
+    return std::nullopt;
+  }
+  if (value.is_number_integer()) return value.get<long long>();
+  if (value.is_number_float()) {
+    const double d = value.get<double>();
+    if (std::isfinite(d) && std::floor(d) == d && std::fabs(d) < 9e18)
+      return static_cast<long long>(d);
+  }
+  return std::nullopt;
+}
+
+// A number for a file: non-finite values become null.
+json Number(double value) { return std::isfinite(value) ? json(value) : json(nullptr); }
+
+// Shortest text that reads back to the same double (std::to_chars).
+std::string CsvNumber(double value) {
+  if (!std::isfinite(value)) return "";
+  char buffer[64];
+  const auto result = std::to_chars(buffer, buffer + sizeof(buffer), value);
+  return std::string(buffer, result.ptr);
+}
+
+// ---------------------------------------------------------------------------
+// Reading helpers: each returns the value or throws naming the place.
+
+const json& Required(const json& object, const char* key, const std::string& source,
+                     const std::string& place, const char* expected) {
+  const auto it = object.find(key);
+  if (it == object.end()) Fail(source, place + "." + key, "missing; expected ", expected);
+  return *it;
+}
+
+double FiniteNumber(const json& value, const std::string& source, const std::string& place) {
+  if (!IsFiniteNumber(value))
+    Fail(source, place, "expected a finite number, got ", Describe(value));
+  return value.get<double>();
+}
+
+template <int N>
+Eigen::Matrix<double, N, 1> FiniteVector(const json& value, const std::string& source,
+                                         const std::string& place, const char* expected) {
+  if (!value.is_array() || value.size() != N ||
+      !std::all_of(value.begin(), value.end(), IsFiniteNumber))
+    Fail(source, place, "expected ", expected, " of finite numbers, got ", Describe(value));
+  Eigen::Matrix<double, N, 1> out;
+  for (int i = 0; i < N; ++i) out[i] = value[i].get<double>();
+  return out;
+}
+
+bool Boolean(const json& value, const std::string& source, const std::string& place) {
+  if (!value.is_boolean()) Fail(source, place, "expected true or false, got ", Describe(value));
+  return value.get<bool>();
+}
+
+JointEstimate ParseJoint(const json& value, const std::string& source,
+                         const std::string& place) {
+  if (!value.is_object())
+    Fail(source, place, "expected a joint object {\"valid\", \"image\", \"camera\", ...}, got ",
+         Describe(value));
+  JointEstimate joint;
+  joint.valid = Boolean(Required(value, "valid", source, place, "true or false"), source,
+                        place + ".valid");
+  if (const auto rule = value.find("rule"); rule != value.end() && !rule->is_null()) {
+    if (!rule->is_string())
+      Fail(source, place + ".rule", "expected a string, got ", Describe(*rule));
+    joint.rule = rule->get<std::string>();
+  }
+  if (!joint.valid) return joint;  // positions are null
+  joint.image = FiniteVector<2>(Required(value, "image", source, place, "[x, y]"), source,
+                                place + ".image", "[x, y]");
+  joint.camera = FiniteVector<3>(Required(value, "camera", source, place, "[X, Y, Z]"), source,
+                                 place + ".camera", "[X, Y, Z]");
+  joint.scale = FiniteNumber(Required(value, "scale", source, place, "a number"), source,
+                             place + ".scale");
+  joint.dz = FiniteNumber(Required(value, "dz", source, place, "a number"), source,
+                          place + ".dz");
+  const json& sign = Required(value, "sign", source, place, "-1, 0 or 1");
+  const auto sign_value = AsInteger(sign);
+  if (!sign_value || *sign_value < -1 || *sign_value > 1)
+    Fail(source, place + ".sign", "expected -1, 0 or 1, got ", Describe(sign));
+  joint.sign = static_cast<int>(*sign_value);
+  if (const auto margin = value.find("margin"); margin != value.end()) {
+    // null marks a margin that was not finite.
+    joint.margin = margin->is_null() ? std::numeric_limits<double>::infinity()
+                                     : FiniteNumber(*margin, source, place + ".margin");
+  }
+  if (const auto clamped = value.find("clamped"); clamped != value.end())
+    joint.clamped = Boolean(*clamped, source, place + ".clamped");
+  if (const auto confidence = value.find("confidence");
+      confidence != value.end() && !confidence->is_null())
+    joint.confidence = FiniteNumber(*confidence, source, place + ".confidence");
+  return joint;
+}
+
+std::string ValidNames(bool joints) {
+  std::string names;
+  const int n = joints ? kNumJoints : kNumSegments;
+  for (int i = 0; i < n; ++i) {
+    if (i > 0) names += ", ";
+    names += joints ? JointName(i) : SegmentName(i);
+  }
+  return names;
+}
+
+LiftedFrame ParseFrame(const json& value, const std::string& source, const std::string& place) {
+  if (!value.is_object())
+    Fail(source, place, "expected a frame object {\"index\", \"joints\", \"segments\"}, got ",
+         Describe(value));
+  LiftedFrame frame;
+  const json& index = Required(value, "index", source, place, "a non-negative frame number");
+  const auto index_value = AsInteger(index);
+  if (!index_value || *index_value < 0 || *index_value > INT_MAX)
+    Fail(source, place + ".index", "expected a non-negative integer frame number, got ",
+         Describe(index));
+  frame.index = static_cast<int>(*index_value);
+  if (const auto root_scale = value.find("root_scale");
+      root_scale != value.end() && !root_scale->is_null())
+    frame.root_scale = FiniteNumber(*root_scale, source, place + ".root_scale");
+
+  const json& joints = Required(value, "joints", source, place, "an object of joints");
+  if (!joints.is_object())
+    Fail(source, place + ".joints", "expected an object mapping joint names to joints, got ",
+         Describe(joints));
+  for (const auto& [name, joint_json] : joints.items()) {
+    const std::string joint_place = place + ".joints." + name;
+    const int joint = JointFromName(name);
+    if (joint < 0)
+      Fail(source, joint_place, "unknown joint name \"", name, "\"; valid names: ",
+           ValidNames(true));
+    frame.joints[joint] = ParseJoint(joint_json, source, joint_place);
+  }
+
+  if (const auto segments = value.find("segments");
+      segments != value.end() && !segments->is_null()) {
+    if (!segments->is_object())
+      Fail(source, place + ".segments",
+           "expected an object mapping segment names to angles, got ", Describe(*segments));
+    for (const auto& [name, segment_json] : segments->items()) {
+      const std::string segment_place = place + ".segments." + name;
+      const int segment = SegmentFromName(name);
+      if (segment < 0)
+        Fail(source, segment_place, "unknown segment name \"", name, "\"; valid names: ",
+             ValidNames(false));
+      if (!segment_json.is_object())
+        Fail(source, segment_place, "expected {\"euler_zyx_deg\": [alpha, beta, gamma]}, got ",
+             Describe(segment_json));
+      const auto angles = segment_json.find("euler_zyx_deg");
+      if (angles == segment_json.end() || angles->is_null()) continue;  // unknown: zero
+      const Eigen::Vector3d deg = FiniteVector<3>(*angles, source, segment_place + ".euler_zyx_deg",
+                                                  "[alpha, beta, gamma] in degrees");
+      frame.angles[segment] = EulerZYX{deg[0] / kDegPerRad, deg[1] / kDegPerRad,
+                                       deg[2] / kDegPerRad};
+    }
+  }
+  return frame;
+}
+
+}  // namespace
+
+json PosesToJson(const LiftResult& result, const PosesMetadata& metadata) {
+  const Camera& camera = metadata.camera;
+  json meta = {
+      {"format", "monocap-poses"},
+      {"format_version", 1},
+      {"units", metadata.skeleton.IsMetric() ? "m" : "relative"},
+      {"source", metadata.source},
+      {"fps", Number(metadata.fps)},
+      {"complete", metadata.complete},
+      {"projection_model", metadata.projection_model},
+      {"sign_policy", metadata.sign_policy},
+      {"root_scale_mode", metadata.root_scale_mode},
+      {"camera",
+       {{"image_size", {camera.width, camera.height}},
+        {"principal_point", {Number(camera.cx), Number(camera.cy)}},
+        {"focal_px", camera.k > 0 ? Number(camera.FocalPx()) : json(nullptr)},
+        {"k", Number(camera.k)}}},
+      {"skeleton", SkeletonToJson(metadata.skeleton)},
+      {"num_frames", result.frames.size()},
+      {"summary",
+       {{"frames", result.summary.frames},
+        {"clamped_joints", result.summary.clamped_joints},
+        {"missing_joints", result.summary.missing_joints},
+        {"root_scale_first", Number(result.summary.root_scale_first)}}},
+  };
+  if (metadata.extra.is_object()) meta.update(metadata.extra, /*merge_objects=*/true);
+
+  json frames = json::array();
+  for (const LiftedFrame& frame : result.frames) {
+    json joints = json::object();
+    for (int j = 0; j < kNumJoints; ++j) {
+      const JointEstimate& e = frame.joints[j];
+      json joint;
+      joint["valid"] = e.valid;
+      joint["rule"] = e.rule;
+      if (e.valid) {
+        joint["image"] = {Number(e.image.x()), Number(e.image.y())};
+        joint["camera"] = {Number(e.camera.x()), Number(e.camera.y()), Number(e.camera.z())};
+        joint["scale"] = Number(e.scale);
+        joint["dz"] = Number(e.dz);
+        joint["sign"] = e.sign;
+        joint["margin"] = Number(e.margin);
+        joint["clamped"] = e.clamped;
+        joint["confidence"] = Number(e.confidence);
+      } else {
+        joint["image"] = nullptr;
+        joint["camera"] = nullptr;
+        joint["scale"] = nullptr;
+        joint["dz"] = nullptr;
+        joint["sign"] = 0;
+        joint["margin"] = nullptr;
+        joint["clamped"] = false;
+        joint["confidence"] = nullptr;
+      }
+      joints[std::string(JointName(j))] = std::move(joint);
+    }
+    json segments = json::object();
+    for (int s = 0; s < kNumSegments; ++s) {
+      const EulerZYX& a = frame.angles[s];
+      json angles = nullptr;  // no angles when the segment's child joint is not placed
+      if (frame.joints[ChildJoint(s)].valid)
+        angles = {Number(a.alpha * kDegPerRad), Number(a.beta * kDegPerRad),
+                  Number(a.gamma * kDegPerRad)};
+      segments[std::string(SegmentName(s))] = {{"euler_zyx_deg", std::move(angles)}};
+    }
+    frames.push_back({{"index", frame.index},
+                      {"root_scale", Number(frame.root_scale)},
+                      {"joints", std::move(joints)},
+                      {"segments", std::move(segments)}});
+  }
+  return {{"metadata", std::move(meta)}, {"frames", std::move(frames)}};
+}
+
+void WritePosesJson(const std::filesystem::path& path, const LiftResult& result,
+                    const PosesMetadata& metadata) {
+  const json root = PosesToJson(result, metadata);
+  // Metadata first and indented, then one frame per line.
+  std::string meta = root["metadata"].dump(2, ' ', false, json::error_handler_t::replace);
+  std::string indented;
+  for (char c : meta) {
+    indented += c;
+    if (c == '\n') indented += "  ";
+  }
+  std::string text = "{\n  \"metadata\": " + indented + ",\n  \"frames\": [";
+  const json& frames = root["frames"];
+  for (size_t i = 0; i < frames.size(); ++i) {
+    text += i == 0 ? "\n    " : ",\n    ";
+    text += frames[i].dump(-1, ' ', false, json::error_handler_t::replace);
+  }
+  text += frames.empty() ? "]\n}\n" : "\n  ]\n}\n";
+  WriteFileAtomically(path, text);
+}
+
+std::string PosesToCsv(const LiftResult& result) {
+  static constexpr const char* kJointFields[] = {"image_x", "image_y", "X",    "Y",      "Z",
+                                                 "scale",   "dz",      "sign", "clamped"};
+  static constexpr const char* kAngleFields[] = {"alpha_deg", "beta_deg", "gamma_deg"};
+  std::string text = "index";
+  for (int j = 0; j < kNumJoints; ++j)
+    for (const char* field : kJointFields) text += StrCat(",", JointName(j), ".", field);
+  for (int s = 0; s < kNumSegments; ++s)
+    for (const char* field : kAngleFields) text += StrCat(",", SegmentName(s), ".", field);
+  text += "\n";
+  for (const LiftedFrame& frame : result.frames) {
+    text += std::to_string(frame.index);
+    for (int j = 0; j < kNumJoints; ++j) {
+      const JointEstimate& e = frame.joints[j];
+      if (!e.valid) {
+        text += ",,,,,,,,,";  // nine empty cells
+        continue;
+      }
+      for (double v : {e.image.x(), e.image.y(), e.camera.x(), e.camera.y(), e.camera.z(),
+                       e.scale, e.dz}) {
+        text += ',';
+        text += CsvNumber(v);
+      }
+      text += StrCat(",", e.sign, ",", e.clamped ? 1 : 0);
+    }
+    for (int s = 0; s < kNumSegments; ++s) {
+      if (!frame.joints[ChildJoint(s)].valid) {
+        text += ",,,";
+        continue;
+      }
+      const EulerZYX& a = frame.angles[s];
+      for (double v : {a.alpha, a.beta, a.gamma}) {
+        text += ',';
+        text += CsvNumber(v * kDegPerRad);
+      }
+    }
+    text += "\n";
+  }
+  return text;
+}
+
+void WritePosesCsv(const std::filesystem::path& path, const LiftResult& result) {
+  WriteFileAtomically(path, PosesToCsv(result));
+}
+
+PosesFile PosesFromJson(const json& root, const std::string& source) {
+  if (!root.is_object())
+    Fail(source, "", "expected a poses object {\"metadata\": {...}, \"frames\": [...]}, got ",
+         Describe(root));
+  PosesFile file;
+  file.metadata_json = json::object();
+  if (const auto metadata = root.find("metadata"); metadata != root.end()) {
+    if (!metadata->is_object())
+      Fail(source, "metadata", "expected an object, got ", Describe(*metadata));
+    file.metadata_json = *metadata;
+    if (const auto units = metadata->find("units"); units != metadata->end()) {
+      if (!units->is_string() || (*units != "m" && *units != "relative"))
+        Fail(source, "metadata.units", "expected \"m\" or \"relative\", got ",
+             Describe(*units));
+      file.metric = *units == "m";
+    }
+  }
+  const auto frames = root.find("frames");
+  if (frames == root.end()) Fail(source, "frames", "missing; expected an array of frames");
+  if (!frames->is_array())
+    Fail(source, "frames", "expected an array of frames, got ", Describe(*frames));
+  std::map<int, size_t> position_of_index;
+  for (size_t i = 0; i < frames->size(); ++i) {
+    const std::string place = StrCat("frames[", i, "]");
+    LiftedFrame frame = ParseFrame((*frames)[i], source, place);
+    const auto [it, inserted] = position_of_index.emplace(frame.index, i);
+    if (!inserted)
+      Fail(source, place + ".index", "frame index ", frame.index, " repeats frames[",
+           it->second, "].index; every frame index must be unique");
+    file.frames.push_back(std::move(frame));
+  }
+  std::stable_sort(file.frames.begin(), file.frames.end(),
+                   [](const LiftedFrame& a, const LiftedFrame& b) { return a.index < b.index; });
+  return file;
+}
+
+PosesFile ReadPosesJson(const std::filesystem::path& path) {
+  return PosesFromJson(ReadJsonFile(path), path.string());
+}
+
+}  // namespace monocap

@@ -1,0 +1,154 @@
+#include "monocap/io/skeleton_io.h"
+
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "monocap/io/atomic_file.h"
+#include "monocap/io/keypoints_io.h"
+#include "monocap/util/error.h"
+
+namespace monocap {
+namespace {
+
+using json = nlohmann::json;
+
+std::string Describe(const json& value) {
+  std::string text = value.dump(-1, ' ', false, json::error_handler_t::replace);
+  if (text.size() > 80) text = text.substr(0, 77) + "...";
+  return text;
+}
+
+template <typename... Args>
+[[noreturn]] void Fail(const std::string& source, const std::string& place,
+                       const Args&... what) {
+  if (place.empty()) ThrowInputError(source, ": ", what...);
+  ThrowInputError(source, ": ", place, ": ", what...);
+}
+
+std::string ValidSegmentNames() {
+  std::string names;
+  for (int s = 0; s < kNumSegments; ++s) {
+    if (s > 0) names += ", ";
+    names += SegmentName(s);
+  }
+  return names;
+}
+
+// A finite positive number, else InputError naming the place and the value.
+double PositiveNumber(const json& value, const std::string& source, const std::string& place,
+                      const char* what) {
+  if (!value.is_number())
+    Fail(source, place, "expected a positive number (", what, "), got ", Describe(value));
+  const double number = value.get<double>();
+  if (!(std::isfinite(number) && number > 0))
+    Fail(source, place, "expected a positive number (", what, "), got ", number);
+  return number;
+}
+
+}  // namespace
+
+Skeleton SkeletonFromJson(const json& root, const std::string& source) {
+  if (!root.is_object())
+    Fail(source, "", "expected a skeleton object {\"units\": \"m\", \"lengths\": {...}}, got ",
+         Describe(root));
+
+  bool metric = true;
+  if (const auto units = root.find("units"); units != root.end()) {
+    if (!units->is_string() || (*units != "m" && *units != "relative"))
+      Fail(source, "units", "expected \"m\" or \"relative\", got ", Describe(*units));
+    metric = *units == "m";
+  }
+  const char* unit_text = metric ? "metres" : "relative units";
+
+  const auto lengths_json = root.find("lengths");
+  if (lengths_json == root.end())
+    Fail(source, "lengths", "missing; expected an object mapping each segment name to its "
+         "length");
+  if (!lengths_json->is_object())
+    Fail(source, "lengths", "expected an object mapping segment names to lengths, got ",
+         Describe(*lengths_json));
+
+  // Relative lengths default to Table 2; metric ones must all be given.
+  std::array<double, kNumSegments> lengths = DefaultRelativeLengths();
+  std::array<bool, kNumSegments> given{};
+  for (const auto& [name, value] : lengths_json->items()) {
+    const std::string place = "lengths." + name;
+    const int segment = SegmentFromName(name);
+    if (segment < 0)
+      Fail(source, place, "unknown segment name \"", name, "\"; valid names: ",
+           ValidSegmentNames());
+    lengths[segment] = PositiveNumber(value, source, place, unit_text);
+    given[segment] = true;
+  }
+  if (metric) {
+    std::string missing;
+    for (int s = 0; s < kNumSegments; ++s) {
+      if (given[s]) continue;
+      if (!missing.empty()) missing += ", ";
+      missing += SegmentName(s);
+    }
+    if (!missing.empty())
+      Fail(source, "lengths", "missing segment(s) ", missing,
+           "; a skeleton in metres needs all 15 segments (", ValidSegmentNames(),
+           "), or use \"units\": \"relative\" with \"height_m\" or \"scale\"");
+  }
+
+  const auto height = root.find("height_m");
+  const auto scale = root.find("scale");
+  const bool has_height = height != root.end() && !height->is_null();
+  const bool has_scale = scale != root.end() && !scale->is_null();
+  if (metric && (has_height || has_scale))
+    Fail(source, has_height ? "height_m" : "scale",
+         "only applies to \"units\": \"relative\"; these lengths are already in metres");
+  if (has_height && has_scale)
+    Fail(source, "scale", "give either height_m or scale, not both");
+
+  const Skeleton skeleton(lengths, metric);
+  if (has_height) {
+    return skeleton.WithHeightMetres(
+        PositiveNumber(*height, source, "height_m", "the performer's height in metres"));
+  }
+  if (has_scale) {
+    if (!scale->is_object())
+      Fail(source, "scale",
+           "expected {\"segment\": \"<segment>\", \"length_m\": <metres>}, got ",
+           Describe(*scale));
+    const auto segment_json = scale->find("segment");
+    if (segment_json == scale->end())
+      Fail(source, "scale.segment", "missing; expected the name of the measured segment");
+    if (!segment_json->is_string())
+      Fail(source, "scale.segment", "expected a segment name, got ", Describe(*segment_json));
+    const int segment = SegmentFromName(segment_json->get<std::string>());
+    if (segment < 0)
+      Fail(source, "scale.segment", "unknown segment name ", Describe(*segment_json),
+           "; valid names: ", ValidSegmentNames());
+    const auto length_m = scale->find("length_m");
+    if (length_m == scale->end())
+      Fail(source, "scale.length_m", "missing; expected the segment's length in metres");
+    return skeleton.WithSegmentMetres(
+        segment, PositiveNumber(*length_m, source, "scale.length_m", "metres"));
+  }
+  return skeleton;
+}
+
+Skeleton ReadSkeletonFile(const std::filesystem::path& path) {
+  return SkeletonFromJson(ReadJsonFile(path), path.string());
+}
+
+json SkeletonToJson(const Skeleton& skeleton) {
+  json lengths = json::object();
+  for (int s = 0; s < kNumSegments; ++s)
+    lengths[std::string(SegmentName(s))] = skeleton.Length(s);
+  return {{"units", skeleton.IsMetric() ? "m" : "relative"}, {"lengths", std::move(lengths)}};
+}
+
+void WriteSkeletonFile(const std::filesystem::path& path, const Skeleton& skeleton) {
+  const std::string problem = skeleton.Validate();
+  MONOCAP_CHECK(problem.empty(), problem);
+  WriteFileAtomically(path, SkeletonToJson(skeleton).dump(2) + "\n");
+}
+
+}  // namespace monocap
