@@ -1,0 +1,825 @@
+#include "monocap/lifting/sequence_lifter.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numbers>
+
+#include <Eigen/Geometry>
+
+#include <nlohmann/json.hpp>
+
+#include "monocap/util/error.h"
+
+namespace monocap {
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+// Parents before children; torso and girdles before limbs so that the
+// body's front is known when limbs are decided.
+constexpr std::array<int, kNumSegments> kDecisionOrder = {
+    kLowerTorso,    kUpperTorso,     kRightHipSegment, kLeftHipSegment, kRightClavicle,
+    kLeftClavicle,  kNeck,           kRightThigh,      kRightLeg,       kLeftThigh,
+    kLeftLeg,       kRightUpperArm,  kRightLowerArm,   kLeftUpperArm,   kLeftLowerArm};
+
+// Long segments used for the root scale's bounds.
+constexpr std::array<int, 10> kRootSegments = {kLowerTorso, kUpperTorso,   kRightThigh,
+                                               kLeftThigh,  kRightLeg,     kLeftLeg,
+                                               kRightUpperArm, kLeftUpperArm, kRightLowerArm,
+                                               kLeftLowerArm};
+
+double Cauchy(double x) { return std::log1p(x * x); }
+
+double Median(std::vector<double> v) {
+  if (v.empty()) return std::numeric_limits<double>::quiet_NaN();
+  const size_t n = v.size() / 2;
+  std::nth_element(v.begin(), v.begin() + n, v.end());
+  double m = v[n];
+  if (v.size() % 2 == 0) m = 0.5 * (m + *std::max_element(v.begin(), v.begin() + n));
+  return m;
+}
+
+double Quantile(std::vector<double> v, double q) {
+  if (v.empty()) return std::numeric_limits<double>::quiet_NaN();
+  std::sort(v.begin(), v.end());
+  const double pos = q * (v.size() - 1);
+  const size_t lo = static_cast<size_t>(std::floor(pos));
+  const size_t hi = std::min(v.size() - 1, lo + 1);
+  return v[lo] + (pos - lo) * (v[hi] - v[lo]);
+}
+
+// Soft penalty of an angle beyond a tolerance: 0 at 0, 1 at `tol`.
+double BendPenalty(const Eigen::Vector3d& a, const Eigen::Vector3d& b, double tol_deg) {
+  const double na = a.norm(), nb = b.norm();
+  if (!(na > 0 && nb > 0)) return 0;
+  const double c = std::clamp(a.dot(b) / (na * nb), -1.0, 1.0);
+  const double ct = std::cos(tol_deg * std::numbers::pi / 180);
+  const double p = (1 - c) / (1 - ct);
+  return p * p;
+}
+
+// Knee: the shin may not point forward of the thigh's line.
+double KneePenalty(const Eigen::Vector3d& thigh, const Eigen::Vector3d& shin,
+                   const Eigen::Vector3d& front) {
+  const Eigen::Vector3d u = thigh.normalized(), f = shin.normalized();
+  const Eigen::Vector3d perp = f - f.dot(u) * u;
+  const double forward = perp.dot(front);
+  return forward > 0 ? std::pow(forward / 0.15, 2) : 0.0;
+}
+
+// Elbow: when the upper arm hangs, the forearm may not bend backward.
+double ElbowPenalty(const Eigen::Vector3d& upper, const Eigen::Vector3d& fore,
+                    const Eigen::Vector3d& front, const Eigen::Vector3d& up) {
+  const Eigen::Vector3d u = upper.normalized(), f = fore.normalized();
+  const double down = std::max(0.0, -u.dot(up));
+  const Eigen::Vector3d perp = f - f.dot(u) * u;
+  const double backward = -perp.dot(front);
+  return backward > 0 ? down * std::pow(backward / 0.2, 2) : 0.0;
+}
+
+// A point inside the torso's cylinder (between pelvis and neck base).
+double TorsoPenalty(const Eigen::Vector3d& q, const Eigen::Vector3d& pelvis,
+                    const Eigen::Vector3d& neck, double radius) {
+  const Eigen::Vector3d axis = neck - pelvis;
+  const double len2 = axis.squaredNorm();
+  if (!(len2 > 0)) return 0;
+  const double t = (q - pelvis).dot(axis) / len2;
+  if (t < 0.1 || t > 0.9) return 0;
+  const double d = (q - (pelvis + t * axis)).norm();
+  return d < radius ? std::pow((radius - d) / radius, 2) * 4 : 0.0;
+}
+
+struct FrameState {
+  std::array<JointEstimate, kNumJoints> joints;
+  std::array<Eigen::Matrix3d, kNumSegments> world;  // camera_from_segment, once decided
+};
+
+class SequenceSolver {
+ public:
+  SequenceSolver(const KeypointSequence& kp, const Skeleton& sk, const Camera& cam,
+                 const SequenceLiftOptions& o, const std::vector<double>& root_scales)
+      : kp_(kp), sk_(sk), cam_(cam), o_(o), root_(root_scales), state_(kp.frames.size()) {
+    const double rate = kp.fps > 0 ? 30.0 / kp.fps : 1.0;
+    acc_scale_ = o.acceleration_scale * rate * rate;
+    vel_scale_ = o.velocity_scale * rate;
+    torso_radius_ = 0.2 * (sk.Length(kLowerTorso) + sk.Length(kUpperTorso));
+    hip_spine_weight_ = o.hip_spine_weight;
+    gait_weight_ = o.gait_weight;
+  }
+
+  std::vector<LiftedFrame> Solve(SequenceLiftReport* report) {
+    const int n = static_cast<int>(kp_.frames.size());
+    for (int t = 0; t < n; ++t)
+      if (kp_.frames[t].joints[kPelvis])
+        state_[t].joints[kPelvis] = PlaceRootJoint(*kp_.frames[t].joints[kPelvis], root_[t], cam_);
+    for (int seg : kDecisionOrder) DecideSegment(seg, report);
+    if (o_.direction_smoothing_frames > 0) SmoothDirections();
+    std::vector<LiftedFrame> out(n);
+    for (int t = 0; t < n; ++t) {
+      out[t].index = kp_.frames[t].index;
+      out[t].root_scale = root_[t];
+      out[t].joints = state_[t].joints;
+      JointPositions p = out[t].Positions();
+      out[t].angles = InverseKinematics(p);
+      for (int s = 0; s < kNumSegments; ++s)
+        if (!out[t].joints[ChildJoint(s)].valid) out[t].angles[s] = EulerZYX{};
+    }
+    return out;
+  }
+
+ private:
+  struct Candidate {
+    bool valid = false;
+    DepthRoots roots;
+    JointEstimate est[2];  // [0] nearer, [1] farther
+    double unary[2] = {0, 0};
+    double dz_sigma = 0;   // std. dev. of dz from the 2D noise (both roots)
+  };
+
+  // How much 2D noise moves dz: dz = mid +- h with h^2 = L^2 - (s |Δuv|)^2
+  // (to first order), so sigma_dz = s^2 |Δuv| sigma_l / h; h is floored so
+  // that a tangent segment does not get infinite noise.
+  double DzSigma(const JointEstimate& parent, int seg, int t, const DepthRoots& r) const {
+    const auto& kp = kp_.frames[t].joints[ChildJoint(seg)];
+    const double L = sk_.Length(seg);
+    const double s = parent.scale;
+    const double img = (kp->px - parent.image).norm();
+    const double h = std::max(r.HalfGap(), 0.1 * L);
+    return s * s * img * std::sqrt(2.0) * o_.noise_px / h;
+  }
+
+  DepthRoots Roots(const JointEstimate& parent, int seg, int t) const {
+    const auto& kp = kp_.frames[t].joints[ChildJoint(seg)];
+    return ChildDepthRoots(parent, kp->px, sk_.Length(seg), cam_, o_.model, root_[t]);
+  }
+
+  // The two placements of a segment's child given a parent estimate.
+  bool Place(const JointEstimate& parent, int seg, int t, JointEstimate out[2],
+             DepthRoots* roots_out = nullptr) const {
+    const auto& kp = kp_.frames[t].joints[ChildJoint(seg)];
+    if (!parent.valid || !kp) return false;
+    const DepthRoots r = Roots(parent, seg, t);
+    for (int i = 0; i < 2; ++i)
+      out[i] = PlaceChildJoint(parent, *kp, r, i == 0 ? -1 : 1, sk_.Length(seg), cam_, o_.model,
+                               root_[t]);
+    if (roots_out) *roots_out = r;
+    return true;
+  }
+
+  // Best (lowest) penalty over the two placements of `seg` under `parent`,
+  // with `score` evaluating a placement; 0 when the joint is missing.
+  template <typename F>
+  double BestOf(const JointEstimate& parent, int seg, int t, F score) const {
+    JointEstimate c[2];
+    if (!Place(parent, seg, t, c)) return 0;
+    return std::min(score(c[0]), score(c[1]));
+  }
+
+  const JointEstimate& J(int t, int joint) const { return state_[t].joints[joint]; }
+
+  Eigen::Vector3d Up(int t) const { return (J(t, kNeckBase).camera - J(t, kPelvis).camera).normalized(); }
+
+  // Front of the body from a left-to-right vector and the spine.
+  static Eigen::Vector3d Front(const Eigen::Vector3d& right_to_left, const Eigen::Vector3d& up) {
+    const Eigen::Vector3d f = right_to_left.cross(up);
+    return f.norm() > 0 ? Eigen::Vector3d(f.normalized()) : Eigen::Vector3d::Zero();
+  }
+
+  // Knee penalty of a leg hanging from `hip`, best over its thigh and shin roots.
+  double LegLookahead(const JointEstimate& hip, int thigh, const Eigen::Vector3d& front, int t) const {
+    return BestOf(hip, thigh, t, [&](const JointEstimate& knee) {
+      return BestOf(knee, thigh + 1, t, [&](const JointEstimate& ankle) {
+        return KneePenalty(knee.camera - hip.camera, ankle.camera - knee.camera, front);
+      });
+    });
+  }
+
+  double ArmLookahead(const JointEstimate& shoulder, int upper, const Eigen::Vector3d& front,
+                      const Eigen::Vector3d& up, int t) const {
+    return BestOf(shoulder, upper, t, [&](const JointEstimate& elbow) {
+      return BestOf(elbow, upper + 1, t, [&](const JointEstimate& wrist) {
+        return ElbowPenalty(elbow.camera - shoulder.camera, wrist.camera - elbow.camera, front, up) +
+               TorsoPenalty(wrist.camera, J(t, kPelvis).camera, J(t, kNeckBase).camera,
+                            torso_radius_);
+      });
+    });
+  }
+
+  // Penalty for the pelvis moving backward relative to `front` (horizontal
+  // speed above 0.3 body lengths per second), from the root's trajectory.
+  double GaitPenalty(const Eigen::Vector3d& front, int t) const {
+    const int n = static_cast<int>(state_.size());
+    const int a = std::max(0, t - 3), b = std::min(n - 1, t + 3);
+    if (b <= a || !J(a, kPelvis).valid || !J(b, kPelvis).valid) return 0;
+    const double dt = (b - a) / (kp_.fps > 0 ? kp_.fps : 30.0);
+    Eigen::Vector3d v = (J(b, kPelvis).camera - J(a, kPelvis).camera) / dt;
+    const Eigen::Vector3d up = Up(t);
+    v -= v.dot(up) * up;
+    const double body = sk_.Length(kLowerTorso) + sk_.Length(kUpperTorso);
+    const double speed = v.norm() / body;  // body lengths per second
+    if (speed < 0.6) return 0;
+    const double backward = -v.normalized().dot(front);
+    return backward > 0 ? std::min(speed, 3.0) * backward : 0.0;
+  }
+
+  double Collinear(const Eigen::Vector3d& a, const Eigen::Vector3d& b) const {
+    // a and b are the two halves of one girdle from its joint: a = -b ideally.
+    const double na = a.norm(), nb = b.norm();
+    if (!(na > 0 && nb > 0)) return 0;
+    return (a / na + b / nb).squaredNorm() / (0.3 * 0.3);
+  }
+
+  // Unary cost of a placement (anatomy and prior), all weights applied.
+  double Unary(int seg, int t, const JointEstimate& c) const {
+    const Eigen::Vector3d P = J(t, kPelvis).camera;
+    const double L = sk_.Length(seg);
+    double anatomy = 0, prior = 0;
+    switch (seg) {
+      case kLowerTorso:
+        prior = std::pow((c.camera.z() - P.z()) / L, 2);
+        anatomy = BestOf(c, kUpperTorso, t, [&](const JointEstimate& n) {
+          return BendPenalty(c.camera - P, n.camera - c.camera, 20);
+        });
+        break;
+      case kUpperTorso: {
+        const JointEstimate& chest = J(t, kChest);
+        prior = std::pow((c.camera.z() - chest.camera.z()) / L, 2);
+        anatomy = BendPenalty(chest.camera - P, c.camera - chest.camera, 20);
+        break;
+      }
+      case kNeck: {
+        const JointEstimate& n = J(t, kNeckBase);
+        anatomy = BendPenalty(n.camera - J(t, kChest).camera, c.camera - n.camera, 35);
+        prior = std::pow((c.camera.z() - n.camera.z()) / L, 2);
+        break;
+      }
+      case kRightHipSegment:
+      case kLeftHipSegment: {
+        const bool right = seg == kRightHipSegment;
+        const Eigen::Vector3d half = c.camera - P;
+        const Eigen::Vector3d up = Up(t);
+        // Girdle: the other hip opposite (decided, or its best root).
+        if (right) {
+          anatomy += BestOf(J(t, kPelvis), kLeftHipSegment, t, [&](const JointEstimate& l) {
+            return Collinear(half, l.camera - P);
+          });
+        } else if (J(t, kRightHip).valid) {
+          anatomy += Collinear(half, J(t, kRightHip).camera - P);
+        }
+        // The hip line is across the spine.
+        const double cs = half.normalized().dot(up);
+        anatomy += hip_spine_weight_ * cs * cs / (0.3 * 0.3);
+        const Eigen::Vector3d right_to_left =
+            right ? Eigen::Vector3d(-half)
+                  : (J(t, kRightHip).valid ? Eigen::Vector3d(c.camera - J(t, kRightHip).camera)
+                                           : Eigen::Vector3d(half));
+        const Eigen::Vector3d front = Front(right_to_left, up);
+        anatomy += LegLookahead(c, right ? kRightThigh : kLeftThigh, front, t);
+        // People walk forward: the pelvis moves along the body's front.
+        anatomy += gait_weight_ * GaitPenalty(front, t);
+        if (right) {
+          // The other leg's knee under the mirrored hip.
+          JointEstimate mirror = c;
+          mirror.camera = P - half;
+          mirror.scale = cam_.ScaleAtDepth(mirror.camera.z());
+          mirror.image = kp_.frames[t].joints[kLeftHip] ? kp_.frames[t].joints[kLeftHip]->px
+                                                        : mirror.image;
+          anatomy += LegLookahead(mirror, kLeftThigh, front, t);
+        }
+        prior = std::pow((c.camera.z() - P.z()) / L, 2);
+        break;
+      }
+      case kRightClavicle:
+      case kLeftClavicle: {
+        const bool right = seg == kRightClavicle;
+        const JointEstimate& n = J(t, kNeckBase);
+        const Eigen::Vector3d half = c.camera - n.camera;
+        const Eigen::Vector3d up = Up(t);
+        if (right) {
+          anatomy += BestOf(n, kLeftClavicle, t, [&](const JointEstimate& l) {
+            return Collinear(half, l.camera - n.camera);
+          });
+        } else if (J(t, kRightShoulder).valid) {
+          anatomy += Collinear(half, J(t, kRightShoulder).camera - n.camera);
+        }
+        const Eigen::Vector3d shoulders = right ? Eigen::Vector3d(-half)
+                                                : Eigen::Vector3d(c.camera - J(t, kRightShoulder).camera);
+        // Shoulders not twisted far from the hips (about the spine).
+        if (J(t, kRightHip).valid && J(t, kLeftHip).valid) {
+          Eigen::Vector3d hips = J(t, kLeftHip).camera - J(t, kRightHip).camera;
+          Eigen::Vector3d s = shoulders;
+          hips -= hips.dot(up) * up;
+          s -= s.dot(up) * up;
+          anatomy += BendPenalty(s, hips, 45);
+        }
+        const Eigen::Vector3d front = Front(shoulders, up);
+        anatomy += ArmLookahead(c, right ? kRightUpperArm : kLeftUpperArm, front, up, t);
+        prior = std::pow((c.camera.z() - n.camera.z()) / L, 2);
+        break;
+      }
+      case kRightThigh:
+      case kLeftThigh:
+      case kRightLeg:
+      case kLeftLeg: {
+        const bool thigh = seg == kRightThigh || seg == kLeftThigh;
+        const Eigen::Vector3d up = Up(t);
+        const Eigen::Vector3d front =
+            Front(J(t, kLeftHip).camera - J(t, kRightHip).camera, up);
+        const int hip_joint = (seg == kRightThigh || seg == kRightLeg) ? kRightHip : kLeftHip;
+        const JointEstimate& hip = J(t, hip_joint);
+        if (thigh) {
+          anatomy += BestOf(c, seg + 1, t, [&](const JointEstimate& ankle) {
+            return KneePenalty(c.camera - hip.camera, ankle.camera - c.camera, front);
+          });
+          // Hip extension: the knee not far behind the body.
+          const double back = -(c.camera - hip.camera).normalized().dot(front);
+          if (back > 0.5) anatomy += std::pow((back - 0.5) / 0.2, 2);
+          prior = std::max(0.0, back);
+        } else {
+          const JointEstimate& knee = J(t, hip_joint + 1);
+          anatomy += KneePenalty(knee.camera - hip.camera, c.camera - knee.camera, front);
+        }
+        break;
+      }
+      case kRightUpperArm:
+      case kLeftUpperArm:
+      case kRightLowerArm:
+      case kLeftLowerArm: {
+        const bool upper = seg == kRightUpperArm || seg == kLeftUpperArm;
+        const Eigen::Vector3d up = Up(t);
+        const Eigen::Vector3d front =
+            Front(J(t, kLeftShoulder).camera - J(t, kRightShoulder).camera, up);
+        const int shoulder_joint =
+            (seg == kRightUpperArm || seg == kRightLowerArm) ? kRightShoulder : kLeftShoulder;
+        const JointEstimate& sh = J(t, shoulder_joint);
+        anatomy += TorsoPenalty(c.camera, P, J(t, kNeckBase).camera, torso_radius_);
+        if (upper) {
+          anatomy += BestOf(c, seg + 1, t, [&](const JointEstimate& w) {
+            return ElbowPenalty(c.camera - sh.camera, w.camera - c.camera, front, up) +
+                   TorsoPenalty(w.camera, P, J(t, kNeckBase).camera, torso_radius_);
+          });
+          prior = std::max(0.0, -(c.camera - sh.camera).normalized().dot(front));
+        } else {
+          const JointEstimate& elbow = J(t, shoulder_joint + 1);
+          anatomy += ElbowPenalty(elbow.camera - sh.camera, c.camera - elbow.camera, front, up);
+          prior = std::max(0.0, -(c.camera - elbow.camera).normalized().dot(front));
+        }
+        break;
+      }
+      default:
+        break;
+    }
+    // `prior` here: limbs prefer the front of the body (shoulders and hips
+    // flex forward far more than they extend backward).
+    const bool limb_prior = seg == kRightUpperArm || seg == kLeftUpperArm;
+    return o_.anatomy_weight * anatomy + o_.rest_prior_weight * RestPrior(seg, t, c) +
+           (limb_prior ? o_.front_weight * prior : 0.0);
+  }
+
+  // 1 - cos of the angle between the segment and its rest direction in its
+  // parent segment's frame (the base frame for segments from the pelvis).
+  double RestPrior(int seg, int t, const JointEstimate& c) const {
+    const int parent_seg = ParentSegment(seg);
+    const Eigen::Matrix3d& frame = parent_seg < 0 ? CameraFromBase() : state_[t].world[parent_seg];
+    const Eigen::Vector3d d = c.camera - J(t, ParentJointOfSegment(seg)).camera;
+    const double n = d.norm();
+    if (!(n > 0)) return 0;
+    return 1.0 - (frame.transpose() * d / n).dot(RestDirection(seg));
+  }
+
+  // Velocity and acceleration of dz, each against its natural scale plus
+  // the noise of the dz values involved.
+  double Temporal(double dz2, double dz1, double dz0, double L, bool have2, double n2,
+                  double n1, double n0) const {
+    double c = o_.velocity_weight *
+               Cauchy((dz2 - dz1) / std::sqrt(std::pow(vel_scale_ * L, 2) + n2 * n2 + n1 * n1));
+    if (have2)
+      c += Cauchy((dz2 - 2 * dz1 + dz0) /
+                  std::sqrt(std::pow(acc_scale_ * L, 2) + n2 * n2 + 4 * n1 * n1 + n0 * n0));
+    return c;
+  }
+
+  void DecideSegment(int seg, SequenceLiftReport* report) {
+    const int n = static_cast<int>(kp_.frames.size());
+    const int parent_joint = ParentJointOfSegment(seg), child = ChildJoint(seg);
+    const double L = sk_.Length(seg);
+    std::vector<Candidate> cand(n);
+    for (int t = 0; t < n; ++t) {
+      Candidate& c = cand[t];
+      c.valid = Place(J(t, parent_joint), seg, t, c.est, &c.roots);
+      if (!c.valid) continue;
+      c.dz_sigma = DzSigma(J(t, parent_joint), seg, t, c.roots);
+      if (o_.signs == SequenceSignMode::kSequence || o_.signs == SequenceSignMode::kOnline) {
+        if (!c.roots.clamped) {
+          c.unary[0] = Unary(seg, t, c.est[0]);
+          c.unary[1] = Unary(seg, t, c.est[1]);
+        }
+      }
+    }
+    std::vector<int> choice(n, 0);
+    std::vector<double> margin(n, 0);
+    std::vector<std::string> rule(n);
+    switch (o_.signs) {
+      case SequenceSignMode::kGiven:
+        for (int t = 0; t < n; ++t) {
+          choice[t] = o_.given_signs[t][seg] < 0 ? 0 : 1;
+          rule[t] = "given";
+        }
+        break;
+      case SequenceSignMode::kContinuity:
+        for (int t = 0; t < n; ++t) {
+          if (!cand[t].valid) continue;
+          const DepthRoots& r = cand[t].roots;
+          if (t > 0 && cand[t - 1].valid && kp_.frames[t].index == kp_.frames[t - 1].index + 1) {
+            const double last = cand[t - 1].est[choice[t - 1]].dz;
+            choice[t] = std::abs(r.nearer - last) <= std::abs(r.farther - last) ? 0 : 1;
+            rule[t] = "continuity";
+          } else {
+            choice[t] = std::abs(r.nearer) <= std::abs(r.farther) ? 0 : 1;
+            rule[t] = "paper:most-parallel";
+          }
+        }
+        break;
+      case SequenceSignMode::kSequence:
+      case SequenceSignMode::kOnline:
+        Viterbi(cand, L, &choice, &margin, &rule);
+        break;
+    }
+    for (int t = 0; t < n; ++t) {
+      if (!cand[t].valid) continue;
+      JointEstimate e = cand[t].est[choice[t]];
+      if (cand[t].roots.clamped) {
+        e.rule = "clamped";
+        e.margin = 0;
+        if (report) ++report->clamped;
+      } else {
+        e.rule = rule[t];
+        e.margin = margin[t];
+        if (report) {
+          ++report->decisions;
+          report->decided_by_anatomy += rule[t] == "dp:anatomy";
+        }
+      }
+      state_[t].joints[child] = e;
+      const int parent_seg = ParentSegment(seg);
+      const Eigen::Matrix3d& pf = parent_seg < 0 ? CameraFromBase() : state_[t].world[parent_seg];
+      const EulerZYX a = SegmentAnglesFromDirection(seg, pf.transpose() * (e.camera - J(t, parent_joint).camera));
+      state_[t].world[seg] = pf * RotationFromEulerZYX(a);
+    }
+  }
+
+  // Second-order Viterbi over runs of consecutive valid frames.
+  void Viterbi(const std::vector<Candidate>& cand, double L, std::vector<int>* choice,
+               std::vector<double>* margin, std::vector<std::string>* rule) const {
+    const int n = static_cast<int>(cand.size());
+    int start = 0;
+    while (start < n) {
+      if (!cand[start].valid) {
+        ++start;
+        continue;
+      }
+      int end = start + 1;
+      while (end < n && cand[end].valid && kp_.frames[end].index == kp_.frames[end - 1].index + 1)
+        ++end;
+      if (o_.signs == SequenceSignMode::kOnline) {
+        for (int t = start; t < end; ++t) {
+          const int horizon = std::min(end, t + o_.online_lag + 1);
+          ViterbiRun(cand, L, start, horizon, t, choice, margin, rule);
+        }
+      } else {
+        ViterbiRun(cand, L, start, end, -1, choice, margin, rule);
+      }
+      start = end;
+    }
+  }
+
+  // Viterbi on frames [a, b). If only >= 0, writes the decision of that
+  // frame only (online form); else of every frame.
+  void ViterbiRun(const std::vector<Candidate>& cand, double L, int a, int b, int only,
+                  std::vector<int>* choice, std::vector<double>* margin,
+                  std::vector<std::string>* rule) const {
+    const int m = b - a;
+    auto dz = [&](int t, int s) { return cand[t].est[s].dz; };
+    auto ns = [&](int t) { return cand[t].dz_sigma; };
+    // F[t][s][p]: best cost of frames a..t with state s at t, p at t-1.
+    std::vector<std::array<std::array<double, 2>, 2>> F(m), B(m);
+    for (int i = 0; i < m; ++i) {
+      const int t = a + i;
+      for (int s = 0; s < 2; ++s)
+        for (int p = 0; p < 2; ++p) {
+          const double u = cand[t].unary[s];
+          if (i == 0) {
+            F[i][s][p] = p == 0 ? u : kInf;  // p is a dummy at the start
+          } else if (i == 1) {
+            double best = kInf;
+            for (int q = 0; q < 2; ++q) best = std::min(best, F[0][p][q]);
+            F[i][s][p] = best + Temporal(dz(t, s), dz(t - 1, p), 0, L, false, ns(t), ns(t - 1), 0) + u;
+          } else {
+            double best = kInf;
+            for (int q = 0; q < 2; ++q)
+              best = std::min(best, F[i - 1][p][q] + Temporal(dz(t, s), dz(t - 1, p),
+                                                              dz(t - 2, q), L, true, ns(t),
+                                                              ns(t - 1), ns(t - 2)));
+            F[i][s][p] = best + u;
+          }
+        }
+    }
+    for (int i = m - 1; i >= 0; --i) {
+      const int t = a + i;
+      for (int s = 0; s < 2; ++s)
+        for (int p = 0; p < 2; ++p) {
+          if (i == m - 1) {
+            B[i][s][p] = 0;
+            continue;
+          }
+          double best = kInf;
+          for (int r = 0; r < 2; ++r) {
+            const double tc =
+                i == 0 ? Temporal(dz(t + 1, r), dz(t, s), 0, L, false, ns(t + 1), ns(t), 0)
+                       : Temporal(dz(t + 1, r), dz(t, s), dz(t - 1, p), L, true, ns(t + 1), ns(t),
+                                  ns(t - 1));
+            best = std::min(best, tc + cand[t + 1].unary[r] + B[i + 1][r][s]);
+          }
+          B[i][s][p] = best;
+        }
+    }
+    auto decide = [&](int i) {
+      const int t = a + i;
+      double tot[2];
+      for (int s = 0; s < 2; ++s) {
+        tot[s] = kInf;
+        for (int p = 0; p < 2; ++p) tot[s] = std::min(tot[s], F[i][s][p] + B[i][s][p]);
+      }
+      const int s = tot[0] <= tot[1] ? 0 : 1;
+      (*choice)[t] = s;
+      (*margin)[t] = std::abs(tot[1] - tot[0]);
+      const double unary_gap = cand[t].unary[1 - s] - cand[t].unary[s];
+      (*rule)[t] = unary_gap > 0.5 * (*margin)[t] && unary_gap > 0.1
+                       ? (o_.signs == SequenceSignMode::kOnline ? "online:anatomy" : "dp:anatomy")
+                       : (o_.signs == SequenceSignMode::kOnline ? "online:velocity" : "dp:velocity");
+    };
+    if (only >= 0) {
+      decide(only - a);
+    } else {
+      for (int i = 0; i < m; ++i) decide(i);
+    }
+  }
+
+  void SmoothDirections() {
+    const int n = static_cast<int>(state_.size());
+    for (int seg : DepthFirstSegments()) {
+      const int pj = ParentJointOfSegment(seg), cj = ChildJoint(seg);
+      int t = 0;
+      while (t < n) {
+        if (!J(t, cj).valid || !J(t, pj).valid) {
+          ++t;
+          continue;
+        }
+        int end = t + 1;
+        while (end < n && J(end, cj).valid && J(end, pj).valid) ++end;
+        std::array<std::vector<double>, 3> d;
+        for (int i = t; i < end; ++i) {
+          const Eigen::Vector3d v = (J(i, cj).camera - J(i, pj).camera).normalized();
+          for (int k = 0; k < 3; ++k) d[k].push_back(v[k]);
+        }
+        for (int k = 0; k < 3; ++k) d[k] = GaussianSmooth(d[k], o_.direction_smoothing_frames);
+        for (int i = t; i < end; ++i) {
+          Eigen::Vector3d v(d[0][i - t], d[1][i - t], d[2][i - t]);
+          JointEstimate& c = state_[i].joints[cj];
+          c.camera = J(i, pj).camera + sk_.Length(seg) * v.normalized();
+          c.dz = c.camera.z() - J(i, pj).camera.z();
+          if (o_.model == ProjectionModel::kPerspective) c.scale = cam_.ScaleAtDepth(c.camera.z());
+        }
+        t = end;
+      }
+    }
+  }
+
+  const KeypointSequence& kp_;
+  const Skeleton& sk_;
+  const Camera& cam_;
+  const SequenceLiftOptions& o_;
+  const std::vector<double>& root_;
+  std::vector<FrameState> state_;
+  double acc_scale_ = 0, vel_scale_ = 0, torso_radius_ = 0;
+  double hip_spine_weight_ = 1.0, gait_weight_ = 1.0;
+};
+
+}  // namespace
+
+std::string RootDepthModeName(RootDepthMode m) {
+  switch (m) {
+    case RootDepthMode::kPerFrame: return "per-frame";
+    case RootDepthMode::kConstantFirstFrame: return "constant-first-frame";
+    case RootDepthMode::kGiven: return "given";
+  }
+  return "?";
+}
+
+std::string SequenceSignModeName(SequenceSignMode m) {
+  switch (m) {
+    case SequenceSignMode::kSequence: return "sequence";
+    case SequenceSignMode::kOnline: return "online";
+    case SequenceSignMode::kContinuity: return "continuity";
+    case SequenceSignMode::kGiven: return "given";
+  }
+  return "?";
+}
+
+std::string SequenceLiftOptions::Check() const {
+  if (root == RootDepthMode::kGiven && given_root_scales.empty())
+    return "root mode 'given' needs given_root_scales";
+  if (signs == SequenceSignMode::kGiven && given_signs.empty())
+    return "sign mode 'given' needs given_signs";
+  if (signs == SequenceSignMode::kOnline && online_lag < 0) return "online lag must be >= 0";
+  if (!(acceleration_scale > 0 && velocity_scale > 0)) return "temporal scales must be positive";
+  if (!(velocity_weight >= 0 && anatomy_weight >= 0 && rest_prior_weight >= 0))
+    return "weights must be >= 0";
+  if (const std::string e = root_estimate.Check(); !e.empty()) return e;
+  if (!(direction_smoothing_frames >= 0)) return "direction smoothing must be >= 0";
+  return smoothing_2d.Check();
+}
+
+nlohmann::json SequenceLiftOptions::ToJson() const {
+  return {{"model", ProjectionModelName(model)},
+          {"root_depth", RootDepthModeName(root)},
+          {"signs", SequenceSignModeName(signs)},
+          {"online_lag", online_lag},
+          {"acceleration_scale", acceleration_scale},
+          {"noise_px", noise_px},
+          {"velocity_scale", velocity_scale},
+          {"velocity_weight", velocity_weight},
+          {"anatomy_weight", anatomy_weight},
+          {"rest_prior_weight", rest_prior_weight},
+          {"hip_spine_weight", hip_spine_weight},
+          {"gait_weight", gait_weight},
+          {"front_weight", front_weight},
+          {"root_window", root_estimate.window},
+          {"root_bias", root_estimate.bias},
+          {"root_noise_px", root_estimate.noise_px},
+          {"root_refinements", root_estimate.refinements},
+          {"smoothing_2d", smoothing_2d.Describe()},
+          {"direction_smoothing_frames", direction_smoothing_frames}};
+}
+
+std::vector<double> EstimateRootScales(const KeypointSequence& kp, const Skeleton& sk,
+                                       const RootScaleOptions& o,
+                                       const std::vector<LiftedFrame>* lifted, double k) {
+  const int n = static_cast<int>(kp.frames.size());
+  std::vector<double> estimate(n, std::numeric_limits<double>::quiet_NaN());
+  std::vector<std::pair<double, double>> bounds;  // (bound, sigma)
+  for (int t = 0; t < n; ++t) {
+    bounds.clear();
+    for (int seg : kRootSegments) {
+      const int pj = ParentJointOfSegment(seg), cj = ChildJoint(seg);
+      const auto& a = kp.frames[t].joints[pj];
+      const auto& b = kp.frames[t].joints[cj];
+      if (!a || !b) continue;
+      const double l = (a->px - b->px).norm();
+      if (!(l > 2.0)) continue;
+      double bound = sk.Length(seg) / l;
+      if (lifted) {
+        // The bound is on the segment's own scale; move it to the root's
+        // with the segment's depth relative to the root (perspective).
+        const auto& f = (*lifted)[t];
+        if (!f.joints[pj].valid || !f.joints[cj].valid) continue;
+        const double dz = 0.5 * (f.joints[pj].camera.z() + f.joints[cj].camera.z()) -
+                          f.joints[kPelvis].camera.z();
+        bound -= k * dz;
+      }
+      const double sigma = bound * std::sqrt(2.0) * o.noise_px / l;
+      bounds.emplace_back(bound, sigma);
+    }
+    if (bounds.empty()) continue;
+    // The largest s whose violations of the bounds (s > bound) stay within
+    // the marking noise: sum ((s - b) / sigma)^2 over violated bounds <= 1.
+    std::sort(bounds.begin(), bounds.end());
+    double lo = bounds.front().first - 3 * bounds.front().second, hi = bounds.front().first + 3 * bounds.front().second + 1e-12;
+    for (int it = 0; it < 40; ++it) {
+      const double mid = 0.5 * (lo + hi);
+      double g = 0;
+      for (const auto& [bd, sg] : bounds)
+        if (mid > bd) g += std::pow((mid - bd) / std::max(sg, 1e-12), 2);
+      (g <= o.tolerance ? lo : hi) = mid;
+    }
+    estimate[t] = lo;
+  }
+  std::vector<double> out(n);
+  const int half = o.window / 2;
+  bool any = false;
+  for (int t = 0; t < n; ++t) {
+    std::vector<double> w;
+    for (int i = std::max(0, t - half); i <= std::min(n - 1, t + half); ++i)
+      if (std::isfinite(estimate[i])) w.push_back(estimate[i]);
+    out[t] = Median(w);
+    any |= std::isfinite(out[t]);
+  }
+  if (!any)
+    ThrowInputError(kp.source, ": cannot estimate the root depth: no frame has a long segment "
+                               "(torso, thigh, shin, upper arm, forearm) with both joints marked");
+  for (int t = 0; t < n; ++t)
+    if (!std::isfinite(out[t])) {
+      for (int d = 1; d < n; ++d) {
+        if (t - d >= 0 && std::isfinite(out[t - d])) { out[t] = out[t - d]; break; }
+        if (t + d < n && std::isfinite(out[t + d])) { out[t] = out[t + d]; break; }
+      }
+    }
+  for (double& v : out) v *= (1.0 - o.bias);
+  return out;
+}
+
+Skeleton EstimateLengthsFromSequence(const KeypointSequence& kp, const Skeleton& reference,
+                                     double quantile) {
+  std::array<std::vector<double>, kNumSegments> ratios;
+  for (const auto& f : kp.frames) {
+    const auto& p = f.joints[kPelvis];
+    const auto& nb = f.joints[kNeckBase];
+    if (!p || !nb) continue;
+    const double spine = (p->px - nb->px).norm();
+    if (!(spine > 1.0)) continue;
+    for (int s = 0; s < kNumSegments; ++s) {
+      const auto& a = f.joints[ParentJointOfSegment(s)];
+      const auto& b = f.joints[ChildJoint(s)];
+      if (a && b) ratios[s].push_back((a->px - b->px).norm() / spine);
+    }
+  }
+  std::array<double, kNumSegments> lengths{};
+  for (int s = 0; s < kNumSegments; ++s) {
+    if (ratios[s].empty())
+      ThrowInputError(kp.source, ": cannot estimate the length of segment ", SegmentName(s),
+                      ": its joints are never marked together with the pelvis and neck base");
+    lengths[s] = Quantile(ratios[s], quantile);
+  }
+  for (int s = 0; s < kNumSegments; ++s) {
+    const int m = MirrorSegment(s);
+    if (m > s) lengths[s] = lengths[m] = 0.5 * (lengths[s] + lengths[m]);
+  }
+  Skeleton est(lengths, reference.IsMetric());
+  for (int s = 0; s < kNumSegments; ++s)
+    if (!(lengths[s] > 0))
+      ThrowInputError(kp.source, ": segment ", SegmentName(s), " has zero length in every frame");
+  const double scale = reference.StandingHeight() / est.StandingHeight();
+  for (int s = 0; s < kNumSegments; ++s) est.SetLength(s, lengths[s] * scale);
+  return est;
+}
+
+LiftResult LiftSequenceRobust(const KeypointSequence& input, const Skeleton& skeleton,
+                              const Camera& camera, const SequenceLiftOptions& o,
+                              SequenceLiftReport* report) {
+  if (const std::string e = o.Check(); !e.empty()) ThrowInputError("lift options: ", e);
+  if (const std::string e = skeleton.Validate(); !e.empty()) ThrowInputError("skeleton: ", e);
+  if (const std::string e = camera.Validate(); !e.empty()) ThrowInputError("camera: ", e);
+  if (input.frames.empty()) ThrowInputError(input.source, ": no frames to lift");
+  const KeypointSequence kp = SmoothKeypoints(input, o.smoothing_2d);
+  const int n = static_cast<int>(kp.frames.size());
+  if (o.signs == SequenceSignMode::kGiven && static_cast<int>(o.given_signs.size()) != n)
+    ThrowInputError("given signs: ", o.given_signs.size(), " frames for ", n);
+  std::vector<double> root;
+  switch (o.root) {
+    case RootDepthMode::kGiven:
+      if (static_cast<int>(o.given_root_scales.size()) != n)
+        ThrowInputError("given root scales: ", o.given_root_scales.size(), " values for ", n,
+                        " frames");
+      root = o.given_root_scales;
+      break;
+    case RootDepthMode::kPerFrame:
+    case RootDepthMode::kConstantFirstFrame:
+      root = EstimateRootScales(kp, skeleton, o.root_estimate);
+      break;
+  }
+  for (int t = 0; t < n; ++t)
+    if (!(std::isfinite(root[t]) && root[t] > 0))
+      ThrowInputError("frame ", kp.frames[t].index, ": root scale factor is ", root[t],
+                      "; expected a positive number");
+  SequenceLiftReport local;
+  SequenceLiftReport* rep = report ? report : &local;
+  rep->root_scales = root;
+  LiftResult result;
+  {
+    SequenceSolver solver(kp, skeleton, camera, o, root);
+    result.frames = solver.Solve(rep);
+  }
+  if (o.root != RootDepthMode::kGiven) {
+    // Refine: correct each segment's bound by its depth in the first lifting
+    // (perspective), then lift again.
+    for (int pass = 0; pass < o.root_estimate.refinements; ++pass) {
+      root = EstimateRootScales(kp, skeleton, o.root_estimate, &result.frames, camera.k);
+      if (o.root == RootDepthMode::kConstantFirstFrame) root.assign(n, root.front());
+      *rep = SequenceLiftReport{};
+      SequenceSolver solver(kp, skeleton, camera, o, root);
+      result.frames = solver.Solve(rep);
+    }
+    if (o.root == RootDepthMode::kConstantFirstFrame) root.assign(n, root.front());
+  }
+  rep->root_scales = root;
+  for (const auto& f : result.frames) {
+    result.summary.clamped_joints += f.NumClamped();
+    for (const auto& j : f.joints) result.summary.missing_joints += !j.valid;
+  }
+  result.summary.frames = n;
+  result.summary.root_scale_first = root.front();
+  return result;
+}
+
+}  // namespace monocap

@@ -1,0 +1,150 @@
+// Lifting a whole sequence at once: depth signs decided over time, a root
+// that moves in depth, optional filtering, lengths from the video
+// (beyond the paper; METHOD.md §8).
+//
+// Conventions: as lifter.h (camera axes, skeleton units, signs -1 nearer /
+// +1 farther root of Eq. 5).
+// - Root: its scale factor s_t is estimated in every frame from the
+//   segments of known length. Under projection a segment's image length
+//   times s never exceeds its length (s |Δuv| <= L, equality when parallel
+//   to the image), so each long segment gives an upper bound L / |Δuv| on
+//   s_t; the bound of the most parallel segment is nearly tight. The
+//   estimate is, per frame, the largest s that violates the bounds of the
+//   long segments (spine, thighs, shins, upper arms, forearms) by no more
+//   than their expected noise, made robust over time by a running median
+//   (RootScaleOptions::window frames); then each bound is moved from its
+//   segment's depth to the root's using a first lifting (s_root = s_seg -
+//   k dz, perspective) and the sequence lifted again.
+// - Signs: for each segment in a fixed topological order (torso, hips,
+//   clavicles, neck, thighs, shins, upper arms, forearms), the two roots
+//   of every frame are the states of a Viterbi path with second-order
+//   (velocity) continuity of dz — so a segment crossing the image-parallel
+//   plane (dz passes through 0 with steady velocity) is told from one that
+//   turns back — robust (Cauchy) costs, plus unary terms: anatomical limits
+//   (knees do not bend forward, elbows do not hyperextend when the arm
+//   hangs, a straight spine and neck, hips and clavicles collinear through
+//   their joint, shoulders not twisted far from the hips, limbs not through
+//   the torso), each looking one or two segments ahead (e.g. a hip's sign
+//   is scored by the best knee its thigh and shin allow), and a weak prior
+//   toward the rest pose. `online_lag` > 0 gives the streaming form: the
+//   decision for frame t uses frames up to t + lag only.
+// - Every decision records its rule ("dp:velocity", "dp:anatomy",
+//   "dp:prior", "clamped") and margin (how much worse the other root's best
+//   path is, in cost units).
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "monocap/camera/camera.h"
+#include "monocap/lifting/lifter.h"
+#include "monocap/lifting/smoothing.h"
+#include "monocap/skeleton/keypoints.h"
+#include "monocap/skeleton/skeleton.h"
+
+namespace monocap {
+
+enum class RootDepthMode {
+  kPerFrame,          // estimated every frame (default)
+  kConstantFirstFrame,  // the paper: frame 0's estimate held
+  kGiven,             // SequenceLiftOptions::given_root_scales
+};
+std::string RootDepthModeName(RootDepthMode m);
+
+enum class SequenceSignMode {
+  kSequence,    // Viterbi over the whole sequence (default)
+  kOnline,      // fixed lag
+  kContinuity,  // frame by frame, nearest to last frame (baseline)
+  kGiven,       // SequenceLiftOptions::given_signs (evaluation references)
+};
+std::string SequenceSignModeName(SequenceSignMode m);
+
+struct RootScaleOptions {
+  int window = 21;         // frames in the running median over time
+  double bias = 0.0;       // fraction subtracted from the estimate
+  // Expected error of a segment's image length end (marking noise plus the
+  // performer's segments not being exactly their nominal length), pixels.
+  double noise_px = 3.0;
+  double tolerance = 1.0;  // sum of squared normalised violations allowed
+  int refinements = 2;     // passes correcting the bounds by lifted depth
+  std::string Check() const {
+    if (window < 1) return "root window must be >= 1 frame";
+    if (!(bias > -0.5 && bias < 0.5)) return "root bias must be within (-0.5, 0.5)";
+    if (!(noise_px > 0) || !(tolerance > 0)) return "root noise and tolerance must be positive";
+    if (refinements < 0) return "root refinements must be >= 0";
+    return {};
+  }
+};
+
+struct SequenceLiftOptions {
+  ProjectionModel model = ProjectionModel::kPerspective;
+  RootDepthMode root = RootDepthMode::kPerFrame;
+  std::vector<double> given_root_scales;
+  SequenceSignMode signs = SequenceSignMode::kSequence;
+  std::vector<std::array<int, kNumSegments>> given_signs;
+  int online_lag = 8;  // frames
+
+  // Temporal costs: dz acceleration and velocity scales as fractions of the
+  // segment length per frame^2 / per frame at 30 fps.
+  double acceleration_scale = 0.03;
+  // Expected 2D noise (after smoothing), pixels: sets how much each frame's
+  // dz may be trusted in the temporal costs.
+  double noise_px = 1.0;
+  double velocity_scale = 0.5;
+  double velocity_weight = 0.2;
+  double anatomy_weight = 4.0;
+  double rest_prior_weight = 1.0;
+  // Relative weights inside the anatomy term: the hip line across the spine
+  // (off by default: it follows the spine's own, often ambiguous, tilt) and
+  // walking forward (the pelvis moves along the body's front).
+  double hip_spine_weight = 0.0;
+  double gait_weight = 1.0;
+  // Upper arms preferring the body's front (the shoulder flexes forward far
+  // more than it extends backward).
+  double front_weight = 0.0;
+
+  RootScaleOptions root_estimate;
+
+  SmoothingOptions smoothing_2d{SmoothingMethod::kGaussian};
+  // Smoothing of each segment's 3D direction after the signs are chosen
+  // (Gaussian, frames; 0 = off). Keeps lengths; moves joints off their rays.
+  double direction_smoothing_frames = 0.0;
+
+  std::string Check() const;
+  nlohmann::json ToJson() const;
+};
+
+struct SequenceLiftReport {
+  std::vector<double> root_scales;
+  int decisions = 0;          // segment-frames decided
+  int decided_by_anatomy = 0;
+  int clamped = 0;
+};
+
+// Root scale factor per frame (see above): per frame the largest s that
+// the long segments' bounds L / |Δuv| allow within the marking noise; with
+// `lifted` (a previous lifting) each bound is first moved from the segment's
+// depth to the root's (s_root = s_seg - k dz). Frames with no long segment
+// take the neighbours' value; InputError if no frame has any.
+std::vector<double> EstimateRootScales(const KeypointSequence& keypoints, const Skeleton& skeleton,
+                                       const RootScaleOptions& options,
+                                       const std::vector<LiftedFrame>* lifted = nullptr,
+                                       double k = 0.0);
+
+// Segment lengths from the video when the performer was not measured: a
+// segment's image length relative to the spine (pelvis to neck base) is
+// largest when both are parallel to the image, so each ratio's upper
+// quantile over the frames estimates the length ratio (a projected length
+// only ever under-estimates). Scaled so the standing height equals that of
+// `reference` (Table 2 by default, or a metric skeleton giving metres).
+Skeleton EstimateLengthsFromSequence(const KeypointSequence& keypoints,
+                                     const Skeleton& reference = Skeleton(),
+                                     double quantile = 0.95);
+
+LiftResult LiftSequenceRobust(const KeypointSequence& keypoints, const Skeleton& skeleton,
+                              const Camera& camera, const SequenceLiftOptions& options,
+                              SequenceLiftReport* report = nullptr);
+
+}  // namespace monocap

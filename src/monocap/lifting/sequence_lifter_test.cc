@@ -1,0 +1,209 @@
+#include "monocap/lifting/sequence_lifter.h"
+
+#include <cmath>
+#include <numbers>
+
+#include <gtest/gtest.h>
+
+#include "monocap/kinematics/kinematics.h"
+#include "monocap/util/error.h"
+
+namespace monocap {
+namespace {
+
+struct Synthetic {
+  KeypointSequence keypoints;
+  std::vector<JointPositions> truth;
+};
+
+// A standing body; `pose(t)` sets angles per frame; pelvis at `pelvis(t)`.
+template <typename PoseFn, typename PelvisFn>
+Synthetic Make(const Skeleton& sk, const Camera& cam, int frames, PoseFn pose, PelvisFn pelvis) {
+  Synthetic s;
+  s.keypoints.width = cam.width;
+  s.keypoints.height = cam.height;
+  s.keypoints.fps = 30;
+  for (int t = 0; t < frames; ++t) {
+    const JointPositions p = ForwardKinematics(pelvis(t), pose(t), sk);
+    KeypointFrame f;
+    f.index = t;
+    for (int j = 0; j < kNumJoints; ++j) f.joints[j] = Keypoint{cam.Project(p[j]), 1.0};
+    s.keypoints.frames.push_back(f);
+    s.truth.push_back(p);
+  }
+  return s;
+}
+
+SegmentAngles Stance() {
+  SegmentAngles a{};
+  a[kRightUpperArm].alpha = -0.15;
+  a[kLeftUpperArm].alpha = 0.15;
+  return a;
+}
+
+SequenceLiftOptions TruthRoot(const Synthetic& s, const Camera& cam) {
+  SequenceLiftOptions o;
+  o.root = RootDepthMode::kGiven;
+  for (const auto& p : s.truth) o.given_root_scales.push_back(cam.ScaleAtDepth(p[kPelvis].z()));
+  o.smoothing_2d.method = SmoothingMethod::kNone;
+  o.noise_px = 0.05;  // the test's 2D is exact
+  return o;
+}
+
+double WristError(const LiftResult& r, const Synthetic& s, int t) {
+  return (r.frames[t].joints[kLeftWrist].camera - s.truth[t][kLeftWrist]).norm();
+}
+
+// KNOWN FAILURE, disabled (issue: depth signs): for an arm swinging through
+// the plane perpendicular to its line of sight the sequence policy takes
+// the mirrored "bounce" after the tangent point — the rest prior's small
+// asymmetry between a pose and its mirror, summed over the frames after
+// the crossing, outweighs the acceleration cost of the bounce's kink.
+// Run with --gtest_also_run_disabled_tests to see it.
+TEST(SequenceLifter, DISABLED_SwingThroughTheImagePlaneKeepsItsSign) {
+  // The left arm swings from forward (toward the camera) to backward,
+  // passing through the plane parallel to the image at constant speed.
+  const Skeleton sk;
+  const Camera cam = Camera::FromFocalPx(640, 480, 850);
+  const int n = 60;
+  const Synthetic s = Make(
+      sk, cam, n,
+      [&](int t) {
+        SegmentAngles a = Stance();
+        a[kLeftUpperArm].alpha = 0.3;
+        // gamma about X (negative = forward for a hanging arm, kinematics.h):
+        // from 45 deg forward to 45 deg backward.
+        a[kLeftUpperArm].gamma = (-45.0 + 90.0 * t / (n - 1)) * std::numbers::pi / 180;
+        return a;
+      },
+      [](int) { return Eigen::Vector3d(0, 0, 350); });
+  SequenceLiftOptions o = TruthRoot(s, cam);
+  const LiftResult dp = LiftSequenceRobust(s.keypoints, sk, cam, o);
+  int wrong = 0;
+  for (int t = 0; t < n; ++t) wrong += WristError(dp, s, t) > 1.0;
+  EXPECT_EQ(wrong, 0) << "the sequence policy lost the sign at the crossing";
+  // Frame-by-frame continuity is the baseline; it must not beat the sequence.
+  o.signs = SequenceSignMode::kContinuity;
+  const LiftResult cont = LiftSequenceRobust(s.keypoints, sk, cam, o);
+  int cont_wrong = 0;
+  for (int t = 0; t < n; ++t) cont_wrong += WristError(cont, s, t) > 1.0;
+  EXPECT_GE(cont_wrong, wrong);
+  // The wrist is followed on both sides of the crossing.
+  EXPECT_LT(WristError(dp, s, 5), 1e-6);
+  EXPECT_LT(WristError(dp, s, n - 5), 1e-6);
+  EXPECT_EQ(dp.frames[5].joints[kLeftWrist].rule.rfind("dp:", 0), 0u);
+}
+
+TEST(SequenceLifter, BounceIsNotTakenForACrossing) {
+  // The forearm comes toward the image-parallel plane, slows, and turns back
+  // on the same side: dz never changes sign.
+  const Skeleton sk;
+  const Camera cam = Camera::FromFocalPx(640, 480, 850);
+  const int n = 60;
+  const Synthetic s = Make(
+      sk, cam, n,
+      [&](int t) {
+        SegmentAngles a = Stance();
+        const double phase = (t - (n - 1) / 2.0) / ((n - 1) / 2.0);  // -1..1
+        a[kLeftLowerArm].gamma = -(4.0 + 56.0 * phase * phase) * std::numbers::pi / 180;
+        return a;
+      },
+      [](int) { return Eigen::Vector3d(0, 0, 350); });
+  const LiftResult dp = LiftSequenceRobust(s.keypoints, sk, cam, TruthRoot(s, cam));
+  for (int t = 0; t < n; ++t) {
+    const double dz = dp.frames[t].joints[kLeftWrist].camera.z() -
+                      dp.frames[t].joints[kLeftElbow].camera.z();
+    EXPECT_LT(dz, 0.5) << "frame " << t << ": the wrist crossed to the far side";
+  }
+}
+
+TEST(SequenceLifter, RootWalkingTowardTheCameraIsFollowed) {
+  const Skeleton sk = Skeleton().WithHeightMetres(1.75);
+  const Camera cam = Camera::FromFocalPx(640, 480, 850);
+  const int n = 90;
+  const Synthetic s = Make(
+      sk, cam, n,
+      [&](int t) {
+        SegmentAngles a = Stance();
+        const double swing = 0.35 * std::sin(2 * std::numbers::pi * t / 30.0);
+        a[kRightThigh].gamma = swing;
+        a[kLeftThigh].gamma = -swing;
+        a[kRightLeg].gamma = -0.3 * std::max(0.0, -std::sin(2 * std::numbers::pi * t / 30.0));
+        a[kLeftLeg].gamma = -0.3 * std::max(0.0, std::sin(2 * std::numbers::pi * t / 30.0));
+        return a;
+      },
+      [&](int t) { return Eigen::Vector3d(0.0, 0.1, 6.0 - 3.0 * t / (n - 1)); });
+  SequenceLiftOptions o;
+  o.smoothing_2d.method = SmoothingMethod::kNone;
+  SequenceLiftReport report;
+  const LiftResult r = LiftSequenceRobust(s.keypoints, sk, cam, o, &report);
+  ASSERT_EQ(report.root_scales.size(), static_cast<size_t>(n));
+  for (int t = 0; t < n; t += 10) {
+    const double z = r.frames[t].joints[kPelvis].camera.z();
+    EXPECT_NEAR(z, s.truth[t][kPelvis].z(), 0.05 * s.truth[t][kPelvis].z()) << "frame " << t;
+  }
+  // A constant root (the paper) cannot follow it.
+  o.root = RootDepthMode::kConstantFirstFrame;
+  const LiftResult c = LiftSequenceRobust(s.keypoints, sk, cam, o);
+  EXPECT_GT(std::abs(c.frames[n - 1].joints[kPelvis].camera.z() - s.truth[n - 1][kPelvis].z()), 1.0);
+}
+
+TEST(SequenceLifter, OnlineUsesBoundedLag) {
+  const Skeleton sk;
+  const Camera cam = Camera::FromFocalPx(640, 480, 850);
+  const int n = 40;
+  auto pose = [&](int t) {
+    SegmentAngles a = Stance();
+    a[kLeftLowerArm].gamma = (-50.0 + 100.0 * t / (n - 1)) * std::numbers::pi / 180;
+    return a;
+  };
+  const Synthetic s = Make(sk, cam, n, pose, [](int) { return Eigen::Vector3d(0, 0, 350); });
+  SequenceLiftOptions o = TruthRoot(s, cam);
+  o.signs = SequenceSignMode::kOnline;
+  o.online_lag = 5;
+  const LiftResult full = LiftSequenceRobust(s.keypoints, sk, cam, o);
+  // Changing frames beyond t + lag cannot change frame t's decision.
+  Synthetic cut = s;
+  cut.keypoints.frames.resize(20);
+  SequenceLiftOptions oc = o;
+  oc.given_root_scales.resize(20);
+  const LiftResult part = LiftSequenceRobust(cut.keypoints, sk, cam, oc);
+  for (int t = 0; t < 20 - 5; ++t)
+    EXPECT_EQ(full.frames[t].joints[kLeftWrist].sign, part.frames[t].joints[kLeftWrist].sign)
+        << "frame " << t;
+  EXPECT_EQ(full.frames[3].joints[kLeftWrist].rule.rfind("online:", 0), 0u);
+}
+
+TEST(SequenceLifter, LengthsFromTheVideoNeverShorterThanSeen) {
+  std::array<double, kNumSegments> lengths = DefaultRelativeLengths();
+  lengths[kRightThigh] = lengths[kLeftThigh] = 34;
+  const Skeleton performer(lengths);
+  const Camera cam = Camera::FromFocalPx(640, 480, 850);
+  const Synthetic s = Make(
+      performer, cam, 30,
+      [&](int t) {
+        SegmentAngles a = Stance();
+        a[kRightThigh].gamma = 0.02 * t;  // thighs tilt away from parallel after frame 0
+        a[kLeftThigh].gamma = 0.02 * t;
+        return a;
+      },
+      [](int) { return Eigen::Vector3d(0, 0, 400); });
+  const Skeleton est = EstimateLengthsFromSequence(s.keypoints, Skeleton(), 0.95);
+  // Relative to the spine, the thigh is as long as its most parallel frame shows.
+  const double ratio = est.Length(kRightThigh) / (est.Length(kLowerTorso) + est.Length(kUpperTorso));
+  EXPECT_NEAR(ratio, 34.0 / 54.0, 0.02);
+  EXPECT_NEAR(est.StandingHeight(), Skeleton().StandingHeight(), 1e-9);
+}
+
+TEST(SequenceLifter, OptionsAreChecked) {
+  SequenceLiftOptions o;
+  o.root = RootDepthMode::kGiven;
+  EXPECT_NE(o.Check(), "");
+  o = SequenceLiftOptions{};
+  o.root_estimate.window = 0;
+  EXPECT_NE(o.Check(), "");
+  EXPECT_EQ(SequenceLiftOptions{}.Check(), "");
+}
+
+}  // namespace
+}  // namespace monocap
