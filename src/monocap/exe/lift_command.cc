@@ -5,6 +5,7 @@
 #include "commands.h"
 #include "monocap/io/motion_outputs.h"
 #include "monocap/lifting/lifter.h"
+#include "monocap/lifting/sequence_lifter.h"
 #include "monocap/util/error.h"
 #include "options.h"
 
@@ -16,9 +17,14 @@ struct LiftFlags {
   CameraFlags camera;
   SkeletonFlags skeleton;
   std::string out_dir;
-  std::string signs = "continuity";
+  std::string signs = "dp";
   std::string model = "perspective";
-  std::string root = "first-frame-reference";
+  std::string root = "per-frame";
+  std::string smooth_2d = "auto";
+  double smooth_sigma = 1.0;
+  int online_lag = 8;
+  double noise_px = 1.0;
+  bool lengths_from_video = false;
   std::vector<std::string> nearer, farther;
 };
 
@@ -41,31 +47,76 @@ void RunLift(const LiftFlags& f) {
   std::string camera_how, skeleton_how;
   const Camera cam = f.camera.Make(seq.width, seq.height, &camera_how);
   const Skeleton sk = f.skeleton.Make(seq, &skeleton_how);
-  LiftOptions lo;
-  if (f.model == "perspective") lo.model = ProjectionModel::kPerspective;
-  else if (f.model == "orthographic") lo.model = ProjectionModel::kScaledOrthographic;
-  else ThrowInputError("--model: expected perspective or orthographic, got '", f.model, "'");
-  if (f.root == "first-frame-reference") lo.root_scale = RootScaleMode::kFirstFrameReference;
-  else if (f.root == "first-frame-all") lo.root_scale = RootScaleMode::kFirstFrameAllSegments;
-  else ThrowInputError("--root: expected first-frame-reference or first-frame-all, got '", f.root, "'");
-
-  std::unique_ptr<DepthSignPolicy> policy;
-  const PaperSignPolicy paper(SignHints(f));
-  if (f.signs == "paper") policy = std::make_unique<PaperSignPolicy>(paper);
-  else if (f.signs == "continuity") policy = std::make_unique<ContinuitySignPolicy>(paper);
-  else ThrowInputError("--signs: expected paper or continuity, got '", f.signs, "'");
-
-  Lifter lifter(sk, cam, lo, std::move(policy));
-  const LiftResult result = lifter.LiftSequence(seq);
+  Skeleton sk_used = sk;
+  const ProjectionModel model = f.model == "perspective"    ? ProjectionModel::kPerspective
+                                : f.model == "orthographic" ? ProjectionModel::kScaledOrthographic
+                                                            : ProjectionModel(-1);
+  if (static_cast<int>(model) < 0)
+    ThrowInputError("--model: expected perspective or orthographic, got '", f.model, "'");
+  LiftResult result;
+  std::string policy_name, root_name;
+  nlohmann::json method;
+  const bool frame_by_frame = f.root == "first-frame-reference" || f.root == "first-frame-all";
+  if (frame_by_frame) {
+    // The paper's pipeline (the core lifter): a constant root scale from
+    // frame 0 and a per-frame sign rule.
+    LiftOptions lo;
+    lo.model = model;
+    lo.root_scale = f.root == "first-frame-reference" ? RootScaleMode::kFirstFrameReference
+                                                      : RootScaleMode::kFirstFrameAllSegments;
+    std::unique_ptr<DepthSignPolicy> policy;
+    const PaperSignPolicy paper(SignHints(f));
+    if (f.signs == "paper") policy = std::make_unique<PaperSignPolicy>(paper);
+    else if (f.signs == "continuity") policy = std::make_unique<ContinuitySignPolicy>(paper);
+    else
+      ThrowInputError("--signs ", f.signs, " needs --root per-frame or first-frame; with --root ",
+                      f.root, " use paper or continuity");
+    Lifter lifter(sk, cam, lo, std::move(policy));
+    result = lifter.LiftSequence(seq);
+    policy_name = lifter.sign_policy().Name();
+    root_name = RootScaleModeName(lo.root_scale);
+  } else {
+    SequenceLiftOptions so;
+    so.model = model;
+    if (f.root == "per-frame") so.root = RootDepthMode::kPerFrame;
+    else if (f.root == "first-frame") so.root = RootDepthMode::kConstantFirstFrame;
+    else
+      ThrowInputError("--root: expected per-frame, first-frame, first-frame-reference or "
+                      "first-frame-all, got '", f.root, "'");
+    if (f.signs == "dp") so.signs = SequenceSignMode::kSequence;
+    else if (f.signs == "online") so.signs = SequenceSignMode::kOnline;
+    else if (f.signs == "continuity") so.signs = SequenceSignMode::kContinuity;
+    else ThrowInputError("--signs: expected dp, online, continuity or paper, got '", f.signs, "'");
+    so.online_lag = f.online_lag;
+    so.noise_px = f.noise_px;
+    const std::string smooth =
+        f.smooth_2d == "auto" ? (f.signs == "online" ? "one-euro" : "gaussian") : f.smooth_2d;
+    so.smoothing_2d.method = SmoothingMethodFromName(smooth);
+    so.smoothing_2d.gaussian_sigma_frames = f.smooth_sigma;
+    Skeleton used = sk;
+    if (f.lengths_from_video) {
+      used = EstimateLengthsFromSequence(seq, sk);
+      skeleton_how += "; proportions estimated from the video";
+    }
+    SequenceLiftReport report;
+    result = LiftSequenceRobust(seq, used, cam, so, &report);
+    sk_used = used;
+    policy_name = SequenceSignModeName(so.signs);
+    root_name = RootDepthModeName(so.root);
+    method = so.ToJson();
+    method["decided_by_anatomy"] = report.decided_by_anatomy;
+    method["decisions"] = report.decisions;
+  }
 
   MakeOutputDir(f.out_dir);
   PosesMetadata meta;
   meta.source = seq.source;
   meta.camera = cam;
-  meta.skeleton = sk;
-  meta.projection_model = ProjectionModelName(lo.model);
-  meta.sign_policy = lifter.sign_policy().Name();
-  meta.root_scale_mode = RootScaleModeName(lo.root_scale);
+  meta.skeleton = sk_used;
+  meta.projection_model = ProjectionModelName(model);
+  meta.sign_policy = policy_name;
+  meta.root_scale_mode = root_name;
+  if (!method.is_null()) meta.extra["method"] = method;
   meta.fps = seq.fps;
   meta.extra["camera_source"] = camera_how;
   meta.extra["skeleton_source"] = skeleton_how;
@@ -89,7 +140,8 @@ void RegisterLiftCommand(CLI::App& app) {
   flags->camera.Add(*cmd);
   flags->skeleton.Add(*cmd);
   cmd->add_option("-o,--out", flags->out_dir, "Output folder")->required();
-  cmd->add_option("--signs", flags->signs, "Depth-sign policy: paper, continuity")
+  cmd->add_option("--signs", flags->signs,
+                  "Depth signs: dp (whole sequence), online (bounded lag), continuity, paper")
       ->capture_default_str();
   cmd->add_option("--nearer", flags->nearer,
                   "Segments whose child joint is nearer the camera (paper's rule; first frame "
@@ -99,8 +151,21 @@ void RegisterLiftCommand(CLI::App& app) {
   cmd->add_option("--model", flags->model, "Projection model: perspective, orthographic")
       ->capture_default_str();
   cmd->add_option("--root", flags->root,
-                  "Root scale: first-frame-reference (paper 4.1) or first-frame-all")
+                  "Root depth: per-frame (estimated every frame), first-frame (its estimate "
+                  "held), first-frame-reference (paper 4.1: lower-arm scale of frame 0, with "
+                  "--signs paper|continuity), first-frame-all")
       ->capture_default_str();
+  cmd->add_option("--smooth-2d", flags->smooth_2d,
+                  "2D filtering: auto (gaussian offline, one-euro online), none, gaussian, one-euro")
+      ->capture_default_str();
+  cmd->add_option("--smooth-sigma", flags->smooth_sigma, "Gaussian sigma in frames")
+      ->capture_default_str();
+  cmd->add_option("--online-lag", flags->online_lag, "Frames of look-ahead for --signs online")
+      ->capture_default_str();
+  cmd->add_option("--noise-px", flags->noise_px, "Expected 2D noise in pixels")
+      ->capture_default_str();
+  cmd->add_flag("--lengths-from-video", flags->lengths_from_video,
+                "Estimate the performer's proportions from the whole video");
   cmd->callback([flags] { RunLift(*flags); });
 }
 

@@ -20,6 +20,7 @@ struct ProjectFlags {
   double fps = 30.0;
   int first = 0;
   int count = -1;
+  bool keep_outside = false;
 };
 
 void RunProject(const ProjectFlags& f) {
@@ -31,7 +32,18 @@ void RunProject(const ProjectFlags& f) {
     const size_t end = f.count < 0 ? m.world.size() : std::min(m.world.size(), begin + f.count);
     m.world = std::vector<JointPositions>(m.world.begin() + begin, m.world.begin() + end);
   }
-  const ProjectedMotion pm = ProjectMotion(m, f.camera);
+  ProjectedMotion pm = ProjectMotion(m, f.camera);
+  // A real camera does not see joints outside its image: drop them from the
+  // keypoints (the truth keeps them) unless asked to keep them.
+  int outside = 0;
+  if (!f.keep_outside)
+    for (auto& frame : pm.keypoints.frames)
+      for (auto& j : frame.joints)
+        if (j && (j->px.x() < 0 || j->px.y() < 0 || j->px.x() > pm.keypoints.width ||
+                  j->px.y() > pm.keypoints.height)) {
+          j.reset();
+          ++outside;
+        }
   MakeOutputDir(f.out_dir);
   const std::filesystem::path dir(f.out_dir);
   WriteKeypointsJson(dir / "keypoints.json", pm.keypoints);
@@ -54,8 +66,10 @@ void RunProject(const ProjectFlags& f) {
                                   {"noise_px", f.camera.noise_px},
                                   {"seed", f.camera.seed}};
   WritePosesJson(dir / "truth.json", truth, meta);
-  std::cout << "projected " << pm.keypoints.frames.size() << " frames at " << m.fps
-            << " fps; wrote keypoints.json, truth.json, skeleton.json in " << f.out_dir << "\n";
+  std::cout << "projected " << pm.keypoints.frames.size() << " frames at " << m.fps << " fps";
+  if (outside) std::cout << " (" << outside << " joint positions outside the image left out)";
+  if (pm.dropped_frames) std::cout << " (" << pm.dropped_frames << " frames too near the camera left out)";
+  std::cout << "; wrote keypoints.json, truth.json, skeleton.json in " << f.out_dir << "\n";
 }
 
 }  // namespace
@@ -83,6 +97,10 @@ void RegisterProjectCommand(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--first", f->first, "First output frame")->capture_default_str();
   cmd->add_option("--count", f->count, "Number of output frames (default: all)");
+  cmd->add_flag("--keep-outside", f->keep_outside,
+                "Keep joints that fall outside the image in keypoints.json");
+  cmd->add_flag("--drop-near-frames", f->camera.drop_near_frames,
+                "Leave out frames where the motion comes nearer the camera than 0.5 m");
   cmd->callback([f] { RunProject(*f); });
 }
 
