@@ -11,6 +11,7 @@
 #include "monocap/eval/metrics.h"
 #include "monocap/io/bvh.h"
 #include "monocap/lifting/lifter.h"
+#include "monocap/lifting/sequence_lifter.h"
 #include "monocap/util/error.h"
 
 namespace monocap {
@@ -96,6 +97,69 @@ std::vector<LiftingConfig> DefaultLiftingConfigs() {
   };
 }
 
+std::vector<LiftingConfig> SequenceLiftingConfigs() {
+  return {
+      {"reference: true signs, true root (upper bound)", "truth", "truth", "perspective", true},
+      {"continuity, root estimated per frame", "continuity", "estimated", "perspective", false},
+      {"sequence DP, true root", "dp", "truth", "perspective", false},
+      {"sequence DP, root estimated per frame", "dp", "estimated", "perspective", false},
+      {"sequence DP, root estimated, orthographic", "dp", "estimated", "orthographic", false},
+      {"sequence DP, root constant from frame 0", "dp", "estimated-first", "perspective", false},
+      {"online DP (lag 8), root estimated per frame", "online", "estimated", "perspective", false},
+      {"sequence DP, root estimated, lengths from the video", "dp", "estimated", "perspective",
+       false, "estimated"},
+  };
+}
+
+namespace {
+
+// Lifts one projected motion with a configuration.
+LiftResult LiftWithConfig(const LiftingConfig& config, const ProjectedMotion& pm) {
+  const ProjectionModel model = config.model == "orthographic"
+                                    ? ProjectionModel::kScaledOrthographic
+                                    : ProjectionModel::kPerspective;
+  const bool sequence = config.signs == "dp" || config.signs == "online" ||
+                        config.root == "estimated" || config.root == "estimated-first" ||
+                        config.lengths == "estimated";
+  if (!sequence) {
+    LiftOptions lo;
+    lo.model = model;
+    if (config.root == "truth") {
+      lo.root_scale = RootScaleMode::kGiven;
+      lo.root_scales = pm.true_root_scales;
+    } else if (config.root == "truth-first") {
+      lo.root_scale = RootScaleMode::kGiven;
+      lo.root_scales.assign(pm.true_root_scales.size(), pm.true_root_scales.front());
+    } else {
+      lo.root_scale = RootScaleMode::kFirstFrameAllSegments;
+    }
+    Lifter lifter(pm.skeleton, pm.camera, lo, MakePolicy(config.signs, pm));
+    return lifter.LiftSequence(pm.keypoints);
+  }
+  SequenceLiftOptions so;
+  so.model = model;
+  if (config.root == "truth") {
+    so.root = RootDepthMode::kGiven;
+    so.given_root_scales = pm.true_root_scales;
+  } else if (config.root == "estimated-first") {
+    so.root = RootDepthMode::kConstantFirstFrame;
+  } else {
+    MONOCAP_CHECK(config.root == "estimated", "root ", config.root);
+    so.root = RootDepthMode::kPerFrame;
+  }
+  if (config.signs == "dp") so.signs = SequenceSignMode::kSequence;
+  else if (config.signs == "online") so.signs = SequenceSignMode::kOnline;
+  else if (config.signs == "continuity") so.signs = SequenceSignMode::kContinuity;
+  else MONOCAP_CHECK(false, "signs ", config.signs);
+  if (config.signs == "online") so.smoothing_2d.method = SmoothingMethod::kOneEuro;
+  Skeleton sk = pm.skeleton;
+  if (config.lengths == "estimated")
+    sk = EstimateLengthsFromSequence(pm.keypoints, pm.skeleton);  // height known, metric
+  return LiftSequenceRobust(pm.keypoints, sk, pm.camera, so);
+}
+
+}  // namespace
+
 LiftingExperimentResult RunLiftingExperiment(const std::vector<std::filesystem::path>& files,
                                              const LiftingExperimentOptions& o) {
   LiftingExperimentResult result;
@@ -125,20 +189,7 @@ LiftingExperimentResult RunLiftingExperiment(const std::vector<std::filesystem::
         std::vector<double> mp, pa, per_motion;
         long clamped = 0, segments = 0;
         for (const ProjectedMotion& pm : projected) {
-          LiftOptions lo;
-          lo.model = config.model == "orthographic" ? ProjectionModel::kScaledOrthographic
-                                                    : ProjectionModel::kPerspective;
-          if (config.root == "truth") {
-            lo.root_scale = RootScaleMode::kGiven;
-            lo.root_scales = pm.true_root_scales;
-          } else if (config.root == "truth-first") {
-            lo.root_scale = RootScaleMode::kGiven;
-            lo.root_scales.assign(pm.true_root_scales.size(), pm.true_root_scales.front());
-          } else {
-            lo.root_scale = RootScaleMode::kFirstFrameAllSegments;
-          }
-          Lifter lifter(pm.skeleton, pm.camera, lo, MakePolicy(config.signs, pm));
-          const LiftResult lifted = lifter.LiftSequence(pm.keypoints);
+          const LiftResult lifted = LiftWithConfig(config, pm);
           std::vector<JointPositions> est;
           for (const auto& f : lifted.frames) est.push_back(f.Positions());
           const PoseErrorReport rep = Evaluate3D(est, pm.camera_truth);

@@ -25,11 +25,18 @@ std::vector<std::filesystem::path> FindBvhFiles(const std::filesystem::path& fol
 
 struct LiftingConfig {
   std::string name;        // row label
-  std::string signs;       // "truth", "paper", "continuity"
-  std::string root;        // "truth" (per frame), "truth-first" (frame 0's held), "first-frame-all"
+  // Frame-by-frame lifter: "truth", "nearer", "paper", "continuity";
+  // sequence lifter (sequence_lifter.h): "dp", "online".
+  std::string signs;
+  // "truth" (per frame), "truth-first" (frame 0's held), "first-frame-all";
+  // sequence lifter: "estimated" (per frame), "estimated-first".
+  std::string root;
   std::string model;       // "perspective" / "orthographic"
   bool reference = false;  // takes signs and root from the truth
+  std::string lengths = "true";  // "true" or "estimated" (from the video)
 };
+// The rows for the depth-sign issue: the sequence policies.
+std::vector<LiftingConfig> SequenceLiftingConfigs();
 std::vector<LiftingConfig> DefaultLiftingConfigs();
 
 struct LiftingExperimentOptions {

@@ -31,6 +31,7 @@ struct ExperimentFlags {
   std::string json_out;
   std::vector<double> noise;
   std::vector<double> azimuths;
+  std::string configs = "all";
 };
 
 void RunExperiment(const ExperimentFlags& f) {
@@ -40,6 +41,13 @@ void RunExperiment(const ExperimentFlags& f) {
     LiftingExperimentOptions o;
     if (!f.noise.empty()) o.noise_px = f.noise;
     if (!f.azimuths.empty()) o.azimuths_deg = f.azimuths;
+    if (f.configs == "sequence") o.configs = SequenceLiftingConfigs();
+    else if (f.configs == "all") {
+      o.configs = DefaultLiftingConfigs();
+      for (auto& c : SequenceLiftingConfigs())
+        if (!c.reference) o.configs.push_back(c);
+    } else if (f.configs != "paper")
+      ThrowInputError("--configs: expected paper, sequence or all, got '", f.configs, "'");
     const auto r = RunLiftingExperiment(FindBvhFiles(f.mocap), o);
     md = r.ToMarkdown();
     js = r.ToJson();
@@ -83,6 +91,9 @@ void RegisterEvalCommand(CLI::App& app) {
   ex->add_option("--json", e->json_out, "Write the figures as JSON");
   ex->add_option("--noise-px", e->noise, "2D noise levels (default 0 1 2; calibration 0 1 2 4)");
   ex->add_option("--azimuth-deg", e->azimuths, "Camera azimuths (default 0 45)");
+  ex->add_option("--configs", e->configs,
+                 "lifting rows: paper (the core baseline), sequence (the depth-sign policies), all")
+      ->capture_default_str();
   ex->callback([e] { RunExperiment(*e); });
 }
 
