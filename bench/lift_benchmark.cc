@@ -9,6 +9,7 @@
 #include "monocap/eval/synthetic_motion.h"
 #include "monocap/eval/virtual_camera.h"
 #include "monocap/lifting/lifter.h"
+#include "monocap/lifting/sequence_lifter.h"
 
 namespace monocap {
 namespace {
@@ -43,6 +44,24 @@ BENCHMARK_CAPTURE(BM_LiftSequence, perspective_paper, ProjectionModel::kPerspect
     ->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_LiftSequence, orthographic_continuity, ProjectionModel::kScaledOrthographic,
                   "continuity")->Unit(benchmark::kMillisecond);
+
+// The sequence lifter (depth signs over the whole sequence, per-frame root).
+void BM_LiftSequenceRobust(benchmark::State& state, SequenceSignMode signs) {
+  const ProjectedMotion& pm = Spiral();
+  SequenceLiftOptions o;
+  o.signs = signs;
+  for (auto _ : state) {
+    LiftResult r = LiftSequenceRobust(pm.keypoints, pm.skeleton, pm.camera, o);
+    benchmark::DoNotOptimize(r);
+  }
+  state.counters["poses_per_s"] = benchmark::Counter(
+      static_cast<double>(state.iterations() * pm.keypoints.frames.size()),
+      benchmark::Counter::kIsRate);
+}
+BENCHMARK_CAPTURE(BM_LiftSequenceRobust, offline_dp, SequenceSignMode::kSequence)
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_LiftSequenceRobust, online_dp, SequenceSignMode::kOnline)
+    ->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace monocap

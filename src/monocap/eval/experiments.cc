@@ -237,8 +237,10 @@ std::string LiftingExperimentResult::ToMarkdown() const {
   }
   for (double az : azimuths) {
     o << "### Azimuth " << Fixed(az, 0) << "°\n\n";
-    o << "Median MPJPE / PA-MPJPE over all frames, mm (mean MPJPE in brackets); clamped "
-         "segments at the largest noise.\n\n";
+    o << "Cells: median MPJPE / median PA-MPJPE over all frames of all motions, mm (in "
+         "brackets: mean MPJPE over all frames; median over the motions of each motion's mean "
+         "MPJPE). Clamped: share of segment estimates with no real root, at the largest "
+         "noise.\n\n";
     o << "| configuration | signs | root depth | model |";
     for (double n : noises) o << " σ = " << Fixed(n, 0) << " px |";
     o << " clamped |\n|---|---|---|---|";
@@ -258,7 +260,8 @@ std::string LiftingExperimentResult::ToMarkdown() const {
           if (r.azimuth_deg == az && r.noise_px == n && r.config.name == name) {
             if (!first) first = &r;
             cells << " " << Fixed(r.mpjpe_median_mm) << " / " << Fixed(r.pa_mpjpe_median_mm)
-                  << " (" << Fixed(r.mpjpe_mean_mm) << ") |";
+                  << " (" << Fixed(r.mpjpe_mean_mm) << "; " << Fixed(r.motion_median_mpjpe_mm)
+                  << ") |";
             clamped = r.clamped_fraction;
           }
       o << "| " << name << " | " << first->config.signs << " | " << first->config.root << " | "
