@@ -483,9 +483,13 @@ class SequenceSolver {
       while (end < n && cand[end].valid && kp_.frames[end].index == kp_.frames[end - 1].index + 1)
         ++end;
       if (o_.signs == SequenceSignMode::kOnline) {
+        // Fixed lag: frame t is decided from frames up to t + lag; the
+        // history is cut to the last kOnlineHistory frames so the cost per
+        // frame stays bounded.
+        constexpr int kOnlineHistory = 16;
         for (int t = start; t < end; ++t) {
           const int horizon = std::min(end, t + o_.online_lag + 1);
-          ViterbiRun(cand, L, start, horizon, t, choice, margin, rule);
+          ViterbiRun(cand, L, std::max(start, t - kOnlineHistory), horizon, t, choice, margin, rule);
         }
       } else {
         ViterbiRun(cand, L, start, end, -1, choice, margin, rule);
