@@ -1,0 +1,290 @@
+// monocap track VIDEO --init INIT.json [--focal-px F | --fov-deg D] -o OUTDIR
+//
+// Markerless tracking (paper §5) from the joints marked on one frame:
+// writes OUTDIR/poses.json, poses.csv, motion.bvh (WriteMotionOutputs; the
+// per-joint match distance, search radius and poor flags per frame in
+// metadata.tracking) and OUTDIR/overlay.mp4 (the morphed rectangles and the
+// skeleton drawn on the video). A progress bar on stderr when it is a
+// terminal; Ctrl-C stops cleanly: what is done is written with
+// metadata.complete = false and the exit code is 130. docs/tracking.md.
+#include <unistd.h>
+
+#include <atomic>
+#include <chrono>
+#include <csignal>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <memory>
+
+#include <nlohmann/json.hpp>
+
+#include "commands.h"
+#include "monocap/io/init_io.h"
+#include "monocap/io/motion_outputs.h"
+#include "monocap/io/skeleton_io.h"
+#include "monocap/render/overlay.h"
+#include "monocap/tracking/tracker.h"
+#include "monocap/util/error.h"
+#include "monocap/video/video_source.h"
+#include "monocap/video/video_writer.h"
+#include "options.h"
+
+namespace monocap::cli {
+namespace {
+
+volatile std::sig_atomic_t g_interrupted = 0;
+extern "C" void OnSigint(int) { g_interrupted = 1; }
+
+struct TrackFlags {
+  std::string video;
+  std::string init;
+  CameraFlags camera;
+  std::string out_dir;
+  std::string model = "perspective";
+  std::string matcher = "combined";
+  std::string skeleton_file;
+  std::optional<double> search_floor, search_ceiling;
+  int max_frames = 0;
+  std::string root;  // constant | per-frame (empty: the matcher's default)
+  bool exhaustive = false;
+  bool fast = false;
+  bool no_overlay = false;
+};
+
+std::string Clock(double seconds) {
+  if (!(seconds >= 0) || seconds > 359999) return "--:--";
+  const int s = static_cast<int>(seconds + 0.5);
+  char buf[32];
+  if (s >= 3600) std::snprintf(buf, sizeof buf, "%d:%02d:%02d", s / 3600, (s / 60) % 60, s % 60);
+  else std::snprintf(buf, sizeof buf, "%02d:%02d", s / 60, s % 60);
+  return buf;
+}
+
+class ProgressBar {
+ public:
+  explicit ProgressBar(int total) : total_(total), enabled_(isatty(STDERR_FILENO)) {
+    start_ = std::chrono::steady_clock::now();
+  }
+  void Update(int done, bool force = false) {
+    if (!enabled_) return;
+    const auto now = std::chrono::steady_clock::now();
+    if (!force && now - last_ < std::chrono::milliseconds(100)) return;
+    last_ = now;
+    const double elapsed = std::chrono::duration<double>(now - start_).count();
+    const double fps = elapsed > 0 ? done / elapsed : 0.0;
+    std::string bar;
+    std::string count = std::to_string(done);
+    std::string left = "--:--";
+    if (total_ > 0) {
+      const int width = 30;
+      const int fill = std::min(width, static_cast<int>(static_cast<double>(done) / total_ * width));
+      bar = "[" + std::string(fill, '=') + std::string(width - fill, ' ') + "] ";
+      count += "/" + std::to_string(total_);
+      if (fps > 0) left = Clock((total_ - done) / fps);
+    }
+    std::fprintf(stderr, "\r%sframe %s  %.1f fps  %s left   ", bar.c_str(), count.c_str(), fps,
+                 left.c_str());
+    std::fflush(stderr);
+  }
+  void Finish() {
+    if (enabled_) std::fprintf(stderr, "\n");
+  }
+
+ private:
+  int total_;
+  bool enabled_;
+  std::chrono::steady_clock::time_point start_, last_;
+};
+
+TrackerOptions MakeOptions(const TrackFlags& f) {
+  // --matcher paper is the paper's whole method (TrackerOptions::Paper());
+  // the other flags then change it one at a time.
+  TrackerOptions o = MatcherFromName(f.matcher) == MatcherKind::kPaper ? TrackerOptions::Paper()
+                                                                        : TrackerOptions();
+  if (f.model == "perspective") o.model = ProjectionModel::kPerspective;
+  else if (f.model == "orthographic") o.model = ProjectionModel::kScaledOrthographic;
+  else ThrowInputError("--model: expected perspective or orthographic, got '", f.model, "'");
+  if (f.search_floor) o.search_floor_px = *f.search_floor;
+  if (f.search_ceiling) o.search_ceiling_px = *f.search_ceiling;
+  if (f.root == "per-frame") o.per_frame_root_scale = true;
+  else if (f.root == "constant") o.per_frame_root_scale = false;
+  else if (!f.root.empty())
+    ThrowInputError("--root: expected constant or per-frame, got '", f.root, "'");
+  if (f.exhaustive) {
+    o.coarse_step = 1;
+    o.pixel_budget = 0;
+    o.refine_candidates = 0;
+  }
+  if (f.fast) {
+    const TrackerOptions d;
+    o.coarse_step = d.coarse_step;
+    o.pixel_budget = d.pixel_budget;
+    o.refine_candidates = d.refine_candidates;
+    o.refine_pixel_budget = d.refine_pixel_budget;
+  }
+  if (const std::string e = o.Check(); !e.empty()) ThrowInputError("track options: ", e);
+  return o;
+}
+
+void RunTrack(const TrackFlags& f) {
+  const TrackerOptions options = MakeOptions(f);
+  const InitFile init = ReadInitFile(f.init);
+  std::unique_ptr<VideoSource> source = VideoSource::Open(f.video);
+  std::string camera_how;
+  const Camera camera = f.camera.Make(source->width(), source->height(), &camera_how);
+  if (init.width != source->width() || init.height != source->height())
+    ThrowInputError(f.init, ": image_size ", init.width, "x", init.height, " differs from ",
+                    f.video, " (", source->width(), "x", source->height(), ")");
+  InitialBodyOptions body_options;
+  if (!f.skeleton_file.empty()) body_options.skeleton = ReadSkeletonFile(f.skeleton_file);
+
+  // Frames before the marked one are skipped.
+  VideoFrame frame;
+  bool found = false;
+  while (source->Next(&frame)) {
+    if (frame.index == init.frame) {
+      found = true;
+      break;
+    }
+    if (frame.index > init.frame) break;
+  }
+  if (!found)
+    ThrowInputError(f.init, ": frame ", init.frame, " (the marked frame) is not in ", f.video);
+
+  Tracker tracker(frame.image, init, camera, options, body_options);
+  MakeOutputDir(f.out_dir);
+  const std::filesystem::path dir(f.out_dir);
+  const double fps = source->fps() > 0 ? source->fps() : 30.0;
+  std::unique_ptr<VideoWriter> overlay;
+  if (!f.no_overlay)
+    overlay = std::make_unique<VideoWriter>(dir / "overlay.mp4", camera.width, camera.height, fps);
+
+  int total = source->frame_count() > 0 ? source->frame_count() - init.frame : -1;
+  if (f.max_frames > 0) total = total > 0 ? std::min(total, f.max_frames) : f.max_frames;
+
+  std::vector<TrackedFrame> frames;
+  auto draw = [&](const cv::Mat& image, const TrackedFrame& t) {
+    if (!overlay) return;
+    cv::Mat canvas = image.clone();
+    DrawOverlay(canvas, t.ImagePoints(), t.rectangles, t.PoorFlags());
+    overlay->Write(canvas);
+  };
+  frames.push_back(tracker.InitialFrame());
+  draw(frame.image, frames.back());
+
+  g_interrupted = 0;
+  auto previous = std::signal(SIGINT, OnSigint);
+  ProgressBar bar(total);
+  const auto t0 = std::chrono::steady_clock::now();
+  double tracking_seconds = 0;
+  bool interrupted = false;
+  try {
+    while (f.max_frames <= 0 || static_cast<int>(frames.size()) < f.max_frames) {
+      if (g_interrupted) {
+        interrupted = true;
+        break;
+      }
+      if (!source->Next(&frame)) break;
+      const auto a = std::chrono::steady_clock::now();
+      frames.push_back(tracker.Track(frame.image, frame.index));
+      tracking_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - a).count();
+      draw(frame.image, frames.back());
+      bar.Update(static_cast<int>(frames.size()));
+    }
+  } catch (...) {
+    std::signal(SIGINT, previous);
+    bar.Finish();
+    throw;
+  }
+  if (g_interrupted) interrupted = true;
+  std::signal(SIGINT, previous);
+  bar.Update(static_cast<int>(frames.size()), true);
+  bar.Finish();
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+
+  TrackResult result;
+  result.frames = frames;
+  result.summary = tracker.summary();
+  PosesMetadata meta;
+  meta.source = f.video;
+  meta.camera = camera;
+  meta.skeleton = tracker.skeleton();
+  meta.projection_model = ProjectionModelName(options.model);
+  meta.sign_policy = "tracking: " + MatcherName(options.matcher);
+  meta.root_scale_mode = options.per_frame_root_scale ? "per-frame (template scale)"
+                                                      : "first-frame-reference";
+  meta.fps = fps;
+  meta.complete = !interrupted;
+  meta.extra["camera_source"] = camera_how;
+  meta.extra["skeleton_source"] =
+      f.skeleton_file.empty() ? "estimated from the marked frame (paper 4.1)" : f.skeleton_file;
+  meta.extra["tracking"] = TrackingMetadataJson(frames);
+  meta.extra["tracking"]["init"] = f.init;
+  meta.extra["tracking"]["matcher"] = MatcherName(options.matcher);
+  meta.extra["tracking"]["search_floor_px"] = options.search_floor_px;
+  meta.extra["tracking"]["search_ceiling_px"] = options.search_ceiling_px;
+  meta.extra["tracking"]["exhaustive"] = f.exhaustive;
+  meta.extra["tracking"]["summary"] = {
+      {"frames", static_cast<int>(frames.size())},
+      {"poor_joints", result.summary.poor_joints},
+      {"mean_match_distance", result.summary.mean_match_distance},
+      {"tracking_seconds", tracking_seconds},
+      {"tracking_fps", tracking_seconds > 0 ? (frames.size() - 1) / tracking_seconds : 0.0}};
+  if (!source->report().skipped_frames.empty())
+    meta.extra["video"] = {{"skipped_frames", source->report().skipped_frames}};
+  const MotionOutputFiles files = WriteMotionOutputs(dir, result.ToLiftResult(), meta);
+  if (overlay) overlay->Close();
+
+  std::cout << result.summary.BriefReport() << "\n"
+            << "camera: f = " << camera.FocalPx() << " px (" << camera_how << ")\n"
+            << "tracking: " << (frames.size() - 1) << " frames in " << tracking_seconds << " s ("
+            << (tracking_seconds > 0 ? (frames.size() - 1) / tracking_seconds : 0.0)
+            << " frames/s, excluding decoding; " << wall << " s in all)\n"
+            << "wrote " << files.poses_json.string() << ", " << files.poses_csv.string() << ", "
+            << files.motion_bvh.string() << (overlay ? ", " + (dir / "overlay.mp4").string() : "")
+            << "\n";
+  if (interrupted)
+    throw Interrupted("stopped after " + std::to_string(frames.size()) +
+                      " frames; partial results written (complete = false)");
+}
+
+}  // namespace
+
+void RegisterTrackCommand(CLI::App& app) {
+  auto f = std::make_shared<TrackFlags>();
+  CLI::App* cmd = app.add_subcommand(
+      "track", "Track the body through a video from joints marked on one frame (paper 5)");
+  cmd->add_option("video", f->video, "Video file or folder of numbered images")->required();
+  cmd->add_option("--init", f->init, "init.json: the joints marked on the first frame")
+      ->required();
+  f->camera.Add(*cmd);
+  cmd->add_option("-o,--out", f->out_dir, "Output folder")->required();
+  cmd->add_option("--model", f->model, "Projection model: perspective, orthographic (6.4)")
+      ->capture_default_str();
+  cmd->add_option("--matcher", f->matcher,
+                  "paper (Eq. 16-17 histogram only) or combined (histogram + pixels + children "
+                  "+ priors)")
+      ->capture_default_str();
+  cmd->add_option("--search-floor", f->search_floor, "Smallest search radius h, pixels (default 4)");
+  cmd->add_option("--search-ceiling", f->search_ceiling,
+                  "Largest search radius h, pixels (default 24)");
+  cmd->add_option("--max-frames", f->max_frames, "Stop after this many frames (0: all)")
+      ->capture_default_str();
+  cmd->add_option("--skeleton", f->skeleton_file,
+                  "Skeleton file with the performer's lengths (default: from the marked frame, "
+                  "paper 4.1)");
+  cmd->add_option("--root", f->root,
+                  "Root scale factor: constant (the first frame's, paper 5) or per-frame "
+                  "(template scale search); default: the matcher's");
+  auto* ex = cmd->add_flag("--exhaustive", f->exhaustive,
+                           "Exhaustive search: every grid point, every model pixel (the paper's "
+                           "search; slow)");
+  cmd->add_flag("--fast", f->fast,
+                "Fast two-stage search (the default's) also for --matcher paper")
+      ->excludes(ex);
+  cmd->add_flag("--no-overlay", f->no_overlay, "Do not write overlay.mp4");
+  cmd->callback([f] { RunTrack(*f); });
+}
+
+}  // namespace monocap::cli

@@ -1,0 +1,863 @@
+#include "monocap/tracking/tracker.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "monocap/lifting/depth.h"
+#include "monocap/util/error.h"
+
+namespace monocap {
+
+std::string MatcherName(MatcherKind m) { return m == MatcherKind::kPaper ? "paper" : "combined"; }
+
+MatcherKind MatcherFromName(const std::string& name) {
+  if (name == "paper") return MatcherKind::kPaper;
+  if (name == "combined") return MatcherKind::kCombined;
+  ThrowInputError("matcher: expected paper or combined, got '", name, "'");
+}
+
+std::vector<std::string> MatcherNames() { return {"paper", "combined"}; }
+
+std::string TrackerOptions::Check() const {
+  auto nonneg = [](double v) { return std::isfinite(v) && v >= 0; };
+  if (!(std::isfinite(search_gain) && search_gain > 0)) return "search_gain must be positive";
+  if (!(nonneg(search_floor_px) && nonneg(search_ceiling_px)))
+    return "search floor and ceiling must be non-negative numbers of pixels";
+  if (search_floor_px > search_ceiling_px)
+    return internal::StrCat("search floor (", search_floor_px, " px) exceeds the ceiling (",
+                            search_ceiling_px, " px)");
+  if (search_ceiling_px > 200) return "search ceiling above 200 px";
+  if (coarse_step < 1 || coarse_step > 8) return "coarse_step must be in [1, 8]";
+  if (pixel_budget < 0 || refine_pixel_budget < 0)
+    return "pixel budgets must be >= 0 (0: all pixels)";
+  if (refine_candidates < 0 || refine_candidates > 16) return "refine_candidates must be in [0, 16]";
+  for (double e : {hand_extension, foot_extension, head_extension})
+    if (!(std::isfinite(e) && e >= 0 && e <= 2)) return "leaf extensions must be in [0, 2]";
+  if (const std::string e = binning.Check(); !e.empty()) return e;
+  if (!(width_scale > 0 && width_scale <= 4)) return "width_scale must be in (0, 4]";
+  if (!(root_template_width > 0 && root_template_height > 0))
+    return "root template size factors must be positive";
+  if (!(std::abs(root_template_raise) <= 1)) return "root_template_raise must be in [-1, 1]";
+  if (!(root_template_update >= 0 && root_template_update <= 1))
+    return "root_template_update must be in [0, 1]";
+  if (!(nonneg(root_search_floor_px) && nonneg(root_search_ceiling_px) &&
+        root_search_floor_px <= root_search_ceiling_px))
+    return "root search floor and ceiling must be non-negative, floor <= ceiling";
+  if (per_frame_root_scale) {
+    if (root_scale_steps.empty()) return "per-frame root scale needs root_scale_steps";
+    for (double q : root_scale_steps)
+      if (!(q > 0.5 && q < 2)) return "root_scale_steps must lie in (0.5, 2)";
+  }
+  for (double w : {histogram_weight, pixel_weight, child_weight, depth_weight, motion_weight,
+                   contrast_weight})
+    if (!nonneg(w)) return "matcher weights must be non-negative";
+  if (matcher == MatcherKind::kCombined && histogram_weight + pixel_weight == 0)
+    return "combined matcher: histogram_weight and pixel_weight are both 0";
+  if (!(poor_distance > 0)) return "poor_distance must be positive";
+  if (!(poor_median_factor > 1)) return "poor_median_factor must exceed 1";
+  if (poor_median_window < 1) return "poor_median_window must be >= 1";
+  return {};
+}
+
+TrackerOptions TrackerOptions::Paper() {
+  TrackerOptions o;
+  o.matcher = MatcherKind::kPaper;
+  o.coarse_step = 1;
+  o.pixel_budget = 0;
+  o.refine_candidates = 0;
+  o.root_template_width = 1.6;
+  o.root_template_raise = 0.0;
+  o.root_template_update = 0.0;
+  o.root_velocity_prediction = false;
+  o.per_frame_root_scale = false;
+  return o;
+}
+
+AppearanceModelOptions TrackerOptions::ResolvedModelOptions() const {
+  AppearanceModelOptions m;
+  m.binning = binning;
+  m.width_scale = width_scale;
+  if (matcher == MatcherKind::kCombined) {
+    m.hand_extension = hand_extension;
+    m.foot_extension = foot_extension;
+    m.head_extension = head_extension;
+  }
+  return m;
+}
+
+std::array<Eigen::Vector2d, kNumJoints> TrackedFrame::ImagePoints() const {
+  std::array<Eigen::Vector2d, kNumJoints> p;
+  for (int j = 0; j < kNumJoints; ++j) p[j] = lifted.joints[j].image;
+  return p;
+}
+
+std::vector<bool> TrackedFrame::PoorFlags() const {
+  std::vector<bool> p(kNumJoints);
+  for (int j = 0; j < kNumJoints; ++j) p[j] = tracks[j].poor;
+  return p;
+}
+
+std::string TrackSummary::BriefReport() const {
+  std::ostringstream out;
+  out << frames << " frames tracked, " << poor_joints << " joint estimates flagged poor, mean "
+      << "match distance " << mean_match_distance << ", " << candidates
+      << " candidates evaluated; root scale of the first frame = " << root_scale_first;
+  return out.str();
+}
+
+LiftResult TrackResult::ToLiftResult() const {
+  LiftResult r;
+  for (const TrackedFrame& f : frames) {
+    r.frames.push_back(f.lifted);
+    r.summary.clamped_joints += f.lifted.NumClamped();
+  }
+  r.summary.frames = static_cast<int>(frames.size());
+  if (!frames.empty()) r.summary.root_scale_first = frames.front().lifted.root_scale;
+  return r;
+}
+
+nlohmann::json TrackingMetadataJson(const std::vector<TrackedFrame>& frames) {
+  nlohmann::json j;
+  nlohmann::json names = nlohmann::json::array();
+  for (int k = 0; k < kNumJoints; ++k) names.push_back(std::string(JointName(k)));
+  j["joints"] = names;
+  nlohmann::json idx = nlohmann::json::array(), dist = nlohmann::json::array(),
+                 rad = nlohmann::json::array(), poor = nlohmann::json::array(),
+                 cost = nlohmann::json::array();
+  for (const TrackedFrame& f : frames) {
+    idx.push_back(f.lifted.index);
+    nlohmann::json d = nlohmann::json::array(), r = nlohmann::json::array(),
+                   p = nlohmann::json::array(), c = nlohmann::json::array();
+    for (int k = 0; k < kNumJoints; ++k) {
+      d.push_back(f.tracks[k].match_distance);
+      r.push_back(f.tracks[k].search_radius);
+      p.push_back(f.tracks[k].poor);
+      c.push_back(f.tracks[k].cost);
+    }
+    dist.push_back(d);
+    rad.push_back(r);
+    poor.push_back(p);
+    cost.push_back(c);
+  }
+  j["frame_index"] = idx;
+  j["match_distance"] = dist;
+  j["search_radius"] = rad;
+  j["poor"] = poor;
+  j["cost"] = cost;
+  return j;
+}
+
+// ---------------------------------------------------------------------------
+// Fast matching.
+
+struct Tracker::FrameView {
+  const uint8_t* data = nullptr;
+  size_t step = 0;
+  int width = 0, height = 0;
+  const uint8_t* lut = nullptr;
+  int outside_bin = 0;
+  int num_bins = 0;
+  float k = 0, cx = 0, cy = 0;
+  bool orthographic = false;
+  float root_scale = 0;
+  bool bilinear = false;
+};
+
+namespace {
+
+// sqrt(i) for integer counts.
+const std::vector<float>& SqrtTable() {
+  static const std::vector<float> t = [] {
+    std::vector<float> v(1 << 16);
+    for (size_t i = 0; i < v.size(); ++i) v[i] = std::sqrt(static_cast<float>(i));
+    return v;
+  }();
+  return t;
+}
+
+struct SegmentScore {
+  float distance = 1.0f;  // Eq. 16
+  float pixel = 1.0f;     // (1 - ZNCC) / 2 of grey levels
+};
+
+}  // namespace
+
+struct Tracker::Candidate {
+  bool valid = false;
+  Eigen::Vector2d image = Eigen::Vector2d::Zero();  // projection of `camera`
+  Eigen::Vector3d camera = Eigen::Vector3d::Zero();
+  double scale = 0.0;
+  double dz = 0.0;
+  int sign = 0;
+  bool clamped = false;
+  EulerZYX angles;
+  Eigen::Matrix3d world = Eigen::Matrix3d::Identity();
+  double cost = std::numeric_limits<double>::infinity();
+  double distance = 1.0;
+  double other_root_cost = std::numeric_limits<double>::infinity();
+};
+
+namespace {
+
+// Image offsets (bytes into the frame) of the nearest pixels of the morphed
+// samples, -1 outside the image. A loop without branches on data, so that
+// the compiler vectorises it.
+void ProjectNearest(const float* xs, const float* ys, int n, const Eigen::Matrix3d& R,
+                    const Eigen::Vector3d& P, int step, int W, int H, float k, float cx,
+                    float cy, bool ortho, float root_scale, int32_t* out) {
+  const float r00 = static_cast<float>(R(0, 0)), r01 = static_cast<float>(R(0, 1));
+  const float r10 = static_cast<float>(R(1, 0)), r11 = static_cast<float>(R(1, 1));
+  const float r20 = static_cast<float>(R(2, 0)), r21 = static_cast<float>(R(2, 1));
+  const float px = static_cast<float>(P.x()), py = static_cast<float>(P.y()),
+              pz = static_cast<float>(P.z());
+  if (ortho) {
+    const float inv = 1.0f / root_scale;
+    for (int i = 0; i < n; ++i) {
+      const float fx = (px + r00 * xs[i] + r01 * ys[i]) * inv + cx + 0.5f;
+      const float fy = (py + r10 * xs[i] + r11 * ys[i]) * inv + cy + 0.5f;
+      const int ix = static_cast<int>(fx + 1.0f) - 1, iy = static_cast<int>(fy + 1.0f) - 1;
+      const bool in = (ix >= 0) & (ix < W) & (iy >= 0) & (iy < H);
+      out[i] = in ? iy * step + 3 * ix : -1;
+    }
+  } else {
+    for (int i = 0; i < n; ++i) {
+      const float inv = 1.0f / (k * (pz + r20 * xs[i] + r21 * ys[i]));
+      const float fx = (px + r00 * xs[i] + r01 * ys[i]) * inv + cx + 0.5f;
+      const float fy = (py + r10 * xs[i] + r11 * ys[i]) * inv + cy + 0.5f;
+      // floor for fx > -1 (anything below is outside anyway).
+      const int ix = static_cast<int>(fx + 1.0f) - 1, iy = static_cast<int>(fy + 1.0f) - 1;
+      const bool in = (ix >= 0) & (ix < W) & (iy >= 0) & (iy < H);
+      out[i] = in ? iy * step + 3 * ix : -1;
+    }
+  }
+}
+
+template <bool kBilinear>
+SegmentScore ScoreSamples(const std::vector<float>& xs, const std::vector<float>& ys,
+                          const std::vector<float>& greys, const std::array<float, 256>& sqrt_h1,
+                          int n, const Eigen::Matrix3d& R, const Eigen::Vector3d& P,
+                          const uint8_t* data, size_t step, int W, int H, const uint8_t* lut,
+                          int outside_bin, int num_bins, float k, float cx, float cy, bool ortho,
+                          float root_scale, bool want_pixel) {
+  uint16_t counts[256];
+  std::fill_n(counts, num_bins, uint16_t{0});
+  float sf = 0, sff = 0, sfm = 0, sm = 0, smm = 0;
+  int inside = 0;
+  if constexpr (!kBilinear) {
+    thread_local std::vector<int32_t> offsets;
+    if (offsets.size() < static_cast<size_t>(n)) offsets.resize(n);
+    ProjectNearest(xs.data(), ys.data(), n, R, P, static_cast<int>(step), W, H, k, cx, cy, ortho,
+                   root_scale, offsets.data());
+    if (want_pixel) {
+      for (int i = 0; i < n; ++i) {
+        const int32_t o = offsets[i];
+        if (o < 0) {
+          ++counts[outside_bin];
+          continue;
+        }
+        const uint8_t* p = data + o;
+        ++counts[lut[((p[0] >> 3) << 10) | ((p[1] >> 3) << 5) | (p[2] >> 3)]];
+        const float g = static_cast<float>(p[0] + p[1] + p[2]) * (1.0f / 3.0f);
+        const float m = greys[i];
+        sf += g;
+        sff += g * g;
+        sfm += g * m;
+        sm += m;
+        smm += m * m;
+        ++inside;
+      }
+    } else {
+      for (int i = 0; i < n; ++i) {
+        const int32_t o = offsets[i];
+        if (o < 0) {
+          ++counts[outside_bin];
+          continue;
+        }
+        const uint8_t* p = data + o;
+        ++counts[lut[((p[0] >> 3) << 10) | ((p[1] >> 3) << 5) | (p[2] >> 3)]];
+      }
+    }
+  } else {
+    const float r00 = static_cast<float>(R(0, 0)), r01 = static_cast<float>(R(0, 1));
+    const float r10 = static_cast<float>(R(1, 0)), r11 = static_cast<float>(R(1, 1));
+    const float r20 = static_cast<float>(R(2, 0)), r21 = static_cast<float>(R(2, 1));
+    const float px = static_cast<float>(P.x()), py = static_cast<float>(P.y()),
+                pz = static_cast<float>(P.z());
+    for (int i = 0; i < n; ++i) {
+      const float lx = xs[i], ly = ys[i];
+      const float inv = ortho ? 1.0f / root_scale : 1.0f / (k * (pz + r20 * lx + r21 * ly));
+      const float fx = (px + r00 * lx + r01 * ly) * inv + cx, fy = (py + r10 * lx + r11 * ly) * inv + cy;
+      const float flx = std::floor(fx), fly = std::floor(fy);
+      const int ix = static_cast<int>(flx), iy = static_cast<int>(fly);
+      if (!(ix >= 0 && iy >= 0 && ix + 1 < W && iy + 1 < H)) {
+        ++counts[outside_bin];
+        continue;
+      }
+      const float ax = fx - flx, ay = fy - fly;
+      const uint8_t* p0 = data + iy * step + 3 * ix;
+      const uint8_t* p1 = p0 + step;
+      float c[3];
+      for (int ch = 0; ch < 3; ++ch)
+        c[ch] = (1 - ay) * ((1 - ax) * p0[ch] + ax * p0[ch + 3]) +
+                ay * ((1 - ax) * p1[ch] + ax * p1[ch + 3]);
+      const int b = static_cast<int>(c[0] + 0.5f), gg = static_cast<int>(c[1] + 0.5f),
+                r = static_cast<int>(c[2] + 0.5f);
+      ++counts[lut[((b >> 3) << 10) | ((gg >> 3) << 5) | (r >> 3)]];
+      if (want_pixel) {
+        const float g = (c[0] + c[1] + c[2]) * (1.0f / 3.0f);
+        const float m = greys[i];
+        sf += g;
+        sff += g * g;
+        sfm += g * m;
+        sm += m;
+        smm += m * m;
+        ++inside;
+      }
+    }
+  }
+  SegmentScore s;
+  const std::vector<float>& sq = SqrtTable();
+  float bc = 0;
+  for (int b = 0; b < num_bins; ++b)
+    if (counts[b]) bc += sqrt_h1[b] * sq[counts[b]];
+  bc /= std::sqrt(static_cast<float>(n));
+  s.distance = std::sqrt(std::max(0.0f, 1.0f - bc));
+  if (want_pixel) {
+    if (inside < 3) {
+      s.pixel = 1.0f;
+    } else {
+      const float ni = static_cast<float>(inside);
+      const float vf = sff - sf * sf / ni, vm = smm - sm * sm / ni, cfm = sfm - sf * sm / ni;
+      // Flat regions (no texture) carry no pixel-wise evidence: the
+      // regulariser (a grey-level variance floor of 2^2) keeps ZNCC near 0
+      // there and the score stable.
+      const float reg = 4.0f * ni;
+      const float zncc = cfm / std::sqrt((vf + reg) * (vm + reg));
+      // Samples outside the image count as uncorrelated.
+      const float z = zncc * ni / static_cast<float>(n);
+      s.pixel = 0.5f * (1.0f - z);
+    }
+  }
+  return s;
+}
+
+// Bhattacharyya coefficient between H1 and the histogram of the frame at
+// the surround points (nearest pixel; points outside the image are skipped).
+float SurroundSimilarity(const std::vector<float>& xs, const std::vector<float>& ys,
+                         const std::array<float, 256>& sqrt_h1, const Eigen::Matrix3d& R,
+                         const Eigen::Vector3d& P, const uint8_t* data, size_t step, int W, int H,
+                         const uint8_t* lut, int num_bins, float k, float cx, float cy, bool ortho,
+                         float root_scale) {
+  const int n = static_cast<int>(xs.size());
+  if (n == 0) return 0.0f;
+  uint16_t counts[256];
+  std::fill_n(counts, num_bins, uint16_t{0});
+  int32_t offsets[256];
+  int inside = 0;
+  for (int start = 0; start < n; start += 256) {
+    const int m = std::min(256, n - start);
+    ProjectNearest(xs.data() + start, ys.data() + start, m, R, P, static_cast<int>(step), W, H, k,
+                   cx, cy, ortho, root_scale, offsets);
+    for (int i = 0; i < m; ++i) {
+      if (offsets[i] < 0) continue;
+      const uint8_t* p = data + offsets[i];
+      ++counts[lut[((p[0] >> 3) << 10) | ((p[1] >> 3) << 5) | (p[2] >> 3)]];
+      ++inside;
+    }
+  }
+  if (inside == 0) return 0.0f;
+  const std::vector<float>& sq = SqrtTable();
+  float bc = 0;
+  for (int b = 0; b < num_bins; ++b)
+    if (counts[b]) bc += sqrt_h1[b] * sq[counts[b]];
+  return bc / std::sqrt(static_cast<float>(inside));
+}
+
+}  // namespace
+
+// ---------------------------------------------------------------------------
+// The tracker.
+
+Tracker::Tracker(const cv::Mat& first_frame, const InitFile& init, const Camera& camera,
+                 const TrackerOptions& options, const InitialBodyOptions& body_options)
+    : options_(options), camera_(camera) {
+  if (const std::string e = options_.Check(); !e.empty()) ThrowInputError("tracker options: ", e);
+  if (const std::string e = camera_.Validate(); !e.empty()) ThrowInputError("camera: ", e);
+  body_ = BodyFromInit(init, camera_, body_options);
+  model_ = AppearanceModel::Build(first_frame, body_, init.widths, camera_,
+                                  options_.ResolvedModelOptions());
+  root_scale_ = body_.root_scale;
+
+  auto make_samples = [&](int budget) {
+    std::vector<Samples> out(kNumSegments);
+    for (int seg = 0; seg < kNumSegments; ++seg) {
+      const SegmentModel& sm = model_.segment(seg);
+      const std::vector<int> idx = SpreadSamples(sm, budget);
+      Samples& s = out[seg];
+      for (int i : idx) {
+        s.x.push_back(sm.pixels[i].x);
+        s.y.push_back(sm.pixels[i].y);
+        s.grey.push_back(sm.pixels[i].grey);
+      }
+      s.n = static_cast<int>(s.x.size());
+      for (const Eigen::Vector2f& q : sm.surround) {
+        s.sx.push_back(q.x());
+        s.sy.push_back(q.y());
+      }
+      MONOCAP_CHECK(s.n > 0 && s.n < (1 << 16), "model pixels of one segment: ", s.n);
+      // H1 of exactly these pixels, so the first frame matches itself.
+      const ColorHistogram h1 = ModelHistogram(sm, idx, model_.quantizer().NumBins());
+      for (size_t b = 0; b < h1.p.size(); ++b) s.sqrt_h1[b] = static_cast<float>(std::sqrt(h1.p[b]));
+    }
+    return out;
+  };
+  coarse_samples_ = make_samples(options_.pixel_budget);
+  fine_samples_ = make_samples(options_.refine_pixel_budget);
+
+  // The root template: the rectangle centred on the pelvis.
+  const auto& J = body_.frame.joints;
+  const double hip_span = (J[kRightHip].image - J[kLeftHip].image).norm();
+  const double torso = (J[kChest].image - J[kPelvis].image).norm();
+  const int tw = std::max(9, static_cast<int>(std::lround(options_.root_template_width * hip_span)));
+  const int th = std::max(9, static_cast<int>(std::lround(options_.root_template_height * torso)));
+  const Eigen::Vector2d pelvis = J[kPelvis].image;
+  const Eigen::Vector2d centre =
+      pelvis + options_.root_template_raise * (J[kChest].image - J[kPelvis].image);
+  int x0 = static_cast<int>(std::lround(centre.x() - 0.5 * tw));
+  int y0 = static_cast<int>(std::lround(centre.y() - 0.5 * th));
+  cv::Rect r(x0, y0, tw, th);
+  r &= cv::Rect(0, 0, first_frame.cols, first_frame.rows);
+  if (r.width < 5 || r.height < 5)
+    ThrowInputError("init file: the pelvis (", pelvis.x(), ", ", pelvis.y(),
+                    ") is too close to the image border for its template");
+  root_template_ = first_frame(r).clone();
+  root_last_ = root_template_.clone();
+  root_template_offset_ = pelvis - Eigen::Vector2d(r.x, r.y);
+
+  // The initial frame's result.
+  initial_.lifted = body_.frame;
+  initial_.rectangles.resize(kNumSegments);
+  const SegmentRotations world = WorldRotations(body_.frame.angles);
+  for (int seg = 0; seg < kNumSegments; ++seg) {
+    SegmentPlacement pl;
+    pl.world_rotation = world[seg];
+    pl.parent = body_.frame.joints[ParentJointOfSegment(seg)].camera;
+    pl.orthographic = options_.model == ProjectionModel::kScaledOrthographic;
+    pl.root_scale = root_scale_;
+    initial_.rectangles[seg] = MorphedQuad(model_.segment(seg), pl, camera_);
+    const std::vector<Eigen::Vector2d> px = MorphSegment(model_.segment(seg), pl, camera_);
+    const double d = BhattacharyyaDistance(
+        model_.segment(seg).reference,
+        MorphedHistogram(first_frame, px, model_.quantizer(), options_.bilinear));
+    initial_.tracks[ChildJoint(seg)].match_distance = d;
+    initial_.tracks[ChildJoint(seg)].cost = d;
+  }
+  summary_.root_scale_first = root_scale_;
+  history_.push_back(initial_);
+}
+
+void Tracker::TrackRoot(const cv::Mat& frame, TrackedFrame* out) {
+  const TrackedFrame& last = history_.back();
+  const Eigen::Vector2d p_last = last.lifted.joints[kPelvis].image;
+  Eigen::Vector2d pred = p_last;
+  double h = options_.root_search_floor_px;
+  if (history_.size() >= 2) {
+    const Eigen::Vector2d d = p_last - history_[history_.size() - 2].lifted.joints[kPelvis].image;
+    if (options_.root_velocity_prediction) pred += d;
+    h = options_.search_gain * std::max(std::abs(d.x()), std::abs(d.y()));
+  }
+  h = std::clamp(h, options_.root_search_floor_px, options_.root_search_ceiling_px);
+  const int R = static_cast<int>(std::ceil(h));
+  const double u = options_.root_template_update;
+
+  // Template size relative to the first frame's (1 / relative scale factor).
+  const double current = body_.root_scale / root_scale_;
+  std::vector<double> sizes = {current};
+  if (options_.per_frame_root_scale) {
+    sizes.clear();
+    for (double q : options_.root_scale_steps) sizes.push_back(current * q);
+    std::sort(sizes.begin(), sizes.end());
+  }
+  struct Match {
+    bool ok = false;
+    double score = -2;
+    Eigen::Vector2d px = Eigen::Vector2d::Zero();
+  };
+  std::vector<Match> matches(sizes.size());
+  auto resized = [](const cv::Mat& t, double size) {
+    if (std::abs(size - 1.0) < 1e-9) return t;
+    cv::Mat out;
+    const int tw = std::max(5, static_cast<int>(std::lround(t.cols * size)));
+    const int th = std::max(5, static_cast<int>(std::lround(t.rows * size)));
+    cv::resize(t, out, cv::Size(tw, th), 0, 0, size < 1 ? cv::INTER_AREA : cv::INTER_LINEAR);
+    return out;
+  };
+  for (size_t k = 0; k < sizes.size(); ++k) {
+    const double size = sizes[k];
+    const cv::Mat t0 = resized(root_template_, size);
+    const Eigen::Vector2d offset(root_template_offset_.x() * t0.cols / root_template_.cols,
+                                 root_template_offset_.y() * t0.rows / root_template_.rows);
+    const Eigen::Vector2d tl = pred - offset;
+    const int tx = static_cast<int>(std::lround(tl.x())), ty = static_cast<int>(std::lround(tl.y()));
+    cv::Rect roi(tx - R, ty - R, t0.cols + 2 * R, t0.rows + 2 * R);
+    roi &= cv::Rect(0, 0, frame.cols, frame.rows);
+    if (roi.width < t0.cols || roi.height < t0.rows) continue;
+    cv::Mat res;
+    cv::matchTemplate(frame(roi), t0, res, cv::TM_CCOEFF_NORMED);
+    if (u > 0) {
+      cv::Mat res_last;
+      cv::matchTemplate(frame(roi), resized(root_last_, size), res_last, cv::TM_CCOEFF_NORMED);
+      cv::addWeighted(res, 1.0 - u, res_last, u, 0.0, res);
+    }
+    double mx;
+    cv::Point loc;
+    cv::minMaxLoc(res, nullptr, &mx, nullptr, &loc);
+    // Sub-pixel peak: a parabola through the neighbours.
+    auto peak = [](double a, double b, double c) {
+      const double den = a - 2 * b + c;
+      return std::abs(den) > 1e-12 ? std::clamp(0.5 * (a - c) / den, -0.5, 0.5) : 0.0;
+    };
+    double sx = 0, sy = 0;
+    if (loc.x > 0 && loc.x + 1 < res.cols)
+      sx = peak(res.at<float>(loc.y, loc.x - 1), res.at<float>(loc.y, loc.x),
+                res.at<float>(loc.y, loc.x + 1));
+    if (loc.y > 0 && loc.y + 1 < res.rows)
+      sy = peak(res.at<float>(loc.y - 1, loc.x), res.at<float>(loc.y, loc.x),
+                res.at<float>(loc.y + 1, loc.x));
+    matches[k] = {true, mx, Eigen::Vector2d(roi.x + loc.x + sx, roi.y + loc.y + sy) + offset};
+  }
+  int best = -1;
+  for (size_t k = 0; k < matches.size(); ++k)
+    if (matches[k].ok && (best < 0 || matches[k].score > matches[best].score)) best = static_cast<int>(k);
+  Eigen::Vector2d px = pred;
+  double score = -1;
+  if (best >= 0) {
+    px = matches[best].px;
+    score = matches[best].score;
+    double size = sizes[best];
+    // Refine the size by a parabola through the neighbouring scores.
+    if (best > 0 && best + 1 < static_cast<int>(sizes.size()) && matches[best - 1].ok &&
+        matches[best + 1].ok) {
+      const double a = matches[best - 1].score, b = matches[best].score,
+                   c = matches[best + 1].score;
+      const double den = a - 2 * b + c;
+      if (den < -1e-12) {
+        const double t = std::clamp(0.5 * (a - c) / den, -0.5, 0.5);
+        const double step = t < 0 ? sizes[best] - sizes[best - 1] : sizes[best + 1] - sizes[best];
+        size += t * step;
+      }
+    }
+    root_scale_ = body_.root_scale / size;
+  }
+  // The patch found, at the first frame's size, for the next frame.
+  if (u > 0 && best >= 0) {
+    const double size = body_.root_scale / root_scale_;
+    const int tw = std::max(5, static_cast<int>(std::lround(root_template_.cols * size)));
+    const int th = std::max(5, static_cast<int>(std::lround(root_template_.rows * size)));
+    const Eigen::Vector2d corner = px - root_template_offset_ * size;
+    cv::Rect r(static_cast<int>(std::lround(corner.x())), static_cast<int>(std::lround(corner.y())),
+               tw, th);
+    if ((r & cv::Rect(0, 0, frame.cols, frame.rows)) == r)
+      cv::resize(frame(r), root_last_, root_template_.size(), 0, 0,
+                 size > 1 ? cv::INTER_AREA : cv::INTER_LINEAR);
+  }
+  JointEstimate& e = out->lifted.joints[kPelvis];
+  e.valid = true;
+  e.image = px;
+  e.scale = root_scale_;
+  e.camera = camera_.Backproject(px, root_scale_);
+  e.rule = "root";
+  out->lifted.root_scale = root_scale_;
+  JointTrack& t = out->tracks[kPelvis];
+  t.match_distance = 1.0 - score;
+  t.cost = t.match_distance;
+  t.search_radius = h;
+  t.candidates = static_cast<int>(sizes.size()) * (2 * R + 1) * (2 * R + 1);
+}
+
+void Tracker::TrackJoint(const FrameView& v, int joint, TrackedFrame* out,
+                         std::array<Eigen::Matrix3d, kNumSegments>* world) {
+  const int seg = SegmentEndingAt(joint);
+  const int pj = ParentJoint(joint);
+  const int pseg = ParentSegment(seg);
+  const JointEstimate& pe = out->lifted.joints[pj];
+  const Eigen::Matrix3d Rp = pseg < 0 ? CameraFromBase() : (*world)[pseg];
+  const double L = body_.skeleton.Length(seg);
+  const Eigen::Vector3d rest = L * RestDirection(seg);
+  const TrackedFrame& last = history_.back();
+  const TrackedFrame* prev = history_.size() >= 2 ? &history_[history_.size() - 2] : nullptr;
+  const bool ortho = options_.model == ProjectionModel::kScaledOrthographic;
+  const bool combined = options_.matcher == MatcherKind::kCombined;
+
+  // Search centre: last frame's angles, this frame's parent (§5.3).
+  const Eigen::Vector3d x_pred =
+      pe.camera + Rp * RotationFromEulerZYX(last.lifted.angles[seg]) * rest;
+  const Eigen::Vector2d c0 =
+      ortho ? Eigen::Vector2d(x_pred.x() / root_scale_ + camera_.cx,
+                              x_pred.y() / root_scale_ + camera_.cy)
+            : camera_.Project(x_pred);
+  double h = options_.search_floor_px;
+  if (prev) {
+    const Eigen::Vector2d d = last.lifted.joints[joint].image - prev->lifted.joints[joint].image;
+    h = options_.search_gain * std::max(std::abs(d.x()), std::abs(d.y()));
+  }
+  h = std::clamp(h, options_.search_floor_px, options_.search_ceiling_px);
+  const int H = static_cast<int>(std::floor(h));
+
+  // Depth continuity: the last dz plus half its last change.
+  const double dz_last = last.lifted.joints[joint].dz;
+  const double dz_pred = prev ? dz_last + 0.5 * (dz_last - prev->lifted.joints[joint].dz) : dz_last;
+
+  // Child segments, placed with last frame's relative angles.
+  int children[3];
+  int num_children = 0;
+  if (combined && options_.child_weight > 0)
+    for (int s = 0; s < kNumSegments; ++s)
+      if (ParentJointOfSegment(s) == joint) children[num_children++] = s;
+
+  const Eigen::Vector2d puv = camera_.Centre(pe.image);
+  const uint8_t* data = v.data;
+  const std::vector<Samples>* set = &coarse_samples_;
+  auto score = [&](int s, const Eigen::Matrix3d& R, const Eigen::Vector3d& P, bool want_pixel,
+                   const std::vector<Samples>* which) {
+    const Samples& S = (*which)[s];
+    if (v.bilinear)
+      return ScoreSamples<true>(S.x, S.y, S.grey, S.sqrt_h1, S.n, R, P, data, v.step, v.width,
+                                v.height, v.lut, v.outside_bin, v.num_bins, v.k, v.cx, v.cy,
+                                v.orthographic, v.root_scale, want_pixel);
+    return ScoreSamples<false>(S.x, S.y, S.grey, S.sqrt_h1, S.n, R, P, data, v.step, v.width,
+                               v.height, v.lut, v.outside_bin, v.num_bins, v.k, v.cx, v.cy,
+                               v.orthographic, v.root_scale, want_pixel);
+  };
+  auto surround = [&](int s, const Eigen::Matrix3d& R, const Eigen::Vector3d& P) {
+    const Samples& S = coarse_samples_[s];
+    return SurroundSimilarity(S.sx, S.sy, fine_samples_[s].sqrt_h1, R, P, data, v.step, v.width, v.height, v.lut,
+                              v.num_bins, v.k, v.cx, v.cy, v.orthographic, v.root_scale);
+  };
+  const bool want_pixel = combined && options_.pixel_weight > 0;
+  int evaluated = 0;
+
+  // One grid point: both depth roots (only_sign 0) or one of them.
+  auto evaluate = [&](const Eigen::Vector2d& c, int only_sign) {
+    Candidate best;
+    const Eigen::Vector2d cuv = camera_.Centre(c);
+    const DepthRoots roots = ortho ? SolveChildDepthOrthographic(puv, cuv, L, root_scale_)
+                                   : SolveChildDepth(puv, pe.scale, cuv, L, camera_.k);
+    const int nroots = roots.clamped ? 1 : 2;
+    for (int r = 0; r < nroots; ++r) {
+      Candidate cand;
+      cand.valid = true;
+      cand.sign = roots.clamped ? 0 : (r == 0 ? -1 : 1);
+      if (only_sign != 0 && !roots.clamped && cand.sign != only_sign) continue;
+      cand.clamped = roots.clamped;
+      cand.dz = roots.clamped ? roots.nearer : roots.ForSign(cand.sign);
+      Eigen::Vector3d X;
+      if (ortho) {
+        X = Eigen::Vector3d(root_scale_ * cuv.x(), root_scale_ * cuv.y(), pe.camera.z() + cand.dz);
+      } else {
+        X = camera_.Backproject(c, pe.scale + camera_.k * cand.dz);
+      }
+      if (roots.clamped) {
+        const Eigen::Vector3d d = X - pe.camera;
+        if (d.norm() > 0) X = pe.camera + L * d.normalized();
+      }
+      cand.angles = SegmentAnglesFromDirection(seg, Rp.transpose() * (X - pe.camera));
+      cand.world = Rp * RotationFromEulerZYX(cand.angles);
+      cand.camera = pe.camera + cand.world * rest;
+      cand.dz = cand.camera.z() - pe.camera.z();
+      cand.scale = ortho ? root_scale_ : camera_.ScaleAtDepth(cand.camera.z());
+      cand.image = ortho ? Eigen::Vector2d(cand.camera.x() / root_scale_ + camera_.cx,
+                                           cand.camera.y() / root_scale_ + camera_.cy)
+                         : camera_.Project(cand.camera);
+      const SegmentScore own = score(seg, cand.world, pe.camera, want_pixel, set);
+      cand.distance = own.distance;
+      if (!combined) {
+        cand.cost = own.distance;
+      } else {
+        double cost = options_.histogram_weight * own.distance + options_.pixel_weight * own.pixel;
+        if (options_.contrast_weight > 0) cost += options_.contrast_weight * surround(seg, cand.world, pe.camera);
+        if (num_children > 0) {
+          double sum = 0;
+          for (int i = 0; i < num_children; ++i) {
+            const int cs = children[i];
+            const Eigen::Matrix3d Rc = cand.world * RotationFromEulerZYX(last.lifted.angles[cs]);
+            // Children are predictions (last frame's angles): the coarse
+            // samples are enough for them, in both stages.
+            const SegmentScore ch = score(cs, Rc, cand.camera, want_pixel, &coarse_samples_);
+            sum += options_.histogram_weight * ch.distance + options_.pixel_weight * ch.pixel;
+            if (options_.contrast_weight > 0)
+              sum += options_.contrast_weight * surround(cs, Rc, cand.camera);
+          }
+          cost += options_.child_weight * sum / num_children;
+        }
+        const double ddz = (cand.dz - dz_pred) / L;
+        cost += options_.depth_weight * ddz * ddz;
+        const double dm = (c - c0).norm() / std::max(1.0, h);
+        cost += options_.motion_weight * dm * dm;
+        cand.cost = cost;
+      }
+      ++evaluated;
+      if (!best.valid) {
+        best = cand;
+      } else if (cand.cost < best.cost - 1e-9 ||
+                 (!combined && std::abs(cand.cost - best.cost) <= 1e-9 &&
+                  std::abs(cand.dz - dz_last) < std::abs(best.dz - dz_last))) {
+        // The paper's matcher breaks exact ties by continuity of dz.
+        cand.other_root_cost = best.cost;
+        best = cand;
+      } else {
+        best.other_root_cost = cand.cost;
+      }
+    }
+    return best;
+  };
+
+  // Grid search, stage 1: step `step` over A with the coarse samples.
+  const int step = H >= 2 ? options_.coarse_step : 1;
+  const int side = 2 * H + 1;
+  struct Scored {
+    Candidate c;
+    int i = 0, j = 0;
+  };
+  std::vector<Scored> stage1;
+  stage1.reserve(static_cast<size_t>((2 * (H / step) + 1) * (2 * (H / step) + 1)));
+  const int M = H / step;
+  for (int j = -M; j <= M; ++j)
+    for (int i = -M; i <= M; ++i) {
+      Candidate c = evaluate(c0 + Eigen::Vector2d(i * step, j * step), 0);
+      if (c.valid) stage1.push_back({c, i * step, j * step});
+    }
+  MONOCAP_CHECK(!stage1.empty());
+  // Exact ties (flat cost, e.g. a uniform limb) go to the point nearest the
+  // search centre.
+  auto better = [](const Scored& a, const Scored& b) {
+    if (a.c.cost < b.c.cost - 1e-7) return true;
+    if (a.c.cost > b.c.cost + 1e-7) return false;
+    return a.i * a.i + a.j * a.j < b.i * b.i + b.j * b.j;
+  };
+  Scored win = *std::min_element(stage1.begin(), stage1.end(), better);
+  const bool same_sets = options_.pixel_budget == options_.refine_pixel_budget;
+  const int K = std::min<int>(options_.refine_candidates, static_cast<int>(stage1.size()));
+  if (K > 0 && (step > 1 || !same_sets)) {
+    // Stage 2: the neighbourhoods of the K best, with the fine samples.
+    std::partial_sort(stage1.begin(), stage1.begin() + K, stage1.end(), better);
+    set = &fine_samples_;
+    const int r2 = std::max(1, step - 1);
+    visited_.assign(static_cast<size_t>(side) * side, 0);
+    bool have = false;
+    for (int q = 0; q < K; ++q) {
+      for (int dj = -r2; dj <= r2; ++dj)
+        for (int di = -r2; di <= r2; ++di) {
+          const int i = stage1[q].i + di, j = stage1[q].j + dj;
+          if (std::abs(i) > H || std::abs(j) > H) continue;
+          uint8_t& v = visited_[static_cast<size_t>(j + H) * side + (i + H)];
+          if (v) continue;
+          v = 1;
+          // The root (sign) that won at the stage-1 point.
+          Scored s2{evaluate(c0 + Eigen::Vector2d(i, j), stage1[q].c.sign), i, j};
+          if (s2.c.valid && (!have || better(s2, win))) {
+            win = s2;
+            have = true;
+          }
+        }
+    }
+  }
+  Candidate best = win.c;
+  MONOCAP_CHECK(best.valid);
+
+  JointEstimate& e = out->lifted.joints[joint];
+  e.valid = true;
+  e.image = best.image;
+  e.camera = best.camera;
+  e.scale = best.scale;
+  e.dz = best.dz;
+  e.sign = best.sign;
+  e.clamped = best.clamped;
+  e.rule = combined ? "combined" : "histogram";
+  e.margin = std::isfinite(best.other_root_cost) ? best.other_root_cost - best.cost : 0.0;
+  out->lifted.angles[seg] = best.angles;
+  (*world)[seg] = best.world;
+  JointTrack& t = out->tracks[joint];
+  t.match_distance = best.distance;
+  t.cost = best.cost;
+  t.search_radius = h;
+  t.candidates = evaluated;
+}
+
+void Tracker::Finish(TrackedFrame* out, const std::array<Eigen::Matrix3d, kNumSegments>& world) {
+  out->rectangles.resize(kNumSegments);
+  for (int seg = 0; seg < kNumSegments; ++seg) {
+    SegmentPlacement pl;
+    pl.world_rotation = world[seg];
+    pl.parent = out->lifted.joints[ParentJointOfSegment(seg)].camera;
+    pl.orthographic = options_.model == ProjectionModel::kScaledOrthographic;
+    pl.root_scale = root_scale_;
+    out->rectangles[seg] = MorphedQuad(model_.segment(seg), pl, camera_);
+  }
+  // Poor matches: absolute threshold or much worse than the running median.
+  for (int j = 0; j < kNumJoints; ++j) {
+    JointTrack& t = out->tracks[j];
+    std::deque<double>& w = distances_[j];
+    double median = 0;
+    if (!w.empty()) {
+      std::vector<double> tmp(w.begin(), w.end());
+      std::nth_element(tmp.begin(), tmp.begin() + tmp.size() / 2, tmp.end());
+      median = tmp[tmp.size() / 2];
+    }
+    t.poor = t.match_distance > options_.poor_distance ||
+             (w.size() >= 5 && median > 0.02 && t.match_distance > options_.poor_median_factor * median);
+    w.push_back(t.match_distance);
+    if (static_cast<int>(w.size()) > options_.poor_median_window) w.pop_front();
+    summary_.poor_joints += t.poor;
+    summary_.candidates += t.candidates;
+  }
+  double sum = 0;
+  for (int j = 0; j < kNumJoints; ++j) sum += out->tracks[j].match_distance;
+  summary_.mean_match_distance =
+      (summary_.mean_match_distance * summary_.frames + sum / kNumJoints) / (summary_.frames + 1);
+  summary_.frames += 1;
+}
+
+TrackedFrame Tracker::Track(const cv::Mat& frame, int index) {
+  if (frame.empty() || frame.type() != CV_8UC3)
+    ThrowInputError("frame ", index, ": expected an 8-bit BGR image");
+  if (frame.cols != camera_.width || frame.rows != camera_.height)
+    ThrowInputError("frame ", index, ": size ", frame.cols, "x", frame.rows, " differs from the first ",
+                    camera_.width, "x", camera_.height);
+  cv::Mat img = frame.isContinuous() ? frame : frame.clone();
+  TrackedFrame out;
+  out.lifted.index = index;
+  TrackRoot(img, &out);
+
+  FrameView v;
+  v.data = img.ptr<uint8_t>(0);
+  v.step = img.step[0];
+  v.width = img.cols;
+  v.height = img.rows;
+  v.lut = model_.quantizer().Table();
+  v.outside_bin = model_.quantizer().OutsideBin();
+  v.num_bins = model_.quantizer().NumBins();
+  v.k = static_cast<float>(camera_.k);
+  v.cx = static_cast<float>(camera_.cx);
+  v.cy = static_cast<float>(camera_.cy);
+  v.orthographic = options_.model == ProjectionModel::kScaledOrthographic;
+  v.root_scale = static_cast<float>(root_scale_);
+  v.bilinear = options_.bilinear;
+
+  std::array<Eigen::Matrix3d, kNumSegments> world;
+  for (int joint : DepthFirstJoints()) {
+    if (joint == kPelvis) continue;
+    TrackJoint(v, joint, &out, &world);
+  }
+  Finish(&out, world);
+  history_.push_back(out);
+  while (history_.size() > 2) history_.pop_front();
+  return out;
+}
+
+}  // namespace monocap

@@ -1,0 +1,238 @@
+// Markerless tracking by local search with the morphing appearance model
+// (paper §5, §5.3; METHOD.md §6). docs/tracking.md explains every choice.
+//
+// Conventions:
+// - Pixels, camera axes and scale factors as camera.h; angles and world
+//   rotations as kinematics.h; joints and segments as skeleton.h.
+// - Frame `init.frame` is the initialisation: its marks are the pose and the
+//   appearance model is built on it (appearance_model.h). Every later frame
+//   is tracked from the previous one: first the root J1 by template matching
+//   of the first frame's rectangle around the pelvis, then every other joint
+//   in depth-first order (DepthFirstJoints) by local search over the integer
+//   grid A = {|x - x0| <= h, |y - y0| <= h} (Eq. 18) around the joint's
+//   projection (x0, y0) with last frame's angles and this frame's parent.
+//   h = 1.5 max(|dx|, |dy|) of the joint's image motion over the last two
+//   frames, clamped to [search_floor_px, search_ceiling_px].
+// - Each grid point is a candidate image position of the joint; Eq. 5 gives
+//   up to two depths (both are candidates; with no real root the tangent
+//   solution, placed at the segment's length, is the one candidate), IK the
+//   segment's angles, morphing the segment's region, and the matcher a cost.
+//   The argmin (Eq. 17) fixes the joint's image position (the projection of
+//   its 3D position), angles and scale factor, which feed its children.
+// - Matchers: kPaper is Eq. 16-17 alone — the Bhattacharyya distance of the
+//   joint's own segment. kCombined (the default) adds a pixel-wise term, the
+//   joint's child segments, a depth-continuity term and a weak motion prior
+//   (TrackerOptions documents each weight).
+// - The root keeps the first frame's scale factor (the paper, §5) unless
+//   per_frame_root_scale, which searches the template over a few scales.
+// - A joint is flagged poor when its match distance (Eq. 16 of its segment)
+//   exceeds poor_distance, or poor_median_factor times its running median.
+#pragma once
+
+#include <array>
+#include <deque>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+#include <nlohmann/json_fwd.hpp>
+#include <opencv2/core.hpp>
+
+#include "monocap/appearance/appearance_model.h"
+#include "monocap/camera/camera.h"
+#include "monocap/io/init_io.h"
+#include "monocap/lifting/lifter.h"
+#include "monocap/render/overlay.h"
+#include "monocap/skeleton/skeleton.h"
+
+namespace monocap {
+
+enum class MatcherKind {
+  kPaper,     // Eq. 16-17: histogram distance of the joint's segment only
+  kCombined,  // histogram + pixel-wise + child segments + priors
+};
+std::string MatcherName(MatcherKind matcher);  // "paper" / "combined"
+// InputError naming the value when unknown.
+MatcherKind MatcherFromName(const std::string& name);
+std::vector<std::string> MatcherNames();
+
+struct TrackerOptions {
+  ProjectionModel model = ProjectionModel::kPerspective;
+  MatcherKind matcher = MatcherKind::kCombined;
+
+  // Search region (Eq. 18): h = search_gain * max(|dx|, |dy|), clamped.
+  double search_gain = 1.5;
+  double search_floor_px = 4.0;
+  double search_ceiling_px = 24.0;
+  // Fast search, in two stages. Stage 1: the grid of step `coarse_step`
+  // over A, each candidate scored with `pixel_budget` model pixels per
+  // segment. Stage 2: around the `refine_candidates` best stage-1 points,
+  // every integer grid point within coarse_step - 1 (at least 1) scored
+  // with `refine_pixel_budget` pixels; the best of stage 2 wins. Budgets:
+  // 0 = all the model's pixels. Exhaustive search (the paper's): coarse_step
+  // 1, pixel_budget 0, refine_candidates 0.
+  int coarse_step = 2;
+  int pixel_budget = 64;
+  int refine_candidates = 3;
+  int refine_pixel_budget = 400;
+  // The appearance model used in matching: the leaf segments' extension
+  // beyond their end joint as a fraction of their length (the hand, the
+  // foot, the head; combined matcher only — the paper's rectangles end at
+  // the joints), the colour bins, a factor on the rectangles' widths.
+  double hand_extension = 0.45;
+  double foot_extension = 0.15;
+  double head_extension = 0.0;
+  ColorBinningOptions binning;
+  double width_scale = 1.0;
+  // Sample the frame bilinearly (else the nearest pixel).
+  bool bilinear = false;
+
+  // Root (J1): template matching (TM_CCOEFF_NORMED) of the first frame's
+  // rectangle around the pelvis: width root_template_width x the hip span
+  // (right hip to left hip), height root_template_height x the lower
+  // torso's image length (at least 9 px each), its centre raised by
+  // root_template_raise x the lower torso's length above the pelvis (the
+  // belly and belt move rigidly with the pelvis; the thighs below it do not).
+  double root_template_width = 1.4;
+  double root_template_height = 1.0;
+  double root_template_raise = 0.25;
+  // Adaptive template: the response is (1 - u) x that of the first frame's
+  // template + u x that of the patch found in the last frame (u = 0: the
+  // paper's fixed template). The first frame's term anchors the patch's
+  // drift; the last patch follows turns and lighting.
+  double root_template_update = 0.5;
+  double root_search_floor_px = 6.0;
+  double root_search_ceiling_px = 40.0;
+  // Predict the root with its last velocity (else at its last position).
+  bool root_velocity_prediction = true;
+  // Re-estimate the root's scale factor each frame by matching the template
+  // at these sizes relative to the last frame's (a parabola through the
+  // best and its neighbours refines the size); beyond the paper, whose root
+  // keeps the first frame's s. Scale = first frame's s / size.
+  bool per_frame_root_scale = false;
+  std::vector<double> root_scale_steps = {0.98, 1.0, 1.02};
+
+  // Combined matcher (kCombined): cost = histogram_weight d(seg)
+  //   + pixel_weight (1 - ZNCC(seg)) / 2
+  //   + child_weight mean over child segments of [d + pixel term] (children
+  //     placed with last frame's angles relative to the candidate's segment)
+  //   + contrast_weight BC(H1, H_surround): the Bhattacharyya coefficient
+  //     (1 - d^2) between the segment's histogram and what lies just
+  //     outside it (flanks, and beyond the end of leaves): a region that
+  //     matches well but whose surround looks the same (a limb collapsed
+  //     onto itself, a rectangle slid along a uniform limb) is penalised
+  //   + depth_weight ((dz - dz_pred) / L)^2, dz_pred = last dz + velocity
+  //   + motion_weight (|c - c0| / h)^2.
+  double contrast_weight = 0.5;
+  double histogram_weight = 1.0;
+  double pixel_weight = 1.0;
+  double child_weight = 0.5;
+  double depth_weight = 0.2;
+  double motion_weight = 0.02;
+
+  // Poor matches.
+  double poor_distance = 0.5;
+  double poor_median_factor = 2.0;
+  int poor_median_window = 30;
+
+  std::string Check() const;
+  // The paper's method (§5, §5.3): histogram matcher, exhaustive search over
+  // every model pixel, fixed root template centred on the pelvis, constant
+  // root scale, no prediction beyond last frame's angles.
+  static TrackerOptions Paper();
+  // The appearance-model options these tracker options imply.
+  AppearanceModelOptions ResolvedModelOptions() const;
+};
+
+struct JointTrack {
+  double match_distance = 0.0;  // Eq. 16 of the segment ending at the joint
+  double cost = 0.0;            // the matcher's cost of the chosen candidate
+  double search_radius = 0.0;   // h, pixels (root: its template search radius)
+  bool poor = false;
+  int candidates = 0;           // evaluated (grid points x roots)
+};
+
+struct TrackedFrame {
+  LiftedFrame lifted;  // the lifting format: image, camera, scale, dz, sign, angles
+  std::array<JointTrack, kNumJoints> tracks;
+  std::vector<SegmentQuad> rectangles;  // the 15 morphed rectangles (overlay)
+  std::array<Eigen::Vector2d, kNumJoints> ImagePoints() const;
+  std::vector<bool> PoorFlags() const;
+};
+
+struct TrackSummary {
+  int frames = 0;
+  int poor_joints = 0;          // joint-frames flagged poor
+  double mean_match_distance = 0.0;
+  long long candidates = 0;     // evaluated over the run
+  double root_scale_first = 0.0;
+  std::string BriefReport() const;
+};
+
+struct TrackResult {
+  std::vector<TrackedFrame> frames;
+  TrackSummary summary;
+  LiftResult ToLiftResult() const;
+};
+
+// Per-frame arrays for poses.json metadata.extra["tracking"]:
+// {"joints": [...names], "match_distance": [[16 per frame]...],
+//  "search_radius": [...], "poor": [...], "cost": [...], "frame_index": [...]}.
+nlohmann::json TrackingMetadataJson(const std::vector<TrackedFrame>& frames);
+
+class Tracker {
+ public:
+  // Builds the appearance model on `first_frame` (the frame init.frame) and
+  // the initial pose from the marks. InputError for inconsistent input.
+  Tracker(const cv::Mat& first_frame, const InitFile& init, const Camera& camera,
+          const TrackerOptions& options = {}, const InitialBodyOptions& body_options = {});
+
+  // The initialisation frame's result (the marks themselves).
+  const TrackedFrame& InitialFrame() const { return initial_; }
+  // Tracks the next frame (same size as the first; `index` its number).
+  TrackedFrame Track(const cv::Mat& frame, int index);
+
+  const AppearanceModel& model() const { return model_; }
+  const Skeleton& skeleton() const { return body_.skeleton; }
+  const Camera& camera() const { return camera_; }
+  const TrackerOptions& options() const { return options_; }
+  const InitialBody& initial_body() const { return body_; }
+  const TrackSummary& summary() const { return summary_; }
+
+ private:
+  // One segment's sampled model pixels in a flat layout (fast matching).
+  struct Samples {
+    std::vector<float> x, y, grey;
+    std::array<float, 256> sqrt_h1{};  // sqrt of H1 per bin (H1 of these pixels)
+    int n = 0;
+    std::vector<float> sx, sy;  // surround points
+  };
+  struct State;    // per-joint history
+  struct Candidate;
+  struct FrameView;
+
+  void TrackRoot(const cv::Mat& frame, TrackedFrame* out);
+  void TrackJoint(const FrameView& view, int joint, TrackedFrame* out,
+                  std::array<Eigen::Matrix3d, kNumSegments>* world);
+  void Finish(TrackedFrame* out, const std::array<Eigen::Matrix3d, kNumSegments>& world);
+
+  TrackerOptions options_;
+  Camera camera_;
+  InitialBody body_;
+  AppearanceModel model_;
+  std::vector<Samples> coarse_samples_, fine_samples_;
+  std::vector<uint8_t> visited_;  // stage-2 bookkeeping
+  TrackedFrame initial_;
+  TrackSummary summary_;
+  // History: the last two frames' results (most recent last).
+  std::deque<TrackedFrame> history_;
+  std::array<std::deque<double>, kNumJoints> distances_;  // running-median window
+  // Root template.
+  cv::Mat root_template_;   // first frame
+  cv::Mat root_last_;       // the last frame's patch, resampled to the first's size
+  Eigen::Vector2d root_template_offset_ = Eigen::Vector2d::Zero();  // pelvis - template corner
+  double root_scale_ = 0.0;
+};
+
+}  // namespace monocap
