@@ -23,11 +23,14 @@ include(GNUInstallDirs)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(CLI11 REQUIRED)
+# TOML (pose2sim calibration files); linked privately, see below.
+find_package(tomlplusplus 3 REQUIRED)
 set(MONOCAP_OPENCV_COMPONENTS core imgproc imgcodecs videoio video tracking highgui)
 find_package(OpenCV 4 REQUIRED COMPONENTS ${MONOCAP_OPENCV_COMPONENTS})
 set(MONOCAP_OPENCV_LIBS ${OpenCV_LIBS})
 
 add_subdirectory(src/monocap)
+target_link_libraries(monocap PRIVATE tomlplusplus::tomlplusplus)
 
 if(MONOCAP_BUILD_TESTS)
   enable_testing()

@@ -1,12 +1,12 @@
 #!/usr/bin/env bash
 # Installs what monocap needs on Debian 12 (bookworm), only what is missing.
-# Build: cmake, g++, Eigen, nlohmann-json, CLI11, OpenCV (+contrib, for
+# Build: cmake, g++, Eigen, nlohmann-json, CLI11, toml++, OpenCV (+contrib, for
 # video and tracking); tests: GoogleTest, Google Benchmark, Node.js + npm
 # (the independent three.js BVH check), clang and its sanitizer runtime.
 set -euo pipefail
 packages=(
   build-essential cmake pkg-config
-  libeigen3-dev nlohmann-json3-dev libcli11-dev
+  libeigen3-dev nlohmann-json3-dev libcli11-dev libtomlplusplus-dev
   libopencv-dev libopencv-contrib-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   nodejs npm

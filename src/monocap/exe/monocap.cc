@@ -16,6 +16,8 @@ int main(int argc, char** argv) {
   RegisterProjectCommand(app);
   RegisterEvalCommand(app);
   RegisterDemoCommand(app);
+  RegisterPose2simCommand(app);
+  RegisterBaselinesCommand(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -1,0 +1,175 @@
+// monocap baselines VIDEO --init INIT.json --truth TRUTH.json -o OUTDIR
+//   [--methods csrt,kcf,lk,dis,still] [--threads 1] [--scale 1]
+//   [--add NAME=PATH/poses.json ...]
+// Runs the per-joint baseline trackers, writes OUTDIR/<method>/poses.json,
+// and the comparison table OUTDIR/baselines.md / baselines.json (with any
+// existing runs given by --add as extra columns). docs/baselines.md.
+#include <iostream>
+#include <memory>
+
+#include <opencv2/core.hpp>
+
+#include "commands.h"
+#include "monocap/baselines/baseline_report.h"
+#include "monocap/baselines/point_trackers.h"
+#include "monocap/eval/pose2sim.h"
+#include "monocap/io/atomic_file.h"
+#include "monocap/io/init_io.h"
+#include "monocap/io/poses_io.h"
+#include "monocap/util/error.h"
+#include "monocap/video/video_source.h"
+#include "options.h"
+
+namespace monocap::cli {
+namespace {
+
+struct BaselinesFlags {
+  std::string video;
+  std::string init;
+  std::string truth;
+  std::string out_dir;
+  std::string methods = "csrt,kcf,lk,dis,still";
+  int threads = 1;
+  double scale = 1.0;
+  int max_frames = -1;
+  double height_px = 0.0;
+  double lost_fraction = 0.15;
+  std::vector<std::string> add;
+  BaselineOptions trackers;
+};
+
+void RunBaselinesCommand(const BaselinesFlags& f) {
+  if (f.threads < 1) ThrowInputError("--threads: expected a positive number, got ", f.threads);
+  cv::setNumThreads(f.threads);
+  const InitFile init = ReadInitFile(f.init);
+  const PosesFile truth_file = ReadPosesJson(f.truth);
+  std::vector<int> truth_frames;
+  std::vector<ImagePoints> truth;
+  for (const LiftedFrame& frame : truth_file.frames) {
+    ImagePoints p;
+    for (int j = 0; j < kNumJoints; ++j) {
+      if (!frame.joints[j].valid)
+        ThrowInputError(f.truth, ": frame ", frame.index, ": joint ", JointName(j),
+                        " is not valid; the truth needs every joint");
+      p[j] = frame.joints[j].image;
+    }
+    truth_frames.push_back(frame.index);
+    truth.push_back(p);
+  }
+  if (truth.empty()) ThrowInputError(f.truth, ": no frames");
+
+  // Person height: the truth at the init frame (else its first frame).
+  double height = f.height_px;
+  if (height <= 0) {
+    size_t at = 0;
+    for (size_t i = 0; i < truth_frames.size(); ++i)
+      if (truth_frames[i] == init.frame) at = i;
+    height = PersonHeightPx(truth[at]);
+  }
+
+  // Existing runs first parsed, so a bad --add fails before the long run.
+  std::vector<NamedRun> extra;
+  for (const std::string& item : f.add) {
+    const size_t eq = item.find('=');
+    if (eq == std::string::npos || eq == 0 || eq + 1 == item.size())
+      ThrowInputError("--add: expected NAME=PATH/poses.json, got \"", item, "\"");
+    const std::string name = item.substr(0, eq), path = item.substr(eq + 1);
+    extra.push_back(RunFromPoses(name, ReadPosesJson(path), path));
+  }
+
+  BaselineRunOptions options;
+  options.methods = ParseBaselineList(f.methods);
+  options.trackers = f.trackers;
+  options.scale = f.scale;
+  options.max_frames = f.max_frames;
+  auto video = VideoSource::Open(f.video);
+  const double fps = video->fps();
+  const BaselineRunResult result = RunBaselines(*video, init, options);
+
+  MakeOutputDir(f.out_dir);
+  const std::filesystem::path dir(f.out_dir);
+  std::vector<NamedRun> runs;
+  for (const BaselineTrack& track : result.tracks) {
+    MakeOutputDir((dir / track.name).string());
+    WriteImageOnlyPoses(dir / track.name / "poses.json", track, result.width, result.height, fps,
+                        f.video,
+                        {{"threads", f.threads},
+                         {"scale", f.scale},
+                         {"tracked_size", {result.tracked_width, result.tracked_height}}});
+    NamedRun run;
+    run.name = track.name;
+    run.source = (dir / track.name / "poses.json").string();
+    run.frame_indices = track.frame_indices;
+    run.points = track.points;
+    run.ms_per_frame = track.ms_per_frame;
+    run.cpu_ms_per_frame = track.cpu_ms_per_frame;
+    run.init_ms = track.init_ms;
+    runs.push_back(std::move(run));
+  }
+  for (auto& r : extra) runs.push_back(std::move(r));
+
+  BaselineTableOptions table;
+  table.person_height_px = height;
+  table.lost_fraction = f.lost_fraction;
+  table.title = "2D tracking baselines on " + std::filesystem::path(f.video).filename().string();
+  table.decode_ms_per_frame = result.decode_ms_per_frame;
+  table.decode_cpu_ms_per_frame = result.decode_cpu_ms_per_frame;
+  table.notes.push_back(internal::StrCat(
+      "Video ", result.width, "x", result.height, ", tracked at ", result.tracked_width, "x",
+      result.tracked_height, " (scale ", f.scale, "), ", result.frames, " frames from frame ",
+      init.frame, ", OpenCV threads ", f.threads, ". Errors in the video's pixels. ms/frame: ",
+      "the 16 joints' update, decoding excluded (wall clock, and the tracking thread's CPU "
+      "time)",
+      f.scale != 1.0 ? internal::StrCat(" (resizing: ", result.resize_ms_per_frame, " ms/frame)")
+                     : std::string(),
+      "."));
+  const BaselineReport report = EvaluateRuns(runs, truth_frames, truth, table);
+  const std::string md = report.ToMarkdown();
+  WriteFileAtomically(dir / "baselines.md", md);
+  WriteFileAtomically(dir / "baselines.json", report.ToJson().dump(2) + "\n");
+  std::cout << md << "\nwrote baselines.md, baselines.json and <method>/poses.json in "
+            << f.out_dir << "\n";
+}
+
+}  // namespace
+
+void RegisterBaselinesCommand(CLI::App& app) {
+  auto f = std::make_shared<BaselinesFlags>();
+  CLI::App* cmd = app.add_subcommand(
+      "baselines",
+      "Per-joint 2D tracking baselines (CSRT, KCF, Lucas-Kanade, DIS flow, standing still) "
+      "scored against 2D truth");
+  cmd->add_option("video", f->video, "Video file or image folder")->required();
+  cmd->add_option("--init", f->init, "init.json: the first frame's 16 joints")->required();
+  cmd->add_option("--truth", f->truth, "Ground truth poses.json (image positions)")->required();
+  cmd->add_option("-o,--out", f->out_dir, "Output folder")->required();
+  cmd->add_option("--methods", f->methods, "Comma-separated: csrt, kcf, lk, dis, still")
+      ->capture_default_str();
+  cmd->add_option("--threads", f->threads, "OpenCV threads (cv::setNumThreads)")
+      ->capture_default_str();
+  cmd->add_option("--scale", f->scale,
+                  "Resize frames by this factor before tracking (errors stay in video pixels)")
+      ->capture_default_str();
+  cmd->add_option("--frames", f->max_frames, "Track at most this many frames (default: all)");
+  cmd->add_option("--height-px", f->height_px,
+                  "Person height in pixels (default: head to farther ankle in the truth's init "
+                  "frame)");
+  cmd->add_option("--lost-fraction", f->lost_fraction,
+                  "A joint is lost when its error exceeds this fraction of the height")
+      ->capture_default_str();
+  cmd->add_option("--add", f->add,
+                  "NAME=PATH/poses.json: an existing run (e.g. monocap track) as an extra column "
+                  "(repeatable)");
+  cmd->add_option("--box-fraction", f->trackers.box_fraction,
+                  "CSRT/KCF box side as a fraction of the person's height")
+      ->capture_default_str();
+  cmd->add_option("--lk-window", f->trackers.lk_window_px, "Lucas-Kanade window, pixels (odd)")
+      ->capture_default_str();
+  cmd->add_option("--lk-levels", f->trackers.lk_levels, "Lucas-Kanade pyramid levels")
+      ->capture_default_str();
+  cmd->add_option("--dis-preset", f->trackers.dis_preset, "DIS preset: medium, fast, ultrafast")
+      ->capture_default_str();
+  cmd->callback([f] { RunBaselinesCommand(*f); });
+}
+
+}  // namespace monocap::cli
