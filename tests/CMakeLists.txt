@@ -17,3 +17,8 @@ gtest_discover_tests(monocap_tests DISCOVERY_TIMEOUT 60)
 add_test(NAME InstalledPackageConsumer
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/consumer_test.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
 set_tests_properties(InstalledPackageConsumer PROPERTIES TIMEOUT 600)
+
+# The exported BVH of lifted motion, re-read by three.js, matches poses.json.
+add_test(NAME BvhThreeJsEndToEnd
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/bvh_three_cli_test.sh $<TARGET_FILE:monocap_cli> ${PROJECT_SOURCE_DIR})
+set_tests_properties(BvhThreeJsEndToEnd PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)

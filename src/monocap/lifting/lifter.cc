@@ -101,10 +101,14 @@ JointEstimate PlaceRootJoint(const Keypoint& pelvis, double root_scale, const Ca
 DepthRoots ChildDepthRoots(const JointEstimate& parent, const Eigen::Vector2d& child_px,
                            double length, const Camera& camera, ProjectionModel model,
                            double root_scale) {
-  const Eigen::Vector2d puv = camera.Centre(parent.image), uv = camera.Centre(child_px);
-  return model == ProjectionModel::kScaledOrthographic
-             ? SolveChildDepthOrthographic(puv, uv, length, root_scale)
-             : SolveChildDepth(puv, parent.scale, uv, length, camera.k);
+  // The parent's centred image point as its 3D position projects (not its
+  // marked pixel: a clamped parent sits off its ray), so that the child is
+  // exactly `length` from where the parent really is.
+  const bool ortho = model == ProjectionModel::kScaledOrthographic;
+  const Eigen::Vector2d puv = parent.camera.head<2>() / (ortho ? root_scale : parent.scale);
+  const Eigen::Vector2d uv = camera.Centre(child_px);
+  return ortho ? SolveChildDepthOrthographic(puv, uv, length, root_scale)
+               : SolveChildDepth(puv, parent.scale, uv, length, camera.k);
 }
 
 JointEstimate PlaceChildJoint(const JointEstimate& pe, const Keypoint& child,
