@@ -16,6 +16,7 @@ int main(int argc, char** argv) {
   RegisterProjectCommand(app);
   RegisterEvalCommand(app);
   RegisterDemoCommand(app);
+  RegisterSynthCommand(app);
   RegisterPose2simCommand(app);
   RegisterBaselinesCommand(app);
   try {

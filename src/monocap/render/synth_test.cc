@@ -1,0 +1,178 @@
+#include "monocap/render/synth.h"
+
+#include <cmath>
+#include <filesystem>
+#include <numbers>
+#include <string>
+
+#include <Eigen/Geometry>
+#include <gtest/gtest.h>
+#include <opencv2/imgproc.hpp>
+
+#include "monocap/eval/synthetic_motion.h"
+#include "monocap/io/init_io.h"
+#include "monocap/io/keypoints_io.h"
+#include "monocap/io/poses_io.h"
+#include "monocap/util/error.h"
+#include "monocap/video/video_source.h"
+#include "test_support.h"
+
+namespace monocap {
+namespace {
+
+namespace fs = std::filesystem;
+
+bool ShirtFamily(const cv::Vec3b& bgr) {
+  cv::Mat one(1, 1, CV_8UC3, cv::Scalar(bgr[0], bgr[1], bgr[2])), hsv;
+  cv::cvtColor(one, hsv, cv::COLOR_BGR2HSV);
+  const cv::Vec3b h = hsv.at<cv::Vec3b>(0, 0);
+  return (h[0] <= 12 || h[0] >= 150) && h[1] >= 70 && h[2] >= 40;
+}
+
+double ShirtFractionAround(const cv::Mat& image, const Eigen::Vector2d& p, int half) {
+  const int cx = static_cast<int>(std::lround(p.x())), cy = static_cast<int>(std::lround(p.y()));
+  int yes = 0, all = 0;
+  for (int y = cy - half; y <= cy + half; ++y)
+    for (int x = cx - half; x <= cx + half; ++x, ++all) yes += ShirtFamily(image.at<cv::Vec3b>(y, x));
+  return static_cast<double>(yes) / all;
+}
+
+TEST(SynthTest, SpiralVideoInitAndTruthAgree) {
+  const fs::path dir = testing::MakeTempDir("monocap-synth");
+  SynthOptions o;
+  o.spiral = true;
+  o.frames = 10;
+  o.lead_in_frames = 3;
+  const SynthResult result = Synthesize(o, dir);
+  EXPECT_EQ(result.frames, 10);
+  EXPECT_NE(result.Summary().find("rendered 10 frames"), std::string::npos) << result.Summary();
+  for (const char* name : {"video.mp4", "init.json", "truth.json", "keypoints.json", "skeleton.json"})
+    EXPECT_TRUE(fs::exists(dir / name)) << name;
+
+  auto video = VideoSource::Open(dir / "video.mp4");
+  EXPECT_EQ(video->width(), 640);
+  EXPECT_EQ(video->height(), 480);
+  EXPECT_NEAR(video->fps(), 30.0, 0.01);
+  std::vector<cv::Mat> frames;
+  VideoFrame frame;
+  while (video->Next(&frame)) frames.push_back(frame.image.clone());
+  EXPECT_EQ(frames.size(), 10u);
+  EXPECT_TRUE(video->report().skipped_frames.empty());
+
+  const InitFile init = ReadInitFile(dir / "init.json");
+  const PosesFile truth = ReadPosesJson(dir / "truth.json");
+  ASSERT_EQ(truth.frames.size(), 10u);
+  EXPECT_EQ(init.width, 640);
+  EXPECT_EQ(init.height, 480);
+  EXPECT_EQ(init.frame, truth.frames[0].index);
+  for (int j = 0; j < kNumJoints; ++j) {
+    ASSERT_TRUE(truth.frames[0].joints[j].valid);
+    EXPECT_NEAR((init.joints[j] - truth.frames[0].joints[j].image).norm(), 0.0, 1e-9) << JointName(j);
+  }
+  for (int s = 0; s < kNumSegments; ++s) {
+    ASSERT_TRUE(init.widths[s].has_value()) << SegmentName(s);
+    EXPECT_GT(*init.widths[s], 5.0);
+  }
+  const KeypointSequence keypoints = ReadKeypoints(dir / "keypoints.json");
+  ASSERT_EQ(keypoints.frames.size(), 10u);
+  EXPECT_NEAR((keypoints.frames[4].joints[kLeftWrist]->px - truth.frames[4].joints[kLeftWrist].image).norm(),
+              0.0, 1e-9);
+
+  // Frame 0: the shirt at the torso joints, not in the background.
+  const cv::Mat& first = frames.front();
+  const Eigen::Vector2d mid_torso =
+      0.5 * (init.joints[kChest] + init.joints[kNeckBase]);
+  EXPECT_GT(ShirtFractionAround(first, init.joints[kChest] + Eigen::Vector2d(0, -8), 4), 0.5);
+  EXPECT_GT(ShirtFractionAround(first, mid_torso, 4), 0.5);
+  for (const cv::Point far : {cv::Point(8, 472), cv::Point(632, 472), cv::Point(10, 300),
+                              cv::Point(630, 300)})
+    EXPECT_FALSE(ShirtFamily(first.at<cv::Vec3b>(far))) << far;
+  fs::remove_all(dir);
+}
+
+TEST(SynthTest, LeadInStartsFacingAtRestAndEndsInTheFirstFrame) {
+  // A motion already under way: the spiral's arm raised, turned 40 degrees
+  // about the vertical and moved.
+  ArmSpiralOptions so;
+  so.frames = 80;
+  so.lead_in_frames = 10;
+  GroundTruthMotion spiral = MakeArmSpiralMotion(so);
+  GroundTruthMotion m;
+  m.fps = spiral.fps;
+  m.source = "turned spiral";
+  const Eigen::Matrix3d turn =
+      Eigen::AngleAxisd(40 * std::numbers::pi / 180, Eigen::Vector3d::UnitY()).toRotationMatrix();
+  for (size_t i = 40; i < spiral.world.size(); ++i) {
+    JointPositions f;
+    for (int j = 0; j < kNumJoints; ++j) f[j] = turn * spiral.world[i][j] + Eigen::Vector3d(1, 0, -2);
+    m.world.push_back(f);
+  }
+  const int lead = 12;
+  const GroundTruthMotion out = PrependRestLeadIn(m, lead);
+  ASSERT_EQ(out.world.size(), m.world.size() + lead);
+  for (int j = 0; j < kNumJoints; ++j) EXPECT_EQ(out.world[lead][j], m.world[0][j]);
+
+  const JointPositions& rest = out.world[0];
+  // Arms straight down at the sides, feet on the first frame's lower ankle.
+  for (auto [shoulder, wrist] : {std::pair{kRightShoulder, kRightWrist}, {kLeftShoulder, kLeftWrist}}) {
+    const Eigen::Vector3d d = rest[wrist] - rest[shoulder];
+    EXPECT_NEAR(std::hypot(d.x(), d.z()), 0.0, 1e-9);
+    EXPECT_LT(d.y(), 0);
+  }
+  EXPECT_NEAR(rest[kLeftAnkle].y(), std::min(m.world[0][kLeftAnkle].y(), m.world[0][kRightAnkle].y()), 1e-9);
+  // Facing where the first motion frame faces (the hips' direction).
+  auto left_of = [](const JointPositions& f) {
+    Eigen::Vector3d l = f[kLeftHip] - f[kRightHip];
+    l.y() = 0;
+    return Eigen::Vector3d(l.normalized());
+  };
+  EXPECT_NEAR(left_of(rest).dot(left_of(m.world[0])), 1.0, 1e-9);
+  // Smooth: no joint jumps between consecutive frames, into the motion too.
+  double max_step = 0;
+  for (int i = 0; i < lead; ++i)
+    for (int j = 0; j < kNumJoints; ++j)
+      max_step = std::max(max_step, (out.world[i + 1][j] - out.world[i][j]).norm());
+  EXPECT_LT(max_step, 0.12);
+}
+
+TEST(SynthTest, OptionsAreChecked) {
+  SynthOptions o;
+  EXPECT_FALSE(o.Check().empty());  // neither a motion nor the spiral
+  o.spiral = true;
+  EXPECT_TRUE(o.Check().empty()) << o.Check();
+  o.motion_path = "walk.bvh";
+  EXPECT_FALSE(o.Check().empty());  // both
+  o.motion_path.clear();
+  o.frames = 10;
+  o.lead_in_frames = 10;
+  EXPECT_FALSE(o.Check().empty());
+  o.lead_in_frames = 3;
+  o.camera.width = 0;
+  const fs::path dir = testing::MakeTempDir("monocap-synth-bad");
+  EXPECT_THROW(Synthesize(o, dir), InputError);
+  EXPECT_TRUE(fs::is_empty(dir));
+  fs::remove_all(dir);
+}
+
+TEST(SynthCliTest, WritesTheOutputsAndReportsUsageAndInputErrors) {
+  const fs::path dir = testing::MakeTempDir("monocap-synth-cli");
+  std::string output;
+  EXPECT_EQ(testing::RunCli("synth --spiral --frames 4 --lead-in-frames 2 --width 320 --height 240 "
+                            "--focal-px 425 -o " + (dir / "out").string(),
+                            &output),
+            0)
+      << output;
+  EXPECT_NE(output.find("rendered 4 frames"), std::string::npos) << output;
+  EXPECT_TRUE(fs::exists(dir / "out" / "video.mp4"));
+  EXPECT_EQ(ReadInitFile(dir / "out" / "init.json").width, 320);
+  EXPECT_EQ(testing::RunCli("synth -o " + (dir / "none").string(), &output), 2) << output;
+  EXPECT_EQ(testing::RunCli("synth " + (dir / "missing.bvh").string() + " -o " + (dir / "x").string(),
+                            &output),
+            3)
+      << output;
+  EXPECT_NE(output.find("missing.bvh"), std::string::npos) << output;
+  fs::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace monocap
