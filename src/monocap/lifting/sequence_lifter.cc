@@ -506,7 +506,21 @@ class SequenceSolver {
     const int m = b - a;
     auto dz = [&](int t, int s) { return cand[t].est[s].dz; };
     auto ns = [&](int t) { return cand[t].dz_sigma; };
-    // F[t][s][p]: best cost of frames a..t with state s at t, p at t-1.
+    // tr[i][s][p][q]: temporal cost of states (s, p, q) at frames
+    // (a+i, a+i-1, a+i-2), computed once for the forward and backward passes
+    // (q is ignored at i = 1).
+    std::vector<std::array<double, 8>> tr(m);
+    for (int i = 1; i < m; ++i) {
+      const int t = a + i;
+      for (int s = 0; s < 2; ++s)
+        for (int p = 0; p < 2; ++p)
+          for (int q = 0; q < 2; ++q)
+            tr[i][4 * s + 2 * p + q] =
+                i == 1 ? Temporal(dz(t, s), dz(t - 1, p), 0, L, false, ns(t), ns(t - 1), 0)
+                       : Temporal(dz(t, s), dz(t - 1, p), dz(t - 2, q), L, true, ns(t),
+                                  ns(t - 1), ns(t - 2));
+    }
+    // F[i][s][p]: best cost of frames a..a+i with state s at a+i, p before.
     std::vector<std::array<std::array<double, 2>, 2>> F(m), B(m);
     for (int i = 0; i < m; ++i) {
       const int t = a + i;
@@ -516,37 +530,32 @@ class SequenceSolver {
           if (i == 0) {
             F[i][s][p] = p == 0 ? u : kInf;  // p is a dummy at the start
           } else if (i == 1) {
-            double best = kInf;
-            for (int q = 0; q < 2; ++q) best = std::min(best, F[0][p][q]);
-            F[i][s][p] = best + Temporal(dz(t, s), dz(t - 1, p), 0, L, false, ns(t), ns(t - 1), 0) + u;
+            F[i][s][p] = std::min(F[0][p][0], F[0][p][1]) + tr[1][4 * s + 2 * p] + u;
           } else {
-            double best = kInf;
-            for (int q = 0; q < 2; ++q)
-              best = std::min(best, F[i - 1][p][q] + Temporal(dz(t, s), dz(t - 1, p),
-                                                              dz(t - 2, q), L, true, ns(t),
-                                                              ns(t - 1), ns(t - 2)));
-            F[i][s][p] = best + u;
+            F[i][s][p] = std::min(F[i - 1][p][0] + tr[i][4 * s + 2 * p],
+                                  F[i - 1][p][1] + tr[i][4 * s + 2 * p + 1]) + u;
           }
         }
     }
-    for (int i = m - 1; i >= 0; --i) {
-      const int t = a + i;
-      for (int s = 0; s < 2; ++s)
-        for (int p = 0; p < 2; ++p) {
-          if (i == m - 1) {
-            B[i][s][p] = 0;
-            continue;
+    if (only >= 0 && only - a == m - 1) {
+      // Online, deciding the last frame of the window: no backward pass needed.
+      for (auto& b : B) b = {{{0, 0}, {0, 0}}};
+    } else {
+      for (int i = m - 1; i >= 0; --i) {
+        const int t = a + i;
+        for (int s = 0; s < 2; ++s)
+          for (int p = 0; p < 2; ++p) {
+            if (i == m - 1) {
+              B[i][s][p] = 0;
+              continue;
+            }
+            double best = kInf;
+            for (int r = 0; r < 2; ++r)
+              best = std::min(best, tr[i + 1][4 * r + 2 * s + p] + cand[t + 1].unary[r] +
+                                        B[i + 1][r][s]);
+            B[i][s][p] = best;
           }
-          double best = kInf;
-          for (int r = 0; r < 2; ++r) {
-            const double tc =
-                i == 0 ? Temporal(dz(t + 1, r), dz(t, s), 0, L, false, ns(t + 1), ns(t), 0)
-                       : Temporal(dz(t + 1, r), dz(t, s), dz(t - 1, p), L, true, ns(t + 1), ns(t),
-                                  ns(t - 1));
-            best = std::min(best, tc + cand[t + 1].unary[r] + B[i + 1][r][s]);
-          }
-          B[i][s][p] = best;
-        }
+      }
     }
     auto decide = [&](int i) {
       const int t = a + i;
