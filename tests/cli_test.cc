@@ -1,0 +1,98 @@
+// End-to-end runs of the CLI on data the test makes itself.
+#include <filesystem>
+#include <fstream>
+#include <numbers>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "monocap/camera/camera.h"
+#include "monocap/io/keypoints_io.h"
+#include "monocap/io/poses_io.h"
+#include "monocap/kinematics/kinematics.h"
+#include "test_support.h"
+
+namespace monocap {
+namespace {
+
+namespace fs = std::filesystem;
+
+TEST(Cli, DemoLiftEvalPipeline) {
+  const fs::path dir = testing::MakeTempDir("monocap-cli");
+  std::string out;
+  ASSERT_EQ(testing::RunCli("demo -o " + (dir / "demo").string(), &out), 0) << out;
+  for (const char* f : {"keypoints.json", "truth.json", "skeleton.json", "poses.json", "poses.csv",
+                        "motion.bvh", "eval.md"})
+    EXPECT_TRUE(fs::exists(dir / "demo" / f)) << f;
+  ASSERT_EQ(testing::RunCli("lift " + (dir / "demo/keypoints.json").string() + " --skeleton " +
+                                (dir / "demo/skeleton.json").string() +
+                                " --focal-px 850 -o " + (dir / "lift").string(),
+                            &out),
+            0)
+      << out;
+  const PosesFile poses = ReadPosesJson(dir / "lift/poses.json");
+  EXPECT_EQ(poses.frames.size(), 300u);
+  EXPECT_TRUE(poses.metric);
+  EXPECT_EQ(poses.metadata_json.value("sign_policy", ""), "sequence");
+  ASSERT_EQ(testing::RunCli("eval " + (dir / "lift/poses.json").string() + " --truth " +
+                                (dir / "demo/truth.json").string() + " -o " +
+                                (dir / "eval.json").string(),
+                            &out),
+            0)
+      << out;
+  nlohmann::json ev = nlohmann::json::parse(std::ifstream(dir / "eval.json"));
+  // 1 px noise on a synthetic spiral: the pixel error is the noise after
+  // smoothing, and the 3D error is bounded.
+  EXPECT_LT(ev["limb_pixel_error"].get<double>(), 2.0);
+  EXPECT_LT(ev["mpjpe"]["median"].get<double>(), 0.25);
+  fs::remove_all(dir);
+}
+
+TEST(Cli, CalibrateRecoversTheFocalLength) {
+  // The paper's gesture: right clavicle and forearm parallel to the image,
+  // upper arm toward the camera; exact marks.
+  const Skeleton sk;
+  const Camera cam = Camera::FromFocalPx(640, 480, 900);
+  SegmentAngles a{};
+  a[kRightUpperArm].gamma = -0.7;
+  a[kRightUpperArm].alpha = -0.4;
+  a[kRightLowerArm].gamma = 0.7;
+  const JointPositions p = ForwardKinematics({0, 0, 330}, a, sk);
+  KeypointSequence seq;
+  seq.width = 640;
+  seq.height = 480;
+  KeypointFrame f;
+  for (int j = 0; j < kNumJoints; ++j) f.joints[j] = Keypoint{cam.Project(p[j]), 1};
+  seq.frames.push_back(f);
+  const fs::path dir = testing::MakeTempDir("monocap-cal");
+  WriteKeypointsJson(dir / "marks.json", seq);
+  std::string out;
+  ASSERT_EQ(testing::RunCli("calibrate " + (dir / "marks.json").string() + " -o " +
+                                (dir / "calibration.json").string(),
+                            &out),
+            0)
+      << out;
+  nlohmann::json c = nlohmann::json::parse(std::ifstream(dir / "calibration.json"));
+  EXPECT_NEAR(c["focal_px"].get<double>(), 900.0, 1e-6);
+  // The calibration feeds lift.
+  ASSERT_EQ(testing::RunCli("lift " + (dir / "marks.json").string() + " --calibration " +
+                                (dir / "calibration.json").string() +
+                                " --signs paper --root first-frame-all -o " + (dir / "out").string(),
+                            &out),
+            0)
+      << out;
+  // A frame with the arm parallel to the image cannot calibrate: exit 3, a reason.
+  const JointPositions rest = RestPose(sk, {0, 0, 330});
+  for (int j = 0; j < kNumJoints; ++j) seq.frames[0].joints[j] = Keypoint{cam.Project(rest[j]), 1};
+  WriteKeypointsJson(dir / "rest.json", seq);
+  EXPECT_EQ(testing::RunCli("calibrate " + (dir / "rest.json").string() + " -o " +
+                                (dir / "bad.json").string(),
+                            &out),
+            3);
+  EXPECT_NE(out.find("cannot calibrate"), std::string::npos) << out;
+  EXPECT_FALSE(fs::exists(dir / "bad.json"));
+  fs::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace monocap
