@@ -13,10 +13,13 @@
 #include <nlohmann/json.hpp>
 
 #include "monocap/io/atomic_file.h"
+#include "monocap/io/json_util.h"
 #include "monocap/util/error.h"
 
 namespace monocap {
 namespace {
+
+using namespace json_util;
 
 namespace fs = std::filesystem;
 using json = nlohmann::json;
@@ -25,29 +28,8 @@ using internal::StrCat;
 // ---------------------------------------------------------------------------
 // Messages.
 
-// A JSON value as it would appear in the file, shortened for messages.
-std::string Describe(const json& value) {
-  std::string text = value.dump(-1, ' ', false, json::error_handler_t::replace);
-  if (text.size() > 80) text = text.substr(0, 77) + "...";
-  return text;
-}
 
-// Throws "<source>: <place>: <what>" (no place when empty).
-template <typename... Args>
-[[noreturn]] void Fail(const std::string& source, const std::string& place,
-                       const Args&... what) {
-  if (place.empty()) ThrowInputError(source, ": ", what...);
-  ThrowInputError(source, ": ", place, ": ", what...);
-}
 
-std::string ValidJointNames() {
-  std::string names;
-  for (int j = 0; j < kNumJoints; ++j) {
-    if (j > 0) names += ", ";
-    names += JointName(j);
-  }
-  return names;
-}
 
 // ---------------------------------------------------------------------------
 // JSON parsing that remembers where it is: a SAX handler forwarding to
@@ -158,25 +140,7 @@ class PathTrackingSax {
 // ---------------------------------------------------------------------------
 // Value helpers.
 
-bool IsFiniteNumber(const json& value) {
-  return value.is_number() && std::isfinite(value.get<double>());
-}
 
-// An integer-valued JSON number (1 or 1.0) that fits a long long.
-std::optional<long long> AsInteger(const json& value) {
-  if (value.is_number_integer() && !value.is_number_unsigned()) return value.get<long long>();
-  if (value.is_number_unsigned()) {
-    const auto u = value.get<unsigned long long>();
-    if (u <= static_cast<unsigned long long>(LLONG_MAX)) return static_cast<long long>(u);
-    return std::nullopt;
-  }
-  if (value.is_number_float()) {
-    const double d = value.get<double>();
-    if (std::isfinite(d) && std::floor(d) == d && std::fabs(d) < 9e18)
-      return static_cast<long long>(d);
-  }
-  return std::nullopt;
-}
 
 // [W, H] of two positive integers.
 void ParseImageSize(const json& value, const std::string& source, const std::string& place,

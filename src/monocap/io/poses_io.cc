@@ -13,47 +13,22 @@
 #include "monocap/io/atomic_file.h"
 #include "monocap/io/keypoints_io.h"
 #include "monocap/io/skeleton_io.h"
+#include "monocap/io/json_util.h"
 #include "monocap/util/error.h"
 
 namespace monocap {
 namespace {
+
+using namespace json_util;
 
 using json = nlohmann::json;
 using internal::StrCat;
 
 constexpr double kDegPerRad = 180.0 / std::numbers::pi;
 
-std::string Describe(const json& value) {
-  std::string text = value.dump(-1, ' ', false, json::error_handler_t::replace);
-  if (text.size() > 80) text = text.substr(0, 77) + "...";
-  return text;
-}
 
-template <typename... Args>
-[[noreturn]] void Fail(const std::string& source, const std::string& place,
-                       const Args&... what) {
-  if (place.empty()) ThrowInputError(source, ": ", what...);
-  ThrowInputError(source, ": ", place, ": ", what...);
-}
 
-bool IsFiniteNumber(const json& value) {
-  return value.is_number() && std::isfinite(value.get<double>());
-}
 
-std::optional<long long> AsInteger(const json& value) {
-  if (value.is_number_unsigned()) {
-    const auto u = value.get<unsigned long long>();
-    if (u <= static_cast<unsigned long long>(LLONG_MAX)) return static_cast<long long>(u);
-    return std::nullopt;
-  }
-  if (value.is_number_integer()) return value.get<long long>();
-  if (value.is_number_float()) {
-    const double d = value.get<double>();
-    if (std::isfinite(d) && std::floor(d) == d && std::fabs(d) < 9e18)
-      return static_cast<long long>(d);
-  }
-  return std::nullopt;
-}
 
 // A number for a file: non-finite values become null.
 json Number(double value) { return std::isfinite(value) ? json(value) : json(nullptr); }

@@ -8,34 +8,18 @@
 
 #include "monocap/io/atomic_file.h"
 #include "monocap/io/keypoints_io.h"
+#include "monocap/io/json_util.h"
 #include "monocap/util/error.h"
 
 namespace monocap {
 namespace {
 
+using namespace json_util;
+
 using json = nlohmann::json;
 
-std::string Describe(const json& value) {
-  std::string text = value.dump(-1, ' ', false, json::error_handler_t::replace);
-  if (text.size() > 80) text = text.substr(0, 77) + "...";
-  return text;
-}
 
-template <typename... Args>
-[[noreturn]] void Fail(const std::string& source, const std::string& place,
-                       const Args&... what) {
-  if (place.empty()) ThrowInputError(source, ": ", what...);
-  ThrowInputError(source, ": ", place, ": ", what...);
-}
 
-std::string ValidSegmentNames() {
-  std::string names;
-  for (int s = 0; s < kNumSegments; ++s) {
-    if (s > 0) names += ", ";
-    names += SegmentName(s);
-  }
-  return names;
-}
 
 // A finite positive number, else InputError naming the place and the value.
 double PositiveNumber(const json& value, const std::string& source, const std::string& place,
