@@ -21,6 +21,7 @@ void RegisterProjectCommand(CLI::App& app);
 void RegisterEvalCommand(CLI::App& app);
 void RegisterDemoCommand(CLI::App& app);
 void RegisterSynthCommand(CLI::App& app);
+void RegisterTrackCommand(CLI::App& app);
 void RegisterPose2simCommand(CLI::App& app);
 void RegisterBaselinesCommand(CLI::App& app);
 

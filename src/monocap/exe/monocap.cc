@@ -17,6 +17,7 @@ int main(int argc, char** argv) {
   RegisterEvalCommand(app);
   RegisterDemoCommand(app);
   RegisterSynthCommand(app);
+  RegisterTrackCommand(app);
   RegisterPose2simCommand(app);
   RegisterBaselinesCommand(app);
   try {
