@@ -59,6 +59,19 @@ NamedRun RunFromPoses(const std::string& name, const PosesFile& poses, const std
     run.ms_per_frame = it->get<double>();
   if (const auto it = meta.find("cpu_ms_per_frame"); it != meta.end() && it->is_number())
     run.cpu_ms_per_frame = it->get<double>();
+  // `monocap track` output: metadata.tracking.summary.tracking_fps (decoding excluded).
+  if (!run.ms_per_frame) {
+    const json* node = &meta;
+    for (const char* key : {"tracking", "summary", "tracking_fps"}) {
+      if (!node->is_object() || !node->contains(key)) {
+        node = nullptr;
+        break;
+      }
+      node = &(*node)[key];
+    }
+    if (node && node->is_number() && node->get<double>() > 0)
+      run.ms_per_frame = 1e3 / node->get<double>();
+  }
   return run;
 }
 

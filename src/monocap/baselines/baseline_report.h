@@ -14,7 +14,9 @@
 //   frames. Limb mean: over elbows, wrists, knees, ankles (LimbJoints), also
 //   as a percentage of the person's height.
 // - Timing fields are optional (a run read back from a file takes its
-//   metadata's "ms_per_frame" / "cpu_ms_per_frame" when present).
+//   metadata's "ms_per_frame" / "cpu_ms_per_frame" when present, else the
+//   wall time 1000 / metadata.tracking.summary.tracking_fps of `monocap
+//   track`).
 #pragma once
 
 #include <array>

@@ -125,6 +125,10 @@ TEST(BaselineReportTest, RunFromPosesAndErrors) {
   EXPECT_FALSE(run.valid[1][kChest]);
   // The chest is never valid.
   EXPECT_THROW(EvaluateRuns({run}, Frames(), Truth(), Options()), InputError);
+  poses.metadata_json = {{"tracking", {{"summary", {{"tracking_fps", 40.0}}}}}};
+  const NamedRun tracked = RunFromPoses("track", poses, "poses.json");
+  EXPECT_DOUBLE_EQ(*tracked.ms_per_frame, 25.0);
+  EXPECT_FALSE(tracked.cpu_ms_per_frame.has_value());
   NamedRun disjoint{"far", {100, 101}, {Truth()[0], Truth()[1]}, {}, {}, {}, "x"};
   EXPECT_THROW(EvaluateRuns({disjoint}, Frames(), Truth(), Options()), InputError);
   BaselineTableOptions bad;
