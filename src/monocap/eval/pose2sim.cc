@@ -358,8 +358,8 @@ Pose2simTruth MakePose2simTruth(const fs::path& data_dir, const Pose2simTruthOpt
   out.fps = trc.data_rate;
 
   // The video: its size (and that it exists).
-  std::string video_name = options.camera;
-  out.video_path = data_dir / "videos" / (video_name + ".mp4");
+  // videos/cam01.mp4 for the calibration's cam_01 (whatever spelling was asked for).
+  out.video_path = data_dir / "videos" / (Normalised(out.calibration.name) + ".mp4");
   if (options.image_width > 0) {
     out.image_width = options.image_width;
     out.image_height = options.image_height;

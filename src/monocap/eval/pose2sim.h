@@ -106,7 +106,8 @@ struct Pose2simTruthOptions {
   std::string camera = "cam01";
   // Relative to the data folder; empty: the unfiltered pose-3d/*.trc.
   std::filesystem::path trc;
-  // Size of the tracked video; 0: read from videos/<camera>.mp4.
+  // Size of the tracked video; 0: read from videos/<camera>.mp4 (the
+  // calibration's name without '_', lower case: cam_01 -> cam01.mp4).
   int image_width = 0, image_height = 0;
   std::string Check() const;
 };

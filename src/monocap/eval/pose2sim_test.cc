@@ -249,8 +249,9 @@ TEST(Pose2simTest, RealCam01FrameZero) {
   const fs::path data = shared / "video" / "pose2sim";
   if (!fs::is_directory(data)) GTEST_SKIP() << data << " is absent";
   Pose2simTruthOptions o;
-  o.camera = "cam01";
+  o.camera = "cam_01";  // the calibration's spelling finds videos/cam01.mp4 too
   const Pose2simTruth t = MakePose2simTruth(data, o);
+  EXPECT_EQ(t.video_path.filename(), "cam01.mp4");
   EXPECT_EQ(t.image_width, 1080);
   EXPECT_EQ(t.image_height, 1920);
   ASSERT_EQ(t.image_points.size(), 100u);
