@@ -9,6 +9,7 @@
 
 #include "monocap/camera/calibration.h"
 #include "monocap/eval/metrics.h"
+#include "monocap/io/asf_amc.h"
 #include "monocap/io/bvh.h"
 #include "monocap/lifting/lifter.h"
 #include "monocap/lifting/sequence_lifter.h"
@@ -63,11 +64,33 @@ std::string Fixed(double v, int digits = 1) {
 }  // namespace
 
 GroundTruthMotion LoadMocapMotion(const std::filesystem::path& path) {
+  GroundTruthMotion m;
+  m.source = path.string();
+  if (path.extension() == ".amc") {
+    // The skeleton: <prefix before '_'>.asf beside it, else the only .asf there.
+    const auto folder = path.parent_path().empty() ? std::filesystem::path(".") : path.parent_path();
+    const std::string stem = path.stem().string();
+    std::filesystem::path asf_path = folder / (stem.substr(0, stem.find('_')) + ".asf");
+    if (!std::filesystem::is_regular_file(asf_path)) {
+      std::vector<std::filesystem::path> found;
+      if (std::filesystem::is_directory(folder))
+        for (const auto& e : std::filesystem::directory_iterator(folder))
+          if (e.is_regular_file() && e.path().extension() == ".asf") found.push_back(e.path());
+      if (found.size() != 1)
+        ThrowInputError(path.string(), ": no skeleton ", asf_path.filename().string(),
+                        found.empty() ? " and no other .asf" : " and several other .asf files",
+                        " in its folder");
+      asf_path = found.front();
+    }
+    const AsfSkeleton asf = ReadAsf(asf_path);
+    const AmcMotion amc = ReadAmc(path, asf);
+    m.fps = 120.0;  // CMU's AMC rate
+    for (const AmcFrame& f : amc.frames) m.world.push_back(AsfMappedJointPositions(asf, f));
+    return m;
+  }
   const BvhMotion bvh = ReadBvh(path);
   const BvhSkeletonMapping mapping = DetectBvhMapping(bvh);
-  GroundTruthMotion m;
   m.fps = 1.0 / bvh.frame_time;
-  m.source = path.string();
   for (int f = 0; f < static_cast<int>(bvh.frames.size()); ++f)
     m.world.push_back(MappedJointPositions(bvh, mapping, f));
   return m;
@@ -77,8 +100,15 @@ std::vector<std::filesystem::path> FindBvhFiles(const std::filesystem::path& fol
   std::vector<std::filesystem::path> out;
   if (!std::filesystem::is_directory(folder))
     ThrowInputError(folder.string(), ": not a folder of BVH files");
-  for (const auto& e : std::filesystem::recursive_directory_iterator(folder))
-    if (e.is_regular_file() && e.path().extension() == ".bvh") out.push_back(e.path());
+  for (const auto& e : std::filesystem::recursive_directory_iterator(folder)) {
+    if (!e.is_regular_file()) continue;
+    const auto& p = e.path();
+    if (p.extension() == ".bvh") out.push_back(p);
+    // An AMC take only when no BVH of the same take is beside it.
+    if (p.extension() == ".amc" &&
+        !std::filesystem::exists(std::filesystem::path(p).replace_extension(".bvh")))
+      out.push_back(p);
+  }
   std::sort(out.begin(), out.end());
   return out;
 }

@@ -17,10 +17,13 @@
 
 namespace monocap {
 
-// A BVH file under ../shared/data/mocap (or any BVH with a known mapping) as
-// our 16 joints in metres, Y up.
+// A BVH file under ../shared/data/mocap (or any BVH with a known mapping), or
+// a CMU Acclaim .amc motion, as our 16 joints in metres, Y up. An .amc's
+// skeleton is the .asf in its folder named by the AMC's prefix before '_'
+// (11_01.amc -> 11.asf), else the only .asf there; its rate is CMU's 120 fps.
 GroundTruthMotion LoadMocapMotion(const std::filesystem::path& bvh_path);
-// Every .bvh file below a folder, sorted.
+// Every .bvh file below a folder, plus every .amc file without a .bvh of
+// the same stem in its folder (the same take is not counted twice), sorted.
 std::vector<std::filesystem::path> FindBvhFiles(const std::filesystem::path& folder);
 
 struct LiftingConfig {
