@@ -2,7 +2,8 @@
 # Installs what monocap needs on Debian 12 (bookworm), only what is missing.
 # Build: cmake, g++, Eigen, nlohmann-json, CLI11, toml++, OpenCV (+contrib, for
 # video and tracking); tests: GoogleTest, Google Benchmark, Node.js + npm
-# (the independent three.js BVH check), clang and its sanitizer runtime.
+# (the independent three.js BVH check), clang and its sanitizer and libFuzzer
+# runtime (the sanitizer build and fuzz/), GNU time (bench/memory_bench.sh).
 set -euo pipefail
 packages=(
   build-essential cmake pkg-config
@@ -10,6 +11,7 @@ packages=(
   libopencv-dev libopencv-contrib-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   nodejs npm
+  clang libclang-rt-14-dev time
 )
 missing=()
 for p in "${packages[@]}"; do

@@ -11,4 +11,23 @@ cmake --build "$here/build" -j"$jobs"
 (cd "$here/build" && ctest --output-on-failure -j"$jobs")
 # The built-in demo must run end to end.
 "$here/build/src/monocap/monocap" demo -o "$here/build/demo-check" > /dev/null
+
+# Sanitizers: the test suite again with AddressSanitizer + UndefinedBehavior-
+# Sanitizer (leaks included), the CLI too, at -O1 with assertions on. Leak
+# suppressions (tests/lsan.supp) are for system libraries only.
+# MONOCAP_SKIP_SANITIZERS=1 skips this and the fuzzing below.
+if [ "${MONOCAP_SKIP_SANITIZERS:-0}" != 1 ]; then
+  cmake -S "$here" -B "$here/build-asan" -DCMAKE_BUILD_TYPE=Debug "-DCMAKE_CXX_FLAGS_DEBUG=-O1 -g" \
+    -DMONOCAP_SANITIZE=ON -DMONOCAP_BUILD_BENCHMARKS=OFF -DMONOCAP_BUILD_EXAMPLES=OFF > /dev/null
+  cmake --build "$here/build-asan" -j"$jobs"
+  (cd "$here/build-asan" &&
+   ASAN_OPTIONS=detect_leaks=1:abort_on_error=0:strict_string_checks=1:detect_stack_use_after_return=1 \
+   LSAN_OPTIONS="suppressions=$here/tests/lsan.supp:print_suppressions=0" \
+   UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 \
+   ctest --output-on-failure -j"$jobs" -E '^InstalledPackageConsumer$')
+
+  # Fuzzing: every parser's libFuzzer target (clang), a short bounded run
+  # each (fuzz/run_fuzzers.sh short; docs/fuzzing.md for the long runs).
+  FUZZ_BUILD_JOBS="$jobs" "$here/fuzz/run_fuzzers.sh" short "$here/build-fuzz"
+fi
 echo "test.sh: all tests passed"

@@ -1,0 +1,306 @@
+// make_seeds OUTDIR: writes a seed corpus for every fuzz target, made by the
+// project's own code (a few frames of the built-in arm spiral through the
+// virtual camera, and our writers), plus libFuzzer dictionaries:
+//   OUTDIR/<target>/<name>   seeds (fuzz_bvh, fuzz_keypoints_json, ...)
+//   OUTDIR/json.dict, OUTDIR/bvh.dict
+// Nothing comes from outside the project. Seeds are kept small (a few
+// frames) so that the fuzzer's mutations stay cheap.
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <iterator>
+#include <set>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "monocap/eval/synthetic_motion.h"
+#include "monocap/eval/virtual_camera.h"
+#include "monocap/io/bvh.h"
+#include "monocap/io/init_io.h"
+#include "monocap/io/keypoints_io.h"
+#include "monocap/io/poses_io.h"
+#include "monocap/io/skeleton_io.h"
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+using namespace monocap;
+
+namespace {
+
+fs::path g_out;
+
+void Write(const std::string& target, const std::string& name, const std::string& text) {
+  const fs::path dir = g_out / target;
+  fs::create_directories(dir);
+  std::ofstream(dir / name, std::ios::binary) << text;
+}
+
+ProjectedMotion Projected(int frames, double noise_px) {
+  ArmSpiralOptions a;
+  a.frames = frames;
+  a.lead_in_frames = 1;
+  VirtualCameraOptions c;
+  c.noise_px = noise_px;
+  return ProjectMotion(MakeArmSpiralMotion(a), c);
+}
+
+// Our joints -> OpenPose BODY_25 / COCO-18 and COCO-17 indices (docs/formats.md);
+// -1: derived (chest) or not a direct source.
+int OpenPoseIndex(int joint, bool body25) {
+  const std::string n(JointName(joint));
+  if (n == "pelvis") return body25 ? 8 : -1;
+  if (n == "neck_base") return 1;
+  if (n == "right_shoulder") return 2;
+  if (n == "right_elbow") return 3;
+  if (n == "right_wrist") return 4;
+  if (n == "left_shoulder") return 5;
+  if (n == "left_elbow") return 6;
+  if (n == "left_wrist") return 7;
+  if (n == "right_hip") return body25 ? 9 : 8;
+  if (n == "right_knee") return body25 ? 10 : 9;
+  if (n == "right_ankle") return body25 ? 11 : 10;
+  if (n == "left_hip") return body25 ? 12 : 11;
+  if (n == "left_knee") return body25 ? 13 : 12;
+  if (n == "left_ankle") return body25 ? 14 : 13;
+  if (n == "head") return 0;  // as the nose
+  return -1;
+}
+
+int Coco17Index(int joint) {
+  const std::string n(JointName(joint));
+  const char* names[] = {"head", nullptr, nullptr, nullptr, nullptr, "left_shoulder",
+                         "right_shoulder", "left_elbow", "right_elbow", "left_wrist",
+                         "right_wrist", "left_hip", "right_hip", "left_knee", "right_knee",
+                         "left_ankle", "right_ankle"};
+  for (int i = 0; i < 17; ++i)
+    if (names[i] && n == names[i]) return i;
+  return -1;
+}
+
+json Triples(const Keypoints2D& joints, int count, int (*index)(int, bool), bool body25,
+             double scale = 1.0) {
+  std::vector<double> v(3 * count, 0.0);
+  for (int j = 0; j < kNumJoints; ++j) {
+    const int i = index(j, body25);
+    if (i < 0 || !joints[j]) continue;
+    v[3 * i] = joints[j]->px.x() * scale;
+    v[3 * i + 1] = joints[j]->px.y() * scale;
+    v[3 * i + 2] = joints[j]->confidence;
+  }
+  return v;
+}
+
+int Coco17(int joint, bool) { return Coco17Index(joint); }
+
+void KeypointSeeds(const ProjectedMotion& pm) {
+  Write("fuzz_keypoints_json", "arm_spiral_3", KeypointsToJson(pm.keypoints).dump());
+  KeypointSequence sparse = pm.keypoints;
+  for (size_t i = 0; i < sparse.frames.size(); ++i) {
+    sparse.frames[i].index = static_cast<int>(10 * i + 3);
+    sparse.frames[i].joints[i % kNumJoints].reset();
+    if (sparse.frames[i].joints[5]) sparse.frames[i].joints[5]->confidence = 0.5;
+  }
+  Write("fuzz_keypoints_json", "sparse_missing", KeypointsToJson(sparse).dump(1));
+  KeypointSequence one = pm.keypoints;
+  one.frames.resize(1);
+  json j = KeypointsToJson(one);
+  j["frames"][0]["joints"]["head"] = nullptr;
+  j["frames"][0].erase("index");
+  j.erase("fps");
+  Write("fuzz_keypoints_json", "one_frame_defaults", j.dump());
+}
+
+void OpenPoseSeeds(const ProjectedMotion& pm) {
+  const Keypoints2D& f = pm.keypoints.frames[0].joints;
+  json person25 = {{"person_id", {-1}}, {"pose_keypoints_2d", Triples(f, 25, OpenPoseIndex, true)}};
+  json small = {{"person_id", {-1}},
+                {"pose_keypoints_2d", Triples(f, 25, OpenPoseIndex, true, 0.3)}};
+  Write("fuzz_openpose_json", "body25_one",
+        json({{"version", 1.3}, {"people", {person25}}}).dump());
+  Write("fuzz_openpose_json", "body25_two_people",
+        json({{"version", 1.3}, {"people", {small, person25}}}).dump());
+  json person18 = {{"person_id", {-1}}, {"pose_keypoints_2d", Triples(f, 18, OpenPoseIndex, false)}};
+  Write("fuzz_openpose_json", "coco18_one",
+        json({{"version", 1.3}, {"people", {person18}}}).dump());
+  Write("fuzz_openpose_json", "nobody", json({{"version", 1.3}, {"people", json::array()}}).dump());
+  json empty = {{"person_id", {-1}}, {"pose_keypoints_2d", json::array()}};
+  Write("fuzz_openpose_json", "empty_person", json({{"people", {empty}}}).dump());
+}
+
+void CocoSeeds(const ProjectedMotion& pm) {
+  json images = json::array(), annotations = json::array(), results = json::array();
+  for (size_t i = 0; i < pm.keypoints.frames.size(); ++i) {
+    const Keypoints2D& f = pm.keypoints.frames[i].joints;
+    json kp = Triples(f, 17, Coco17, false);
+    json ann_kp = kp;
+    for (size_t v = 2; v < ann_kp.size(); v += 3) ann_kp[v] = ann_kp[v].get<double>() > 0 ? 2 : 0;
+    const int id = static_cast<int>(i) + 1;
+    images.push_back({{"id", id}, {"width", 640}, {"height", 480},
+                      {"file_name", std::to_string(id) + ".jpg"}});
+    annotations.push_back({{"image_id", id}, {"category_id", 1}, {"iscrowd", 0},
+                           {"num_keypoints", 15}, {"keypoints", ann_kp}});
+    results.push_back({{"image_id", id}, {"category_id", 1}, {"keypoints", kp}, {"score", 0.9}});
+  }
+  Write("fuzz_coco_json", "dataset",
+        json({{"images", images}, {"annotations", annotations}}).dump());
+  json string_ids = json({{"annotations", annotations}});
+  for (auto& a : string_ids["annotations"]) a["image_id"] = "img" + a["image_id"].dump();
+  Write("fuzz_coco_json", "dataset_string_ids", string_ids.dump());
+  Write("fuzz_coco_json", "results", results.dump());
+}
+
+void SkeletonSeeds(const ProjectedMotion& pm) {
+  Write("fuzz_skeleton_json", "metric", SkeletonToJson(pm.skeleton).dump(2));
+  Write("fuzz_skeleton_json", "relative", SkeletonToJson(Skeleton()).dump());
+  json h = SkeletonToJson(Skeleton());
+  h["height_m"] = 1.75;
+  h["lengths"].erase("neck");
+  Write("fuzz_skeleton_json", "relative_height", h.dump());
+  json s = {{"units", "relative"},
+            {"lengths", {{"left_leg", 1.0}}},
+            {"scale", {{"segment", "right_lower_arm"}, {"length_m", 0.26}}}};
+  Write("fuzz_skeleton_json", "relative_scale", s.dump());
+}
+
+void InitSeeds(const ProjectedMotion& pm) {
+  InitFile init;
+  init.width = pm.keypoints.width;
+  init.height = pm.keypoints.height;
+  init.frame = 0;
+  for (int j = 0; j < kNumJoints; ++j) init.joints[j] = pm.image_truth[0][j];
+  Write("fuzz_init_json", "no_widths", InitToJson(init).dump());
+  for (int s = 0; s < kNumSegments; s += 2) init.widths[s] = 10.0 + s;
+  init.frame = 7;
+  Write("fuzz_init_json", "widths", InitToJson(init).dump(1));
+}
+
+void PosesSeeds(const ProjectedMotion& pm) {
+  LiftResult truth;
+  truth.frames = pm.TruthFrames();
+  truth.summary.frames = static_cast<int>(truth.frames.size());
+  PosesMetadata meta;
+  meta.source = "arm spiral";
+  meta.camera = pm.camera;
+  meta.skeleton = pm.skeleton;
+  meta.projection_model = "perspective";
+  meta.sign_policy = "truth";
+  meta.root_scale_mode = "truth";
+  Write("fuzz_poses_json", "truth_3", PosesToJson(truth, meta).dump());
+  LiftResult one = truth;
+  one.frames.resize(1);
+  one.frames[0].joints[kNumJoints - 1].valid = false;
+  meta.complete = false;
+  Write("fuzz_poses_json", "one_invalid_joint", PosesToJson(one, meta).dump(1));
+}
+
+void BvhSeeds(const ProjectedMotion& pm) {
+  const std::vector<LiftedFrame> frames = pm.TruthFrames();
+  Write("fuzz_bvh", "export_3", FormatBvh(BvhFromLifted(frames, pm.skeleton, 30.0)));
+  Write("fuzz_bvh", "export_1",
+        FormatBvh(BvhFromLifted({frames.front()}, pm.skeleton, 120.0)));
+}
+
+void Dictionaries() {
+  std::set<std::string> words = {"\"frames\"", "\"index\"", "\"joints\"", "\"image_size\"",
+      "\"fps\"", "\"people\"", "\"pose_keypoints_2d\"", "\"person_id\"", "\"version\"",
+      "\"images\"", "\"annotations\"", "\"image_id\"", "\"keypoints\"", "\"score\"", "\"id\"",
+      "\"width\"", "\"height\"", "\"iscrowd\"", "\"num_keypoints\"", "\"category_id\"",
+      "\"lengths\"", "\"units\"", "\"m\"", "\"relative\"", "\"height_m\"", "\"scale\"",
+      "\"segment\"", "\"length_m\"", "\"frame\"", "\"widths\"", "\"metadata\"", "\"image\"",
+      "\"camera\"", "\"dz\"", "\"sign\"", "\"rule\"", "\"margin\"", "\"clamped\"", "\"valid\"",
+      "\"segments\"", "\"euler_zyx_deg\"", "\"root_scale\"", "\"confidence\"", "\"complete\"",
+      "null", "true", "false", "1e999", "-1e999", "-0", "1e-320", "18446744073709551616",
+      "9223372036854775807", "-9223372036854775809", "2147483648", "[]", "{}", "\"\\u0000\"",
+      "\"\\ud800\""};
+  for (int j = 0; j < kNumJoints; ++j) words.insert("\"" + std::string(JointName(j)) + "\"");
+  for (int s = 0; s < kNumSegments; ++s) words.insert("\"" + std::string(SegmentName(s)) + "\"");
+  auto escape = [](const std::string& w) {
+    std::string e;
+    for (char c : w) {
+      if (c == '"' || c == '\\') {
+        e += '\\';
+        e += c;
+      } else if (static_cast<unsigned char>(c) < 0x20 || static_cast<unsigned char>(c) >= 0x7f) {
+        char hex[8];
+        std::snprintf(hex, sizeof hex, "\\x%02X", static_cast<unsigned char>(c));
+        e += hex;
+      } else {
+        e += c;
+      }
+    }
+    return e;
+  };
+  std::ofstream json_dict(g_out / "json.dict");
+  for (const auto& w : words) json_dict << "\"" << escape(w) << "\"\n";
+  std::ofstream bvh_dict(g_out / "bvh.dict");
+  for (const char* w : {"HIERARCHY", "ROOT", "JOINT", "End", "Site", "OFFSET", "CHANNELS", "MOTION",
+                        "Frames:", "Frame Time:", "Xposition", "Yposition", "Zposition",
+                        "Xrotation", "Yrotation", "Zrotation", "{", "}", "nan", "inf", "1e999",
+                        "-0", "0.0333333", "2147483648", "\r\n", "\t"})
+    bvh_dict << "\"" << escape(w) << "\"\n";
+  for (int j = 0; j < kNumJoints; ++j) bvh_dict << "\"" << JointName(j) << "\"\n";
+}
+
+// Every seed must be accepted by its parser, else it teaches the fuzzer little.
+int VerifySeeds() {
+  const KeypointReadOptions o = [] {
+    KeypointReadOptions r;
+    r.image_width = 640;
+    r.image_height = 480;
+    return r;
+  }();
+  int bad = 0;
+  for (const auto& dir : fs::directory_iterator(g_out)) {
+    if (!dir.is_directory()) continue;
+    const std::string target = dir.path().filename().string();
+    for (const auto& file : fs::directory_iterator(dir.path())) {
+      std::ifstream in(file.path(), std::ios::binary);
+      const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+      const std::string src = file.path().string();
+      try {
+        if (target == "fuzz_bvh") {
+          (void)ParseBvh(text, src);
+          continue;
+        }
+        const json j = ParseJsonText(text, src);
+        if (target == "fuzz_keypoints_json") (void)KeypointsFromJson(j, src, o);
+        else if (target == "fuzz_openpose_json") (void)OpenPoseFrameFromJson(j, src, 0, 640, 480, o);
+        else if (target == "fuzz_coco_json") (void)CocoKeypointsFromJson(j, src, o);
+        else if (target == "fuzz_skeleton_json") (void)SkeletonFromJson(j, src);
+        else if (target == "fuzz_init_json") (void)InitFromJson(j, src);
+        else if (target == "fuzz_poses_json") (void)PosesFromJson(j, src);
+      } catch (const std::exception& e) {
+        std::cerr << "make_seeds: seed rejected by its parser: " << e.what() << "\n";
+        ++bad;
+      }
+    }
+  }
+  return bad;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc != 2) {
+    std::cerr << "usage: make_seeds OUTDIR\n";
+    return 2;
+  }
+  g_out = argv[1];
+  fs::create_directories(g_out);
+  const ProjectedMotion pm = Projected(3, 0.5);
+  KeypointSeeds(pm);
+  OpenPoseSeeds(pm);
+  CocoSeeds(pm);
+  SkeletonSeeds(pm);
+  InitSeeds(pm);
+  PosesSeeds(pm);
+  BvhSeeds(pm);
+  Dictionaries();
+  if (VerifySeeds() != 0) return 1;
+  std::cout << "make_seeds: wrote seeds and dictionaries in " << g_out.string() << "\n";
+  return 0;
+}

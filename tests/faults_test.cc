@@ -1,0 +1,714 @@
+// Integration tests of the CLI on bad input (docs/faults.md): every fault is
+// made here, the CLI is run on it, and the test checks the exit code (2 for
+// usage, 3 for input errors), that the message names the file and the place
+// (frame, joint, segment, line, option), and that a failed run leaves no
+// poses.json that looks complete (outputs whole or absent).
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <string>
+#include <vector>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "monocap/eval/synthetic_motion.h"
+#include "monocap/eval/virtual_camera.h"
+#include "monocap/io/bvh.h"
+#include "monocap/io/keypoints_io.h"
+#include "monocap/io/skeleton_io.h"
+#include "monocap/video/video_source.h"
+#include "test_support.h"
+
+namespace monocap {
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+using ::testing::HasSubstr;
+using ::testing::Not;
+
+constexpr int kUsage = 2;
+constexpr int kInput = 3;
+
+class FaultsTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = testing::MakeTempDir("monocap-faults");
+    ArmSpiralOptions a;
+    a.frames = 6;
+    a.lead_in_frames = 2;
+    projected_ = ProjectMotion(MakeArmSpiralMotion(a), VirtualCameraOptions{});
+    good_ = KeypointsToJson(projected_.keypoints);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+
+  fs::path Write(const std::string& name, const std::string& text) {
+    const fs::path p = dir_ / name;
+    fs::create_directories(p.parent_path());
+    std::ofstream(p, std::ios::binary) << text;
+    return p;
+  }
+  fs::path WriteJson(const std::string& name, const json& j) { return Write(name, j.dump(1)); }
+
+  // Runs `monocap <args>`; the output in output_.
+  // The last command and what it printed are recorded (--gtest_output=xml:...)
+  // for docs/faults.md.
+  int Run(const std::string& args) {
+    const int code = testing::RunCli(args, &output_);
+    RecordProperty("command", "monocap " + args);
+    RecordProperty("exit_code", code);
+    RecordProperty("output", output_);
+    return code;
+  }
+
+  // `monocap lift <keypoints> -o <dir_>/out <extra>`; expects it to fail
+  // with `code` and to leave no complete poses.json.
+  int Lift(const fs::path& keypoints, const std::string& extra = "") {
+    const int code = Run("lift '" + keypoints.string() + "' -o '" + Out().string() + "' " + extra);
+    return code;
+  }
+  fs::path Out() const { return dir_ / "out"; }
+  void ExpectNoCompletePoses() const {
+    const fs::path poses = Out() / "poses.json";
+    if (!fs::exists(poses)) return;
+    std::ifstream in(poses);
+    json j;
+    ASSERT_NO_THROW(j = json::parse(in)) << poses << " exists but is not whole";
+    EXPECT_FALSE(j["metadata"].value("complete", false)) << poses << " looks complete after a failed run";
+  }
+  void ExpectInputError(int code, const std::vector<std::string>& names) const {
+    EXPECT_EQ(code, kInput) << output_;
+    EXPECT_THAT(output_, HasSubstr("monocap: error: "));
+    for (const auto& n : names) EXPECT_THAT(output_, HasSubstr(n));
+    EXPECT_THAT(output_, Not(HasSubstr("internal error")));
+    ExpectNoCompletePoses();
+  }
+
+  // The good keypoints with frame `frame`'s joint `joint` set to `value`.
+  json WithJoint(int frame, const std::string& joint, const json& value) const {
+    json j = good_;
+    j["frames"][frame]["joints"][joint] = value;
+    return j;
+  }
+
+  fs::path dir_;
+  ProjectedMotion projected_;
+  json good_;
+  std::string output_;
+};
+
+// --- sanity: the good input lifts, so the failures below are the faults' ---
+
+TEST_F(FaultsTest, GoodInputLiftsAndWritesCompletePoses) {
+  const fs::path k = WriteJson("keys.json", good_);
+  ASSERT_EQ(Lift(k), 0) << output_;
+  std::ifstream in(Out() / "poses.json");
+  const json j = json::parse(in);
+  EXPECT_TRUE(j["metadata"]["complete"].get<bool>());
+}
+
+// --- usage errors: exit 2 ---
+
+TEST_F(FaultsTest, NoCommandIsUsage) {
+  EXPECT_EQ(Run(""), kUsage) << output_;
+}
+
+TEST_F(FaultsTest, UnknownCommandIsUsage) {
+  // CLI11 says "A subcommand is required" without naming the word given.
+  EXPECT_EQ(Run("frobnicate"), kUsage) << output_;
+  EXPECT_THAT(output_, HasSubstr("--help"));
+}
+
+TEST_F(FaultsTest, UnknownOptionIsUsage) {
+  const fs::path k = WriteJson("keys.json", good_);
+  EXPECT_EQ(Lift(k, "--bogus 1"), kUsage) << output_;
+  EXPECT_THAT(output_, HasSubstr("--bogus"));
+  ExpectNoCompletePoses();
+}
+
+TEST_F(FaultsTest, MissingOutputFolderIsUsage) {
+  const fs::path k = WriteJson("keys.json", good_);
+  EXPECT_EQ(Run("lift '" + k.string() + "'"), kUsage) << output_;
+  EXPECT_THAT(output_, HasSubstr("--out"));
+}
+
+TEST_F(FaultsTest, NonNumericFocalLengthIsUsage) {
+  const fs::path k = WriteJson("keys.json", good_);
+  EXPECT_EQ(Lift(k, "--focal-px abc"), kUsage) << output_;
+  EXPECT_THAT(output_, HasSubstr("--focal-px"));
+  ExpectNoCompletePoses();
+}
+
+TEST_F(FaultsTest, ConflictingCameraOptionsAreUsage) {
+  const fs::path k = WriteJson("keys.json", good_);
+  EXPECT_EQ(Lift(k, "--focal-px 800 --fov-deg 60"), kUsage) << output_;
+  ExpectNoCompletePoses();
+}
+
+// --- unreadable, empty, truncated, corrupted keypoint files: exit 3 ---
+
+TEST_F(FaultsTest, MissingKeypointFile) {
+  ExpectInputError(Lift(dir_ / "nothere.json"), {"nothere.json"});
+}
+
+TEST_F(FaultsTest, EmptyKeypointFile) {
+  ExpectInputError(Lift(Write("empty.json", "")), {"empty.json"});
+}
+
+TEST_F(FaultsTest, KeypointPathIsAFolderWithNothingInIt) {
+  fs::create_directories(dir_ / "nothing");
+  ExpectInputError(Lift(dir_ / "nothing"), {"nothing"});
+}
+
+TEST_F(FaultsTest, TruncatedKeypointJson) {
+  const std::string text = good_.dump(1);
+  ExpectInputError(Lift(Write("trunc.json", text.substr(0, text.size() / 2))),
+                   {"trunc.json", "malformed JSON at byte"});
+}
+
+TEST_F(FaultsTest, CorruptedKeypointJson) {
+  std::string text = good_.dump(1);
+  for (size_t i = text.size() / 3; i < text.size() / 3 + 16; ++i) text[i] = '\x07';
+  ExpectInputError(Lift(Write("corrupt.json", text)), {"corrupt.json", "malformed JSON"});
+}
+
+TEST_F(FaultsTest, BinaryFileAsKeypoints) {
+  std::string bytes;
+  for (int i = 0; i < 512; ++i) bytes += static_cast<char>((i * 131 + 7) & 0xff);
+  ExpectInputError(Lift(Write("binary.json", bytes)), {"binary.json"});
+}
+
+TEST_F(FaultsTest, MalformedJsonNamesLineAndColumn) {
+  ExpectInputError(Lift(Write("bad.json", "{\"image_size\": [640, 480],\n \"frames\": [{]}\n")),
+                   {"bad.json", "line 2", "column"});
+}
+
+// --- bad coordinates: exit 3 naming the frame and the joint ---
+
+TEST_F(FaultsTest, NaNCoordinateIsMalformedJson) {
+  // JSON has no NaN: the literal is a syntax error at its place.
+  std::string text = WithJoint(2, "left_knee", {1.0, 2.0}).dump();
+  const std::string from = "[1.0,2.0]";
+  text.replace(text.find(from), from.size(), "[NaN, 2.0]");
+  ExpectInputError(Lift(Write("nan.json", text)), {"nan.json", "frames[2].joints.left_knee"});
+}
+
+TEST_F(FaultsTest, InfiniteCoordinate) {
+  std::string text = WithJoint(3, "right_wrist", {1.0, 2.0}).dump();
+  const std::string from = "[1.0,2.0]";
+  text.replace(text.find(from), from.size(), "[1e999, 2.0]");
+  ExpectInputError(Lift(Write("inf.json", text)),
+                   {"inf.json", "frames[3].joints.right_wrist", "finite"});
+}
+
+TEST_F(FaultsTest, MissingCoordinate) {
+  ExpectInputError(Lift(WriteJson("short.json", WithJoint(1, "head", {320.0}))),
+                   {"short.json", "frames[1].joints.head", "[x, y]"});
+}
+
+TEST_F(FaultsTest, NonNumericCoordinate) {
+  ExpectInputError(Lift(WriteJson("text.json", WithJoint(4, "pelvis", {"a", 1}))),
+                   {"text.json", "frames[4].joints.pelvis"});
+}
+
+TEST_F(FaultsTest, JointOutsideTheImage) {
+  ExpectInputError(Lift(WriteJson("outside.json", WithJoint(2, "left_wrist", {700.0, 20.0}))),
+                   {"outside.json", "left_wrist", "frame 2", "640x480"});
+}
+
+TEST_F(FaultsTest, NegativeCoordinate) {
+  ExpectInputError(Lift(WriteJson("neg.json", WithJoint(0, "right_ankle", {-5.0, 20.0}))),
+                   {"neg.json", "right_ankle", "frame 0"});
+}
+
+TEST_F(FaultsTest, UnknownJointName) {
+  ExpectInputError(Lift(WriteJson("name.json", WithJoint(0, "left_knuckle", {10.0, 20.0}))),
+                   {"name.json", "left_knuckle"});
+}
+
+TEST_F(FaultsTest, RepeatedFrameIndex) {
+  json j = good_;
+  j["frames"][3]["index"] = j["frames"][1]["index"];
+  ExpectInputError(Lift(WriteJson("repeat.json", j)), {"repeat.json", "frames[3]"});
+}
+
+TEST_F(FaultsTest, NegativeFrameIndex) {
+  json j = good_;
+  j["frames"][2]["index"] = -4;
+  ExpectInputError(Lift(WriteJson("negidx.json", j)), {"negidx.json", "frames[2].index"});
+}
+
+TEST_F(FaultsTest, ZeroImageSize) {
+  json j = good_;
+  j["image_size"] = {0, 480};
+  ExpectInputError(Lift(WriteJson("size.json", j)), {"size.json", "image_size"});
+}
+
+TEST_F(FaultsTest, NoFrames) {
+  json j = good_;
+  j.erase("frames");
+  ExpectInputError(Lift(WriteJson("noframes.json", j)), {"noframes.json", "frames"});
+}
+
+// Every joint of a frame on one pixel: the skeleton points straight at the
+// camera there. Lifting must either succeed or fail as an input error; it
+// must not crash or report an internal error.
+TEST_F(FaultsTest, CoincidentJointsDoNotCrash) {
+  json j = good_;
+  for (auto& [name, value] : j["frames"][2]["joints"].items()) value = {320.0, 240.0, 1.0};
+  const int code = Lift(WriteJson("coincident.json", j));
+  EXPECT_TRUE(code == 0 || code == kInput) << code << ": " << output_;
+  EXPECT_THAT(output_, Not(HasSubstr("internal error")));
+  if (code != 0) ExpectNoCompletePoses();
+}
+
+TEST_F(FaultsTest, AllJointsMissingInEveryFrame) {
+  json j = good_;
+  for (auto& f : j["frames"]) f["joints"] = json::object();
+  const int code = Lift(WriteJson("empty_frames.json", j));
+  EXPECT_TRUE(code == 0 || code == kInput) << code << ": " << output_;
+  EXPECT_THAT(output_, Not(HasSubstr("internal error")));
+  if (code != 0) ExpectNoCompletePoses();
+}
+
+// --- camera: exit 3 ---
+
+TEST_F(FaultsTest, ZeroFocalLength) {
+  const fs::path k = WriteJson("keys.json", good_);
+  ExpectInputError(Lift(k, "--focal-px 0"), {"focal length", "got 0"});
+}
+
+TEST_F(FaultsTest, NegativeFocalLength) {
+  const fs::path k = WriteJson("keys.json", good_);
+  ExpectInputError(Lift(k, "--focal-px -800"), {"focal length", "-800"});
+}
+
+TEST_F(FaultsTest, FieldOfViewOutOfRange) {
+  const fs::path k = WriteJson("keys.json", good_);
+  ExpectInputError(Lift(k, "--fov-deg 180"), {"field of view", "180"});
+}
+
+TEST_F(FaultsTest, MalformedCalibrationFile) {
+  const fs::path k = WriteJson("keys.json", good_);
+  const fs::path c = Write("calibration.json", "{\"k\": ");
+  ExpectInputError(Lift(k, "--calibration '" + c.string() + "'"), {"calibration.json"});
+}
+
+TEST_F(FaultsTest, CalibrationWithNegativeK) {
+  const fs::path k = WriteJson("keys.json", good_);
+  const fs::path c = WriteJson("calibration.json", json{{"k", -0.001}});
+  ExpectInputError(Lift(k, "--calibration '" + c.string() + "'"), {"k"});
+}
+
+// --- skeleton file: exit 3 naming the segment ---
+
+TEST_F(FaultsTest, SkeletonWithASegmentMissing) {
+  json s = SkeletonToJson(projected_.skeleton);
+  s["lengths"].erase("left_thigh");
+  const fs::path k = WriteJson("keys.json", good_);
+  const fs::path sk = WriteJson("body.json", s);
+  ExpectInputError(Lift(k, "--skeleton '" + sk.string() + "'"), {"body.json", "left_thigh"});
+}
+
+TEST_F(FaultsTest, SkeletonWithZeroLength) {
+  json s = SkeletonToJson(projected_.skeleton);
+  s["lengths"]["right_upper_arm"] = 0;
+  const fs::path k = WriteJson("keys.json", good_);
+  const fs::path sk = WriteJson("body.json", s);
+  ExpectInputError(Lift(k, "--skeleton '" + sk.string() + "'"),
+                   {"body.json", "lengths.right_upper_arm", "positive"});
+}
+
+TEST_F(FaultsTest, SkeletonWithNegativeLength) {
+  json s = SkeletonToJson(projected_.skeleton);
+  s["lengths"]["left_leg"] = -0.4;
+  const fs::path k = WriteJson("keys.json", good_);
+  const fs::path sk = WriteJson("body.json", s);
+  ExpectInputError(Lift(k, "--skeleton '" + sk.string() + "'"),
+                   {"body.json", "lengths.left_leg", "-0.4"});
+}
+
+TEST_F(FaultsTest, SkeletonWithUnknownSegment) {
+  json s = SkeletonToJson(projected_.skeleton);
+  s["lengths"]["tail"] = 0.3;
+  const fs::path k = WriteJson("keys.json", good_);
+  const fs::path sk = WriteJson("body.json", s);
+  ExpectInputError(Lift(k, "--skeleton '" + sk.string() + "'"), {"body.json", "tail"});
+}
+
+TEST_F(FaultsTest, NegativeHeight) {
+  const fs::path k = WriteJson("keys.json", good_);
+  const int code = Lift(k, "--height-m -1.7");
+  EXPECT_EQ(code, kInput) << output_;
+  EXPECT_THAT(output_, HasSubstr("-1.7"));
+  ExpectNoCompletePoses();
+}
+
+// --- BVH (monocap project): exit 3 naming the file and the line ---
+
+class BvhFaultsTest : public FaultsTest {
+ protected:
+  std::string GoodBvh() const {
+    return FormatBvh(BvhFromLifted(projected_.TruthFrames(), projected_.skeleton, 30.0));
+  }
+  int Project(const fs::path& bvh) {
+    return Run("project '" + bvh.string() + "' -o '" + Out().string() + "'");
+  }
+};
+
+TEST_F(BvhFaultsTest, GoodBvhProjects) {
+  ASSERT_EQ(Project(Write("good.bvh", GoodBvh())), 0) << output_;
+}
+
+TEST_F(BvhFaultsTest, BadChannelCount) {
+  std::string text = GoodBvh();
+  const std::string from = "CHANNELS 3 Zrotation";
+  text.replace(text.find(from), from.size(), "CHANNELS 4 Zrotation");
+  EXPECT_EQ(Project(Write("channels.bvh", text)), kInput) << output_;
+  EXPECT_THAT(output_, HasSubstr("channels.bvh:"));
+  EXPECT_THAT(output_, HasSubstr("CHANNELS"));
+  EXPECT_FALSE(fs::exists(Out() / "truth.json"));
+}
+
+TEST_F(BvhFaultsTest, WrongValueCountInAFrame) {
+  std::string text = GoodBvh();
+  text.erase(text.find_last_of(' '));  // drop the last value of the last frame
+  text += "\n";
+  EXPECT_EQ(Project(Write("values.bvh", text)), kInput) << output_;
+  EXPECT_THAT(output_, HasSubstr("values.bvh:"));
+  EXPECT_THAT(output_, HasSubstr("frame"));
+}
+
+TEST_F(BvhFaultsTest, TruncatedBvh) {
+  const std::string text = GoodBvh();
+  EXPECT_EQ(Project(Write("trunc.bvh", text.substr(0, text.size() / 3))), kInput) << output_;
+  EXPECT_THAT(output_, HasSubstr("trunc.bvh:"));
+}
+
+TEST_F(BvhFaultsTest, EmptyBvh) {
+  EXPECT_EQ(Project(Write("empty.bvh", "")), kInput) << output_;
+  EXPECT_THAT(output_, HasSubstr("empty.bvh"));
+}
+
+TEST_F(BvhFaultsTest, NonFiniteBvhValue) {
+  std::string text = GoodBvh();
+  const size_t motion = text.find("Frame Time:");
+  const size_t line = text.find('\n', motion) + 1;
+  text.replace(line, text.find(' ', line) - line, "nan");
+  EXPECT_EQ(Project(Write("nan.bvh", text)), kInput) << output_;
+  EXPECT_THAT(output_, HasSubstr("nan.bvh:"));
+  EXPECT_THAT(output_, HasSubstr("non-finite"));
+}
+
+TEST_F(BvhFaultsTest, MissingBvh) {
+  EXPECT_EQ(Project(dir_ / "nothere.bvh"), kInput) << output_;
+  EXPECT_THAT(output_, HasSubstr("nothere.bvh"));
+}
+
+// --- OpenPose folders: stray files, gaps, a corrupt frame ---
+
+class OpenPoseFaultsTest : public FaultsTest {
+ protected:
+  // BODY_25 file for frame `i` of the good sequence (direct joints only).
+  std::string OpenPoseFrame(size_t i) const {
+    static const std::vector<std::pair<std::string, int>> kBody25 = {
+        {"head", 0},           {"neck_base", 1},  {"right_shoulder", 2}, {"right_elbow", 3},
+        {"right_wrist", 4},    {"left_shoulder", 5}, {"left_elbow", 6},  {"left_wrist", 7},
+        {"pelvis", 8},         {"right_hip", 9},  {"right_knee", 10},    {"right_ankle", 11},
+        {"left_hip", 12},      {"left_knee", 13}, {"left_ankle", 14}};
+    std::vector<double> v(75, 0.0);
+    const Keypoints2D& f = projected_.keypoints.frames[i].joints;
+    for (const auto& [name, index] : kBody25) {
+      const auto& p = f[JointFromName(name)];
+      if (!p) continue;
+      v[3 * index] = p->px.x();
+      v[3 * index + 1] = p->px.y();
+      v[3 * index + 2] = 0.9;
+    }
+    return json{{"version", 1.3}, {"people", {{{"person_id", {-1}}, {"pose_keypoints_2d", v}}}}}
+        .dump();
+  }
+  static std::string Name(int frame) {
+    char buf[64];
+    std::snprintf(buf, sizeof buf, "video_%012d_keypoints.json", frame);
+    return buf;
+  }
+  fs::path Folder() const { return dir_ / "openpose"; }
+};
+
+TEST_F(OpenPoseFaultsTest, StrayFileIsIgnoredAndGapsAreKept) {
+  for (int i : {0, 1, 2, 5}) Write("openpose/" + Name(i), OpenPoseFrame(i));
+  Write("openpose/notes.txt", "not a frame");
+  Write("openpose/desktop.ini", "\x01\x02");
+  ASSERT_EQ(Lift(Folder(), "--image-size 640x480"), 0) << output_;
+  std::ifstream in(Out() / "poses.json");
+  const json j = json::parse(in);
+  std::vector<int> indices;
+  for (const auto& f : j["frames"]) indices.push_back(f["index"].get<int>());
+  EXPECT_EQ(indices, (std::vector<int>{0, 1, 2, 5}));
+}
+
+TEST_F(OpenPoseFaultsTest, CorruptFrameFileIsNamed) {
+  for (int i : {0, 1, 2}) Write("openpose/" + Name(i), OpenPoseFrame(i));
+  const std::string text = OpenPoseFrame(3);
+  Write("openpose/" + Name(3), text.substr(0, text.size() - 10));
+  ExpectInputError(Lift(Folder(), "--image-size 640x480"), {Name(3)});
+}
+
+TEST_F(OpenPoseFaultsTest, WrongKeypointCountIsNamed) {
+  Write("openpose/" + Name(0), OpenPoseFrame(0));
+  Write("openpose/" + Name(1),
+        json{{"people", {{{"pose_keypoints_2d", std::vector<double>(74, 1.0)}}}}}.dump());
+  ExpectInputError(Lift(Folder(), "--image-size 640x480"), {Name(1), "74"});
+}
+
+TEST_F(OpenPoseFaultsTest, MissingImageSizeIsExplained) {
+  Write("openpose/" + Name(0), OpenPoseFrame(0));
+  ExpectInputError(Lift(Folder()), {"--image-size"});
+}
+
+TEST_F(OpenPoseFaultsTest, BadImageSizeIsExplained) {
+  Write("openpose/" + Name(0), OpenPoseFrame(0));
+  ExpectInputError(Lift(Folder(), "--image-size 640by480"), {"--image-size", "640by480"});
+}
+
+TEST_F(OpenPoseFaultsTest, FolderWithoutFramesIsNamed) {
+  Write("openpose/readme.txt", "nothing here");
+  ExpectInputError(Lift(Folder(), "--image-size 640x480"), {"openpose"});
+}
+
+// --- poses.json (monocap eval) ---
+
+TEST_F(FaultsTest, EvalOfTruncatedPoses) {
+  const fs::path k = WriteJson("keys.json", good_);
+  ASSERT_EQ(Lift(k), 0) << output_;
+  std::ifstream in(Out() / "poses.json");
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const fs::path bad = Write("poses_trunc.json", text.substr(0, text.size() / 2));
+  EXPECT_EQ(Run("eval '" + bad.string() + "' --truth '" + (Out() / "poses.json").string() + "'"),
+            kInput)
+      << output_;
+  EXPECT_THAT(output_, HasSubstr("poses_trunc.json"));
+}
+
+TEST_F(FaultsTest, EvalOfPosesWithNullCamera) {
+  const fs::path k = WriteJson("keys.json", good_);
+  ASSERT_EQ(Lift(k), 0) << output_;
+  std::ifstream in(Out() / "poses.json");
+  json j = json::parse(in);
+  j["frames"][1]["joints"]["left_knee"]["camera"] = nullptr;
+  const fs::path bad = WriteJson("poses_null.json", j);
+  EXPECT_EQ(Run("eval '" + bad.string() + "' --truth '" + (Out() / "poses.json").string() + "'"),
+            kInput)
+      << output_;
+  EXPECT_THAT(output_, HasSubstr("poses_null.json"));
+  EXPECT_THAT(output_, HasSubstr("left_knee"));
+}
+
+// --- monocap track: videos and image folders ---
+
+// One short rendered video with its init.json (monocap synth), shared by the tests.
+class TrackFaultsTest : public FaultsTest {
+ protected:
+  static void SetUpTestSuite() {
+    std::string out;
+    if (testing::RunCli("track --help", &out) != 0 || testing::RunCli("synth --help", &out) != 0)
+      return;
+    synth_ = new fs::path(testing::MakeTempDir("monocap-faults-synth"));
+    const int code = testing::RunCli("synth --spiral --frames 8 --lead-in-frames 2 "
+                                     "--supersampling 1 -o '" + synth_->string() + "'", &out);
+    if (code != 0) {
+      ADD_FAILURE() << "monocap synth failed: " << out;
+      fs::remove_all(*synth_);
+      delete synth_;
+      synth_ = nullptr;
+    }
+  }
+  static void TearDownTestSuite() {
+    if (synth_) fs::remove_all(*synth_);
+    delete synth_;
+    synth_ = nullptr;
+  }
+  void SetUp() override {
+    FaultsTest::SetUp();
+    if (!synth_) GTEST_SKIP() << "no `monocap track`/`monocap synth`, or synth failed";
+  }
+  fs::path Video() const { return *synth_ / "video.mp4"; }
+  fs::path Init() const { return *synth_ / "init.json"; }
+  std::string ReadVideoBytes() const {
+    std::ifstream in(Video(), std::ios::binary);
+    return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  }
+  int Track(const fs::path& video, const fs::path& init, const std::string& extra = "") {
+    return Run("track '" + video.string() + "' --init '" + init.string() + "' -o '" +
+               Out().string() + "' --no-overlay " + extra);
+  }
+  json InitJson() const {
+    std::ifstream in(Init());
+    return json::parse(in);
+  }
+  // The video's frames as numbered PNGs in `folder`, leaving out `skip`.
+  void WriteImageFolder(const fs::path& folder, int skip) const {
+    fs::create_directories(folder);
+    auto source = VideoSource::Open(Video());
+    VideoFrame frame;
+    while (source->Next(&frame)) {
+      if (frame.index == skip) continue;
+      char name[32];
+      std::snprintf(name, sizeof name, "frame_%04d.png", frame.index);
+      ASSERT_TRUE(cv::imwrite((folder / name).string(), frame.image));
+    }
+  }
+  static fs::path* synth_;
+};
+fs::path* TrackFaultsTest::synth_ = nullptr;
+
+TEST_F(TrackFaultsTest, GoodVideoTracks) {
+  ASSERT_EQ(Track(Video(), Init()), 0) << output_;
+  std::ifstream in(Out() / "poses.json");
+  EXPECT_TRUE(json::parse(in)["metadata"]["complete"].get<bool>());
+}
+
+TEST_F(TrackFaultsTest, MissingVideo) {
+  ExpectInputError(Track(dir_ / "nothere.mp4", Init()), {"nothere.mp4"});
+}
+
+TEST_F(TrackFaultsTest, EmptyVideo) {
+  ExpectInputError(Track(Write("empty.mp4", ""), Init()), {"empty.mp4", "empty"});
+}
+
+TEST_F(TrackFaultsTest, TruncatedVideo) {
+  ExpectInputError(Track(Write("trunc.mp4", ReadVideoBytes().substr(0, 3000)), Init()),
+                   {"trunc.mp4", "cannot be opened as a video"});
+}
+
+TEST_F(TrackFaultsTest, NonVideoFile) {
+  ExpectInputError(Track(Write("notvideo.mp4", good_.dump()), Init()),
+                   {"notvideo.mp4", "cannot be opened as a video"});
+}
+
+// Damaged frames in the middle of a readable file are skipped (or the file
+// is rejected); never a crash or an internal error.
+TEST_F(TrackFaultsTest, CorruptedVideoDoesNotCrash) {
+  std::string bytes = ReadVideoBytes();
+  for (size_t i = bytes.size() / 4; i < bytes.size() / 4 + 4000 && i < bytes.size(); ++i)
+    bytes[i] = static_cast<char>((i * 7) & 0xff);
+  const int code = Track(Write("corrupt.mp4", bytes), Init());
+  EXPECT_TRUE(code == 0 || code == kInput) << code << ": " << output_;
+  EXPECT_THAT(output_, Not(HasSubstr("internal error")));
+  if (code != 0) ExpectNoCompletePoses();
+}
+
+TEST_F(TrackFaultsTest, MissingInitFile) {
+  ExpectInputError(Track(Video(), dir_ / "nothere.json"), {"nothere.json"});
+}
+
+TEST_F(TrackFaultsTest, InitWithAJointMissing) {
+  json j = InitJson();
+  j["joints"].erase("left_knee");
+  ExpectInputError(Track(Video(), WriteJson("init_missing.json", j)),
+                   {"init_missing.json", "left_knee"});
+}
+
+TEST_F(TrackFaultsTest, InitJointOutsideTheImage) {
+  json j = InitJson();
+  j["joints"]["head"] = {900, 10};
+  ExpectInputError(Track(Video(), WriteJson("init_out.json", j)),
+                   {"init_out.json", "joints.head", "640x480"});
+}
+
+TEST_F(TrackFaultsTest, InitCoincidentJointsDoNotCrash) {
+  json j = InitJson();
+  for (auto& [name, value] : j["joints"].items()) value = {320, 240};
+  const int code = Track(Video(), WriteJson("init_coincident.json", j));
+  EXPECT_TRUE(code == 0 || code == kInput) << code << ": " << output_;
+  EXPECT_THAT(output_, Not(HasSubstr("internal error")));
+  if (code != 0) ExpectNoCompletePoses();
+}
+
+TEST_F(TrackFaultsTest, InitImageSizeDiffersFromTheVideo) {
+  json j = InitJson();
+  j["image_size"] = {320, 240};
+  for (auto& [name, value] : j["joints"].items())
+    value = {value[0].get<double>() / 2, value[1].get<double>() / 2};
+  ExpectInputError(Track(Video(), WriteJson("init_size.json", j)),
+                   {"init_size.json", "320x240", "640x480"});
+}
+
+TEST_F(TrackFaultsTest, InitFrameNotInTheVideo) {
+  json j = InitJson();
+  j["frame"] = 500;
+  ExpectInputError(Track(Video(), WriteJson("init_frame.json", j)),
+                   {"init_frame.json", "frame 500"});
+}
+
+TEST_F(TrackFaultsTest, ZeroFocalLength) {
+  ExpectInputError(Track(Video(), Init(), "--focal-px 0"), {"focal length", "got 0"});
+}
+
+// An image folder with a stray file and a gap in the numbering: the stray
+// file is ignored, the gap stays visible in the frame numbers.
+TEST_F(TrackFaultsTest, ImageFolderWithStrayFileAndGap) {
+  const fs::path folder = dir_ / "frames";
+  WriteImageFolder(folder, 4);
+  Write("frames/notes.txt", "not an image");
+  ASSERT_EQ(Track(folder, Init()), 0) << output_;
+  std::ifstream in(Out() / "poses.json");
+  const json j = json::parse(in);
+  std::vector<int> indices;
+  for (const auto& f : j["frames"]) indices.push_back(f["index"].get<int>());
+  EXPECT_EQ(indices, (std::vector<int>{0, 1, 2, 3, 5, 6, 7}));
+}
+
+TEST_F(TrackFaultsTest, ImageFolderWithACorruptImage) {
+  const fs::path folder = dir_ / "frames";
+  WriteImageFolder(folder, -1);
+  Write("frames/frame_0005.png", "\x89PNG\r\n\x1a\n broken");
+  const int code = Track(folder, Init());
+  EXPECT_TRUE(code == 0 || code == kInput) << code << ": " << output_;
+  EXPECT_THAT(output_, Not(HasSubstr("internal error")));
+  if (code != 0) ExpectNoCompletePoses();
+}
+
+TEST_F(TrackFaultsTest, ImageFolderWithAnImageOfAnotherSize) {
+  const fs::path folder = dir_ / "frames";
+  WriteImageFolder(folder, -1);
+  cv::Mat small(100, 100, CV_8UC3, cv::Scalar(10, 20, 30));
+  ASSERT_TRUE(cv::imwrite((folder / "frame_0006.png").string(), small));
+  ExpectInputError(Track(folder, Init()), {"frame_0006", "100x100"});
+}
+
+TEST_F(TrackFaultsTest, EmptyImageFolder) {
+  fs::create_directories(dir_ / "frames");
+  Write("frames/readme.txt", "no images");
+  ExpectInputError(Track(dir_ / "frames", Init()), {"frames"});
+}
+
+// --- outputs whole or absent ---
+
+TEST_F(FaultsTest, OutputFolderIsAFile) {
+  const fs::path k = WriteJson("keys.json", good_);
+  Write("out", "I am a file");
+  EXPECT_EQ(Lift(k), kInput) << output_;
+  EXPECT_THAT(output_, HasSubstr("out"));
+}
+
+// motion.bvh cannot be written (a folder is in its way) after poses.csv was:
+// the run fails and poses.json, written last, is absent.
+TEST_F(FaultsTest, FailedOutputLeavesNoPosesJson) {
+  const fs::path k = WriteJson("keys.json", good_);
+  fs::create_directories(Out() / "motion.bvh" / "blocker");
+  EXPECT_EQ(Lift(k), kInput) << output_;
+  EXPECT_THAT(output_, HasSubstr("motion.bvh"));
+  EXPECT_FALSE(fs::exists(Out() / "poses.json"));
+  for (const auto& e : fs::directory_iterator(Out()))
+    EXPECT_THAT(e.path().filename().string(), Not(HasSubstr(".partial-")));
+}
+
+}  // namespace
+}  // namespace monocap
