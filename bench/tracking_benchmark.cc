@@ -38,7 +38,7 @@ const StickFigureSequence& Sequence() {
       a[kLeftThigh].alpha = (6 + 10 * t) * kDeg;
       a[kLeftThigh].gamma = (-30 * t) * kDeg;
       a[kLeftLeg].gamma = (40 * t) * kDeg;
-      pelvis.push_back(Eigen::Vector3d(0.25 * t, -0.1, 3.5));
+      pelvis.push_back(Eigen::Vector3d(0.25 * t, 0.04, 3.5));
       angles.push_back(a);
     }
     return MakeStickFigureSequence(pelvis, angles, Skeleton().WithHeightMetres(1.75),

@@ -23,7 +23,7 @@ StickFigureSequence StandingFigure() {
   a[kLeftUpperArm].alpha = 20 * kDeg;
   a[kRightThigh].alpha = -5 * kDeg;
   a[kLeftThigh].alpha = 5 * kDeg;
-  return MakeStickFigureSequence({Eigen::Vector3d(0, -0.1, 3.5)}, {a}, sk, cam);
+  return MakeStickFigureSequence({Eigen::Vector3d(0, 0.04, 3.5)}, {a}, sk, cam);
 }
 
 TEST(AppearanceColorQuantizer, ShadingKeepsChromaticBins) {

@@ -49,6 +49,7 @@ struct TrackFlags {
   std::string root;  // constant | per-frame (empty: the matcher's default)
   bool exhaustive = false;
   bool fast = false;
+  bool background = false;
   bool no_overlay = false;
 };
 
@@ -105,12 +106,15 @@ TrackerOptions MakeOptions(const TrackFlags& f) {
   if (f.model == "perspective") o.model = ProjectionModel::kPerspective;
   else if (f.model == "orthographic") o.model = ProjectionModel::kScaledOrthographic;
   else ThrowInputError("--model: expected perspective or orthographic, got '", f.model, "'");
+  // Radii given in pixels are used as given.
   if (f.search_floor) o.search_floor_px = *f.search_floor;
   if (f.search_ceiling) o.search_ceiling_px = *f.search_ceiling;
+  if (f.search_floor || f.search_ceiling) o.scale_search_to_body = false;
   if (f.root == "per-frame") o.per_frame_root_scale = true;
   else if (f.root == "constant") o.per_frame_root_scale = false;
   else if (!f.root.empty())
     ThrowInputError("--root: expected constant or per-frame, got '", f.root, "'");
+  if (f.background) o.online_background = true;
   if (f.exhaustive) {
     o.coarse_step = 1;
     o.pixel_budget = 0;
@@ -225,6 +229,8 @@ void RunTrack(const TrackFlags& f) {
   meta.extra["tracking"]["search_floor_px"] = options.search_floor_px;
   meta.extra["tracking"]["search_ceiling_px"] = options.search_ceiling_px;
   meta.extra["tracking"]["exhaustive"] = f.exhaustive;
+  meta.extra["tracking"]["background"] = options.online_background;
+  meta.extra["tracking"]["per_frame_root_scale"] = options.per_frame_root_scale;
   meta.extra["tracking"]["summary"] = {
       {"frames", static_cast<int>(frames.size())},
       {"poor_joints", result.summary.poor_joints},
@@ -266,9 +272,12 @@ void RegisterTrackCommand(CLI::App& app) {
                   "paper (Eq. 16-17 histogram only) or combined (histogram + pixels + children "
                   "+ priors)")
       ->capture_default_str();
-  cmd->add_option("--search-floor", f->search_floor, "Smallest search radius h, pixels (default 4)");
+  cmd->add_option("--search-floor", f->search_floor,
+                  "Smallest search radius h, pixels (default 4 for a person 400 px tall, "
+                  "scaled with the person)");
   cmd->add_option("--search-ceiling", f->search_ceiling,
-                  "Largest search radius h, pixels (default 24)");
+                  "Largest search radius h, pixels (default 24 for a person 400 px tall, "
+                  "scaled with the person)");
   cmd->add_option("--max-frames", f->max_frames, "Stop after this many frames (0: all)")
       ->capture_default_str();
   cmd->add_option("--skeleton", f->skeleton_file,
@@ -283,6 +292,9 @@ void RegisterTrackCommand(CLI::App& app) {
   cmd->add_flag("--fast", f->fast,
                 "Fast two-stage search (the default's) also for --matcher paper")
       ->excludes(ex);
+  cmd->add_flag("--background", f->background,
+                "Static camera: learn the background from the first frame and penalise "
+                "segments placed on it (combined matcher)");
   cmd->add_flag("--no-overlay", f->no_overlay, "Do not write overlay.mp4");
   cmd->callback([f] { RunTrack(*f); });
 }

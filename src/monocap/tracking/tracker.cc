@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <numbers>
 #include <sstream>
 
 #include <nlohmann/json.hpp>
@@ -32,6 +33,7 @@ std::string TrackerOptions::Check() const {
     return internal::StrCat("search floor (", search_floor_px, " px) exceeds the ceiling (",
                             search_ceiling_px, " px)");
   if (search_ceiling_px > 200) return "search ceiling above 200 px";
+  if (search_floor_px < 1) return "search floor below 1 px";
   if (coarse_step < 1 || coarse_step > 8) return "coarse_step must be in [1, 8]";
   if (pixel_budget < 0 || refine_pixel_budget < 0)
     return "pixel budgets must be >= 0 (0: all pixels)";
@@ -58,6 +60,16 @@ std::string TrackerOptions::Check() const {
     if (!nonneg(w)) return "matcher weights must be non-negative";
   if (matcher == MatcherKind::kCombined && histogram_weight + pixel_weight == 0)
     return "combined matcher: histogram_weight and pixel_weight are both 0";
+  if (!(angle_velocity_prediction >= 0 && angle_velocity_prediction <= 1.5))
+    return "angle_velocity_prediction must be in [0, 1.5]";
+  if (!(angle_velocity_limit_deg >= 0 && angle_velocity_limit_deg <= 90))
+    return "angle_velocity_limit_deg must be in [0, 90]";
+  if (!(std::isfinite(background_weight) && background_weight >= 0))
+    return "background_weight must be >= 0";
+  if (!(background_threshold > 0 && background_threshold < 256))
+    return "background_threshold must be in (0, 256)";
+  if (!(background_margin >= 0 && background_margin <= 4)) return "background_margin must be in [0, 4]";
+  if (!(background_rate >= 0 && background_rate <= 1)) return "background_rate must be in [0, 1]";
   if (!(poor_distance > 0)) return "poor_distance must be positive";
   if (!(poor_median_factor > 1)) return "poor_median_factor must exceed 1";
   if (poor_median_window < 1) return "poor_median_window must be >= 1";
@@ -75,6 +87,8 @@ TrackerOptions TrackerOptions::Paper() {
   o.root_template_update = 0.0;
   o.root_velocity_prediction = false;
   o.per_frame_root_scale = false;
+  o.angle_velocity_prediction = 0.0;
+  o.scale_search_to_body = false;
   return o;
 }
 
@@ -155,8 +169,10 @@ nlohmann::json TrackingMetadataJson(const std::vector<TrackedFrame>& frames) {
 // ---------------------------------------------------------------------------
 // Fast matching.
 
-struct Tracker::FrameView {
+namespace internal {
+struct MatchFrame {
   const uint8_t* data = nullptr;
+  const uint8_t* background = nullptr;  // background map (pixels), or null
   size_t step = 0;
   int width = 0, height = 0;
   const uint8_t* lut = nullptr;
@@ -167,6 +183,7 @@ struct Tracker::FrameView {
   float root_scale = 0;
   bool bilinear = false;
 };
+}  // namespace internal
 
 namespace {
 
@@ -181,8 +198,9 @@ const std::vector<float>& SqrtTable() {
 }
 
 struct SegmentScore {
-  float distance = 1.0f;  // Eq. 16
-  float pixel = 1.0f;     // (1 - ZNCC) / 2 of grey levels
+  float distance = 1.0f;    // Eq. 16
+  float pixel = 1.0f;       // (1 - ZNCC) / 2 of grey levels
+  float background = 0.0f;  // fraction of samples on background(-like) pixels
 };
 
 }  // namespace
@@ -243,16 +261,28 @@ SegmentScore ScoreSamples(const std::vector<float>& xs, const std::vector<float>
                           int n, const Eigen::Matrix3d& R, const Eigen::Vector3d& P,
                           const uint8_t* data, size_t step, int W, int H, const uint8_t* lut,
                           int outside_bin, int num_bins, float k, float cx, float cy, bool ortho,
-                          float root_scale, bool want_pixel) {
+                          float root_scale, bool want_pixel, const uint8_t* bgmap) {
   uint16_t counts[256];
   std::fill_n(counts, num_bins, uint16_t{0});
   float sf = 0, sff = 0, sfm = 0, sm = 0, smm = 0;
+  float s_background = 0.0f;
   int inside = 0;
   if constexpr (!kBilinear) {
     thread_local std::vector<int32_t> offsets;
     if (offsets.size() < static_cast<size_t>(n)) offsets.resize(n);
     ProjectNearest(xs.data(), ys.data(), n, R, P, static_cast<int>(step), W, H, k, cx, cy, ortho,
                    root_scale, offsets.data());
+    if (bgmap) {
+      // offsets are 3 (x + y W) for a continuous frame.
+      unsigned bsum = 0;
+      int out = 0;
+      for (int i = 0; i < n; ++i) {
+        const int32_t o = offsets[i];
+        if (o < 0) ++out;
+        else bsum += bgmap[o / 3];
+      }
+      s_background = (bsum / 255.0f + out) / static_cast<float>(n);
+    }
     if (want_pixel) {
       for (int i = 0; i < n; ++i) {
         const int32_t o = offsets[i];
@@ -321,6 +351,7 @@ SegmentScore ScoreSamples(const std::vector<float>& xs, const std::vector<float>
     }
   }
   SegmentScore s;
+  s.background = s_background;
   const std::vector<float>& sq = SqrtTable();
   float bc = 0;
   for (int b = 0; b < num_bins; ++b)
@@ -392,6 +423,12 @@ Tracker::Tracker(const cv::Mat& first_frame, const InitFile& init, const Camera&
   model_ = AppearanceModel::Build(first_frame, body_, init.widths, camera_,
                                   options_.ResolvedModelOptions());
   root_scale_ = body_.root_scale;
+  if (options_.scale_search_to_body) {
+    const auto& J = body_.frame.joints;
+    const double ankle = std::max(J[kRightAnkle].image.y(), J[kLeftAnkle].image.y());
+    const double height = std::abs(ankle - J[kHead].image.y());
+    search_factor_ = std::max(1.0, height / 400.0);
+  }
 
   auto make_samples = [&](int budget) {
     std::vector<Samples> out(kNumSegments);
@@ -455,9 +492,22 @@ Tracker::Tracker(const cv::Mat& first_frame, const InitFile& init, const Camera&
         model_.segment(seg).reference,
         MorphedHistogram(first_frame, px, model_.quantizer(), options_.bilinear));
     initial_.tracks[ChildJoint(seg)].match_distance = d;
+    // The surround's similarity on the first frame (the contrast term's zero).
+    {
+      const cv::Mat f0 = first_frame.isContinuous() ? first_frame : first_frame.clone();
+      Samples& S = coarse_samples_[seg];
+      S.surround0 = SurroundSimilarity(
+          S.sx, S.sy, fine_samples_[seg].sqrt_h1, pl.world_rotation, pl.parent, f0.ptr<uint8_t>(0),
+          f0.step[0], f0.cols, f0.rows, model_.quantizer().Table(), model_.quantizer().NumBins(),
+          static_cast<float>(camera_.k), static_cast<float>(camera_.cx),
+          static_cast<float>(camera_.cy), pl.orthographic, static_cast<float>(root_scale_));
+    }
     initial_.tracks[ChildJoint(seg)].cost = d;
   }
   summary_.root_scale_first = root_scale_;
+  if (options_.matcher == MatcherKind::kCombined && options_.online_background &&
+      options_.background_weight > 0)
+    UpdateBackground(first_frame, initial_.rectangles);
   history_.push_back(initial_);
 }
 
@@ -465,13 +515,15 @@ void Tracker::TrackRoot(const cv::Mat& frame, TrackedFrame* out) {
   const TrackedFrame& last = history_.back();
   const Eigen::Vector2d p_last = last.lifted.joints[kPelvis].image;
   Eigen::Vector2d pred = p_last;
-  double h = options_.root_search_floor_px;
+  const double floor_px = search_factor_ * options_.root_search_floor_px;
+  const double ceiling_px = search_factor_ * options_.root_search_ceiling_px;
+  double h = floor_px;
   if (history_.size() >= 2) {
     const Eigen::Vector2d d = p_last - history_[history_.size() - 2].lifted.joints[kPelvis].image;
     if (options_.root_velocity_prediction) pred += d;
     h = options_.search_gain * std::max(std::abs(d.x()), std::abs(d.y()));
   }
-  h = std::clamp(h, options_.root_search_floor_px, options_.root_search_ceiling_px);
+  h = std::clamp(h, floor_px, ceiling_px);
   const int R = static_cast<int>(std::ceil(h));
   const double u = options_.root_template_update;
 
@@ -580,7 +632,7 @@ void Tracker::TrackRoot(const cv::Mat& frame, TrackedFrame* out) {
   t.candidates = static_cast<int>(sizes.size()) * (2 * R + 1) * (2 * R + 1);
 }
 
-void Tracker::TrackJoint(const FrameView& v, int joint, TrackedFrame* out,
+void Tracker::TrackJoint(const internal::MatchFrame& v, int joint, TrackedFrame* out,
                          std::array<Eigen::Matrix3d, kNumSegments>* world) {
   const int seg = SegmentEndingAt(joint);
   const int pj = ParentJoint(joint);
@@ -594,19 +646,35 @@ void Tracker::TrackJoint(const FrameView& v, int joint, TrackedFrame* out,
   const bool ortho = options_.model == ProjectionModel::kScaledOrthographic;
   const bool combined = options_.matcher == MatcherKind::kCombined;
 
-  // Search centre: last frame's angles, this frame's parent (§5.3).
-  const Eigen::Vector3d x_pred =
-      pe.camera + Rp * RotationFromEulerZYX(last.lifted.angles[seg]) * rest;
+  // Search centre: last frame's angles, this frame's parent (§5.3); with
+  // angle_velocity_prediction, the angles extrapolated by their last change.
+  EulerZYX a_pred = last.lifted.angles[seg];
+  if (prev && options_.angle_velocity_prediction > 0) {
+    const EulerZYX& a1 = last.lifted.angles[seg];
+    const EulerZYX& a0 = prev->lifted.angles[seg];
+    const double limit = options_.angle_velocity_limit_deg * std::numbers::pi / 180.0;
+    auto step = [&](double x1, double x0) {
+      double d = std::remainder(x1 - x0, 2 * std::numbers::pi);
+      return options_.angle_velocity_prediction * std::clamp(d, -limit, limit);
+    };
+    a_pred.alpha += step(a1.alpha, a0.alpha);
+    a_pred.beta += step(a1.beta, a0.beta);
+    a_pred.gamma += step(a1.gamma, a0.gamma);
+  }
+  const Eigen::Vector3d x_pred = pe.camera + Rp * RotationFromEulerZYX(a_pred) * rest;
   const Eigen::Vector2d c0 =
       ortho ? Eigen::Vector2d(x_pred.x() / root_scale_ + camera_.cx,
                               x_pred.y() / root_scale_ + camera_.cy)
             : camera_.Project(x_pred);
-  double h = options_.search_floor_px;
+  const double floor_px = search_factor_ * options_.search_floor_px;
+  const double ceiling_px = search_factor_ * options_.search_ceiling_px;
+  double h = floor_px;
   if (prev) {
     const Eigen::Vector2d d = last.lifted.joints[joint].image - prev->lifted.joints[joint].image;
     h = options_.search_gain * std::max(std::abs(d.x()), std::abs(d.y()));
   }
-  h = std::clamp(h, options_.search_floor_px, options_.search_ceiling_px);
+  if (combined && options_.recover_poor && last.tracks[joint].poor) h = ceiling_px;
+  h = std::clamp(h, floor_px, ceiling_px);
   const int H = static_cast<int>(std::floor(h));
 
   // Depth continuity: the last dz plus half its last change.
@@ -614,11 +682,22 @@ void Tracker::TrackJoint(const FrameView& v, int joint, TrackedFrame* out,
   const double dz_pred = prev ? dz_last + 0.5 * (dz_last - prev->lifted.joints[joint].dz) : dz_last;
 
   // Child segments, placed with last frame's relative angles.
+  auto children_of = [&](int j, int* list) {
+    int n = 0;
+    if (combined && options_.child_weight > 0)
+      for (int s = 0; s < kNumSegments; ++s)
+        if (ParentJointOfSegment(s) == j) list[n++] = s;
+    return n;
+  };
   int children[3];
-  int num_children = 0;
-  if (combined && options_.child_weight > 0)
-    for (int s = 0; s < kNumSegments; ++s)
-      if (ParentJointOfSegment(s) == joint) children[num_children++] = s;
+  const int num_children = children_of(joint, children);
+  // Rigid pelvis: the left hip mirrors the right one through the pelvis.
+  const bool rigid_pelvis = combined && options_.rigid_pelvis && joint == kRightHip;
+  const int partner_seg = kLeftHipSegment;
+  const double partner_ratio =
+      body_.skeleton.Length(kLeftHipSegment) / body_.skeleton.Length(kRightHipSegment);
+  int partner_children[3];
+  const int num_partner_children = rigid_pelvis ? children_of(kLeftHip, partner_children) : 0;
 
   const Eigen::Vector2d puv = camera_.Centre(pe.image);
   const uint8_t* data = v.data;
@@ -629,15 +708,17 @@ void Tracker::TrackJoint(const FrameView& v, int joint, TrackedFrame* out,
     if (v.bilinear)
       return ScoreSamples<true>(S.x, S.y, S.grey, S.sqrt_h1, S.n, R, P, data, v.step, v.width,
                                 v.height, v.lut, v.outside_bin, v.num_bins, v.k, v.cx, v.cy,
-                                v.orthographic, v.root_scale, want_pixel);
+                                v.orthographic, v.root_scale, want_pixel, nullptr);
     return ScoreSamples<false>(S.x, S.y, S.grey, S.sqrt_h1, S.n, R, P, data, v.step, v.width,
                                v.height, v.lut, v.outside_bin, v.num_bins, v.k, v.cx, v.cy,
-                               v.orthographic, v.root_scale, want_pixel);
+                               v.orthographic, v.root_scale, want_pixel, v.background);
   };
   auto surround = [&](int s, const Eigen::Matrix3d& R, const Eigen::Vector3d& P) {
     const Samples& S = coarse_samples_[s];
-    return SurroundSimilarity(S.sx, S.sy, fine_samples_[s].sqrt_h1, R, P, data, v.step, v.width, v.height, v.lut,
-                              v.num_bins, v.k, v.cx, v.cy, v.orthographic, v.root_scale);
+    const float bc = SurroundSimilarity(S.sx, S.sy, fine_samples_[s].sqrt_h1, R, P, data, v.step,
+                                        v.width, v.height, v.lut, v.num_bins, v.k, v.cx, v.cy,
+                                        v.orthographic, v.root_scale);
+    return std::max(0.0f, bc - S.surround0);
   };
   const bool want_pixel = combined && options_.pixel_weight > 0;
   int evaluated = 0;
@@ -679,21 +760,38 @@ void Tracker::TrackJoint(const FrameView& v, int joint, TrackedFrame* out,
       if (!combined) {
         cand.cost = own.distance;
       } else {
-        double cost = options_.histogram_weight * own.distance + options_.pixel_weight * own.pixel;
-        if (options_.contrast_weight > 0) cost += options_.contrast_weight * surround(seg, cand.world, pe.camera);
-        if (num_children > 0) {
-          double sum = 0;
-          for (int i = 0; i < num_children; ++i) {
-            const int cs = children[i];
-            const Eigen::Matrix3d Rc = cand.world * RotationFromEulerZYX(last.lifted.angles[cs]);
-            // Children are predictions (last frame's angles): the coarse
-            // samples are enough for them, in both stages.
-            const SegmentScore ch = score(cs, Rc, cand.camera, want_pixel, &coarse_samples_);
-            sum += options_.histogram_weight * ch.distance + options_.pixel_weight * ch.pixel;
-            if (options_.contrast_weight > 0)
-              sum += options_.contrast_weight * surround(cs, Rc, cand.camera);
+        // A segment's terms, and its children's placed with last frame's
+        // angles (predictions: the coarse samples are enough for them).
+        auto segment_cost = [&](int sg, const SegmentScore& sc, const Eigen::Matrix3d& R,
+                                const Eigen::Vector3d& P, const Eigen::Vector3d& end,
+                                const int* kids, int num_kids) {
+          double c = options_.histogram_weight * sc.distance + options_.pixel_weight * sc.pixel +
+                     options_.background_weight * sc.background;
+          if (options_.contrast_weight > 0) c += options_.contrast_weight * surround(sg, R, P);
+          if (num_kids > 0) {
+            double sum = 0;
+            for (int i = 0; i < num_kids; ++i) {
+              const int cs = kids[i];
+              const Eigen::Matrix3d Rc = R * RotationFromEulerZYX(last.lifted.angles[cs]);
+              const SegmentScore ch = score(cs, Rc, end, want_pixel, &coarse_samples_);
+              sum += options_.histogram_weight * ch.distance + options_.pixel_weight * ch.pixel +
+                     options_.background_weight * ch.background;
+              if (options_.contrast_weight > 0) sum += options_.contrast_weight * surround(cs, Rc, end);
+            }
+            c += options_.child_weight * sum / num_kids;
           }
-          cost += options_.child_weight * sum / num_children;
+          return c;
+        };
+        double cost = segment_cost(seg, own, cand.world, pe.camera, cand.camera, children,
+                                   num_children);
+        if (rigid_pelvis) {
+          const Eigen::Vector3d Xl = pe.camera - partner_ratio * (cand.camera - pe.camera);
+          const EulerZYX al = SegmentAnglesFromDirection(partner_seg, Rp.transpose() * (Xl - pe.camera));
+          const Eigen::Matrix3d Rl = Rp * RotationFromEulerZYX(al);
+          const SegmentScore so = score(partner_seg, Rl, pe.camera, want_pixel, set);
+          cost = 0.5 * (cost + segment_cost(partner_seg, so, Rl, pe.camera, Xl, partner_children,
+                                            num_partner_children));
+          cand.distance = 0.5 * (own.distance + so.distance);
         }
         const double ddz = (cand.dz - dz_pred) / L;
         cost += options_.depth_weight * ddz * ddz;
@@ -787,6 +885,28 @@ void Tracker::TrackJoint(const FrameView& v, int joint, TrackedFrame* out,
   t.cost = best.cost;
   t.search_radius = h;
   t.candidates = evaluated;
+  if (rigid_pelvis) {
+    // The left hip, mirrored.
+    JointEstimate& l = out->lifted.joints[kLeftHip];
+    const Eigen::Vector3d Xl = pe.camera - partner_ratio * (best.camera - pe.camera);
+    const EulerZYX al = SegmentAnglesFromDirection(partner_seg, Rp.transpose() * (Xl - pe.camera));
+    const Eigen::Matrix3d Rl = Rp * RotationFromEulerZYX(al);
+    l = JointEstimate();
+    l.valid = true;
+    l.camera = pe.camera + Rl * (body_.skeleton.Length(partner_seg) * RestDirection(partner_seg));
+    l.dz = l.camera.z() - pe.camera.z();
+    l.scale = ortho ? root_scale_ : camera_.ScaleAtDepth(l.camera.z());
+    l.image = ortho ? Eigen::Vector2d(l.camera.x() / root_scale_ + camera_.cx,
+                                      l.camera.y() / root_scale_ + camera_.cy)
+                    : camera_.Project(l.camera);
+    l.sign = -best.sign;
+    l.rule = "rigid pelvis (mirrors right_hip)";
+    out->lifted.angles[partner_seg] = al;
+    (*world)[partner_seg] = Rl;
+    JointTrack& tl = out->tracks[kLeftHip];
+    tl = t;
+    tl.candidates = 0;
+  }
 }
 
 void Tracker::Finish(TrackedFrame* out, const std::array<Eigen::Matrix3d, kNumSegments>& world) {
@@ -823,6 +943,103 @@ void Tracker::Finish(TrackedFrame* out, const std::array<Eigen::Matrix3d, kNumSe
   summary_.frames += 1;
 }
 
+void Tracker::SetBackground(const cv::Mat& background) {
+  if (background.empty()) {
+    background_given_ = false;
+    background_.release();
+    background_known_.release();
+    return;
+  }
+  if (background.type() != CV_8UC3 || background.cols != camera_.width ||
+      background.rows != camera_.height)
+    ThrowInputError("background: expected an 8-bit BGR image of ", camera_.width, "x",
+                    camera_.height, ", got ", background.cols, "x", background.rows);
+  background_ = background.clone();
+  background_known_ = cv::Mat(background.size(), CV_8U, cv::Scalar(255));
+  background_given_ = true;
+}
+
+cv::Mat Tracker::BodyMask(const std::vector<SegmentQuad>& rectangles) const {
+  cv::Mat mask(camera_.height, camera_.width, CV_8U, cv::Scalar(0));
+  for (int seg = 0; seg < static_cast<int>(rectangles.size()); ++seg) {
+    const SegmentQuad& q = rectangles[seg];
+    // q: two corners at the parent end, two at the far end.
+    const Eigen::Vector2d a = 0.5 * (q[0] + q[1]), b = 0.5 * (q[2] + q[3]);
+    const double w = std::max((q[0] - q[1]).norm(), (q[2] - q[3]).norm());
+    const double grow = options_.background_margin * w + 4.0;
+    Eigen::Vector2d e = b - a;
+    const double len = e.norm();
+    e = len > 1e-9 ? Eigen::Vector2d(e / len) : Eigen::Vector2d(0, 1);
+    const Eigen::Vector2d n(-e.y(), e.x());
+    const double half = 0.5 * w + grow;
+    const Eigen::Vector2d p0 = a - grow * e, p1 = b + grow * e;
+    const cv::Point pts[4] = {
+        cv::Point(static_cast<int>(std::lround((p0 + half * n).x())), static_cast<int>(std::lround((p0 + half * n).y()))),
+        cv::Point(static_cast<int>(std::lround((p0 - half * n).x())), static_cast<int>(std::lround((p0 - half * n).y()))),
+        cv::Point(static_cast<int>(std::lround((p1 - half * n).x())), static_cast<int>(std::lround((p1 - half * n).y()))),
+        cv::Point(static_cast<int>(std::lround((p1 + half * n).x())), static_cast<int>(std::lround((p1 + half * n).y())))};
+    cv::fillConvexPoly(mask, pts, 4, cv::Scalar(255));
+  }
+  return mask;
+}
+
+void Tracker::UpdateBackground(const cv::Mat& frame, const std::vector<SegmentQuad>& rectangles) {
+  if (background_given_) return;
+  if (!background_.empty() && !options_.background_fill && options_.background_rate <= 0) return;
+  const cv::Mat body = BodyMask(rectangles);
+  if (background_.empty()) {
+    background_ = frame.clone();
+    background_known_ = 255 - body;
+    previous_frame_ = frame.clone();
+    return;
+  }
+  const int rate = static_cast<int>(std::lround(256 * options_.background_rate));
+  const int still = static_cast<int>(options_.background_threshold / 2);
+  for (int y = 0; y < frame.rows; ++y) {
+    const uint8_t* f = frame.ptr<uint8_t>(y);
+    const uint8_t* p = previous_frame_.ptr<uint8_t>(y);
+    const uint8_t* m = body.ptr<uint8_t>(y);
+    uint8_t* b = background_.ptr<uint8_t>(y);
+    uint8_t* k = background_known_.ptr<uint8_t>(y);
+    for (int x = 0; x < frame.cols; ++x) {
+      if (m[x]) continue;
+      const int i = 3 * x;
+      if (k[x]) {
+        if (rate == 0) continue;
+        for (int c = 0; c < 3; ++c) b[i + c] = static_cast<uint8_t>(b[i + c] + (((f[i + c] - b[i + c]) * rate) >> 8));
+      } else if (options_.background_fill && std::abs(f[i] - p[i]) <= still && std::abs(f[i + 1] - p[i + 1]) <= still &&
+                 std::abs(f[i + 2] - p[i + 2]) <= still) {
+        b[i] = f[i];
+        b[i + 1] = f[i + 1];
+        b[i + 2] = f[i + 2];
+        k[x] = 255;
+      }
+    }
+  }
+  frame.copyTo(previous_frame_);
+}
+
+cv::Mat MedianBackground(const std::vector<cv::Mat>& frames) {
+  if (frames.empty()) ThrowInputError("background: no frames to take the median of");
+  const cv::Size size = frames[0].size();
+  for (size_t i = 0; i < frames.size(); ++i)
+    if (frames[i].size() != size || frames[i].type() != CV_8UC3)
+      ThrowInputError("background: frame ", i, " is not an 8-bit BGR image of ", size.width, "x",
+                      size.height);
+  cv::Mat out(size, CV_8UC3);
+  const size_t n = frames.size();
+  std::vector<uint8_t> v(n);
+  for (int y = 0; y < size.height; ++y) {
+    uint8_t* o = out.ptr<uint8_t>(y);
+    for (int x = 0; x < 3 * size.width; ++x) {
+      for (size_t i = 0; i < n; ++i) v[i] = frames[i].ptr<uint8_t>(y)[x];
+      std::nth_element(v.begin(), v.begin() + n / 2, v.end());
+      o[x] = v[n / 2];
+    }
+  }
+  return out;
+}
+
 TrackedFrame Tracker::Track(const cv::Mat& frame, int index) {
   if (frame.empty() || frame.type() != CV_8UC3)
     ThrowInputError("frame ", index, ": expected an 8-bit BGR image");
@@ -834,7 +1051,31 @@ TrackedFrame Tracker::Track(const cv::Mat& frame, int index) {
   out.lifted.index = index;
   TrackRoot(img, &out);
 
-  FrameView v;
+  internal::MatchFrame v;
+  const bool use_background = !background_.empty() &&
+                              options_.matcher == MatcherKind::kCombined &&
+                              options_.background_weight > 0;
+  if (use_background) {
+    // 255 where the pixel looks like the (known) background, soft in between.
+    background_map_.create(img.rows, img.cols, CV_8U);
+    const float t0 = 0.5f * static_cast<float>(options_.background_threshold);
+    const float t1 = 1.5f * static_cast<float>(options_.background_threshold);
+    uint8_t ramp[256];
+    for (int d = 0; d < 256; ++d)
+      ramp[d] = static_cast<uint8_t>(std::lround(255.0f * std::clamp((t1 - d) / (t1 - t0), 0.0f, 1.0f)));
+    for (int y = 0; y < img.rows; ++y) {
+      const uint8_t* a = img.ptr<uint8_t>(y);
+      const uint8_t* b = background_.ptr<uint8_t>(y);
+      const uint8_t* k = background_known_.ptr<uint8_t>(y);
+      uint8_t* m = background_map_.ptr<uint8_t>(y);
+      for (int x = 0; x < img.cols; ++x) {
+        const int d0 = std::abs(a[3 * x] - b[3 * x]), d1 = std::abs(a[3 * x + 1] - b[3 * x + 1]),
+                  d2 = std::abs(a[3 * x + 2] - b[3 * x + 2]);
+        m[x] = ramp[std::max(d0, std::max(d1, d2))] & k[x];
+      }
+    }
+    v.background = background_map_.ptr<uint8_t>(0);
+  }
   v.data = img.ptr<uint8_t>(0);
   v.step = img.step[0];
   v.width = img.cols;
@@ -850,11 +1091,17 @@ TrackedFrame Tracker::Track(const cv::Mat& frame, int index) {
   v.bilinear = options_.bilinear;
 
   std::array<Eigen::Matrix3d, kNumSegments> world;
+  const bool rigid_pelvis =
+      options_.matcher == MatcherKind::kCombined && options_.rigid_pelvis;
   for (int joint : DepthFirstJoints()) {
     if (joint == kPelvis) continue;
+    if (joint == kLeftHip && rigid_pelvis) continue;  // placed with the right hip
     TrackJoint(v, joint, &out, &world);
   }
   Finish(&out, world);
+  if (options_.matcher == MatcherKind::kCombined && options_.online_background &&
+      options_.background_weight > 0)
+    UpdateBackground(img, out.rectangles);
   history_.push_back(out);
   while (history_.size() > 2) history_.pop_front();
   return out;

@@ -20,9 +20,16 @@
 //   The argmin (Eq. 17) fixes the joint's image position (the projection of
 //   its 3D position), angles and scale factor, which feed its children.
 // - Matchers: kPaper is Eq. 16-17 alone — the Bhattacharyya distance of the
-//   joint's own segment. kCombined (the default) adds a pixel-wise term, the
-//   joint's child segments, a depth-continuity term and a weak motion prior
-//   (TrackerOptions documents each weight).
+//   joint's own segment. kCombined (the default) adds a pixel-wise term
+//   (ZNCC of grey levels), a contrast term against the segment's surround,
+//   the joint's child segments, a depth-continuity term and a weak motion
+//   prior, and extends the leaf rectangles over the hands and feet. Options
+//   add a rigid pelvis (both hips in one search), a search centre
+//   extrapolated with the angles' last change, and a background term
+//   (TrackerOptions documents each).
+// - Search: exhaustive (every grid point, every model pixel: the paper's) or
+//   two-stage (a step-2 grid scored with a few pixels per segment, then the
+//   best points' neighbourhoods with many), see TrackerOptions.
 // - The root keeps the first frame's scale factor (the paper, §5) unless
 //   per_frame_root_scale, which searches the template over a few scales.
 // - A joint is flagged poor when its match distance (Eq. 16 of its segment)
@@ -48,6 +55,10 @@
 
 namespace monocap {
 
+namespace internal {
+struct MatchFrame;  // a frame prepared for matching (tracker.cc)
+}
+
 enum class MatcherKind {
   kPaper,     // Eq. 16-17: histogram distance of the joint's segment only
   kCombined,  // histogram + pixel-wise + child segments + priors
@@ -65,6 +76,15 @@ struct TrackerOptions {
   double search_gain = 1.5;
   double search_floor_px = 4.0;
   double search_ceiling_px = 24.0;
+  // The search radii (joints' and root's) above are for a person 400 px
+  // tall; with scale_search_to_body they scale with the marked person's
+  // image height (head to the lower ankle on the first frame), never below
+  // the values given. With recover_poor, a joint flagged poor in the last
+  // frame searches with the ceiling (combined matcher; off by default: on
+  // our test sequences the wider search found wrong matches more often than
+  // it recovered).
+  bool scale_search_to_body = true;
+  bool recover_poor = false;
   // Fast search, in two stages. Stage 1: the grid of step `coarse_step`
   // over A, each candidate scored with `pixel_budget` model pixels per
   // segment. Stage 2: around the `refine_candidates` best stage-1 points,
@@ -94,7 +114,7 @@ struct TrackerOptions {
   // torso's image length (at least 9 px each), its centre raised by
   // root_template_raise x the lower torso's length above the pelvis (the
   // belly and belt move rigidly with the pelvis; the thighs below it do not).
-  double root_template_width = 1.4;
+  double root_template_width = 1.2;
   double root_template_height = 1.0;
   double root_template_raise = 0.25;
   // Adaptive template: the response is (1 - u) x that of the first frame's
@@ -113,14 +133,27 @@ struct TrackerOptions {
   bool per_frame_root_scale = false;
   std::vector<double> root_scale_steps = {0.98, 1.0, 1.02};
 
+  // Search centre: extrapolate last frame's angles by this fraction of their
+  // last change, each change limited to angle_velocity_limit_deg (0, the
+  // default: the paper's last angles; extrapolation measured worse on our
+  // sequences, docs/tracking.md).
+  double angle_velocity_prediction = 0.0;
+  double angle_velocity_limit_deg = 15.0;
+  // Rigid pelvis (combined matcher; off by default, measured no better on
+  // our sequences): the hips are one bone, so the left hip mirrors the right
+  // one through the pelvis (J13 = J1 - (L12/L9)(J10 - J1)) and both are
+  // found in one search scoring both hip segments and thighs.
+  bool rigid_pelvis = false;
+
   // Combined matcher (kCombined): cost = histogram_weight d(seg)
   //   + pixel_weight (1 - ZNCC(seg)) / 2
   //   + child_weight mean over child segments of [d + pixel term] (children
   //     placed with last frame's angles relative to the candidate's segment)
-  //   + contrast_weight BC(H1, H_surround): the Bhattacharyya coefficient
-  //     (1 - d^2) between the segment's histogram and what lies just
-  //     outside it (flanks, and beyond the end of leaves): a region that
-  //     matches well but whose surround looks the same (a limb collapsed
+  //   + contrast_weight max(0, BC - BC0): BC is the Bhattacharyya
+  //     coefficient (1 - d^2) between the segment's histogram and what lies
+  //     just outside it (flanks, and beyond the end of leaves), BC0 its
+  //     value on the first frame: a region that matches well but whose
+  //     surround looks more like the segment than it did (a limb collapsed
   //     onto itself, a rectangle slid along a uniform limb) is penalised
   //   + depth_weight ((dz - dz_pred) / L)^2, dz_pred = last dz + velocity
   //   + motion_weight (|c - c0| / h)^2.
@@ -130,6 +163,28 @@ struct TrackerOptions {
   double child_weight = 0.5;
   double depth_weight = 0.2;
   double motion_weight = 0.02;
+
+  // Background (combined matcher; beyond the paper, which uses none; off by
+  // default — see docs/tracking.md for its measured effect). A static
+  // camera is assumed: with online_background the tracker knows the
+  // background where the first frame shows it — outside the initial
+  // rectangles inflated by background_margin x their width + 4 px — or a
+  // whole background can be given (SetBackground). A known pixel whose
+  // largest channel difference to the background is below
+  // background_threshold looks like background (soft over [threshold/2,
+  // 3 threshold/2]); unknown pixels do not. cost += background_weight x the
+  // fraction of a segment's samples (and its children's) on
+  // background-like pixels. Optionally (background_fill) the model also
+  // learns unknown pixels once they lie outside the current rectangles and
+  // stay still for a frame, and known pixels follow the video at
+  // background_rate; both are off, because a body part the tracker has lost
+  // would be learnt as background and then avoided.
+  bool online_background = false;
+  double background_weight = 1.0;
+  double background_threshold = 24.0;
+  double background_margin = 0.5;
+  bool background_fill = false;
+  double background_rate = 0.0;
 
   // Poor matches.
   double poor_distance = 0.5;
@@ -200,6 +255,15 @@ class Tracker {
   const InitialBody& initial_body() const { return body_; }
   const TrackSummary& summary() const { return summary_; }
 
+  // A known static background (same size as the frames, BGR), e.g.
+  // MedianBackground of frames spread over a video in which the person
+  // moves away from every place; it replaces the online one (all of it
+  // known, never updated). An empty image returns to the online model.
+  void SetBackground(const cv::Mat& background);
+  // The background model: its image and which pixels are known (255).
+  const cv::Mat& background() const { return background_; }
+  const cv::Mat& background_known() const { return background_known_; }
+
  private:
   // One segment's sampled model pixels in a flat layout (fast matching).
   struct Samples {
@@ -207,13 +271,13 @@ class Tracker {
     std::array<float, 256> sqrt_h1{};  // sqrt of H1 per bin (H1 of these pixels)
     int n = 0;
     std::vector<float> sx, sy;  // surround points
+    float surround0 = 0;        // their similarity to H1 on the first frame
   };
   struct State;    // per-joint history
   struct Candidate;
-  struct FrameView;
 
   void TrackRoot(const cv::Mat& frame, TrackedFrame* out);
-  void TrackJoint(const FrameView& view, int joint, TrackedFrame* out,
+  void TrackJoint(const internal::MatchFrame& view, int joint, TrackedFrame* out,
                   std::array<Eigen::Matrix3d, kNumSegments>* world);
   void Finish(TrackedFrame* out, const std::array<Eigen::Matrix3d, kNumSegments>& world);
 
@@ -233,6 +297,19 @@ class Tracker {
   cv::Mat root_last_;       // the last frame's patch, resampled to the first's size
   Eigen::Vector2d root_template_offset_ = Eigen::Vector2d::Zero();  // pelvis - template corner
   double root_scale_ = 0.0;
+  double search_factor_ = 1.0;  // scale_search_to_body
+  void UpdateBackground(const cv::Mat& frame, const std::vector<SegmentQuad>& rectangles);
+  cv::Mat BodyMask(const std::vector<SegmentQuad>& rectangles) const;
+  cv::Mat background_;        // BGR
+  cv::Mat background_known_;  // CV_8U, 255 where known
+  bool background_given_ = false;
+  cv::Mat previous_frame_;    // for the stillness test
+  cv::Mat background_map_;    // per frame: 255 where the pixel looks like the background
 };
+
+// The per-pixel median of `frames` (BGR, one size; at least one): the
+// static background when the frames are spread over a video in which the
+// person moves. InputError for an empty list or mixed sizes.
+cv::Mat MedianBackground(const std::vector<cv::Mat>& frames);
 
 }  // namespace monocap
