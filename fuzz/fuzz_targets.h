@@ -17,6 +17,7 @@
 #include <nlohmann/json.hpp>
 
 #include "monocap/camera/camera.h"
+#include "monocap/io/asf_amc.h"
 #include "monocap/io/bvh.h"
 #include "monocap/io/init_io.h"
 #include "monocap/io/keypoints_io.h"
@@ -67,6 +68,27 @@ inline void FuzzBvhInput(std::string_view bytes) {
     }
     const std::string again = FormatBvh(m);
     MustReadBack("FormatBvh", [&] { (void)ParseBvh(again, "fuzz-roundtrip.bvh"); });
+  } catch (const InputError&) {
+  }
+}
+
+// CMU Acclaim ASF + AMC: the bytes up to the first NUL are the ASF, the rest
+// (if any) the AMC. On success: every AMC frame's bone ends, and the mapping
+// to our joints (may reject).
+inline void FuzzAsfAmcInput(std::string_view bytes) {
+  const size_t nul = bytes.find('\0');
+  const std::string asf_text(bytes.substr(0, nul));
+  try {
+    const AsfSkeleton asf = ParseAsf(asf_text, "fuzz.asf");
+    if (nul == std::string_view::npos) return;
+    const AmcMotion amc = ParseAmc(std::string(bytes.substr(nul + 1)), "fuzz.amc", asf);
+    for (const AmcFrame& frame : amc.frames) (void)AsfBoneEndPositions(asf, frame);
+    if (!amc.frames.empty()) {
+      try {
+        (void)AsfMappedJointPositions(asf, amc.frames.front());
+      } catch (const InputError&) {
+      }
+    }
   } catch (const InputError&) {
   }
 }

@@ -19,6 +19,7 @@
 
 #include "monocap/eval/synthetic_motion.h"
 #include "monocap/eval/virtual_camera.h"
+#include "monocap/io/asf_amc.h"
 #include "monocap/io/bvh.h"
 #include "monocap/io/init_io.h"
 #include "monocap/io/keypoints_io.h"
@@ -204,6 +205,83 @@ void BvhSeeds(const ProjectedMotion& pm) {
         FormatBvh(BvhFromLifted({frames.front()}, pm.skeleton, 120.0)));
 }
 
+// A CMU-like ASF (the bones AsfMappedJointPositions needs) and a short AMC,
+// written here from the format (io/asf_amc.h); the fuzz input is ASF, NUL, AMC.
+void AsfAmcSeeds() {
+  struct Bone {
+    const char* name;
+    const char* parent;
+    const char* direction;
+    double length;
+    const char* dof;
+  };
+  const Bone bones[] = {
+      {"lhipjoint", "root", "0.6 -0.7 0.3", 2.4, ""},
+      {"lfemur", "lhipjoint", "0.34 -0.94 0", 7.1, "rx ry rz"},
+      {"ltibia", "lfemur", "0.34 -0.94 0", 7.3, "rx"},
+      {"rhipjoint", "root", "-0.6 -0.7 0.3", 2.4, ""},
+      {"rfemur", "rhipjoint", "-0.34 -0.94 0", 7.1, "rx ry rz"},
+      {"rtibia", "rfemur", "-0.34 -0.94 0", 7.3, "rx"},
+      {"lowerback", "root", "0 1 0", 2.0, "rx ry rz"},
+      {"upperback", "lowerback", "0 1 0", 2.0, "rx ry rz"},
+      {"thorax", "upperback", "0 1 0", 2.0, "rx ry rz"},
+      {"lowerneck", "thorax", "0 1 0", 1.5, "rx ry rz"},
+      {"upperneck", "lowerneck", "0 1 0", 1.5, "rx ry rz"},
+      {"lclavicle", "thorax", "1 0.2 0", 3.5, "ry rz"},
+      {"lhumerus", "lclavicle", "1 0 0", 5.0, "rx ry rz"},
+      {"lradius", "lhumerus", "1 0 0", 3.4, "rx"},
+      {"rclavicle", "thorax", "-1 0.2 0", 3.5, "ry rz"},
+      {"rhumerus", "rclavicle", "-1 0 0", 5.0, "rx ry rz"},
+      {"rradius", "rhumerus", "-1 0 0", 3.4, "rx"},
+  };
+  std::string asf =
+      ":version 1.10\n:name seed\n:units\n  mass 1.0\n  length 0.45\n  angle deg\n"
+      ":documentation\n  written by fuzz/make_seeds\n"
+      ":root\n   order TX TY TZ RX RY RZ\n   axis XYZ\n   position 0 0 0\n   orientation 0 0 0\n"
+      ":bonedata\n";
+  int id = 1;
+  for (const Bone& b : bones) {
+    asf += "  begin\n    id " + std::to_string(id++) + "\n    name " + b.name + "\n    direction " +
+           b.direction + "\n    length " + std::to_string(b.length) + "\n    axis 0 0 0 XYZ\n";
+    if (*b.dof) {
+      asf += std::string("    dof ") + b.dof + "\n    limits";
+      for (const char* c = b.dof; *c; ++c)
+        if (*c == ' ') asf += " (-180.0 180.0)\n          ";
+      asf += " (-180.0 180.0)\n";
+    }
+    asf += "  end\n";
+  }
+  asf += ":hierarchy\n  begin\n";
+  // One line per parent, listing its children.
+  std::vector<std::string> parents = {"root"};
+  for (const Bone& b : bones) parents.push_back(b.name);
+  for (const std::string& p : parents) {
+    std::string line;
+    for (const Bone& b : bones)
+      if (p == b.parent) line += std::string(" ") + b.name;
+    if (!line.empty()) asf += "    " + p + line + "\n";
+  }
+  asf += "  end\n";
+  std::string amc = "# seed\n:FULLY-SPECIFIED\n:DEGREES\n";
+  for (int f = 1; f <= 3; ++f) {
+    amc += std::to_string(f) + "\nroot " + std::to_string(0.5 * f) + " 17.0 -3.0 " +
+           std::to_string(2.0 * f) + " 10.0 -5.0\n";
+    for (const Bone& b : bones) {
+      if (!*b.dof) continue;
+      amc += b.name;
+      int k = 0;
+      for (const char* c = b.dof; *c; ++c)
+        if (*c == 'r') amc += " " + std::to_string(3.0 * f + 7.0 * k++);
+      amc += "\n";
+    }
+  }
+  Write("fuzz_asf_amc", "cmu_like", asf + std::string(1, '\0') + amc);
+  Write("fuzz_asf_amc", "asf_only", asf);
+  std::string radians = amc;
+  radians.replace(radians.find(":DEGREES"), 8, ":RADIANS");
+  Write("fuzz_asf_amc", "radians", asf + std::string(1, '\0') + radians);
+}
+
 void Dictionaries() {
   std::set<std::string> words = {"\"frames\"", "\"index\"", "\"joints\"", "\"image_size\"",
       "\"fps\"", "\"people\"", "\"pose_keypoints_2d\"", "\"person_id\"", "\"version\"",
@@ -236,6 +314,14 @@ void Dictionaries() {
   };
   std::ofstream json_dict(g_out / "json.dict");
   for (const auto& w : words) json_dict << "\"" << escape(w) << "\"\n";
+  std::ofstream asf_dict(g_out / "asf.dict");
+  for (const char* w : {":version", ":name", ":units", ":documentation", ":root", ":bonedata",
+                        ":hierarchy", "begin", "end", "id", "name", "direction", "length",
+                        "axis", "dof", "limits", "order", "position", "orientation", "mass",
+                        "angle", "deg", "rad", "XYZ", "ZYX", "TX", "TY", "TZ", "RX", "RY", "RZ",
+                        "rx", "ry", "rz", "tx", "ty", "tz", "l", ":FULLY-SPECIFIED", ":DEGREES",
+                        ":RADIANS", "root", "(-180.0 180.0)", "nan", "inf", "1e999"})
+    asf_dict << "\"" << escape(w) << "\"\n";
   std::ofstream bvh_dict(g_out / "bvh.dict");
   for (const char* w : {"HIERARCHY", "ROOT", "JOINT", "End", "Site", "OFFSET", "CHANNELS", "MOTION",
                         "Frames:", "Frame Time:", "Xposition", "Yposition", "Zposition",
@@ -264,6 +350,15 @@ int VerifySeeds() {
       try {
         if (target == "fuzz_bvh") {
           (void)ParseBvh(text, src);
+          continue;
+        }
+        if (target == "fuzz_asf_amc") {
+          const size_t nul = text.find('\0');
+          const AsfSkeleton asf = ParseAsf(text.substr(0, nul), src);
+          if (nul != std::string::npos) {
+            const AmcMotion amc = ParseAmc(text.substr(nul + 1), src, asf);
+            (void)AsfMappedJointPositions(asf, amc.frames.at(0));
+          }
           continue;
         }
         const json j = ParseJsonText(text, src);
@@ -299,6 +394,7 @@ int main(int argc, char** argv) {
   InitSeeds(pm);
   PosesSeeds(pm);
   BvhSeeds(pm);
+  AsfAmcSeeds();
   Dictionaries();
   if (VerifySeeds() != 0) return 1;
   std::cout << "make_seeds: wrote seeds and dictionaries in " << g_out.string() << "\n";

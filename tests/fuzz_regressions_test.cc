@@ -29,6 +29,7 @@ const std::map<std::string, std::function<void(std::string_view)>>& Targets() {
       {"fuzz_skeleton_json", fuzz::FuzzSkeletonJsonInput},
       {"fuzz_init_json", fuzz::FuzzInitJsonInput},
       {"fuzz_poses_json", fuzz::FuzzPosesJsonInput},
+      {"fuzz_asf_amc", fuzz::FuzzAsfAmcInput},
   };
   return targets;
 }
