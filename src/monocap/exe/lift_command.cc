@@ -1,6 +1,7 @@
 // monocap lift KEYPOINTS [--skeleton S] [--focal-px F | --fov-deg D] -o OUTDIR
 #include <iostream>
 #include <memory>
+#include <vector>
 
 #include "commands.h"
 #include "monocap/io/motion_outputs.h"
@@ -43,7 +44,7 @@ std::array<std::optional<int>, kNumSegments> SignHints(const LiftFlags& f) {
 }
 
 void RunLift(const LiftFlags& f) {
-  const KeypointSequence seq = f.keypoints.Read();
+  KeypointSequence seq = f.keypoints.Read();
   std::string camera_how, skeleton_how;
   const Camera cam = f.camera.Make(seq.width, seq.height, &camera_how);
   const Skeleton sk = f.skeleton.Make(seq, &skeleton_how);
@@ -107,6 +108,9 @@ void RunLift(const LiftFlags& f) {
     method["decided_by_anatomy"] = report.decided_by_anatomy;
     method["decisions"] = report.decisions;
   }
+
+  // The 2D input is not needed any more: free it before the outputs are made.
+  std::vector<KeypointFrame>().swap(seq.frames);
 
   MakeOutputDir(f.out_dir);
   PosesMetadata meta;

@@ -9,6 +9,7 @@
 // metadata.complete = false and the exit code is 130. docs/tracking.md.
 #include <unistd.h>
 
+#include <array>
 #include <atomic>
 #include <chrono>
 #include <csignal>
@@ -16,6 +17,7 @@
 #include <filesystem>
 #include <iostream>
 #include <memory>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -98,6 +100,42 @@ class ProgressBar {
   std::chrono::steady_clock::time_point start_, last_;
 };
 
+// The per-joint tracking figures of every frame, kept compactly (a few
+// hundred bytes a frame) until the end; ToJson() is
+// TrackingMetadataJson(frames) of the same frames (tracking/tracker.h).
+struct TrackingArrays {
+  std::vector<int> frame_index;
+  std::vector<std::array<double, kNumJoints>> match_distance, search_radius, cost;
+  std::vector<std::array<bool, kNumJoints>> poor;
+
+  void Add(const TrackedFrame& t) {
+    frame_index.push_back(t.lifted.index);
+    auto& d = match_distance.emplace_back();
+    auto& r = search_radius.emplace_back();
+    auto& c = cost.emplace_back();
+    auto& p = poor.emplace_back();
+    for (int k = 0; k < kNumJoints; ++k) {
+      d[k] = t.tracks[k].match_distance;
+      r[k] = t.tracks[k].search_radius;
+      c[k] = t.tracks[k].cost;
+      p[k] = t.tracks[k].poor;
+    }
+  }
+
+  nlohmann::json ToJson() const {
+    nlohmann::json j;
+    nlohmann::json names = nlohmann::json::array();
+    for (int k = 0; k < kNumJoints; ++k) names.push_back(std::string(JointName(k)));
+    j["joints"] = std::move(names);
+    j["frame_index"] = frame_index;
+    j["match_distance"] = match_distance;
+    j["search_radius"] = search_radius;
+    j["poor"] = poor;
+    j["cost"] = cost;
+    return j;
+  }
+};
+
 TrackerOptions MakeOptions(const TrackFlags& f) {
   // --matcher paper is the paper's whole method (TrackerOptions::Paper());
   // the other flags then change it one at a time.
@@ -167,15 +205,23 @@ void RunTrack(const TrackFlags& f) {
   int total = source->frame_count() > 0 ? source->frame_count() - init.frame : -1;
   if (f.max_frames > 0) total = total > 0 ? std::min(total, f.max_frames) : f.max_frames;
 
-  std::vector<TrackedFrame> frames;
-  auto draw = [&](const cv::Mat& image, const TrackedFrame& t) {
-    if (!overlay) return;
-    cv::Mat canvas = image.clone();
-    DrawOverlay(canvas, t.ImagePoints(), t.rectangles, t.PoorFlags());
-    overlay->Write(canvas);
+  // What is kept of each tracked frame: its lifted pose (moved, not copied)
+  // and its per-joint tracking figures (TrackingArrays); the rectangles are
+  // drawn and dropped.
+  LiftResult lifted;
+  TrackingArrays tracking;
+  auto keep = [&](const cv::Mat& image, TrackedFrame t) {
+    if (overlay) {
+      cv::Mat canvas = image.clone();
+      DrawOverlay(canvas, t.ImagePoints(), t.rectangles, t.PoorFlags());
+      overlay->Write(canvas);
+    }
+    tracking.Add(t);
+    lifted.summary.clamped_joints += t.lifted.NumClamped();
+    lifted.frames.push_back(std::move(t.lifted));
   };
-  frames.push_back(tracker.InitialFrame());
-  draw(frame.image, frames.back());
+  auto count = [&] { return static_cast<int>(lifted.frames.size()); };
+  keep(frame.image, tracker.InitialFrame());
 
   g_interrupted = 0;
   auto previous = std::signal(SIGINT, OnSigint);
@@ -184,17 +230,17 @@ void RunTrack(const TrackFlags& f) {
   double tracking_seconds = 0;
   bool interrupted = false;
   try {
-    while (f.max_frames <= 0 || static_cast<int>(frames.size()) < f.max_frames) {
+    while (f.max_frames <= 0 || count() < f.max_frames) {
       if (g_interrupted) {
         interrupted = true;
         break;
       }
       if (!source->Next(&frame)) break;
       const auto a = std::chrono::steady_clock::now();
-      frames.push_back(tracker.Track(frame.image, frame.index));
+      TrackedFrame tracked = tracker.Track(frame.image, frame.index);
       tracking_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - a).count();
-      draw(frame.image, frames.back());
-      bar.Update(static_cast<int>(frames.size()));
+      keep(frame.image, std::move(tracked));
+      bar.Update(count());
     }
   } catch (...) {
     std::signal(SIGINT, previous);
@@ -203,13 +249,15 @@ void RunTrack(const TrackFlags& f) {
   }
   if (g_interrupted) interrupted = true;
   std::signal(SIGINT, previous);
-  bar.Update(static_cast<int>(frames.size()), true);
+  bar.Update(count(), true);
   bar.Finish();
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
-  TrackResult result;
-  result.frames = frames;
-  result.summary = tracker.summary();
+  // As TrackResult::ToLiftResult() makes it.
+  lifted.summary.frames = count();
+  lifted.summary.root_scale_first = lifted.frames.front().root_scale;
+  const TrackSummary summary = tracker.summary();
+  const size_t num_frames = lifted.frames.size();
   PosesMetadata meta;
   meta.source = f.video;
   meta.camera = camera;
@@ -223,7 +271,8 @@ void RunTrack(const TrackFlags& f) {
   meta.extra["camera_source"] = camera_how;
   meta.extra["skeleton_source"] =
       f.skeleton_file.empty() ? "estimated from the marked frame (paper 4.1)" : f.skeleton_file;
-  meta.extra["tracking"] = TrackingMetadataJson(frames);
+  meta.extra["tracking"] = tracking.ToJson();
+  tracking = TrackingArrays();  // in the JSON now
   meta.extra["tracking"]["init"] = f.init;
   meta.extra["tracking"]["matcher"] = MatcherName(options.matcher);
   meta.extra["tracking"]["search_floor_px"] = options.search_floor_px;
@@ -232,26 +281,26 @@ void RunTrack(const TrackFlags& f) {
   meta.extra["tracking"]["background"] = options.online_background;
   meta.extra["tracking"]["per_frame_root_scale"] = options.per_frame_root_scale;
   meta.extra["tracking"]["summary"] = {
-      {"frames", static_cast<int>(frames.size())},
-      {"poor_joints", result.summary.poor_joints},
-      {"mean_match_distance", result.summary.mean_match_distance},
+      {"frames", static_cast<int>(num_frames)},
+      {"poor_joints", summary.poor_joints},
+      {"mean_match_distance", summary.mean_match_distance},
       {"tracking_seconds", tracking_seconds},
-      {"tracking_fps", tracking_seconds > 0 ? (frames.size() - 1) / tracking_seconds : 0.0}};
+      {"tracking_fps", tracking_seconds > 0 ? (num_frames - 1) / tracking_seconds : 0.0}};
   if (!source->report().skipped_frames.empty())
     meta.extra["video"] = {{"skipped_frames", source->report().skipped_frames}};
-  const MotionOutputFiles files = WriteMotionOutputs(dir, result.ToLiftResult(), meta);
+  const MotionOutputFiles files = WriteMotionOutputs(dir, lifted, meta);
   if (overlay) overlay->Close();
 
-  std::cout << result.summary.BriefReport() << "\n"
+  std::cout << summary.BriefReport() << "\n"
             << "camera: f = " << camera.FocalPx() << " px (" << camera_how << ")\n"
-            << "tracking: " << (frames.size() - 1) << " frames in " << tracking_seconds << " s ("
-            << (tracking_seconds > 0 ? (frames.size() - 1) / tracking_seconds : 0.0)
+            << "tracking: " << (num_frames - 1) << " frames in " << tracking_seconds << " s ("
+            << (tracking_seconds > 0 ? (num_frames - 1) / tracking_seconds : 0.0)
             << " frames/s, excluding decoding; " << wall << " s in all)\n"
             << "wrote " << files.poses_json.string() << ", " << files.poses_csv.string() << ", "
             << files.motion_bvh.string() << (overlay ? ", " + (dir / "overlay.mp4").string() : "")
             << "\n";
   if (interrupted)
-    throw Interrupted("stopped after " + std::to_string(frames.size()) +
+    throw Interrupted("stopped after " + std::to_string(num_frames) +
                       " frames; partial results written (complete = false)");
 }
 

@@ -8,7 +8,9 @@
 #include <cstring>
 #include <fstream>
 #include <sstream>
+#include <streambuf>
 #include <system_error>
+#include <vector>
 
 #include "monocap/util/error.h"
 
@@ -44,9 +46,63 @@ bool WriteAll(int fd, std::string_view contents) {
   return true;
 }
 
-}  // namespace
+// A stream buffer writing to a file descriptor through a fixed buffer. The
+// first write error is kept (errno) and makes every later write fail, so the
+// stream goes bad and the caller can report it.
+class FdStreambuf : public std::streambuf {
+ public:
+  explicit FdStreambuf(int fd) : fd_(fd), buffer_(kBufferSize) {
+    setp(buffer_.data(), buffer_.data() + buffer_.size());
+  }
+  int error() const { return error_; }
+  // Writes out what is buffered; false on error.
+  bool Flush() {
+    const std::ptrdiff_t n = pptr() - pbase();
+    if (n > 0 && error_ == 0 && !WriteAll(fd_, std::string_view(pbase(), static_cast<size_t>(n))))
+      error_ = errno != 0 ? errno : EIO;
+    setp(buffer_.data(), buffer_.data() + buffer_.size());
+    return error_ == 0;
+  }
 
-void WriteFileAtomically(const fs::path& path, std::string_view contents) {
+ protected:
+  int_type overflow(int_type ch) override {
+    if (!Flush()) return traits_type::eof();
+    if (traits_type::eq_int_type(ch, traits_type::eof())) return traits_type::not_eof(ch);
+    *pptr() = traits_type::to_char_type(ch);
+    pbump(1);
+    return ch;
+  }
+  std::streamsize xsputn(const char* data, std::streamsize n) override {
+    if (error_ != 0) return 0;
+    if (n <= epptr() - pptr()) {
+      std::memcpy(pptr(), data, static_cast<size_t>(n));
+      pbump(static_cast<int>(n));
+      return n;
+    }
+    // Larger than the room left: flush, then write it directly.
+    if (!Flush()) return 0;
+    if (n < static_cast<std::streamsize>(buffer_.size())) {
+      std::memcpy(pptr(), data, static_cast<size_t>(n));
+      pbump(static_cast<int>(n));
+      return n;
+    }
+    if (!WriteAll(fd_, std::string_view(data, static_cast<size_t>(n)))) {
+      error_ = errno != 0 ? errno : EIO;
+      return 0;
+    }
+    return n;
+  }
+  int sync() override { return Flush() ? 0 : -1; }
+
+ private:
+  static constexpr size_t kBufferSize = 1 << 16;
+  int fd_;
+  std::vector<char> buffer_;
+  int error_ = 0;
+};
+
+// The checks before writing `path`; InputError naming it.
+void CheckWritable(const fs::path& path) {
   if (path.empty() || !path.has_filename())
     ThrowInputError("cannot write \"", path.string(), "\": not a file name");
   std::error_code ec;
@@ -56,12 +112,28 @@ void WriteFileAtomically(const fs::path& path, std::string_view contents) {
                     " does not exist");
   if (fs::is_directory(path, ec))
     ThrowInputError("cannot write ", path.string(), ": it is a folder");
+}
 
+// Creates a temporary file beside `path`, lets `fill(fd)` write it (it
+// returns 0 or an errno), fsyncs, closes and renames it over `path`. On any
+// failure, or if `fill` throws, the temporary file is removed.
+template <typename Fill>
+void WriteThroughTemporary(const fs::path& path, Fill&& fill) {
+  CheckWritable(path);
   const fs::path temporary = TemporaryPathFor(path);
   const int fd = ::open(temporary.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
   if (fd < 0) ThrowInputError("cannot write ", path.string(), ": ", ErrnoText(errno));
-  bool ok = WriteAll(fd, contents) && ::fsync(fd) == 0;
-  int error = ok ? 0 : errno;
+  std::error_code ec;
+  int error = 0;
+  try {
+    error = fill(fd);
+  } catch (...) {
+    ::close(fd);
+    fs::remove(temporary, ec);
+    throw;
+  }
+  bool ok = error == 0 && ::fsync(fd) == 0;
+  if (!ok && error == 0) error = errno;
   if (::close(fd) != 0 && ok) {
     ok = false;
     error = errno;
@@ -77,6 +149,25 @@ void WriteFileAtomically(const fs::path& path, std::string_view contents) {
     ThrowInputError("cannot write ", path.string(), ": renaming ", temporary.string(),
                     " over it failed: ", ec.message());
   }
+}
+
+}  // namespace
+
+void WriteFileAtomically(const fs::path& path, std::string_view contents) {
+  WriteThroughTemporary(path, [&](int fd) { return WriteAll(fd, contents) ? 0 : errno; });
+}
+
+void WriteFileAtomically(const fs::path& path,
+                         const std::function<void(std::ostream&)>& writer) {
+  WriteThroughTemporary(path, [&](int fd) {
+    FdStreambuf buffer(fd);
+    std::ostream out(&buffer);
+    writer(out);
+    out.flush();
+    if (buffer.error() != 0) return buffer.error();
+    if (!out) return EIO;  // the writer left the stream bad
+    return buffer.Flush() ? 0 : buffer.error();
+  });
 }
 
 std::string ReadTextFile(const fs::path& path) {

@@ -10,12 +10,23 @@
 #pragma once
 
 #include <filesystem>
+#include <functional>
+#include <ostream>
 #include <string>
 #include <string_view>
 
 namespace monocap {
 
 void WriteFileAtomically(const std::filesystem::path& path, std::string_view contents);
+
+// Streaming form: `writer` writes the contents to the stream it is given
+// (buffered, straight into the temporary file), so that a large output is
+// never held in memory whole. The file appears (renamed over `path`) only if
+// `writer` returns normally and every byte was written; if `writer` throws,
+// the temporary file is removed and the exception propagates unchanged. A
+// write error (disk full, ...) is InputError naming the path, as above.
+void WriteFileAtomically(const std::filesystem::path& path,
+                         const std::function<void(std::ostream&)>& writer);
 
 // Reads a whole text file; InputError naming the path if it cannot be read.
 std::string ReadTextFile(const std::filesystem::path& path);

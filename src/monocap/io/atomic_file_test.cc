@@ -7,6 +7,8 @@
 #include <thread>
 #include <vector>
 
+#include <stdexcept>
+
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
@@ -110,6 +112,91 @@ TEST_F(AtomicFileTest, ConcurrentWritersNeverInterleave) {
   EXPECT_NE(std::find(contents.begin(), contents.end(), final_contents), contents.end())
       << "the file is not one writer's whole contents (" << final_contents.size() << " bytes)";
   EXPECT_EQ(Listing(dir_), std::vector<std::string>{"shared.txt"});
+}
+
+// The streaming form (a writer callback).
+
+TEST_F(AtomicFileTest, StreamingWriterWritesAndReadsBack) {
+  const fs::path path = dir_ / "streamed.txt";
+  // More than the writer's buffer, in pieces of every size, so that the
+  // buffered, flushed and direct paths are all taken.
+  std::string expected;
+  WriteFileAtomically(path, [&](std::ostream& out) {
+    for (int i = 0; i < 2000; ++i) {
+      const std::string piece(static_cast<size_t>(i * 37 % 300), static_cast<char>('a' + i % 26));
+      out << piece << i << '\n';
+      expected += piece + std::to_string(i) + "\n";
+    }
+    const std::string big(200000, 'z');
+    out.write(big.data(), static_cast<std::streamsize>(big.size()));
+    expected += big;
+    out.put('!');
+    expected += '!';
+  });
+  EXPECT_EQ(ReadTextFile(path), expected);
+  EXPECT_EQ(Listing(dir_), std::vector<std::string>{"streamed.txt"}) << "no temporary file left";
+}
+
+TEST_F(AtomicFileTest, StreamingWriterEmptyAndOverwrite) {
+  const fs::path path = dir_ / "out.txt";
+  WriteFileAtomically(path, "old contents");
+  WriteFileAtomically(path, [](std::ostream&) {});
+  EXPECT_EQ(ReadTextFile(path), "");
+  WriteFileAtomically(path, [](std::ostream& out) { out << "new"; });
+  EXPECT_EQ(ReadTextFile(path), "new");
+  EXPECT_EQ(Listing(dir_), std::vector<std::string>{"out.txt"});
+}
+
+TEST_F(AtomicFileTest, StreamingWriterThrowingLeavesNoFileAndNoTemporary) {
+  const fs::path path = dir_ / "poses.json";
+  struct WriterFailed : std::runtime_error {
+    using std::runtime_error::runtime_error;
+  };
+  EXPECT_THROW(WriteFileAtomically(path,
+                                   [](std::ostream& out) {
+                                     out << std::string(300000, 'x');  // some of it on disk
+                                     throw WriterFailed("stop");
+                                   }),
+               WriterFailed);
+  EXPECT_TRUE(Listing(dir_).empty()) << "neither the file nor a temporary";
+  // An InputError from the writer comes through unchanged, too.
+  EXPECT_EQ(ErrorOf([&] {
+              WriteFileAtomically(path, [](std::ostream&) { ThrowInputError("frame 7: bad"); });
+            }),
+            "frame 7: bad");
+  EXPECT_TRUE(Listing(dir_).empty());
+}
+
+TEST_F(AtomicFileTest, StreamingWriterThrowingKeepsThePreviousFile) {
+  const fs::path path = dir_ / "out.txt";
+  WriteFileAtomically(path, "complete");
+  EXPECT_ANY_THROW(WriteFileAtomically(path, [](std::ostream& out) {
+    out << "half";
+    throw std::runtime_error("stop");
+  }));
+  EXPECT_EQ(ReadTextFile(path), "complete");
+  EXPECT_EQ(Listing(dir_), std::vector<std::string>{"out.txt"});
+}
+
+TEST_F(AtomicFileTest, StreamingWriterBadStreamIsAnErrorNamingThePath) {
+  const fs::path path = dir_ / "out.txt";
+  EXPECT_THAT(ErrorOf([&] {
+                WriteFileAtomically(path, [](std::ostream& out) {
+                  out << "x";
+                  out.setstate(std::ios::badbit);
+                });
+              }),
+              AllOf(HasSubstr("cannot write"), HasSubstr(path.string())));
+  EXPECT_TRUE(Listing(dir_).empty());
+}
+
+TEST_F(AtomicFileTest, StreamingWriterMissingFolderNamesPath) {
+  const fs::path path = dir_ / "no_such_folder" / "out.json";
+  bool called = false;
+  EXPECT_THAT(ErrorOf([&] { WriteFileAtomically(path, [&](std::ostream&) { called = true; }); }),
+              AllOf(HasSubstr(path.string()), HasSubstr("does not exist")));
+  EXPECT_FALSE(called);
+  EXPECT_TRUE(Listing(dir_).empty());
 }
 
 }  // namespace

@@ -673,7 +673,12 @@ BvhMotion ReadBvh(const std::filesystem::path& path) {
   return ParseBvh(ReadTextFile(path), path.string());
 }
 
-std::string FormatBvh(const BvhMotion& motion) {
+namespace {
+
+// The HIERARCHY section and the MOTION header (frame count `num_frames`) of
+// `motion`; returns the number of channels (values per frame line).
+int FormatBvhHeader(const BvhMotion& motion, size_t num_frames, std::string* out_text) {
+  std::string& out = *out_text;
   MONOCAP_CHECK(!motion.joints.empty(), "a BVH needs a root joint");
   MONOCAP_CHECK(motion.joints[0].parent == -1, "the first joint must be the root");
   MONOCAP_CHECK(std::isfinite(motion.frame_time) && motion.frame_time > 0, "frame time ",
@@ -689,7 +694,7 @@ std::string FormatBvh(const BvhMotion& motion) {
   // Frame values follow the file's joint order, which is depth-first: the
   // joints must be stored in that order for the hierarchy we write to match
   // the values we write (checked below).
-  std::string out = "HIERARCHY\n";
+  out = "HIERARCHY\n";
   // One tab per level, capped so that absurdly deep hierarchies do not make
   // the text quadratic in their depth (readers ignore indentation).
   static constexpr int kMaxIndent = 32;
@@ -750,23 +755,67 @@ std::string FormatBvh(const BvhMotion& motion) {
     out += "}\n";
     stack.pop_back();
   }
-  out += "MOTION\nFrames: " + std::to_string(motion.frames.size()) + "\nFrame Time: ";
+  out += "MOTION\nFrames: " + std::to_string(num_frames) + "\nFrame Time: ";
   AppendNumber(&out, motion.frame_time);
   out += '\n';
-  for (const std::vector<double>& frame : motion.frames) {
-    MONOCAP_CHECK(static_cast<int>(frame.size()) == channel_offset, "a frame has ", frame.size(),
-                  " values for ", channel_offset, " channels");
-    for (size_t k = 0; k < frame.size(); ++k) {
-      if (k) out += ' ';
-      AppendNumber(&out, frame[k]);
-    }
-    out += '\n';
+  return channel_offset;
+}
+
+// Appends one frame line.
+void AppendBvhFrame(const std::vector<double>& frame, int num_channels, std::string* out) {
+  MONOCAP_CHECK(static_cast<int>(frame.size()) == num_channels, "a frame has ", frame.size(),
+                " values for ", num_channels, " channels");
+  for (size_t k = 0; k < frame.size(); ++k) {
+    if (k) *out += ' ';
+    AppendNumber(out, frame[k]);
   }
+  *out += '\n';
+}
+
+// Our export's hierarchy (no frames) for `skeleton` at `fps`.
+BvhMotion LiftedBvhHierarchy(const Skeleton& skeleton, double fps);
+// The channel values of one lifted frame in that hierarchy.
+std::vector<double> LiftedBvhFrame(const LiftedFrame& lifted, int num_channels);
+
+}  // namespace
+
+std::string FormatBvh(const BvhMotion& motion) {
+  std::string out;
+  const int channels = FormatBvhHeader(motion, motion.frames.size(), &out);
+  for (const std::vector<double>& frame : motion.frames) AppendBvhFrame(frame, channels, &out);
   return out;
 }
 
 void WriteBvh(const std::filesystem::path& path, const BvhMotion& motion) {
-  WriteFileAtomically(path, FormatBvh(motion));
+  // The hierarchy is checked before the file is created.
+  std::string text;
+  const int channels = FormatBvhHeader(motion, motion.frames.size(), &text);
+  for (const std::vector<double>& frame : motion.frames)
+    MONOCAP_CHECK(static_cast<int>(frame.size()) == channels, "a frame has ", frame.size(),
+                  " values for ", channels, " channels");
+  WriteFileAtomically(path, [&](std::ostream& out) {
+    out << text;
+    for (const std::vector<double>& frame : motion.frames) {
+      text.clear();
+      AppendBvhFrame(frame, channels, &text);
+      out << text;
+    }
+  });
+}
+
+void WriteLiftedBvh(const std::filesystem::path& path, const std::vector<LiftedFrame>& frames,
+                    const Skeleton& skeleton, double fps) {
+  const BvhMotion hierarchy = LiftedBvhHierarchy(skeleton, fps);
+  std::string text;
+  const int channels = FormatBvhHeader(hierarchy, frames.size(), &text);
+  WriteFileAtomically(path, [&](std::ostream& out) {
+    out << text;
+    for (const LiftedFrame& lifted : frames) {
+      text.clear();
+      AppendBvhFrame(LiftedBvhFrame(lifted, channels), channels, &text);
+      out << text;
+    }
+  });
 }
 
 std::vector<Eigen::Vector3d> BvhJointPositions(const BvhMotion& motion, int frame) {
@@ -816,8 +865,9 @@ JointPositions MappedJointPositions(const BvhMotion& motion, const BvhSkeletonMa
   return out;
 }
 
-BvhMotion BvhFromLifted(const std::vector<LiftedFrame>& frames, const Skeleton& skeleton,
-                        double fps) {
+namespace {
+
+BvhMotion LiftedBvhHierarchy(const Skeleton& skeleton, double fps) {
   if (!(std::isfinite(fps) && fps > 0)) {
     ThrowInputError("BVH export: frames per second must be a positive number, got ", fps);
   }
@@ -850,29 +900,42 @@ BvhMotion BvhFromLifted(const std::vector<LiftedFrame>& frames, const Skeleton& 
     channel_offset += static_cast<int>(joint.channels.size());
     motion.joints.push_back(std::move(joint));
   }
+  return motion;
+}
+
+std::vector<double> LiftedBvhFrame(const LiftedFrame& lifted, int num_channels) {
+  const std::vector<ExportJoint>& hierarchy = ExportHierarchy();
   const Eigen::Matrix3d base_from_camera = CameraFromBase().transpose();
-  for (const LiftedFrame& lifted : frames) {
-    std::vector<double> values;
-    values.reserve(static_cast<size_t>(channel_offset));
-    for (const ExportJoint& e : hierarchy) {
-      if (e.parent < 0) {
-        const JointEstimate& pelvis = lifted.joints[kPelvis];
-        const Eigen::Vector3d p = pelvis.valid ? Eigen::Vector3d(base_from_camera * pelvis.camera)
-                                               : Eigen::Vector3d::Zero();
-        values.insert(values.end(), {p.x(), p.y(), p.z()});
-      }
-      EulerZYX a;
-      if (e.rotation_segment >= 0) {
-        const int seg = e.rotation_segment;
-        if (lifted.joints[ChildJoint(seg)].valid &&
-            lifted.joints[ParentJointOfSegment(seg)].valid) {
-          a = lifted.angles[seg];
-        }
-      }
-      values.insert(values.end(), {a.alpha * kRadToDeg, a.beta * kRadToDeg, a.gamma * kRadToDeg});
+  std::vector<double> values;
+  values.reserve(static_cast<size_t>(num_channels));
+  for (const ExportJoint& e : hierarchy) {
+    if (e.parent < 0) {
+      const JointEstimate& pelvis = lifted.joints[kPelvis];
+      const Eigen::Vector3d p = pelvis.valid ? Eigen::Vector3d(base_from_camera * pelvis.camera)
+                                             : Eigen::Vector3d::Zero();
+      values.insert(values.end(), {p.x(), p.y(), p.z()});
     }
-    motion.frames.push_back(std::move(values));
+    EulerZYX a;
+    if (e.rotation_segment >= 0) {
+      const int seg = e.rotation_segment;
+      if (lifted.joints[ChildJoint(seg)].valid &&
+          lifted.joints[ParentJointOfSegment(seg)].valid) {
+        a = lifted.angles[seg];
+      }
+    }
+    values.insert(values.end(), {a.alpha * kRadToDeg, a.beta * kRadToDeg, a.gamma * kRadToDeg});
   }
+  return values;
+}
+
+}  // namespace
+
+BvhMotion BvhFromLifted(const std::vector<LiftedFrame>& frames, const Skeleton& skeleton,
+                        double fps) {
+  BvhMotion motion = LiftedBvhHierarchy(skeleton, fps);
+  const int channels = motion.NumChannels();
+  motion.frames.reserve(frames.size());
+  for (const LiftedFrame& lifted : frames) motion.frames.push_back(LiftedBvhFrame(lifted, channels));
   return motion;
 }
 

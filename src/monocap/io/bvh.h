@@ -79,6 +79,10 @@ JointPositions MappedJointPositions(const BvhMotion& motion, const BvhSkeletonMa
 // position from the pelvis, rotations from the lifted angles).
 BvhMotion BvhFromLifted(const std::vector<LiftedFrame>& frames, const Skeleton& skeleton,
                         double fps);
+// WriteBvh(path, BvhFromLifted(frames, skeleton, fps)), the same bytes,
+// each frame's line made and written in turn (atomic; nothing whole in memory).
+void WriteLiftedBvh(const std::filesystem::path& path, const std::vector<LiftedFrame>& frames,
+                    const Skeleton& skeleton, double fps);
 // Camera-axis joint positions of our exported BVH's frame (undoing the axis
 // change), by our joint names.
 JointPositions LiftedPositionsFromBvh(const BvhMotion& motion, int frame);

@@ -13,6 +13,7 @@
 #include <Eigen/Geometry>
 #include <gtest/gtest.h>
 
+#include "monocap/io/atomic_file.h"
 #include "monocap/util/error.h"
 #include "test_support.h"
 
@@ -174,6 +175,30 @@ std::vector<LiftedFrame> RandomLiftedMotion(std::mt19937& rng, const Skeleton& s
     frames.push_back(f);
   }
   return frames;
+}
+
+// The streaming writers give FormatBvh's bytes: WriteBvh of any motion,
+// WriteLiftedBvh of lifted frames (with a joint missing in one frame).
+TEST(Bvh, StreamedFilesAreFormatBvhBytes) {
+  const std::filesystem::path dir = testing::MakeTempDir("monocap-bvh-stream");
+  std::mt19937 rng(11);
+  const Skeleton skeleton = Skeleton().WithHeightMetres(1.7);
+  std::vector<LiftedFrame> frames = RandomLiftedMotion(rng, skeleton, 30);
+  frames[4].joints[kLeftElbow].valid = false;
+  frames[5].joints[kPelvis].valid = false;
+  for (const auto& motion_frames : {frames, std::vector<LiftedFrame>{}}) {
+    const BvhMotion motion = BvhFromLifted(motion_frames, skeleton, 24.0);
+    WriteBvh(dir / "a.bvh", motion);
+    EXPECT_EQ(ReadTextFile(dir / "a.bvh"), FormatBvh(motion));
+    WriteLiftedBvh(dir / "b.bvh", motion_frames, skeleton, 24.0);
+    EXPECT_EQ(ReadTextFile(dir / "b.bvh"), FormatBvh(motion));
+  }
+  const BvhMotion odd = ParseBvh(kOddBvh, "odd.bvh");
+  WriteBvh(dir / "odd.bvh", odd);
+  EXPECT_EQ(ReadTextFile(dir / "odd.bvh"), FormatBvh(odd));
+  EXPECT_THROW(WriteLiftedBvh(dir / "c.bvh", frames, skeleton, 0.0), InputError);
+  EXPECT_FALSE(std::filesystem::exists(dir / "c.bvh"));
+  std::filesystem::remove_all(dir);
 }
 
 TEST(Bvh, ExportRoundTripMatchesForwardKinematics) {

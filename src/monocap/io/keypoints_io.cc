@@ -4,6 +4,7 @@
 #include <charconv>
 #include <climits>
 #include <cmath>
+#include <exception>
 #include <map>
 #include <optional>
 #include <string_view>
@@ -35,6 +36,16 @@ using internal::StrCat;
 // JSON parsing that remembers where it is: a SAX handler forwarding to
 // nlohmann's DOM builder while keeping the path of the value being parsed.
 
+// Receives each element of the top-level "frames" array as soon as it is
+// parsed (the element is the last one of `frames`), and may take it out of
+// the document; it sees the top-level keys as they come.
+class FrameSink {
+ public:
+  virtual ~FrameSink() = default;
+  virtual void TopLevelKey(const std::string& key) = 0;
+  virtual void FrameParsed(const json& root, json& frames, size_t position) = 0;
+};
+
 class PathTrackingSax {
  public:
   using number_integer_t = json::number_integer_t;
@@ -43,19 +54,22 @@ class PathTrackingSax {
   using string_t = json::string_t;
   using binary_t = json::binary_t;
 
-  explicit PathTrackingSax(json& root) : dom_(root, /*allow_exceptions=*/true) {}
+  explicit PathTrackingSax(json& root, FrameSink* sink = nullptr)
+      : root_(root), dom_(root, /*allow_exceptions=*/true), sink_(sink) {}
 
-  bool null() { return Value() && dom_.null(); }
-  bool boolean(bool value) { return Value() && dom_.boolean(value); }
-  bool number_integer(number_integer_t value) { return Value() && dom_.number_integer(value); }
+  bool null() { return Value() && dom_.null() && Done(); }
+  bool boolean(bool value) { return Value() && dom_.boolean(value) && Done(); }
+  bool number_integer(number_integer_t value) {
+    return Value() && dom_.number_integer(value) && Done();
+  }
   bool number_unsigned(number_unsigned_t value) {
-    return Value() && dom_.number_unsigned(value);
+    return Value() && dom_.number_unsigned(value) && Done();
   }
   bool number_float(number_float_t value, const string_t& text) {
-    return Value() && dom_.number_float(value, text);
+    return Value() && dom_.number_float(value, text) && Done();
   }
-  bool string(string_t& value) { return Value() && dom_.string(value); }
-  bool binary(binary_t& value) { return Value() && dom_.binary(value); }
+  bool string(string_t& value) { return Value() && dom_.string(value) && Done(); }
+  bool binary(binary_t& value) { return Value() && dom_.binary(value) && Done(); }
   bool start_object(std::size_t size) {
     Value();
     stack_.push_back({false, -1, {}});
@@ -63,11 +77,12 @@ class PathTrackingSax {
   }
   bool key(string_t& key) {
     stack_.back().key = key;
+    if (sink_ != nullptr && stack_.size() == 1) sink_->TopLevelKey(key);
     return dom_.key(key);
   }
   bool end_object() {
     stack_.pop_back();
-    return dom_.end_object();
+    return dom_.end_object() && Done();
   }
   bool start_array(std::size_t size) {
     Value();
@@ -76,7 +91,7 @@ class PathTrackingSax {
   }
   bool end_array() {
     stack_.pop_back();
-    return dom_.end_array();
+    return dom_.end_array() && Done();
   }
   template <class Exception>
   bool parse_error(std::size_t position, const std::string& /*token*/,
@@ -112,6 +127,18 @@ class PathTrackingSax {
     return true;
   }
 
+  // After a value is complete: hands an element of the top-level "frames"
+  // array to the sink.
+  bool Done() {
+    if (sink_ != nullptr && stack_.size() == 2 && !stack_[0].is_array &&
+        stack_[0].key == "frames" && stack_[1].is_array && root_.is_object()) {
+      const auto frames = root_.find("frames");
+      if (frames != root_.end() && frames->is_array() && !frames->empty())
+        sink_->FrameParsed(root_, *frames, static_cast<size_t>(stack_[1].index));
+    }
+    return true;
+  }
+
   // The path of the value being parsed when the error happened: in the
   // innermost array, the element after the last one started.
   std::string Path() const {
@@ -128,7 +155,9 @@ class PathTrackingSax {
     return path.empty() ? "the top level" : path;
   }
 
+  json& root_;
   nlohmann::detail::json_sax_dom_parser<json> dom_;
+  FrameSink* sink_;
   std::vector<Level> stack_;
   bool failed_ = false;
   std::size_t error_position_ = 0;
@@ -644,19 +673,160 @@ KeypointSequence ReadOpenPoseFolder(const fs::path& folder, const KeypointReadOp
   return sequence;
 }
 
-// Which format a parsed file is in (kAuto).
-KeypointFormat DetectFormat(const json& root, const std::string& source) {
+// Which format a parsed file is in (kAuto); kAuto when it cannot tell.
+KeypointFormat DetectFormatOrNothing(const json& root) {
   if (root.is_array()) return KeypointFormat::kCoco;
   if (root.is_object()) {
     if (root.contains("annotations") || root.contains("images")) return KeypointFormat::kCoco;
     if (root.contains("frames") || root.contains("image_size")) return KeypointFormat::kMonocap;
     if (root.contains("people")) return KeypointFormat::kOpenPose;
   }
+  return KeypointFormat::kAuto;
+}
+
+KeypointFormat DetectFormat(const json& root, const std::string& source) {
+  if (const KeypointFormat format = DetectFormatOrNothing(root); format != KeypointFormat::kAuto)
+    return format;
   Fail(source, "",
        "cannot tell the keypoint format: expected a monocap object with \"image_size\" and "
        "\"frames\", a COCO object with \"annotations\" or array of results, or an OpenPose "
        "object with \"people\"; got ",
        Describe(root));
+}
+
+// One element of a monocap keypoint file's "frames" (position i), checked
+// against the width x height image.
+KeypointFrame KeypointFrameFromJson(const json& f, size_t i, const std::string& source,
+                                    const KeypointReadOptions& options, int width, int height) {
+  const std::string place = StrCat("frames[", i, "]");
+  if (!f.is_object())
+    Fail(source, place, "expected a frame object {\"index\": n, \"joints\": {...}}, got ",
+         Describe(f));
+  KeypointFrame frame;
+  frame.index = static_cast<int>(i);
+  if (const auto index = f.find("index"); index != f.end()) {
+    const auto value = AsInteger(*index);
+    if (!value || *value < 0 || *value > INT_MAX)
+      Fail(source, place + ".index", "expected a non-negative integer frame number, got ",
+           Describe(*index));
+    frame.index = static_cast<int>(*value);
+  }
+  const auto joints = f.find("joints");
+  if (joints == f.end())
+    Fail(source, place + ".joints",
+         "missing; expected an object mapping joint names to [x, y] or [x, y, confidence]");
+  if (!joints->is_object())
+    Fail(source, place + ".joints",
+         "expected an object mapping joint names to [x, y] or [x, y, confidence], got ",
+         Describe(*joints));
+  for (const auto& [name, value] : joints->items()) {
+    const std::string joint_place = place + ".joints." + name;
+    const int joint = JointFromName(name);
+    if (joint < 0)
+      Fail(source, joint_place, "unknown joint name \"", name, "\"; valid names: ",
+           ValidJointNames());
+    if (value.is_null()) continue;
+    const bool shape_ok = value.is_array() && (value.size() == 2 || value.size() == 3) &&
+                          std::all_of(value.begin(), value.end(), IsFiniteNumber);
+    if (!shape_ok)
+      Fail(source, joint_place,
+           "expected [x, y] or [x, y, confidence] of finite numbers, got ", Describe(value));
+    Keypoint point{Eigen::Vector2d(value[0].get<double>(), value[1].get<double>()),
+                   value.size() == 3 ? value[2].get<double>() : 1.0};
+    if (point.confidence < options.min_confidence) continue;
+    CheckInsideImage(point, width, height, options.outside_tolerance_px,
+                     source, joint_place, frame.index, name);
+    frame.joints[joint] = point;
+  }
+  return frame;
+}
+
+// Frames converted while the file is parsed, each dropped from the document
+// once converted, so that a long sequence is never held as a JSON tree.
+// Conversion needs the image size: it starts only when "image_size" comes
+// before "frames" (as KeypointsToJson writes it) and is valid; otherwise the
+// frames stay in the document and are converted afterwards as before. A
+// repeated top-level "frames" or "image_size" (the last one counts) makes
+// the result unusable (`usable()` false): the caller parses again without
+// a sink.
+class StreamedFrames : public FrameSink {
+ public:
+  StreamedFrames(const std::string& source, const KeypointReadOptions& options)
+      : source_(source), options_(options) {}
+
+  void TopLevelKey(const std::string& key) override {
+    if (key == "frames" && seen_frames_++ > 0) repeated_ = true;
+    if (key == "image_size" && seen_image_size_++ > 0) repeated_ = true;
+  }
+
+  void FrameParsed(const json& root, json& frames_json, size_t position) override {
+    if (state_ == State::kUndecided) state_ = Decide(root);
+    if (state_ != State::kStreaming || repeated_) return;
+    json element = std::move(frames_json.back());
+    frames_json.get_ref<json::array_t&>().pop_back();
+    if (error) return;  // the first error is the one reported
+    try {
+      frames.push_back(
+          KeypointFrameFromJson(element, position, source_, options_, width_, height_));
+      places.push_back(StrCat("frames[", position, "].index"));
+    } catch (...) {  // reported after the parse, as if converted then
+      error = std::current_exception();
+    }
+  }
+
+  // Whether the frames were taken out of the document.
+  bool streaming() const { return state_ == State::kStreaming; }
+  bool usable() const { return !repeated_; }
+
+  std::vector<KeypointFrame> frames;
+  std::vector<std::string> places;
+  std::exception_ptr error;
+
+ private:
+  enum class State { kUndecided, kStreaming, kKeeping };
+
+  State Decide(const json& root) {
+    if (!root.is_object()) return State::kKeeping;
+    const auto image_size = root.find("image_size");
+    if (image_size == root.end()) return State::kKeeping;
+    try {
+      ParseImageSize(*image_size, source_, "image_size", &width_, &height_);
+    } catch (const InputError&) {
+      return State::kKeeping;  // reported by KeypointsFromJson
+    }
+    return State::kStreaming;
+  }
+
+  const std::string& source_;
+  const KeypointReadOptions& options_;
+  State state_ = State::kUndecided;
+  int seen_frames_ = 0, seen_image_size_ = 0;
+  bool repeated_ = false;
+  int width_ = 0, height_ = 0;
+};
+
+// ParseJsonText, handing the frames of a monocap keypoint file to `sink` (may be null).
+json ParseJsonTextWith(const std::string& text, const std::string& source, FrameSink* sink) {
+  json root;
+  PathTrackingSax sax(root, sink);
+  const bool ok = json::sax_parse(text, &sax);
+  if (ok && !sax.failed()) return root;
+  const size_t byte = sax.error_position();
+  // Line and column of the byte (1-based), counting the bytes read so far.
+  size_t line = 1, column = 1;
+  for (size_t i = 0; i + 1 < byte && i < text.size(); ++i) {
+    if (text[i] == '\n') {
+      ++line;
+      column = 1;
+    } else {
+      ++column;
+    }
+  }
+  if (sax.error_id() == 406)  // number overflow: not a finite double
+    Fail(source, sax.error_path(), "expected a finite number, got a number too large for a "
+         "double (byte ", byte, ", line ", line, ", column ", column, "): ", sax.error_text());
+  ThrowInputError(source, ": malformed JSON at byte ", byte, " (line ", line, ", column ", column,
+                  "), near ", sax.error_path(), ": ", sax.error_text());
 }
 
 }  // namespace
@@ -698,32 +868,18 @@ std::string KeypointReadOptions::Check() const {
 }
 
 json ParseJsonText(const std::string& text, const std::string& source) {
-  json root;
-  PathTrackingSax sax(root);
-  const bool ok = json::sax_parse(text, &sax);
-  if (ok && !sax.failed()) return root;
-  const size_t byte = sax.error_position();
-  // Line and column of the byte (1-based), counting the bytes read so far.
-  size_t line = 1, column = 1;
-  for (size_t i = 0; i + 1 < byte && i < text.size(); ++i) {
-    if (text[i] == '\n') {
-      ++line;
-      column = 1;
-    } else {
-      ++column;
-    }
-  }
-  if (sax.error_id() == 406)  // number overflow: not a finite double
-    Fail(source, sax.error_path(), "expected a finite number, got a number too large for a "
-         "double (byte ", byte, ", line ", line, ", column ", column, "): ", sax.error_text());
-  ThrowInputError(source, ": malformed JSON at byte ", byte, " (line ", line, ", column ", column,
-                  "), near ", sax.error_path(), ": ", sax.error_text());
+  return ParseJsonTextWith(text, source, nullptr);
 }
 
 json ReadJsonFile(const fs::path& path) { return ParseJsonText(ReadTextFile(path), path.string()); }
 
-KeypointSequence KeypointsFromJson(const json& root, const std::string& source,
-                                   const KeypointReadOptions& options) {
+namespace {
+
+// KeypointsFromJson; `streamed` (may be null) holds the frames converted
+// while parsing, taken out of `root`.
+KeypointSequence KeypointsFromJsonImpl(const json& root, const std::string& source,
+                                       const KeypointReadOptions& options,
+                                       StreamedFrames* streamed) {
   if (!root.is_object())
     Fail(source, "",
          "expected a JSON object {\"image_size\": [W, H], \"fps\": F, \"frames\": [...]}, got ",
@@ -747,53 +903,28 @@ KeypointSequence KeypointsFromJson(const json& root, const std::string& source,
     Fail(source, "frames", "expected an array of frames, got ", Describe(*frames));
 
   std::vector<std::string> places;
+  if (streamed != nullptr) {
+    // The frames were converted while the file was parsed (ReadKeypoints);
+    // the first error among them comes now, after the checks above, as it
+    // would have had they been converted here.
+    if (streamed->error) std::rethrow_exception(streamed->error);
+    sequence.frames = std::move(streamed->frames);
+    places = std::move(streamed->places);
+  }
   for (size_t i = 0; i < frames->size(); ++i) {
-    const json& f = (*frames)[i];
-    const std::string place = StrCat("frames[", i, "]");
-    if (!f.is_object())
-      Fail(source, place, "expected a frame object {\"index\": n, \"joints\": {...}}, got ",
-           Describe(f));
-    KeypointFrame frame;
-    frame.index = static_cast<int>(i);
-    if (const auto index = f.find("index"); index != f.end()) {
-      const auto value = AsInteger(*index);
-      if (!value || *value < 0 || *value > INT_MAX)
-        Fail(source, place + ".index", "expected a non-negative integer frame number, got ",
-             Describe(*index));
-      frame.index = static_cast<int>(*value);
-    }
-    const auto joints = f.find("joints");
-    if (joints == f.end())
-      Fail(source, place + ".joints",
-           "missing; expected an object mapping joint names to [x, y] or [x, y, confidence]");
-    if (!joints->is_object())
-      Fail(source, place + ".joints",
-           "expected an object mapping joint names to [x, y] or [x, y, confidence], got ",
-           Describe(*joints));
-    for (const auto& [name, value] : joints->items()) {
-      const std::string joint_place = place + ".joints." + name;
-      const int joint = JointFromName(name);
-      if (joint < 0)
-        Fail(source, joint_place, "unknown joint name \"", name, "\"; valid names: ",
-             ValidJointNames());
-      if (value.is_null()) continue;
-      const bool shape_ok = value.is_array() && (value.size() == 2 || value.size() == 3) &&
-                            std::all_of(value.begin(), value.end(), IsFiniteNumber);
-      if (!shape_ok)
-        Fail(source, joint_place,
-             "expected [x, y] or [x, y, confidence] of finite numbers, got ", Describe(value));
-      Keypoint point{Eigen::Vector2d(value[0].get<double>(), value[1].get<double>()),
-                     value.size() == 3 ? value[2].get<double>() : 1.0};
-      if (point.confidence < options.min_confidence) continue;
-      CheckInsideImage(point, sequence.width, sequence.height, options.outside_tolerance_px,
-                       source, joint_place, frame.index, name);
-      frame.joints[joint] = point;
-    }
-    sequence.frames.push_back(std::move(frame));
-    places.push_back(place + ".index");
+    sequence.frames.push_back(KeypointFrameFromJson((*frames)[i], i, source, options,
+                                                    sequence.width, sequence.height));
+    places.push_back(StrCat("frames[", i, "].index"));
   }
   SortFrames(&sequence.frames, &places, source);
   return sequence;
+}
+
+}  // namespace
+
+KeypointSequence KeypointsFromJson(const json& root, const std::string& source,
+                                   const KeypointReadOptions& options) {
+  return KeypointsFromJsonImpl(root, source, options, nullptr);
 }
 
 KeypointSequence CocoKeypointsFromJson(const json& root, const std::string& source,
@@ -875,7 +1006,29 @@ KeypointSequence ReadKeypoints(const fs::path& path, const KeypointReadOptions& 
            KeypointFormatName(options.format), "\"");
     return ReadOpenPoseFolder(path, options);
   }
-  const json root = ReadJsonFile(path);
+  // Our own format's frames are converted while the file is parsed
+  // (StreamedFrames); any other format, or a file the conversion cannot
+  // follow, is parsed whole.
+  json root;
+  std::optional<StreamedFrames> streamed;
+  {
+    const std::string text = ReadTextFile(path);
+    if (options.format == KeypointFormat::kAuto || options.format == KeypointFormat::kMonocap) {
+      streamed.emplace(source, options);
+      root = ParseJsonTextWith(text, source, &*streamed);
+      const bool ours = options.format == KeypointFormat::kMonocap ||
+                        DetectFormatOrNothing(root) == KeypointFormat::kMonocap;
+      if (streamed->streaming() && (!streamed->usable() || !ours)) {
+        streamed.reset();
+        root = json();
+        root = ParseJsonText(text, source);
+      } else if (!streamed->streaming()) {
+        streamed.reset();
+      }
+    } else {
+      root = ParseJsonText(text, source);
+    }
+  }
   const KeypointFormat format =
       options.format == KeypointFormat::kAuto ? DetectFormat(root, source) : options.format;
   switch (format) {
@@ -901,7 +1054,7 @@ KeypointSequence ReadKeypoints(const fs::path& path, const KeypointReadOptions& 
     case KeypointFormat::kAuto:
       break;
   }
-  return KeypointsFromJson(root, source, options);
+  return KeypointsFromJsonImpl(root, source, options, streamed ? &*streamed : nullptr);
 }
 
 json KeypointsToJson(const KeypointSequence& sequence) {

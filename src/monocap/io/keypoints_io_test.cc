@@ -12,6 +12,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "monocap/io/atomic_file.h"
 #include "monocap/util/error.h"
 #include "test_support.h"
 
@@ -317,6 +318,106 @@ TEST_F(KeypointsIoTest, ErrorUnknownContentAsksForFormat) {
   const fs::path path = File("other.json", R"({"hello": 1})");
   EXPECT_THAT(ErrorOf([&] { ReadKeypoints(path); }),
               AllOf(HasSubstr("other.json"), HasSubstr("cannot tell the keypoint format")));
+}
+
+// ReadKeypoints converts our format's frames while it parses the file (so
+// that a long sequence is never a JSON tree); it must accept and reject
+// exactly what parsing whole and KeypointsFromJson (or, detected, the COCO
+// reader) do, with the same messages.
+std::string ReadWholeThenConvert(const std::string& text, const std::string& source,
+                                 const KeypointReadOptions& options, KeypointSequence* out) {
+  return ErrorOf([&] {
+    const json root = ParseJsonText(text, source);
+    const bool coco = root.is_array() || root.contains("annotations") || root.contains("images");
+    *out = coco ? CocoKeypointsFromJson(root, source, options)
+                : KeypointsFromJson(root, source, options);
+  });
+}
+
+void ExpectSameSequences(const KeypointSequence& a, const KeypointSequence& b) {
+  EXPECT_EQ(a.width, b.width);
+  EXPECT_EQ(a.height, b.height);
+  EXPECT_EQ(a.fps, b.fps);
+  EXPECT_EQ(a.source, b.source);
+  ASSERT_EQ(a.frames.size(), b.frames.size());
+  for (size_t i = 0; i < a.frames.size(); ++i) {
+    EXPECT_EQ(a.frames[i].index, b.frames[i].index);
+    for (int j = 0; j < kNumJoints; ++j) {
+      ASSERT_EQ(a.frames[i].joints[j].has_value(), b.frames[i].joints[j].has_value());
+      if (!a.frames[i].joints[j]) continue;
+      EXPECT_EQ(a.frames[i].joints[j]->px, b.frames[i].joints[j]->px);
+      EXPECT_EQ(a.frames[i].joints[j]->confidence, b.frames[i].joints[j]->confidence);
+    }
+  }
+}
+
+TEST_F(KeypointsIoTest, StreamedReadingMatchesParsingWhole) {
+  const std::string frame0 = R"({"index": 3, "joints": {"pelvis": [10, 20], "head": [11, 5, 0.9]}})";
+  const std::string frame1 = R"({"joints": {"pelvis": [12, 21, 0.01], "neck_base": null}})";
+  const std::string outside = R"({"index": 7, "joints": {"head": [700, 5]}})";
+  const std::string unknown = R"({"index": 8, "joints": {"elbow": [1, 5]}})";
+  const std::string cases[] = {
+      // Valid: image_size before the frames (streamed), after them, none.
+      R"({"image_size": [640, 480], "fps": 25, "frames": [)" + frame0 + "," + frame1 + "]}",
+      R"({"fps": 25, "frames": [)" + frame0 + "," + frame1 + R"(], "image_size": [640, 480]})",
+      R"({"image_size": [640, 480], "frames": []})",
+      R"({"frames": [)" + frame0 + "]}",
+      // The first bad frame is the one named.
+      R"({"image_size": [640, 480], "frames": [)" + frame0 + "," + outside + "," + unknown + "]}",
+      R"({"image_size": [640, 480], "frames": [)" + frame0 + "," + unknown + "," + outside + "]}",
+      R"({"image_size": [640, 480], "frames": [)" + frame0 + R"(, 5, [1]]})",
+      // A bad frame and malformed JSON later: the malformed JSON is named.
+      R"({"image_size": [640, 480], "frames": [)" + outside + "," + frame0 + "] x",
+      R"({"image_size": [640, 480], "frames": [)" + outside + "," + frame0 + ", {\"index\": ]}",
+      // A bad frame and a bad fps after the frames: the fps is named first.
+      R"({"image_size": [640, 480], "frames": [)" + unknown + R"(], "fps": -1})",
+      // Bad or repeated image_size, repeated frames key, repeated index.
+      R"({"image_size": [640, -480], "frames": [)" + frame0 + "]}",
+      R"({"image_size": [640, 480], "frames": [)" + outside + R"(], "image_size": [800, 600]})",
+      R"({"image_size": [640, 480], "frames": [)" + outside + R"(], "frames": [)" + frame0 + "]}",
+      R"({"image_size": [640, 480], "frames": [)" + frame0 + "," + frame0 + "]}",
+      R"({"image_size": [640, 480], "frames": )" + frame0 + "}",
+      // Not our format after all: COCO with a "frames" key.
+      R"({"image_size": [640, 480], "frames": [)" + unknown + R"(], "images": [], "annotations": []})",
+  };
+  int n = 0;
+  for (const std::string& text : cases) {
+    SCOPED_TRACE(text);
+    const fs::path path = File("case" + std::to_string(n++) + ".json", text);
+    KeypointSequence whole, streamed;
+    const std::string whole_error = ReadWholeThenConvert(text, path.string(), {}, &whole);
+    const std::string streamed_error = ErrorOf([&] { streamed = ReadKeypoints(path); });
+    EXPECT_EQ(streamed_error, whole_error);
+    if (whole_error == "<no exception>") ExpectSameSequences(streamed, whole);
+  }
+}
+
+TEST_F(KeypointsIoTest, StreamedReadingOfAWrittenSequence) {
+  KeypointSequence sequence;
+  sequence.width = 640;
+  sequence.height = 480;
+  sequence.fps = 50;
+  for (int i = 0; i < 300; ++i) {
+    KeypointFrame frame;
+    frame.index = 299 - i;
+    for (int j = 0; j < kNumJoints; ++j)
+      if ((i + j) % 5 != 0)
+        frame.joints[j] = Keypoint{Eigen::Vector2d(i + 0.25 * j, 479.5 - j), 0.5 + j / 40.0};
+    sequence.frames.push_back(frame);
+  }
+  const fs::path path = dir_ / "long.json";
+  WriteKeypointsJson(path, sequence);
+  KeypointReadOptions options;
+  options.min_confidence = 0.6;
+  KeypointSequence whole;
+  ASSERT_EQ(ReadWholeThenConvert(ReadTextFile(path), path.string(), options, &whole),
+            "<no exception>");
+  const KeypointSequence streamed = ReadKeypoints(path, options);
+  ExpectSameSequences(streamed, whole);
+  ASSERT_EQ(streamed.frames.size(), 300u);
+  EXPECT_EQ(streamed.frames.front().index, 0);
+  options.format = KeypointFormat::kMonocap;
+  ExpectSameSequences(ReadKeypoints(path, options), whole);
 }
 
 TEST(KeypointFormatTest, Names) {

@@ -8,7 +8,7 @@ MotionOutputFiles WriteMotionOutputs(const std::filesystem::path& folder, const 
                                      const PosesMetadata& metadata) {
   MotionOutputFiles files{folder / "poses.json", folder / "poses.csv", folder / "motion.bvh"};
   WritePosesCsv(files.poses_csv, result);
-  WriteBvh(files.motion_bvh, BvhFromLifted(result.frames, metadata.skeleton, metadata.fps));
+  WriteLiftedBvh(files.motion_bvh, result.frames, metadata.skeleton, metadata.fps);
   WritePosesJson(files.poses_json, result, metadata);
   return files;
 }

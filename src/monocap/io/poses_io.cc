@@ -8,6 +8,7 @@
 #include <map>
 #include <numbers>
 #include <optional>
+#include <ostream>
 #include <string>
 
 #include "monocap/io/atomic_file.h"
@@ -178,7 +179,10 @@ LiftedFrame ParseFrame(const json& value, const std::string& source, const std::
 
 }  // namespace
 
-json PosesToJson(const LiftResult& result, const PosesMetadata& metadata) {
+namespace {
+
+// metadata of poses.json (docs/formats.md), extra merged in last.
+json MetadataJson(const LiftResult& result, const PosesMetadata& metadata) {
   const Camera& camera = metadata.camera;
   json meta = {
       {"format", "monocap-poses"},
@@ -204,74 +208,97 @@ json PosesToJson(const LiftResult& result, const PosesMetadata& metadata) {
         {"root_scale_first", Number(result.summary.root_scale_first)}}},
   };
   if (metadata.extra.is_object()) meta.update(metadata.extra, /*merge_objects=*/true);
+  return meta;
+}
 
-  json frames = json::array();
-  for (const LiftedFrame& frame : result.frames) {
-    json joints = json::object();
-    for (int j = 0; j < kNumJoints; ++j) {
-      const JointEstimate& e = frame.joints[j];
-      json joint;
-      joint["valid"] = e.valid;
-      joint["rule"] = e.rule;
-      if (e.valid) {
-        joint["image"] = {Number(e.image.x()), Number(e.image.y())};
-        joint["camera"] = {Number(e.camera.x()), Number(e.camera.y()), Number(e.camera.z())};
-        joint["scale"] = Number(e.scale);
-        joint["dz"] = Number(e.dz);
-        joint["sign"] = e.sign;
-        joint["margin"] = Number(e.margin);
-        joint["clamped"] = e.clamped;
-        joint["confidence"] = Number(e.confidence);
-      } else {
-        joint["image"] = nullptr;
-        joint["camera"] = nullptr;
-        joint["scale"] = nullptr;
-        joint["dz"] = nullptr;
-        joint["sign"] = 0;
-        joint["margin"] = nullptr;
-        joint["clamped"] = false;
-        joint["confidence"] = nullptr;
-      }
-      joints[std::string(JointName(j))] = std::move(joint);
+// One element of poses.json's "frames".
+json FrameJson(const LiftedFrame& frame) {
+  json joints = json::object();
+  for (int j = 0; j < kNumJoints; ++j) {
+    const JointEstimate& e = frame.joints[j];
+    json joint;
+    joint["valid"] = e.valid;
+    joint["rule"] = e.rule;
+    if (e.valid) {
+      joint["image"] = {Number(e.image.x()), Number(e.image.y())};
+      joint["camera"] = {Number(e.camera.x()), Number(e.camera.y()), Number(e.camera.z())};
+      joint["scale"] = Number(e.scale);
+      joint["dz"] = Number(e.dz);
+      joint["sign"] = e.sign;
+      joint["margin"] = Number(e.margin);
+      joint["clamped"] = e.clamped;
+      joint["confidence"] = Number(e.confidence);
+    } else {
+      joint["image"] = nullptr;
+      joint["camera"] = nullptr;
+      joint["scale"] = nullptr;
+      joint["dz"] = nullptr;
+      joint["sign"] = 0;
+      joint["margin"] = nullptr;
+      joint["clamped"] = false;
+      joint["confidence"] = nullptr;
     }
-    json segments = json::object();
-    for (int s = 0; s < kNumSegments; ++s) {
-      const EulerZYX& a = frame.angles[s];
-      json angles = nullptr;  // no angles when the segment's child joint is not placed
-      if (frame.joints[ChildJoint(s)].valid)
-        angles = {Number(a.alpha * kDegPerRad), Number(a.beta * kDegPerRad),
-                  Number(a.gamma * kDegPerRad)};
-      segments[std::string(SegmentName(s))] = {{"euler_zyx_deg", std::move(angles)}};
-    }
-    frames.push_back({{"index", frame.index},
-                      {"root_scale", Number(frame.root_scale)},
-                      {"joints", std::move(joints)},
-                      {"segments", std::move(segments)}});
+    joints[std::string(JointName(j))] = std::move(joint);
   }
-  return {{"metadata", std::move(meta)}, {"frames", std::move(frames)}};
+  json segments = json::object();
+  for (int s = 0; s < kNumSegments; ++s) {
+    const EulerZYX& a = frame.angles[s];
+    json angles = nullptr;  // no angles when the segment's child joint is not placed
+    if (frame.joints[ChildJoint(s)].valid)
+      angles = {Number(a.alpha * kDegPerRad), Number(a.beta * kDegPerRad),
+                Number(a.gamma * kDegPerRad)};
+    segments[std::string(SegmentName(s))] = {{"euler_zyx_deg", std::move(angles)}};
+  }
+  return {{"index", frame.index},
+          {"root_scale", Number(frame.root_scale)},
+          {"joints", std::move(joints)},
+          {"segments", std::move(segments)}};
+}
+
+// `value` as json::dump(indent_step, ' ', false, replace) would write it,
+// straight into `out` (no whole string), every line after the first
+// indented by `current_indent` more spaces.
+void DumpJson(std::ostream& out, const json& value, int indent_step, unsigned current_indent) {
+  nlohmann::detail::serializer<json> serializer(nlohmann::detail::output_adapter<char>(out), ' ',
+                                                json::error_handler_t::replace);
+  if (indent_step >= 0)
+    serializer.dump(value, /*pretty_print=*/true, /*ensure_ascii=*/false,
+                    static_cast<unsigned>(indent_step), current_indent);
+  else
+    serializer.dump(value, false, false, 0);
+}
+
+}  // namespace
+
+json PosesToJson(const LiftResult& result, const PosesMetadata& metadata) {
+  json frames = json::array();
+  for (const LiftedFrame& frame : result.frames) frames.push_back(FrameJson(frame));
+  return {{"metadata", MetadataJson(result, metadata)}, {"frames", std::move(frames)}};
 }
 
 void WritePosesJson(const std::filesystem::path& path, const LiftResult& result,
                     const PosesMetadata& metadata) {
-  const json root = PosesToJson(result, metadata);
-  // Metadata first and indented, then one frame per line.
-  std::string meta = root["metadata"].dump(2, ' ', false, json::error_handler_t::replace);
-  std::string indented;
-  for (char c : meta) {
-    indented += c;
-    if (c == '\n') indented += "  ";
-  }
-  std::string text = "{\n  \"metadata\": " + indented + ",\n  \"frames\": [";
-  const json& frames = root["frames"];
-  for (size_t i = 0; i < frames.size(); ++i) {
-    text += i == 0 ? "\n    " : ",\n    ";
-    text += frames[i].dump(-1, ' ', false, json::error_handler_t::replace);
-  }
-  text += frames.empty() ? "]\n}\n" : "\n  ]\n}\n";
-  WriteFileAtomically(path, text);
+  // Metadata first and indented, then one frame per line, each frame's JSON
+  // built, written and dropped in turn (the file is never whole in memory).
+  const json meta = MetadataJson(result, metadata);
+  WriteFileAtomically(path, [&](std::ostream& out) {
+    out << "{\n  \"metadata\": ";
+    DumpJson(out, meta, 2, 2);
+    out << ",\n  \"frames\": [";
+    bool first = true;
+    for (const LiftedFrame& frame : result.frames) {
+      out << (first ? "\n    " : ",\n    ");
+      first = false;
+      DumpJson(out, FrameJson(frame), -1, 0);
+    }
+    out << (result.frames.empty() ? "]\n}\n" : "\n  ]\n}\n");
+  });
 }
 
-std::string PosesToCsv(const LiftResult& result) {
+namespace {
+
+// The header row of poses.csv.
+std::string CsvHeader() {
   static constexpr const char* kJointFields[] = {"image_x", "image_y", "X",    "Y",      "Z",
                                                  "scale",   "dz",      "sign", "clamped"};
   static constexpr const char* kAngleFields[] = {"alpha_deg", "beta_deg", "gamma_deg"};
@@ -281,39 +308,58 @@ std::string PosesToCsv(const LiftResult& result) {
   for (int s = 0; s < kNumSegments; ++s)
     for (const char* field : kAngleFields) text += StrCat(",", SegmentName(s), ".", field);
   text += "\n";
-  for (const LiftedFrame& frame : result.frames) {
-    text += std::to_string(frame.index);
-    for (int j = 0; j < kNumJoints; ++j) {
-      const JointEstimate& e = frame.joints[j];
-      if (!e.valid) {
-        text += ",,,,,,,,,";  // nine empty cells
-        continue;
-      }
-      for (double v : {e.image.x(), e.image.y(), e.camera.x(), e.camera.y(), e.camera.z(),
-                       e.scale, e.dz}) {
-        text += ',';
-        text += CsvNumber(v);
-      }
-      text += StrCat(",", e.sign, ",", e.clamped ? 1 : 0);
+  return text;
+}
+
+// Appends one frame's row of poses.csv to `text`.
+void AppendCsvRow(const LiftedFrame& frame, std::string* text_out) {
+  std::string& text = *text_out;
+  text += std::to_string(frame.index);
+  for (int j = 0; j < kNumJoints; ++j) {
+    const JointEstimate& e = frame.joints[j];
+    if (!e.valid) {
+      text += ",,,,,,,,,";  // nine empty cells
+      continue;
     }
-    for (int s = 0; s < kNumSegments; ++s) {
-      if (!frame.joints[ChildJoint(s)].valid) {
-        text += ",,,";
-        continue;
-      }
-      const EulerZYX& a = frame.angles[s];
-      for (double v : {a.alpha, a.beta, a.gamma}) {
-        text += ',';
-        text += CsvNumber(v * kDegPerRad);
-      }
+    for (double v : {e.image.x(), e.image.y(), e.camera.x(), e.camera.y(), e.camera.z(),
+                     e.scale, e.dz}) {
+      text += ',';
+      text += CsvNumber(v);
     }
-    text += "\n";
+    text += StrCat(",", e.sign, ",", e.clamped ? 1 : 0);
   }
+  for (int s = 0; s < kNumSegments; ++s) {
+    if (!frame.joints[ChildJoint(s)].valid) {
+      text += ",,,";
+      continue;
+    }
+    const EulerZYX& a = frame.angles[s];
+    for (double v : {a.alpha, a.beta, a.gamma}) {
+      text += ',';
+      text += CsvNumber(v * kDegPerRad);
+    }
+  }
+  text += "\n";
+}
+
+}  // namespace
+
+std::string PosesToCsv(const LiftResult& result) {
+  std::string text = CsvHeader();
+  for (const LiftedFrame& frame : result.frames) AppendCsvRow(frame, &text);
   return text;
 }
 
 void WritePosesCsv(const std::filesystem::path& path, const LiftResult& result) {
-  WriteFileAtomically(path, PosesToCsv(result));
+  WriteFileAtomically(path, [&](std::ostream& out) {
+    out << CsvHeader();
+    std::string row;
+    for (const LiftedFrame& frame : result.frames) {
+      row.clear();
+      AppendCsvRow(frame, &row);
+      out << row;
+    }
+  });
 }
 
 PosesFile PosesFromJson(const json& root, const std::string& source) {

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <numbers>
 #include <random>
 #include <sstream>
@@ -175,6 +176,64 @@ TEST_F(PosesIoTest, JsonRoundTrip) {
   EXPECT_EQ(read.frames[1].joints[kRightKnee].camera, result.frames[1].joints[kRightKnee].camera);
   EXPECT_FALSE(read.frames[2].joints[kLeftElbow].valid);
   EXPECT_TRUE(read.frames[2].joints[kRightElbow].valid);
+}
+
+// poses.json as the writer made it before it streamed (the whole document
+// built by PosesToJson, then formatted): metadata indented, one frame per
+// line. The streamed file must be these bytes.
+std::string FormattedAsBefore(const json& root) {
+  const std::string meta = root["metadata"].dump(2, ' ', false, json::error_handler_t::replace);
+  std::string indented;
+  for (char c : meta) {
+    indented += c;
+    if (c == '\n') indented += "  ";
+  }
+  std::string text = "{\n  \"metadata\": " + indented + ",\n  \"frames\": [";
+  const json& frames = root["frames"];
+  for (size_t i = 0; i < frames.size(); ++i) {
+    text += i == 0 ? "\n    " : ",\n    ";
+    text += frames[i].dump(-1, ' ', false, json::error_handler_t::replace);
+  }
+  text += frames.empty() ? "]\n}\n" : "\n  ]\n}\n";
+  return text;
+}
+
+TEST_F(PosesIoTest, StreamedJsonIsTheWholeDocumentsBytes) {
+  LiftResult result = SyntheticResult();
+  // Non-finite values (written as null), invalid UTF-8 (replaced), nested
+  // and empty containers in extra.
+  result.frames[1].joints[kRightKnee].margin = std::numeric_limits<double>::infinity();
+  result.frames[3].root_scale = std::nan("");
+  result.frames[0].joints[kHead].rule = "bad \xff byte";
+  PosesMetadata metadata = TestMetadata();
+  metadata.source = "caf\xc3\xa9 \xfe.json";
+  metadata.extra["tracking"] = {{"poor", {{true, false}, {false, false}}},
+                                {"match_distance", {{0.25, 1e-7}, {3.0, -2.5}}},
+                                {"empty_array", json::array()},
+                                {"empty_object", json::object()},
+                                {"frame_index", {0, 1}}};
+  for (const LiftResult& r : {result, LiftResult{}, [&] {
+                                LiftResult one;
+                                one.frames = {result.frames[2]};
+                                return one;
+                              }()}) {
+    SCOPED_TRACE(::testing::Message() << r.frames.size() << " frames");
+    const fs::path path = dir_ / "poses.json";
+    WritePosesJson(path, r, metadata);
+    const std::string written = ReadTextFile(path);
+    const json document = PosesToJson(r, metadata);
+    EXPECT_EQ(written, FormattedAsBefore(document));
+    EXPECT_EQ(json::parse(written), json::parse(document.dump(-1, ' ', false,
+                                                              json::error_handler_t::replace)));
+  }
+}
+
+TEST_F(PosesIoTest, StreamedCsvIsTheWholeTextsBytes) {
+  for (const LiftResult& r : {SyntheticResult(), LiftResult{}}) {
+    const fs::path path = dir_ / "poses.csv";
+    WritePosesCsv(path, r);
+    EXPECT_EQ(ReadTextFile(path), PosesToCsv(r));
+  }
 }
 
 TEST_F(PosesIoTest, JsonShape) {
