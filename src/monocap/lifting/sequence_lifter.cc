@@ -29,6 +29,14 @@ constexpr std::array<int, 10> kRootSegments = {kLowerTorso, kUpperTorso,   kRigh
                                                kRightUpperArm, kLeftUpperArm, kRightLowerArm,
                                                kLeftLowerArm};
 
+// The knee's bend may leave the body's sagittal plane by this much (the
+// thigh's rotation at the hip); beyond, sideways bending is penalised with
+// this weight relative to bending forward. Tuned on the synthetic
+// evaluation (docs/lifting.md): a nearly strict hinge is best, since the
+// mirrored leg of a body seen at an angle bends sideways, not forward.
+constexpr double kKneeSideDeg = 10;
+constexpr double kKneeSideWeight = 0.3;
+
 double Cauchy(double x) { return std::log1p(x * x); }
 
 double Median(std::vector<double> v) {
@@ -59,13 +67,23 @@ double BendPenalty(const Eigen::Vector3d& a, const Eigen::Vector3d& b, double to
   return p * p;
 }
 
-// Knee: the shin may not point forward of the thigh's line.
+// Knee: a hinge bending backward. The shin may not point forward of the
+// thigh's line, nor bend far to the side of the body's back (the thigh's
+// rotation allows about `kKneeSideDeg`).
 double KneePenalty(const Eigen::Vector3d& thigh, const Eigen::Vector3d& shin,
                    const Eigen::Vector3d& front) {
   const Eigen::Vector3d u = thigh.normalized(), f = shin.normalized();
-  const Eigen::Vector3d perp = f - f.dot(u) * u;
-  const double forward = perp.dot(front);
-  return forward > 0 ? std::pow(forward / 0.15, 2) : 0.0;
+  const Eigen::Vector3d perp = f - f.dot(u) * u;  // the bend; |perp| = sin(flexion)
+  Eigen::Vector3d back = -front + front.dot(u) * u;
+  if (!(back.norm() > 1e-6)) return 0;
+  back.normalize();
+  const double along = perp.dot(back);
+  double p = along < 0 ? std::pow(along / 0.15, 2) : 0.0;
+  const double side = (perp - along * back).norm();
+  static const double kTanSide = std::tan(kKneeSideDeg * std::numbers::pi / 180);
+  const double excess = side - kTanSide * std::max(along, 0.0);
+  if (excess > 0) p += kKneeSideWeight * std::pow(excess / 0.15, 2);
+  return p;
 }
 
 // Elbow: when the upper arm hangs, the forearm may not bend backward.
@@ -676,10 +694,148 @@ nlohmann::json SequenceLiftOptions::ToJson() const {
           {"direction_smoothing_frames", direction_smoothing_frames}};
 }
 
+namespace {
+
+// Likelihood of a segment's bound ratio x = (L / |Δuv|) / s for a root scale
+// s: x = g (1 + noise), where g = 1 / cos(theta) >= 1 for the segment's angle
+// theta out of the image plane. With directions uniform on the sphere theta
+// has density cos(theta) on [0, pi/2), so
+//   p(x | sigma) = integral cos(theta) N(x - 1/cos(theta); 0, sigma) dtheta,
+// mixed with a small uniform outlier term. Tabulated over x and log sigma.
+class BoundLikelihood {
+ public:
+  static const BoundLikelihood& Get() {
+    static const BoundLikelihood table;
+    return table;
+  }
+  // log p(x | sigma), sigma relative (fraction of x).
+  double LogP(double x, double sigma) const {
+    const double ls = std::clamp(std::log(sigma), kLogSigmaMin, kLogSigmaMax);
+    const double fs = (ls - kLogSigmaMin) / kLogSigmaStep;
+    const double fx = std::clamp((x - kXMin) / kXStep, 0.0, kNx - 1.001);
+    const int is = std::min(static_cast<int>(fs), kNs - 2), ix = static_cast<int>(fx);
+    const double as = fs - is, ax = fx - ix;
+    auto at = [&](int i, int j) { return table_[static_cast<size_t>(j) * kNx + i]; };
+    return (1 - as) * ((1 - ax) * at(ix, is) + ax * at(ix + 1, is)) +
+           as * ((1 - ax) * at(ix, is + 1) + ax * at(ix + 1, is + 1));
+  }
+
+ private:
+  static constexpr double kXMin = 0.5, kXStep = 0.004;
+  static constexpr int kNx = 1000;  // x up to 4.5
+  static constexpr double kLogSigmaMin = -6.2, kLogSigmaMax = -1.6;  // 0.002 .. 0.2
+  static constexpr int kNs = 24;
+  static constexpr double kLogSigmaStep = (kLogSigmaMax - kLogSigmaMin) / (kNs - 1);
+  static constexpr double kOutlier = 0.02;  // uniform density over x in [0.5, 4.5]
+
+  BoundLikelihood() : table_(static_cast<size_t>(kNx) * kNs) {
+    constexpr int kSteps = 400;
+    for (int j = 0; j < kNs; ++j) {
+      const double sigma = std::exp(kLogSigmaMin + j * kLogSigmaStep);
+      for (int i = 0; i < kNx; ++i) {
+        const double x = kXMin + i * kXStep;
+        // Midpoint rule in u = sin(theta) (density uniform in u on [0, 1)):
+        // g = 1 / sqrt(1 - u^2).
+        double sum = 0;
+        for (int q = 0; q < kSteps; ++q) {
+          const double u = (q + 0.5) / kSteps;
+          const double g = 1.0 / std::sqrt(1.0 - u * u);
+          const double z = (x - g) / sigma;
+          sum += std::exp(-0.5 * z * z);
+        }
+        const double pdf = sum / kSteps / (sigma * std::sqrt(2 * std::numbers::pi));
+        table_[static_cast<size_t>(j) * kNx + i] =
+            std::log((1 - kOutlier) * pdf + kOutlier / (kNx * kXStep));
+      }
+    }
+  }
+  std::vector<double> table_;
+};
+
+// Refinement with a first lifting: each long segment's bound, moved to the
+// root's depth, is scored by BoundLikelihood on a grid of scales relative to
+// the first lifting's (log steps); the curves of the frames within the window
+// are summed (the first lifting gives the trajectory's shape, the window its
+// level) and the best scale taken, with parabolic interpolation.
+std::vector<double> RefineRootScales(const KeypointSequence& kp, const Skeleton& sk,
+                                     const RootScaleOptions& o,
+                                     const std::vector<LiftedFrame>& lifted, const Camera& cam) {
+  const int n = static_cast<int>(kp.frames.size());
+  constexpr int kGrid = 121;
+  constexpr double kStep = 0.0025;  // +-15%
+  const BoundLikelihood& like = BoundLikelihood::Get();
+  std::vector<std::array<double, kGrid>> curve(n);
+  std::vector<char> has(n, 0);
+  std::array<double, kGrid> rel;
+  for (int g = 0; g < kGrid; ++g) rel[g] = std::exp((g - kGrid / 2) * kStep);
+  const Eigen::Vector2d centre(cam.cx, cam.cy);
+  for (int t = 0; t < n; ++t) {
+    curve[t].fill(0.0);
+    const LiftedFrame& f = lifted[t];
+    const double s0 = f.root_scale;
+    if (!(s0 > 0) || !f.joints[kPelvis].valid) continue;
+    const double z0 = f.joints[kPelvis].camera.z();
+    for (int seg : kRootSegments) {
+      const int pj = ParentJointOfSegment(seg), cj = ChildJoint(seg);
+      const auto& a = kp.frames[t].joints[pj];
+      const auto& b = kp.frames[t].joints[cj];
+      if (!a || !b || !f.joints[pj].valid || !f.joints[cj].valid) continue;
+      const double l = (a->px - b->px).norm();
+      if (!(l > 2.0)) continue;
+      // Lateral extent of the segment for a root scale s, its joints at
+      // their lifted depths relative to the root (perspective: a joint at
+      // dz has scale s + k dz): |s (uv_c - uv_p) + k (dz_c uv_c - dz_p uv_p)|,
+      // never more than L.
+      const Eigen::Vector2d up = a->px - centre, uc = b->px - centre;
+      const double dzp = f.joints[pj].camera.z() - z0, dzc = f.joints[cj].camera.z() - z0;
+      const Eigen::Vector2d d_uv = uc - up;
+      const Eigen::Vector2d d_k = cam.k * (dzc * uc - dzp * up);
+      const double L = sk.Length(seg);
+      const double sigma = std::hypot(std::sqrt(2.0) * o.noise_px / l, o.length_sd);
+      for (int g = 0; g < kGrid; ++g) {
+        const double lateral = (s0 * rel[g] * d_uv + d_k).norm();
+        // Density of the image length: p(x) |dx/dl|, dx/dl ~ x / l.
+        curve[t][g] += lateral > 0 ? like.LogP(L / lateral, sigma) + std::log(L / lateral) : -20.0;
+      }
+      has[t] = 1;
+    }
+  }
+  const int half = o.window / 2;
+  std::vector<double> out(n, std::numeric_limits<double>::quiet_NaN());
+  std::array<double, kGrid> sum;
+  for (int t = 0; t < n; ++t) {
+    sum.fill(0.0);
+    int used = 0;
+    for (int i = std::max(0, t - half); i <= std::min(n - 1, t + half); ++i)
+      if (has[i]) {
+        ++used;
+        for (int g = 0; g < kGrid; ++g) sum[g] += curve[i][g];
+      }
+    if (!used) {
+      out[t] = lifted[t].root_scale;
+      continue;
+    }
+    const int best = static_cast<int>(std::max_element(sum.begin(), sum.end()) - sum.begin());
+    double off = 0;
+    if (best > 0 && best < kGrid - 1) {
+      const double d = sum[best - 1] - 2 * sum[best] + sum[best + 1];
+      if (d < 0) off = 0.5 * (sum[best - 1] - sum[best + 1]) / d;
+    }
+    out[t] = lifted[t].root_scale * std::exp((best - kGrid / 2 + off) * kStep);
+  }
+  for (double& v : out) v *= (1.0 - o.bias);
+  return out;
+}
+
+}  // namespace
+
 std::vector<double> EstimateRootScales(const KeypointSequence& kp, const Skeleton& sk,
                                        const RootScaleOptions& o,
-                                       const std::vector<LiftedFrame>* lifted, double k) {
+                                       const std::vector<LiftedFrame>* lifted,
+                                       const Camera* camera) {
+  const double k = camera ? camera->k : 0.0;
   const int n = static_cast<int>(kp.frames.size());
+  if (lifted && camera && o.likelihood) return RefineRootScales(kp, sk, o, *lifted, *camera);
   std::vector<double> estimate(n, std::numeric_limits<double>::quiet_NaN());
   std::vector<std::pair<double, double>> bounds;  // (bound, sigma)
   for (int t = 0; t < n; ++t) {
@@ -744,36 +900,51 @@ std::vector<double> EstimateRootScales(const KeypointSequence& kp, const Skeleto
 
 Skeleton EstimateLengthsFromSequence(const KeypointSequence& kp, const Skeleton& reference,
                                      double quantile) {
-  std::array<std::vector<double>, kNumSegments> ratios;
-  for (const auto& f : kp.frames) {
-    const auto& p = f.joints[kPelvis];
-    const auto& nb = f.joints[kNeckBase];
-    if (!p || !nb) continue;
-    const double spine = (p->px - nb->px).norm();
-    if (!(spine > 1.0)) continue;
-    for (int s = 0; s < kNumSegments; ++s) {
-      const auto& a = f.joints[ParentJointOfSegment(s)];
-      const auto& b = f.joints[ChildJoint(s)];
-      if (a && b) ratios[s].push_back((a->px - b->px).norm() / spine);
+  // Start from the anthropometric proportions (Table 2) at the reference's
+  // height; then alternate: each frame's scale factor from the current
+  // lengths (the root estimator's bounds, robust over time), and each
+  // length as the upper quantile over the frames of its image length times
+  // that scale (a projected length only ever under-estimates the true one).
+  Skeleton est = Skeleton();
+  {
+    const double h = reference.StandingHeight() / est.StandingHeight();
+    std::array<double, kNumSegments> l0{};
+    for (int s = 0; s < kNumSegments; ++s) l0[s] = est.Length(s) * h;
+    est = Skeleton(l0, reference.IsMetric());
+  }
+  RootScaleOptions ro;
+  ro.noise_px = 2.0;
+  constexpr int kIterations = 8;
+  for (int it = 0; it < kIterations; ++it) {
+    const std::vector<double> scale = EstimateRootScales(kp, est, ro);
+    std::array<std::vector<double>, kNumSegments> lengths_seen;
+    for (size_t t = 0; t < kp.frames.size(); ++t) {
+      const auto& f = kp.frames[t];
+      for (int s = 0; s < kNumSegments; ++s) {
+        const auto& a = f.joints[ParentJointOfSegment(s)];
+        const auto& b = f.joints[ChildJoint(s)];
+        if (a && b) lengths_seen[s].push_back((a->px - b->px).norm() * scale[t]);
+      }
     }
+    std::array<double, kNumSegments> lengths{};
+    for (int s = 0; s < kNumSegments; ++s) {
+      if (lengths_seen[s].empty())
+        ThrowInputError(kp.source, ": cannot estimate the length of segment ", SegmentName(s),
+                        ": its joints are never marked together");
+      lengths[s] = Quantile(lengths_seen[s], quantile);
+    }
+    for (int s = 0; s < kNumSegments; ++s) {
+      const int m = MirrorSegment(s);
+      if (m > s) lengths[s] = lengths[m] = 0.5 * (lengths[s] + lengths[m]);
+    }
+    for (int s = 0; s < kNumSegments; ++s)
+      if (!(lengths[s] > 0))
+        ThrowInputError(kp.source, ": segment ", SegmentName(s), " has zero length in every frame");
+    Skeleton next(lengths, reference.IsMetric());
+    const double h = reference.StandingHeight() / next.StandingHeight();
+    for (int s = 0; s < kNumSegments; ++s) next.SetLength(s, lengths[s] * h);
+    est = next;
   }
-  std::array<double, kNumSegments> lengths{};
-  for (int s = 0; s < kNumSegments; ++s) {
-    if (ratios[s].empty())
-      ThrowInputError(kp.source, ": cannot estimate the length of segment ", SegmentName(s),
-                      ": its joints are never marked together with the pelvis and neck base");
-    lengths[s] = Quantile(ratios[s], quantile);
-  }
-  for (int s = 0; s < kNumSegments; ++s) {
-    const int m = MirrorSegment(s);
-    if (m > s) lengths[s] = lengths[m] = 0.5 * (lengths[s] + lengths[m]);
-  }
-  Skeleton est(lengths, reference.IsMetric());
-  for (int s = 0; s < kNumSegments; ++s)
-    if (!(lengths[s] > 0))
-      ThrowInputError(kp.source, ": segment ", SegmentName(s), " has zero length in every frame");
-  const double scale = reference.StandingHeight() / est.StandingHeight();
-  for (int s = 0; s < kNumSegments; ++s) est.SetLength(s, lengths[s] * scale);
   return est;
 }
 
@@ -817,7 +988,7 @@ LiftResult LiftSequenceRobust(const KeypointSequence& input, const Skeleton& ske
     // Refine: correct each segment's bound by its depth in the first lifting
     // (perspective), then lift again.
     for (int pass = 0; pass < o.root_estimate.refinements; ++pass) {
-      root = EstimateRootScales(kp, skeleton, o.root_estimate, &result.frames, camera.k);
+      root = EstimateRootScales(kp, skeleton, o.root_estimate, &result.frames, &camera);
       if (o.root == RootDepthMode::kConstantFirstFrame) root.assign(n, root.front());
       *rep = SequenceLiftReport{};
       SequenceSolver solver(kp, skeleton, camera, o, root);

@@ -12,9 +12,13 @@
 //   estimate is, per frame, the largest s that violates the bounds of the
 //   long segments (spine, thighs, shins, upper arms, forearms) by no more
 //   than their expected noise, made robust over time by a running median
-//   (RootScaleOptions::window frames); then each bound is moved from its
-//   segment's depth to the root's using a first lifting (s_root = s_seg -
-//   k dz, perspective) and the sequence lifted again.
+//   (RootScaleOptions::window frames). Then, with a first lifting, each
+//   segment's lateral extent is computed for candidate root scales with its
+//   joints at their lifted depths (perspective), and the scale that makes
+//   the extents most likely under random segment directions (the out-of-
+//   image-plane angle theta has density cos(theta); extent = L cos(theta)
+//   plus noise), pooled over the window, is taken; the sequence is lifted
+//   again (RootScaleOptions::refinements times).
 // - Signs: for each segment in a fixed topological order (torso, hips,
 //   clavicles, neck, thighs, shins, upper arms, forearms), the two roots
 //   of every frame are the states of a Viterbi path with second-order
@@ -63,12 +67,20 @@ std::string SequenceSignModeName(SequenceSignMode m);
 
 struct RootScaleOptions {
   int window = 21;         // frames in the running median over time
-  double bias = 0.0;       // fraction subtracted from the estimate
+  // Fraction subtracted from the estimate. The refinement's likelihood puts
+  // the root about 2% too near the camera on the synthetic evaluation
+  // (docs/lifting.md: noise in the first lifting's depths), hence -0.02.
+  double bias = -0.02;
   // Expected error of a segment's image length end (marking noise plus the
   // performer's segments not being exactly their nominal length), pixels.
   double noise_px = 3.0;
   double tolerance = 1.0;  // sum of squared normalised violations allowed
   int refinements = 2;     // passes correcting the bounds by lifted depth
+  // Refinements score the bounds by their likelihood under random segment
+  // directions (BoundLikelihood in sequence_lifter.cc) pooled over the
+  // window, instead of the per-frame largest admissible scale.
+  bool likelihood = true;
+  double length_sd = 0.02;  // the performer's segments vs their nominal length, fraction
   std::string Check() const {
     if (window < 1) return "root window must be >= 1 frame";
     if (!(bias > -0.5 && bias < 0.5)) return "root bias must be within (-0.5, 0.5)";
@@ -131,14 +143,15 @@ struct SequenceLiftReport {
 std::vector<double> EstimateRootScales(const KeypointSequence& keypoints, const Skeleton& skeleton,
                                        const RootScaleOptions& options,
                                        const std::vector<LiftedFrame>* lifted = nullptr,
-                                       double k = 0.0);
+                                       const Camera* camera = nullptr);
 
-// Segment lengths from the video when the performer was not measured: a
-// segment's image length relative to the spine (pelvis to neck base) is
-// largest when both are parallel to the image, so each ratio's upper
-// quantile over the frames estimates the length ratio (a projected length
-// only ever under-estimates). Scaled so the standing height equals that of
-// `reference` (Table 2 by default, or a metric skeleton giving metres).
+// Segment lengths from the video when the performer was not measured.
+// Starting from Table 2's proportions at the height of `reference`, it
+// alternates a per-frame scale factor (EstimateRootScales with the current
+// lengths) and each length as the `quantile` over the frames of its image
+// length times that scale (a projected length only ever under-estimates),
+// mirrored segments averaged, rescaled to the reference's standing height
+// (Table 2 by default, or a metric skeleton giving metres).
 Skeleton EstimateLengthsFromSequence(const KeypointSequence& keypoints,
                                      const Skeleton& reference = Skeleton(),
                                      double quantile = 0.95);
