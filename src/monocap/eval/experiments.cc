@@ -181,7 +181,6 @@ LiftResult LiftWithConfig(const LiftingConfig& config, const ProjectedMotion& pm
   else if (config.signs == "online") so.signs = SequenceSignMode::kOnline;
   else if (config.signs == "continuity") so.signs = SequenceSignMode::kContinuity;
   else MONOCAP_CHECK(false, "signs ", config.signs);
-  if (config.signs == "online") so.smoothing_2d.method = SmoothingMethod::kOneEuro;
   Skeleton sk = pm.skeleton;
   if (config.lengths == "estimated")
     sk = EstimateLengthsFromSequence(pm.keypoints, pm.skeleton);  // height known, metric

@@ -91,7 +91,7 @@ void RunLift(const LiftFlags& f) {
     so.online_lag = f.online_lag;
     so.noise_px = f.noise_px;
     const std::string smooth =
-        f.smooth_2d == "auto" ? (f.signs == "online" ? "one-euro" : "gaussian") : f.smooth_2d;
+        f.smooth_2d == "auto" ? "gaussian" : f.smooth_2d;
     so.smoothing_2d.method = SmoothingMethodFromName(smooth);
     so.smoothing_2d.gaussian_sigma_frames = f.smooth_sigma;
     Skeleton used = sk;
@@ -160,7 +160,7 @@ void RegisterLiftCommand(CLI::App& app) {
                   "--signs paper|continuity), first-frame-all")
       ->capture_default_str();
   cmd->add_option("--smooth-2d", flags->smooth_2d,
-                  "2D filtering: auto (gaussian offline, one-euro online), none, gaussian, one-euro")
+                  "2D filtering: auto (gaussian, sigma 1 frame: 3 frames of look-ahead, also online), none, gaussian, one-euro (causal)")
       ->capture_default_str();
   cmd->add_option("--smooth-sigma", flags->smooth_sigma, "Gaussian sigma in frames")
       ->capture_default_str();

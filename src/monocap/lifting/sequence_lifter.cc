@@ -708,16 +708,28 @@ class BoundLikelihood {
     static const BoundLikelihood table;
     return table;
   }
-  // log p(x | sigma), sigma relative (fraction of x).
-  double LogP(double x, double sigma) const {
+  // A row of the table for one sigma (relative, a fraction of x): log of
+  // the density of the image length, log p(x | sigma) + log x (the Jacobian
+  // |dx/dl| = x / l, l fixed), as a function of x.
+  struct Row {
+    const double* lo;
+    const double* hi;
+    double w;  // weight of hi
+  };
+  Row RowFor(double sigma) const {
     const double ls = std::clamp(std::log(sigma), kLogSigmaMin, kLogSigmaMax);
     const double fs = (ls - kLogSigmaMin) / kLogSigmaStep;
-    const double fx = std::clamp((x - kXMin) / kXStep, 0.0, kNx - 1.001);
-    const int is = std::min(static_cast<int>(fs), kNs - 2), ix = static_cast<int>(fx);
-    const double as = fs - is, ax = fx - ix;
-    auto at = [&](int i, int j) { return table_[static_cast<size_t>(j) * kNx + i]; };
-    return (1 - as) * ((1 - ax) * at(ix, is) + ax * at(ix + 1, is)) +
-           as * ((1 - ax) * at(ix, is + 1) + ax * at(ix + 1, is + 1));
+    const int is = std::min(static_cast<int>(fs), kNs - 2);
+    return {&table_[static_cast<size_t>(is) * kNx], &table_[static_cast<size_t>(is + 1) * kNx],
+            fs - is};
+  }
+  static double At(const Row& r, double x) {
+    const double fx = std::clamp((x - kXMin) * (1.0 / kXStep), 0.0, kNx - 1.001);
+    const int ix = static_cast<int>(fx);
+    const double ax = fx - ix;
+    const double a = r.lo[ix] + ax * (r.lo[ix + 1] - r.lo[ix]);
+    const double b = r.hi[ix] + ax * (r.hi[ix + 1] - r.hi[ix]);
+    return a + r.w * (b - a);
   }
 
  private:
@@ -745,7 +757,7 @@ class BoundLikelihood {
         }
         const double pdf = sum / kSteps / (sigma * std::sqrt(2 * std::numbers::pi));
         table_[static_cast<size_t>(j) * kNx + i] =
-            std::log((1 - kOutlier) * pdf + kOutlier / (kNx * kXStep));
+            std::log((1 - kOutlier) * pdf + kOutlier / (kNx * kXStep)) + std::log(x);
       }
     }
   }
@@ -761,8 +773,8 @@ std::vector<double> RefineRootScales(const KeypointSequence& kp, const Skeleton&
                                      const RootScaleOptions& o,
                                      const std::vector<LiftedFrame>& lifted, const Camera& cam) {
   const int n = static_cast<int>(kp.frames.size());
-  constexpr int kGrid = 121;
-  constexpr double kStep = 0.0025;  // +-15%
+  constexpr int kGrid = 61;
+  constexpr double kStep = 0.005;  // +-15%
   const BoundLikelihood& like = BoundLikelihood::Get();
   std::vector<std::array<double, kGrid>> curve(n);
   std::vector<char> has(n, 0);
@@ -792,10 +804,13 @@ std::vector<double> RefineRootScales(const KeypointSequence& kp, const Skeleton&
       const Eigen::Vector2d d_k = cam.k * (dzc * uc - dzp * up);
       const double L = sk.Length(seg);
       const double sigma = std::hypot(std::sqrt(2.0) * o.noise_px / l, o.length_sd);
+      const BoundLikelihood::Row row = like.RowFor(sigma);
+      // lateral^2 = s^2 |d_uv|^2 + 2 s d_uv.d_k + |d_k|^2
+      const double aa = d_uv.squaredNorm(), ab = d_uv.dot(d_k), bb = d_k.squaredNorm();
       for (int g = 0; g < kGrid; ++g) {
-        const double lateral = (s0 * rel[g] * d_uv + d_k).norm();
-        // Density of the image length: p(x) |dx/dl|, dx/dl ~ x / l.
-        curve[t][g] += lateral > 0 ? like.LogP(L / lateral, sigma) + std::log(L / lateral) : -20.0;
+        const double sc = s0 * rel[g];
+        const double lateral2 = sc * sc * aa + 2 * sc * ab + bb;
+        curve[t][g] += lateral2 > 0 ? BoundLikelihood::At(row, L / std::sqrt(lateral2)) : -20.0;
       }
       has[t] = 1;
     }
@@ -803,14 +818,18 @@ std::vector<double> RefineRootScales(const KeypointSequence& kp, const Skeleton&
   const int half = o.window / 2;
   std::vector<double> out(n, std::numeric_limits<double>::quiet_NaN());
   std::array<double, kGrid> sum;
+  // Running sum of the curves over the window [t - half, t + half].
+  sum.fill(0.0);
+  int used = 0;
+  auto add = [&](int i, double sign) {
+    if (i < 0 || i >= n || !has[i]) return;
+    used += sign > 0 ? 1 : -1;
+    for (int g = 0; g < kGrid; ++g) sum[g] += sign * curve[i][g];
+  };
+  for (int i = 0; i < half; ++i) add(i, 1);
   for (int t = 0; t < n; ++t) {
-    sum.fill(0.0);
-    int used = 0;
-    for (int i = std::max(0, t - half); i <= std::min(n - 1, t + half); ++i)
-      if (has[i]) {
-        ++used;
-        for (int g = 0; g < kGrid; ++g) sum[g] += curve[i][g];
-      }
+    add(t + half, 1);
+    add(t - half - 1, -1);
     if (!used) {
       out[t] = lifted[t].root_scale;
       continue;
