@@ -48,7 +48,8 @@ BENCHMARK_CAPTURE(BM_LiftSequence, orthographic_continuity, ProjectionModel::kSc
 // The sequence lifter (depth signs over the whole sequence, per-frame root).
 void BM_LiftSequenceRobust(benchmark::State& state, SequenceSignMode signs) {
   const ProjectedMotion& pm = Spiral();
-  SequenceLiftOptions o;
+  SequenceLiftOptions o =
+      signs == SequenceSignMode::kOnline ? SequenceLiftOptions::Online() : SequenceLiftOptions{};
   o.signs = signs;
   for (auto _ : state) {
     LiftResult r = LiftSequenceRobust(pm.keypoints, pm.skeleton, pm.camera, o);

@@ -166,7 +166,8 @@ LiftResult LiftWithConfig(const LiftingConfig& config, const ProjectedMotion& pm
     Lifter lifter(pm.skeleton, pm.camera, lo, MakePolicy(config.signs, pm));
     return lifter.LiftSequence(pm.keypoints);
   }
-  SequenceLiftOptions so;
+  SequenceLiftOptions so =
+      config.signs == "online" ? SequenceLiftOptions::Online() : SequenceLiftOptions{};
   so.model = model;
   if (config.root == "truth") {
     so.root = RootDepthMode::kGiven;

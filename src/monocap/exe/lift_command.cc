@@ -77,7 +77,8 @@ void RunLift(const LiftFlags& f) {
     policy_name = lifter.sign_policy().Name();
     root_name = RootScaleModeName(lo.root_scale);
   } else {
-    SequenceLiftOptions so;
+    SequenceLiftOptions so =
+        f.signs == "online" ? SequenceLiftOptions::Online(f.online_lag) : SequenceLiftOptions{};
     so.model = model;
     if (f.root == "per-frame") so.root = RootDepthMode::kPerFrame;
     else if (f.root == "first-frame") so.root = RootDepthMode::kConstantFirstFrame;

@@ -672,6 +672,27 @@ std::string SequenceLiftOptions::Check() const {
   return smoothing_2d.Check();
 }
 
+int SequenceLiftOptions::LookaheadFrames() const {
+  if (signs == SequenceSignMode::kSequence) return -1;
+  constexpr int kTreeDepth = 5;  // pelvis -> hip -> thigh -> shin; neck base -> clavicle -> arm
+  int smooth = 0;
+  if (smoothing_2d.method == SmoothingMethod::kGaussian)
+    smooth = static_cast<int>(std::ceil(3 * smoothing_2d.gaussian_sigma_frames));
+  const int lag = signs == SequenceSignMode::kOnline ? online_lag : 0;
+  const int half = root == RootDepthMode::kGiven ? 0 : root_estimate.window / 2;
+  const int passes = root == RootDepthMode::kGiven ? 1 : 1 + root_estimate.refinements;
+  return smooth + half + passes * kTreeDepth * lag + (passes - 1) * half;
+}
+
+SequenceLiftOptions SequenceLiftOptions::Online(int lag) {
+  SequenceLiftOptions o;
+  o.signs = SequenceSignMode::kOnline;
+  o.online_lag = lag;
+  o.root_estimate.refinements = 1;
+  o.root_estimate.window = 9;
+  return o;
+}
+
 nlohmann::json SequenceLiftOptions::ToJson() const {
   return {{"model", ProjectionModelName(model)},
           {"root_depth", RootDepthModeName(root)},
@@ -691,7 +712,8 @@ nlohmann::json SequenceLiftOptions::ToJson() const {
           {"root_noise_px", root_estimate.noise_px},
           {"root_refinements", root_estimate.refinements},
           {"smoothing_2d", smoothing_2d.Describe()},
-          {"direction_smoothing_frames", direction_smoothing_frames}};
+          {"direction_smoothing_frames", direction_smoothing_frames},
+          {"lookahead_frames", LookaheadFrames()}};
 }
 
 namespace {

@@ -126,6 +126,14 @@ struct SequenceLiftOptions {
 
   std::string Check() const;
   nlohmann::json ToJson() const;
+  // Frames after t that the result of frame t depends on (0 = causal; -1 =
+  // the whole sequence, for the offline policy): 2D smoothing support, the
+  // root window, and per lifting pass the lag of each level of the segment
+  // tree (a child's decision waits for its parent's).
+  int LookaheadFrames() const;
+  // The online form's defaults: one root refinement over a 9-frame window,
+  // so that the look-ahead stays near 3 s at lag 8 and 30 fps.
+  static SequenceLiftOptions Online(int lag = 8);
 };
 
 struct SequenceLiftReport {

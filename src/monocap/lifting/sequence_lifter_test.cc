@@ -195,6 +195,44 @@ TEST(SequenceLifter, LengthsFromTheVideoNeverShorterThanSeen) {
   EXPECT_NEAR(est.StandingHeight(), Skeleton().StandingHeight(), 1e-9);
 }
 
+TEST(SequenceLifter, OnlineResultDependsOnlyOnItsLookahead) {
+  // The whole online pipeline (smoothing, root estimate and refinement,
+  // signs): frame t's 3D pose is fixed once t + LookaheadFrames() is seen.
+  const Skeleton sk;
+  const Camera cam = Camera::FromFocalPx(640, 480, 850);
+  const int n = 150;
+  auto pose = [&](int t) {
+    SegmentAngles a = Stance();
+    a[kLeftLowerArm].gamma = 0.8 * std::sin(0.13 * t);
+    a[kRightThigh].gamma = 0.4 * std::sin(0.2 * t);
+    a[kLeftThigh].gamma = -0.4 * std::sin(0.2 * t);
+    return a;
+  };
+  const Synthetic s =
+      Make(sk, cam, n, pose, [](int t) { return Eigen::Vector3d(0, 0, 450 - 1.0 * t); });
+  const SequenceLiftOptions o = SequenceLiftOptions::Online(6);
+  const int lookahead = o.LookaheadFrames();
+  ASSERT_GT(lookahead, 6);
+  ASSERT_LT(lookahead, n - 20);
+  EXPECT_EQ(SequenceLiftOptions{}.LookaheadFrames(), -1);  // offline: the whole sequence
+  const LiftResult full = LiftSequenceRobust(s.keypoints, sk, cam, o);
+  Synthetic cut = s;
+  const int m = n - 10;
+  cut.keypoints.frames.resize(m);
+  const LiftResult part = LiftSequenceRobust(cut.keypoints, sk, cam, o);
+  for (int t = 0; t + lookahead < m; ++t)
+    for (int j = 0; j < kNumJoints; ++j)
+      ASSERT_NEAR((full.frames[t].joints[j].camera - part.frames[t].joints[j].camera).norm(), 0,
+                  1e-9)
+          << "frame " << t << " joint " << JointName(j);
+  // ... and the cut does change frames near its end (the test can fail).
+  double last = 0;
+  for (int j = 0; j < kNumJoints; ++j)
+    last = std::max(last, (full.frames[m - 1].joints[j].camera -
+                           part.frames[m - 1].joints[j].camera).norm());
+  EXPECT_GT(last, 1e-6);
+}
+
 TEST(SequenceLifter, OptionsAreChecked) {
   SequenceLiftOptions o;
   o.root = RootDepthMode::kGiven;
