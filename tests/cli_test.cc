@@ -1,21 +1,96 @@
 // End-to-end runs of the CLI on data the test makes itself.
+#include <algorithm>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <numbers>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
 
 #include "monocap/camera/camera.h"
+#include "monocap/io/atomic_file.h"
+#include "monocap/io/bvh.h"
+#include "monocap/io/init_io.h"
 #include "monocap/io/keypoints_io.h"
 #include "monocap/io/poses_io.h"
 #include "monocap/kinematics/kinematics.h"
+#include "monocap/tracking/stick_figure.h"
+#include "monocap/tracking/tracker.h"
 #include "test_support.h"
 
 namespace monocap {
 namespace {
 
 namespace fs = std::filesystem;
+
+// `monocap track` keeps its frames in a spill file and streams its outputs;
+// they must be what the tracker's results give when kept in memory and
+// written whole: the frames of poses.json, metadata.tracking's per-frame
+// arrays (TrackingMetadataJson), poses.csv and motion.bvh byte for byte.
+TEST(Cli, TrackOutputsAreTheTrackersResultsWrittenWhole) {
+  constexpr double kDeg = std::numbers::pi / 180.0;
+  const int n = 10;
+  std::vector<Eigen::Vector3d> pelvis;
+  std::vector<SegmentAngles> angles;
+  for (int f = 0; f < n; ++f) {
+    pelvis.push_back(Eigen::Vector3d(0.004 * f, 0.04, 3.5));
+    SegmentAngles a{};
+    a[kRightUpperArm].alpha = -25 * kDeg;
+    a[kLeftUpperArm].alpha = 25 * kDeg;
+    a[kLeftLowerArm].alpha = 2.0 * f * kDeg;
+    angles.push_back(a);
+  }
+  const StickFigureSequence seq = MakeStickFigureSequence(
+      pelvis, angles, Skeleton().WithHeightMetres(1.75), Camera::FromFocalPx(640, 480, 850));
+  const fs::path dir = testing::MakeTempDir("monocap-cli-track");
+  fs::create_directories(dir / "frames");
+  for (int f = 0; f < n; ++f) {
+    char name[32];
+    std::snprintf(name, sizeof name, "frame_%04d.png", f);
+    ASSERT_TRUE(cv::imwrite((dir / "frames" / name).string(), seq.frames[f]));
+  }
+  WriteInitFile(dir / "init.json", seq.init);
+  std::string log;
+  ASSERT_EQ(testing::RunCli("track " + (dir / "frames").string() + " --init " +
+                                (dir / "init.json").string() +
+                                " --focal-px 850 --no-overlay -o " + (dir / "out").string(),
+                            &log),
+            0)
+      << log;
+  std::vector<std::string> names;
+  for (const auto& entry : fs::directory_iterator(dir / "out"))
+    names.push_back(entry.path().filename());
+  std::sort(names.begin(), names.end());
+  EXPECT_EQ(names, (std::vector<std::string>{"motion.bvh", "poses.csv", "poses.json"}))
+      << "no spill or temporary file left";
+
+  // The same tracking in memory.
+  const Camera camera = Camera::FromFocalPx(640, 480, 850);
+  Tracker tracker(seq.frames[0], seq.init, camera, TrackerOptions());
+  TrackResult expected;
+  expected.frames.push_back(tracker.InitialFrame());
+  for (int f = 1; f < n; ++f) expected.frames.push_back(tracker.Track(seq.frames[f], f));
+  const LiftResult lifted = expected.ToLiftResult();
+
+  const nlohmann::json written =
+      nlohmann::json::parse(ReadTextFile(dir / "out" / "poses.json"));
+  PosesMetadata meta;
+  meta.camera = camera;
+  meta.skeleton = tracker.skeleton();
+  EXPECT_EQ(written["frames"], PosesToJson(lifted, meta)["frames"]);
+  EXPECT_EQ(written["metadata"]["num_frames"], n);
+  EXPECT_EQ(written["metadata"]["summary"], PosesToJson(lifted, meta)["metadata"]["summary"]);
+  const nlohmann::json tracking = TrackingMetadataJson(expected.frames);
+  for (const auto& [key, value] : tracking.items())
+    EXPECT_EQ(written["metadata"]["tracking"][key], value) << key;
+  EXPECT_EQ(ReadTextFile(dir / "out" / "poses.csv"), PosesToCsv(lifted));
+  const double fps = written["metadata"]["fps"].get<double>();
+  EXPECT_EQ(ReadTextFile(dir / "out" / "motion.bvh"),
+            FormatBvh(BvhFromLifted(lifted.frames, tracker.skeleton(), fps)));
+  fs::remove_all(dir);
+}
 
 TEST(Cli, DemoLiftEvalPipeline) {
   const fs::path dir = testing::MakeTempDir("monocap-cli");

@@ -15,6 +15,7 @@
 #include <csignal>
 #include <cstdio>
 #include <filesystem>
+#include <functional>
 #include <iostream>
 #include <memory>
 #include <vector>
@@ -22,6 +23,7 @@
 #include <nlohmann/json.hpp>
 
 #include "commands.h"
+#include "monocap/io/frame_spill.h"
 #include "monocap/io/init_io.h"
 #include "monocap/io/motion_outputs.h"
 #include "monocap/io/skeleton_io.h"
@@ -122,17 +124,21 @@ struct TrackingArrays {
     }
   }
 
-  nlohmann::json ToJson() const {
-    nlohmann::json j;
+  // metadata.tracking's "joints" (here) and per-frame arrays (streamed by
+  // the writer from these vectors, which must outlive `meta`).
+  void AddTo(PosesMetadata* meta) const {
     nlohmann::json names = nlohmann::json::array();
     for (int k = 0; k < kNumJoints; ++k) names.push_back(std::string(JointName(k)));
-    j["joints"] = std::move(names);
-    j["frame_index"] = frame_index;
-    j["match_distance"] = match_distance;
-    j["search_radius"] = search_radius;
-    j["poor"] = poor;
-    j["cost"] = cost;
-    return j;
+    meta->extra["tracking"]["joints"] = std::move(names);
+    const size_t n = frame_index.size();
+    auto add = [&](const char* name, std::function<nlohmann::json(size_t)> element) {
+      meta->streamed_arrays.push_back({std::string("/tracking/") + name, n, std::move(element)});
+    };
+    add("frame_index", [this](size_t i) { return nlohmann::json(frame_index[i]); });
+    add("match_distance", [this](size_t i) { return nlohmann::json(match_distance[i]); });
+    add("search_radius", [this](size_t i) { return nlohmann::json(search_radius[i]); });
+    add("poor", [this](size_t i) { return nlohmann::json(poor[i]); });
+    add("cost", [this](size_t i) { return nlohmann::json(cost[i]); });
   }
 };
 
@@ -205,22 +211,26 @@ void RunTrack(const TrackFlags& f) {
   int total = source->frame_count() > 0 ? source->frame_count() - init.frame : -1;
   if (f.max_frames > 0) total = total > 0 ? std::min(total, f.max_frames) : f.max_frames;
 
-  // What is kept of each tracked frame: its lifted pose (moved, not copied)
-  // and its per-joint tracking figures (TrackingArrays); the rectangles are
-  // drawn and dropped.
-  LiftResult lifted;
+  // What is kept of each tracked frame: its lifted pose, in a temporary
+  // file in the output folder (LiftedFrameSpill, read back frame by frame
+  // by the writers), and its per-joint tracking figures (TrackingArrays, a
+  // few hundred bytes); the rectangles are drawn and dropped. Memory does
+  // not grow with the video beyond those figures.
+  LiftedFrameSpill spill(dir);
+  LiftSummary lift_summary;  // as TrackResult::ToLiftResult() makes it
   TrackingArrays tracking;
-  auto keep = [&](const cv::Mat& image, TrackedFrame t) {
+  auto keep = [&](const cv::Mat& image, const TrackedFrame& t) {
     if (overlay) {
       cv::Mat canvas = image.clone();
       DrawOverlay(canvas, t.ImagePoints(), t.rectangles, t.PoorFlags());
       overlay->Write(canvas);
     }
     tracking.Add(t);
-    lifted.summary.clamped_joints += t.lifted.NumClamped();
-    lifted.frames.push_back(std::move(t.lifted));
+    lift_summary.clamped_joints += t.lifted.NumClamped();
+    if (spill.size() == 0) lift_summary.root_scale_first = t.lifted.root_scale;
+    spill.Add(t.lifted);
   };
-  auto count = [&] { return static_cast<int>(lifted.frames.size()); };
+  auto count = [&] { return static_cast<int>(spill.size()); };
   keep(frame.image, tracker.InitialFrame());
 
   g_interrupted = 0;
@@ -239,7 +249,7 @@ void RunTrack(const TrackFlags& f) {
       const auto a = std::chrono::steady_clock::now();
       TrackedFrame tracked = tracker.Track(frame.image, frame.index);
       tracking_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - a).count();
-      keep(frame.image, std::move(tracked));
+      keep(frame.image, tracked);
       bar.Update(count());
     }
   } catch (...) {
@@ -253,11 +263,9 @@ void RunTrack(const TrackFlags& f) {
   bar.Finish();
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
-  // As TrackResult::ToLiftResult() makes it.
-  lifted.summary.frames = count();
-  lifted.summary.root_scale_first = lifted.frames.front().root_scale;
+  lift_summary.frames = count();
   const TrackSummary summary = tracker.summary();
-  const size_t num_frames = lifted.frames.size();
+  const size_t num_frames = spill.size();
   PosesMetadata meta;
   meta.source = f.video;
   meta.camera = camera;
@@ -271,8 +279,7 @@ void RunTrack(const TrackFlags& f) {
   meta.extra["camera_source"] = camera_how;
   meta.extra["skeleton_source"] =
       f.skeleton_file.empty() ? "estimated from the marked frame (paper 4.1)" : f.skeleton_file;
-  meta.extra["tracking"] = tracking.ToJson();
-  tracking = TrackingArrays();  // in the JSON now
+  tracking.AddTo(&meta);
   meta.extra["tracking"]["init"] = f.init;
   meta.extra["tracking"]["matcher"] = MatcherName(options.matcher);
   meta.extra["tracking"]["search_floor_px"] = options.search_floor_px;
@@ -288,7 +295,7 @@ void RunTrack(const TrackFlags& f) {
       {"tracking_fps", tracking_seconds > 0 ? (num_frames - 1) / tracking_seconds : 0.0}};
   if (!source->report().skipped_frames.empty())
     meta.extra["video"] = {{"skipped_frames", source->report().skipped_frames}};
-  const MotionOutputFiles files = WriteMotionOutputs(dir, lifted, meta);
+  const MotionOutputFiles files = WriteMotionOutputs(dir, spill.Source(), lift_summary, meta);
   if (overlay) overlay->Close();
 
   std::cout << summary.BriefReport() << "\n"

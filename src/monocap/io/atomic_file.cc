@@ -170,6 +170,8 @@ void WriteFileAtomically(const fs::path& path,
   });
 }
 
+fs::path TemporaryPathBeside(const fs::path& path) { return TemporaryPathFor(path); }
+
 std::string ReadTextFile(const fs::path& path) {
   std::error_code ec;
   const fs::file_status status = fs::status(path, ec);

@@ -28,6 +28,9 @@ void WriteFileAtomically(const std::filesystem::path& path, std::string_view con
 void WriteFileAtomically(const std::filesystem::path& path,
                          const std::function<void(std::ostream&)>& writer);
 
+// A fresh temporary path beside `path`: "<name>.partial-<pid>-<n>".
+std::filesystem::path TemporaryPathBeside(const std::filesystem::path& path);
+
 // Reads a whole text file; InputError naming the path if it cannot be read.
 std::string ReadTextFile(const std::filesystem::path& path);
 

@@ -805,16 +805,21 @@ void WriteBvh(const std::filesystem::path& path, const BvhMotion& motion) {
 
 void WriteLiftedBvh(const std::filesystem::path& path, const std::vector<LiftedFrame>& frames,
                     const Skeleton& skeleton, double fps) {
+  WriteLiftedBvh(path, LiftedFrameSource::Of(frames), skeleton, fps);
+}
+
+void WriteLiftedBvh(const std::filesystem::path& path, const LiftedFrameSource& frames,
+                    const Skeleton& skeleton, double fps) {
   const BvhMotion hierarchy = LiftedBvhHierarchy(skeleton, fps);
   std::string text;
-  const int channels = FormatBvhHeader(hierarchy, frames.size(), &text);
+  const int channels = FormatBvhHeader(hierarchy, frames.size, &text);
   WriteFileAtomically(path, [&](std::ostream& out) {
     out << text;
-    for (const LiftedFrame& lifted : frames) {
+    frames.for_each([&](const LiftedFrame& lifted) {
       text.clear();
       AppendBvhFrame(LiftedBvhFrame(lifted, channels), channels, &text);
       out << text;
-    }
+    });
   });
 }
 

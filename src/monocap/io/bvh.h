@@ -22,6 +22,7 @@
 
 #include <Eigen/Core>
 
+#include "monocap/io/frame_spill.h"
 #include "monocap/kinematics/kinematics.h"
 #include "monocap/lifting/lifter.h"
 #include "monocap/skeleton/skeleton.h"
@@ -82,6 +83,8 @@ BvhMotion BvhFromLifted(const std::vector<LiftedFrame>& frames, const Skeleton& 
 // WriteBvh(path, BvhFromLifted(frames, skeleton, fps)), the same bytes,
 // each frame's line made and written in turn (atomic; nothing whole in memory).
 void WriteLiftedBvh(const std::filesystem::path& path, const std::vector<LiftedFrame>& frames,
+                    const Skeleton& skeleton, double fps);
+void WriteLiftedBvh(const std::filesystem::path& path, const LiftedFrameSource& frames,
                     const Skeleton& skeleton, double fps);
 // Camera-axis joint positions of our exported BVH's frame (undoing the axis
 // change), by our joint names.

@@ -20,5 +20,10 @@ struct MotionOutputFiles {
 
 MotionOutputFiles WriteMotionOutputs(const std::filesystem::path& folder,
                                      const LiftResult& result, const PosesMetadata& metadata);
+// The same from frames streamed from `frames` (e.g. a LiftedFrameSpill),
+// with the result's summary.
+MotionOutputFiles WriteMotionOutputs(const std::filesystem::path& folder,
+                                     const LiftedFrameSource& frames, const LiftSummary& summary,
+                                     const PosesMetadata& metadata);
 
 }  // namespace monocap

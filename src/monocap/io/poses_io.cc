@@ -10,6 +10,8 @@
 #include <optional>
 #include <ostream>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "monocap/io/atomic_file.h"
 #include "monocap/io/keypoints_io.h"
@@ -181,8 +183,17 @@ LiftedFrame ParseFrame(const json& value, const std::string& source, const std::
 
 namespace {
 
-// metadata of poses.json (docs/formats.md), extra merged in last.
-json MetadataJson(const LiftResult& result, const PosesMetadata& metadata) {
+// The text standing for streamed array i in the metadata until it is
+// written (a string no metadata holds: it starts with a control character).
+std::string StreamedArrayPlaceholder(size_t i) {
+  return StrCat("\x01monocap-streamed-array-", i, "\x01");
+}
+
+// metadata of poses.json (docs/formats.md), extra merged in last, then the
+// streamed arrays: whole when `placeholders` is false, else each as
+// StreamedArrayPlaceholder(i) (WritePosesJson writes them in their place).
+json MetadataJson(size_t num_frames, const LiftSummary& summary, const PosesMetadata& metadata,
+                  bool placeholders) {
   const Camera& camera = metadata.camera;
   json meta = {
       {"format", "monocap-poses"},
@@ -200,14 +211,24 @@ json MetadataJson(const LiftResult& result, const PosesMetadata& metadata) {
         {"focal_px", camera.k > 0 ? Number(camera.FocalPx()) : json(nullptr)},
         {"k", Number(camera.k)}}},
       {"skeleton", SkeletonToJson(metadata.skeleton)},
-      {"num_frames", result.frames.size()},
+      {"num_frames", num_frames},
       {"summary",
-       {{"frames", result.summary.frames},
-        {"clamped_joints", result.summary.clamped_joints},
-        {"missing_joints", result.summary.missing_joints},
-        {"root_scale_first", Number(result.summary.root_scale_first)}}},
+       {{"frames", summary.frames},
+        {"clamped_joints", summary.clamped_joints},
+        {"missing_joints", summary.missing_joints},
+        {"root_scale_first", Number(summary.root_scale_first)}}},
   };
   if (metadata.extra.is_object()) meta.update(metadata.extra, /*merge_objects=*/true);
+  for (size_t i = 0; i < metadata.streamed_arrays.size(); ++i) {
+    const PosesMetadata::StreamedArray& streamed = metadata.streamed_arrays[i];
+    json& place = meta[json::json_pointer(streamed.pointer)];
+    if (placeholders) {
+      place = StreamedArrayPlaceholder(i);
+      continue;
+    }
+    place = json::array();
+    for (size_t k = 0; k < streamed.size; ++k) place.push_back(streamed.element(k));
+  }
   return meta;
 }
 
@@ -273,25 +294,72 @@ void DumpJson(std::ostream& out, const json& value, int indent_step, unsigned cu
 json PosesToJson(const LiftResult& result, const PosesMetadata& metadata) {
   json frames = json::array();
   for (const LiftedFrame& frame : result.frames) frames.push_back(FrameJson(frame));
-  return {{"metadata", MetadataJson(result, metadata)}, {"frames", std::move(frames)}};
+  return {{"metadata", MetadataJson(result.frames.size(), result.summary, metadata, false)},
+          {"frames", std::move(frames)}};
 }
 
 void WritePosesJson(const std::filesystem::path& path, const LiftResult& result,
                     const PosesMetadata& metadata) {
+  WritePosesJson(path, LiftedFrameSource::Of(result.frames), result.summary, metadata);
+}
+
+void WritePosesJson(const std::filesystem::path& path, const LiftedFrameSource& frames,
+                    const LiftSummary& summary, const PosesMetadata& metadata) {
   // Metadata first and indented, then one frame per line, each frame's JSON
   // built, written and dropped in turn (the file is never whole in memory).
-  const json meta = MetadataJson(result, metadata);
+  // The metadata's text is made with placeholders for the streamed arrays,
+  // which are written element by element where their placeholder stands.
+  std::string meta_text;
+  {
+    const json meta = MetadataJson(frames.size, summary, metadata, true);
+    nlohmann::detail::serializer<json> serializer(
+        nlohmann::detail::output_adapter<char>(meta_text), ' ', json::error_handler_t::replace);
+    serializer.dump(meta, true, false, 2, 2);
+  }
   WriteFileAtomically(path, [&](std::ostream& out) {
     out << "{\n  \"metadata\": ";
-    DumpJson(out, meta, 2, 2);
+    // Where each placeholder stands, in the text's order (keys are sorted).
+    std::vector<std::pair<size_t, size_t>> places;  // (position, array)
+    for (size_t i = 0; i < metadata.streamed_arrays.size(); ++i) {
+      const size_t at = meta_text.find(json(StreamedArrayPlaceholder(i)).dump());
+      MONOCAP_CHECK(at != std::string::npos, "streamed array ", metadata.streamed_arrays[i].pointer,
+                    " has no place in the metadata");
+      places.emplace_back(at, i);
+    }
+    std::sort(places.begin(), places.end());
+    size_t done = 0;
+    for (const auto& [at, i] : places) {
+      const std::string quoted = json(StreamedArrayPlaceholder(i)).dump();
+      out.write(meta_text.data() + done, static_cast<std::streamsize>(at - done));
+      // Pretty-printed as the serializer would at this line's indentation.
+      const size_t line = meta_text.rfind('\n', at);
+      const size_t line_start = line == std::string::npos ? 0 : line + 1;
+      unsigned indent = 0;
+      while (meta_text[line_start + indent] == ' ') ++indent;
+      const PosesMetadata::StreamedArray& streamed = metadata.streamed_arrays[i];
+      if (streamed.size == 0) {
+        out << "[]";
+      } else {
+        out << "[\n";
+        const std::string spaces(indent + 2, ' ');
+        for (size_t k = 0; k < streamed.size; ++k) {
+          if (k > 0) out << ",\n";
+          out << spaces;
+          DumpJson(out, streamed.element(k), 2, indent + 2);
+        }
+        out << '\n' << std::string(indent, ' ') << ']';
+      }
+      done = at + quoted.size();
+    }
+    out.write(meta_text.data() + done, static_cast<std::streamsize>(meta_text.size() - done));
     out << ",\n  \"frames\": [";
     bool first = true;
-    for (const LiftedFrame& frame : result.frames) {
+    frames.for_each([&](const LiftedFrame& frame) {
       out << (first ? "\n    " : ",\n    ");
       first = false;
       DumpJson(out, FrameJson(frame), -1, 0);
-    }
-    out << (result.frames.empty() ? "]\n}\n" : "\n  ]\n}\n");
+    });
+    out << (first ? "]\n}\n" : "\n  ]\n}\n");
   });
 }
 
@@ -351,14 +419,18 @@ std::string PosesToCsv(const LiftResult& result) {
 }
 
 void WritePosesCsv(const std::filesystem::path& path, const LiftResult& result) {
+  WritePosesCsv(path, LiftedFrameSource::Of(result.frames));
+}
+
+void WritePosesCsv(const std::filesystem::path& path, const LiftedFrameSource& frames) {
   WriteFileAtomically(path, [&](std::ostream& out) {
     out << CsvHeader();
     std::string row;
-    for (const LiftedFrame& frame : result.frames) {
+    frames.for_each([&](const LiftedFrame& frame) {
       row.clear();
       AppendCsvRow(frame, &row);
       out << row;
-    }
+    });
   });
 }
 

@@ -24,19 +24,24 @@
 //   "root_scale_mode", "camera": {"image_size": [W, H], "principal_point":
 //   [cx, cy], "focal_px": f, "k": k}, "skeleton": {"units", "lengths"} (a
 //   valid skeleton file), "num_frames", "summary": {LiftSummary}}, with
-//   PosesMetadata::extra merged in last (json::update, objects merged).
+//   PosesMetadata::extra merged in last (json::update, objects merged), then
+//   PosesMetadata::streamed_arrays set. poses.json and poses.csv are written
+//   frame by frame (each frame's JSON built, written, dropped).
 // - The CSV writes shortest round-trip numbers (std::to_chars); an invalid
 //   joint has nine empty cells, a segment without angles three; clamped is
 //   0/1.
 #pragma once
 
+#include <cstddef>
 #include <filesystem>
+#include <functional>
 #include <string>
 #include <vector>
 
 #include <nlohmann/json.hpp>
 
 #include "monocap/camera/camera.h"
+#include "monocap/io/frame_spill.h"
 #include "monocap/lifting/lifter.h"
 #include "monocap/skeleton/skeleton.h"
 
@@ -52,16 +57,33 @@ struct PosesMetadata {
   double fps = 30.0;
   bool complete = true;
   nlohmann::json extra = nlohmann::json::object();  // anything else worth keeping
+  // Large arrays of metadata (e.g. per-frame figures) that the writer makes
+  // element by element instead of holding them as one JSON tree: the array
+  // of `size` elements element(0), element(1), ... at the JSON pointer
+  // `pointer` (e.g. "/tracking/match_distance"), set after `extra` is
+  // merged. The file is the same as with the array in `extra`.
+  struct StreamedArray {
+    std::string pointer;
+    size_t size = 0;
+    std::function<nlohmann::json(size_t)> element;
+  };
+  std::vector<StreamedArray> streamed_arrays;
 };
+
 
 nlohmann::json PosesToJson(const LiftResult& result, const PosesMetadata& metadata);
 void WritePosesJson(const std::filesystem::path& path, const LiftResult& result,
                     const PosesMetadata& metadata);
+// The same file from frames streamed from `frames` (metadata.num_frames is
+// frames.size, metadata.summary `summary`).
+void WritePosesJson(const std::filesystem::path& path, const LiftedFrameSource& frames,
+                    const LiftSummary& summary, const PosesMetadata& metadata);
 // One row per frame: index, then per joint image_x, image_y, X, Y, Z, scale,
 // dz, sign, clamped; then per segment alpha, beta, gamma in degrees. The
 // header row names every column "<joint>.<field>" / "<segment>.<angle>_deg".
 std::string PosesToCsv(const LiftResult& result);
 void WritePosesCsv(const std::filesystem::path& path, const LiftResult& result);
+void WritePosesCsv(const std::filesystem::path& path, const LiftedFrameSource& frames);
 
 // Reads poses.json back (for eval and the report): the frames with their
 // joints' image and camera positions, angles and flags. Metadata fields that
