@@ -132,6 +132,7 @@ class SequenceSolver {
       if (kp_.frames[t].joints[kPelvis])
         state_[t].joints[kPelvis] = PlaceRootJoint(*kp_.frames[t].joints[kPelvis], root_[t], cam_);
     for (int seg : kDecisionOrder) DecideSegment(seg, report);
+    if (report) report->path_cost = path_cost_;
     if (o_.direction_smoothing_frames > 0) SmoothDirections();
     std::vector<LiftedFrame> out(n);
     for (int t = 0; t < n; ++t) {
@@ -594,6 +595,10 @@ class SequenceSolver {
       decide(only - a);
     } else {
       for (int i = 0; i < m; ++i) decide(i);
+      double best = kInf;
+      for (const auto& row : F[m - 1])
+        for (double v : row) best = std::min(best, v);
+      if (std::isfinite(best)) path_cost_ += best;
     }
   }
 
@@ -633,6 +638,7 @@ class SequenceSolver {
   const SequenceLiftOptions& o_;
   const std::vector<double>& root_;
   std::vector<FrameState> state_;
+  mutable double path_cost_ = 0;  // sum of the best paths' costs (offline)
   double acc_scale_ = 0, vel_scale_ = 0, torso_radius_ = 0;
   double hip_spine_weight_ = 1.0, gait_weight_ = 1.0;
 };

@@ -140,6 +140,7 @@ struct SequenceLiftReport {
   std::vector<double> root_scales;
   int decisions = 0;          // segment-frames decided
   int decided_by_anatomy = 0;
+  double path_cost = 0;       // total cost of the chosen sign paths (offline policy)
   int clamped = 0;
 };
 
