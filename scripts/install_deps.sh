@@ -3,7 +3,8 @@
 # Build: cmake, g++, Eigen, nlohmann-json, CLI11, toml++, OpenCV (+contrib, for
 # video and tracking); tests: GoogleTest, Google Benchmark, Node.js + npm
 # (the independent three.js BVH check), clang and its sanitizer and libFuzzer
-# runtime (the sanitizer build and fuzz/), GNU time (bench/memory_bench.sh).
+# runtime (the sanitizer build and fuzz/), GNU time (bench/memory_bench.sh),
+# Xvfb and xdotool (the marking window's test drives a real window).
 set -euo pipefail
 packages=(
   build-essential cmake pkg-config
@@ -12,6 +13,7 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   nodejs npm
   clang libclang-rt-14-dev time
+  xvfb xdotool
 )
 missing=()
 for p in "${packages[@]}"; do

@@ -1,7 +1,7 @@
 # One library, one module per folder. Sources: every *.cc of a module that is
 # not a test (*_test.cc) and not the CLI (exe/). Tests are collected by
 # ../../tests/CMakeLists.txt.
-set(MONOCAP_MODULES util skeleton camera kinematics lifting io eval video render appearance tracking baselines)
+set(MONOCAP_MODULES util skeleton camera kinematics lifting io eval video render appearance tracking baselines marking)
 set(MONOCAP_SOURCES)
 foreach(module ${MONOCAP_MODULES})
   file(GLOB module_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/*.cc)

@@ -24,5 +24,6 @@ void RegisterSynthCommand(CLI::App& app);
 void RegisterTrackCommand(CLI::App& app);
 void RegisterPose2simCommand(CLI::App& app);
 void RegisterBaselinesCommand(CLI::App& app);
+void RegisterMarkCommand(CLI::App& app);
 
 }  // namespace monocap::cli

@@ -20,6 +20,7 @@ int main(int argc, char** argv) {
   RegisterTrackCommand(app);
   RegisterPose2simCommand(app);
   RegisterBaselinesCommand(app);
+  RegisterMarkCommand(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -1,0 +1,91 @@
+// monocap mark VIDEO -o INIT.json [--frame N] [--from INIT.json]
+// The paper's graphical initialisation (§4): a window shows one frame, the
+// user clicks the 16 joints, and the tracking initialisation file is written.
+#include <iostream>
+#include <memory>
+
+#include "commands.h"
+#include <opencv2/imgcodecs.hpp>
+
+#include "monocap/io/atomic_file.h"
+#include "monocap/io/init_io.h"
+#include "monocap/marking/marking_window.h"
+#include "monocap/util/error.h"
+#include "monocap/video/video_source.h"
+
+namespace monocap::cli {
+namespace {
+
+struct MarkFlags {
+  std::string video;
+  std::string out;
+  int frame = 0;
+  std::string from;
+  std::string preview;
+  MarkingWindowOptions window;
+  bool no_rectangles = false;
+};
+
+void RunMark(const MarkFlags& f) {
+  if (f.frame < 0) ThrowInputError("--frame: ", f.frame, "; expected a frame number >= 0");
+  auto video = VideoSource::Open(f.video);
+  VideoFrame vf;
+  bool found = false;
+  while (video->Next(&vf)) {
+    if (vf.index == f.frame) {
+      found = true;
+      break;
+    }
+    if (vf.index > f.frame) break;
+  }
+  if (!found)
+    ThrowInputError(f.video, ": frame ", f.frame, " cannot be read (",
+                    video->frame_count() >= 0 ? std::to_string(video->frame_count()) + " frames"
+                                              : std::string("frame count unknown"),
+                    ")");
+  MarkingSession session(vf.image.cols, vf.image.rows, f.frame);
+  if (!f.from.empty()) session.Load(ReadInitFile(f.from));
+  if (!f.preview.empty()) {
+    // No window: the frame with the marking drawn, to check a file.
+    const cv::Mat img = session.Draw(vf.image, 1.0, !f.no_rectangles);
+    std::vector<uchar> png;
+    if (!cv::imencode(".png", img, png)) ThrowInputError(f.preview, ": cannot encode the preview");
+    WriteFileAtomically(f.preview,
+                        std::string_view(reinterpret_cast<const char*>(png.data()), png.size()));
+    std::cout << "wrote " << f.preview << "\n";
+    return;
+  }
+  MarkingWindowOptions wo = f.window;
+  wo.rectangles = !f.no_rectangles;
+  if (RunMarkingWindow(vf.image, &session, wo) == MarkingOutcome::kCancelled)
+    throw Interrupted("marking cancelled; " + f.out + " not written");
+  WriteInitFile(f.out, session.ToInit());
+  std::cout << "wrote " << f.out << " (16 joints on frame " << f.frame << " of " << f.video
+            << ")\n";
+}
+
+}  // namespace
+
+void RegisterMarkCommand(CLI::App& app) {
+  auto f = std::make_shared<MarkFlags>();
+  CLI::App* cmd = app.add_subcommand(
+      "mark", "Mark the 16 joints on one frame in a window (the paper's graphical "
+              "initialisation) and write the tracking initialisation file");
+  cmd->add_option("video", f->video, "Video file or folder of numbered images")->required();
+  cmd->add_option("-o,--out", f->out, "Initialisation file to write (init.json)")->required();
+  cmd->add_option("--frame", f->frame, "Frame to mark")->capture_default_str();
+  cmd->add_option("--from", f->from, "Start from this initialisation file (to correct it)");
+  cmd->add_option("--max-display-width", f->window.max_display_width,
+                  "Show larger frames scaled down to this width")
+      ->capture_default_str();
+  cmd->add_option("--max-display-height", f->window.max_display_height,
+                  "... and this height")
+      ->capture_default_str();
+  cmd->add_option("--preview", f->preview,
+                  "Write the frame with the marking (e.g. --from) drawn to this PNG; no window");
+  cmd->add_flag("--no-rectangles", f->no_rectangles,
+                "Do not draw the appearance model's rectangles");
+  cmd->callback([f] { RunMark(*f); });
+}
+
+}  // namespace monocap::cli

@@ -1,0 +1,105 @@
+#include "monocap/marking/marking_window.h"
+
+#include <algorithm>
+#include <cstdlib>
+
+#include <opencv2/highgui.hpp>
+
+#include "monocap/util/error.h"
+
+namespace monocap {
+namespace {
+
+struct MouseState {
+  MarkingSession* session = nullptr;
+  double scale = 1.0;
+  Eigen::Vector2d last{0, 0};
+  bool down = false;
+};
+
+void OnMouse(int event, int x, int y, int flags, void* data) {
+  auto* m = static_cast<MouseState*>(data);
+  y -= MarkingSession::kBannerHeight;
+  const Eigen::Vector2d px((x + 0.5) / m->scale - 0.5, (y + 0.5) / m->scale - 0.5);
+  m->last = px;
+  switch (event) {
+    case cv::EVENT_LBUTTONDOWN:
+      m->down = true;
+      m->session->Press(px);
+      break;
+    case cv::EVENT_MOUSEMOVE:
+      if (m->down && (flags & cv::EVENT_FLAG_LBUTTON)) m->session->Drag(px);
+      break;
+    case cv::EVENT_LBUTTONUP:
+      if (m->down) m->session->Release();
+      m->down = false;
+      break;
+    default:
+      break;
+  }
+}
+
+}  // namespace
+
+std::string MarkingWindowOptions::Check() const {
+  if (max_display_width < 100 || max_display_height < 100)
+    return "the display limits must be at least 100 x 100 pixels";
+  return {};
+}
+
+double DisplayScale(int width, int height, const MarkingWindowOptions& o) {
+  return std::min({1.0, static_cast<double>(o.max_display_width) / width,
+                   static_cast<double>(o.max_display_height - MarkingSession::kBannerHeight) /
+                       height});
+}
+
+MarkingOutcome RunMarkingWindow(const cv::Mat& frame, MarkingSession* session,
+                                const MarkingWindowOptions& o) {
+  if (const std::string e = o.Check(); !e.empty()) ThrowInputError("marking window: ", e);
+  MONOCAP_CHECK(session != nullptr, "marking window: no session");
+  const char* display = std::getenv("DISPLAY");
+  const char* wayland = std::getenv("WAYLAND_DISPLAY");
+  if ((!display || !*display) && (!wayland || !*wayland))
+    ThrowInputError("marking window: no display (DISPLAY is not set); run it on a desktop, "
+                    "under xvfb-run, or write the initialisation file by hand (docs/formats.md)");
+  MouseState mouse;
+  mouse.session = session;
+  mouse.scale = DisplayScale(frame.cols, frame.rows, o);
+  bool rectangles = o.rectangles;
+  try {
+    cv::namedWindow(o.title, cv::WINDOW_AUTOSIZE | cv::WINDOW_GUI_NORMAL);
+  } catch (const cv::Exception& e) {
+    ThrowInputError("marking window: cannot open a window: ", e.what());
+  }
+  cv::setMouseCallback(o.title, OnMouse, &mouse);
+  MarkingOutcome outcome = MarkingOutcome::kCancelled;
+  bool shown = false;
+  for (;;) {
+    cv::imshow(o.title, session->Draw(frame, mouse.scale, rectangles));
+    const int key = cv::waitKeyEx(30);
+    // The window closed by its frame's button (after it was shown once).
+    if (shown && cv::getWindowProperty(o.title, cv::WND_PROP_VISIBLE) < 1) break;
+    shown = true;
+    if (key < 0) continue;
+    const int k = key & 0xFFFF;
+    if (k == 27 || k == 'q') break;
+    if (k == 13 || k == 10 || k == 0xFF0D || k == 0xFF8D || k == 's') {
+      if (session->Complete()) {
+        outcome = MarkingOutcome::kSaved;
+        break;
+      }
+      continue;  // the banner says what is missing
+    }
+    if (k == 'u' || k == 8 || k == 0xFF08) session->Undo();
+    else if (k == 'n') session->Select(+1);
+    else if (k == 'p') session->Select(-1);
+    else if (k == '[') session->StepWidth(mouse.last, false);
+    else if (k == ']') session->StepWidth(mouse.last, true);
+    else if (k == 'r') rectangles = !rectangles;
+  }
+  cv::destroyWindow(o.title);
+  cv::waitKey(1);
+  return outcome;
+}
+
+}  // namespace monocap
