@@ -910,13 +910,22 @@ std::vector<double> EstimateRootScales(const KeypointSequence& kp, const Skeleto
     if (bounds.empty()) continue;
     // The largest s whose violations of the bounds (s > bound) stay within
     // the marking noise: sum ((s - b) / sigma)^2 over violated bounds <= 1.
+    // The `outliers` most violated bounds are not counted: under
+    // perspective a segment nearer the camera than the root (an arm
+    // reaching forward, a close performer) bounds its own, smaller scale.
     std::sort(bounds.begin(), bounds.end());
-    double lo = bounds.front().first - 3 * bounds.front().second, hi = bounds.front().first + 3 * bounds.front().second + 1e-12;
+    const size_t skip = std::min<size_t>(lifted ? 0 : o.outliers, bounds.size() - 1);
+    double lo = bounds[skip].first - 3 * bounds[skip].second;
+    double hi = bounds[skip].first + 3 * bounds[skip].second + 1e-12;
+    std::vector<double> violation;
     for (int it = 0; it < 40; ++it) {
       const double mid = 0.5 * (lo + hi);
-      double g = 0;
+      violation.clear();
       for (const auto& [bd, sg] : bounds)
-        if (mid > bd) g += std::pow((mid - bd) / std::max(sg, 1e-12), 2);
+        if (mid > bd) violation.push_back(std::pow((mid - bd) / std::max(sg, 1e-12), 2));
+      std::sort(violation.begin(), violation.end(), std::greater<>());
+      double g = 0;
+      for (size_t i = std::min(skip, violation.size()); i < violation.size(); ++i) g += violation[i];
       (g <= o.tolerance ? lo : hi) = mid;
     }
     estimate[t] = lo;
@@ -961,6 +970,7 @@ Skeleton EstimateLengthsFromSequence(const KeypointSequence& kp, const Skeleton&
   }
   RootScaleOptions ro;
   ro.noise_px = 2.0;
+  ro.outliers = 0;
   constexpr int kIterations = 8;
   for (int it = 0; it < kIterations; ++it) {
     const std::vector<double> scale = EstimateRootScales(kp, est, ro);

@@ -68,14 +68,17 @@ std::string SequenceSignModeName(SequenceSignMode m);
 struct RootScaleOptions {
   int window = 21;         // frames in the running median over time
   // Fraction subtracted from the estimate. The refinement's likelihood puts
-  // the root about 2% too near the camera on the synthetic evaluation
-  // (docs/lifting.md: noise in the first lifting's depths), hence -0.02.
-  double bias = -0.02;
+  // the root about 1-2% too near the camera on the synthetic evaluation
+  // (docs/lifting.md: noise in the first lifting's depths), and a root too
+  // near costs more than one too far, hence -0.01.
+  double bias = -0.01;
   // Expected error of a segment's image length end (marking noise plus the
   // performer's segments not being exactly their nominal length), pixels.
   double noise_px = 3.0;
   double tolerance = 1.0;  // sum of squared normalised violations allowed
   int refinements = 2;     // passes correcting the bounds by lifted depth
+  // First pass: bounds not counted per frame (the most violated ones).
+  int outliers = 2;
   // Refinements score the bounds by their likelihood under random segment
   // directions (BoundLikelihood in sequence_lifter.cc) pooled over the
   // window, instead of the per-frame largest admissible scale.
@@ -86,6 +89,7 @@ struct RootScaleOptions {
     if (!(bias > -0.5 && bias < 0.5)) return "root bias must be within (-0.5, 0.5)";
     if (!(noise_px > 0) || !(tolerance > 0)) return "root noise and tolerance must be positive";
     if (refinements < 0) return "root refinements must be >= 0";
+    if (outliers < 0) return "root outliers must be >= 0";
     return {};
   }
 };

@@ -135,6 +135,7 @@ TEST(SequenceLifter, RootWalkingTowardTheCameraIsFollowed) {
       [&](int t) { return Eigen::Vector3d(0.0, 0.1, 6.0 - 3.0 * t / (n - 1)); });
   SequenceLiftOptions o;
   o.smoothing_2d.method = SmoothingMethod::kNone;
+  o.root_estimate.noise_px = 1.0;  // noise-free marking: no 3 px marking error
   SequenceLiftReport report;
   const LiftResult r = LiftSequenceRobust(s.keypoints, sk, cam, o, &report);
   ASSERT_EQ(report.root_scales.size(), static_cast<size_t>(n));
