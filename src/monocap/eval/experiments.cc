@@ -216,7 +216,7 @@ LiftingExperimentResult RunLiftingExperiment(const std::vector<std::filesystem::
         row.config = config;
         row.azimuth_deg = az;
         row.noise_px = noise;
-        std::vector<double> mp, pa, per_motion;
+        std::vector<double> mp, pa, per_motion, root_dz;
         long clamped = 0, segments = 0;
         for (const ProjectedMotion& pm : projected) {
           const LiftResult lifted = LiftWithConfig(config, pm);
@@ -229,6 +229,7 @@ LiftingExperimentResult RunLiftingExperiment(const std::vector<std::filesystem::
             mp.push_back(e);
             motion_sum += e;
             pa.push_back(ProcrustesAlignedError(est[i], pm.camera_truth[i]) * 1000);
+            root_dz.push_back(std::abs(est[i][kPelvis].z() - pm.camera_truth[i][kPelvis].z()) * 1000);
           }
           per_motion.push_back(motion_sum / est.size());
           clamped += lifted.summary.clamped_joints;
@@ -244,6 +245,7 @@ LiftingExperimentResult RunLiftingExperiment(const std::vector<std::filesystem::
         row.pa_mpjpe_mean_mm = p.mean;
         row.motion_median_mpjpe_mm = Median(per_motion);
         row.clamped_fraction = segments ? double(clamped) / segments : 0;
+        row.root_depth_error_median_mm = Summarise(root_dz).median;
         row.motions = static_cast<int>(projected.size());
         result.rows.push_back(row);
       }
@@ -270,12 +272,13 @@ std::string LiftingExperimentResult::ToMarkdown() const {
     o << "Cells: median MPJPE / median PA-MPJPE over all frames of all motions, mm (in "
          "brackets: mean MPJPE over all frames; median over the motions of each motion's mean "
          "MPJPE). Clamped: share of segment estimates with no real root, at the largest "
-         "noise.\n\n";
+         "noise. Root |dz|: median error of the pelvis depth over all frames, mm, at "
+         "σ = 1 px (or the largest noise without it).\n\n";
     o << "| configuration | signs | root depth | model |";
     for (double n : noises) o << " σ = " << Fixed(n, 0) << " px |";
-    o << " clamped |\n|---|---|---|---|";
+    o << " clamped | root \\|dz\\| |\n|---|---|---|---|";
     for (size_t i = 0; i < noises.size(); ++i) o << "---|";
-    o << "---|\n";
+    o << "---|---|\n";
     std::vector<std::string> names;
     for (const auto& r : rows)
       if (r.azimuth_deg == az &&
@@ -284,7 +287,8 @@ std::string LiftingExperimentResult::ToMarkdown() const {
     for (const auto& name : names) {
       const LiftingExperimentRow* first = nullptr;
       std::ostringstream cells;
-      double clamped = 0;
+      double clamped = 0, root_dz = 0;
+      const bool has_one = std::find(noises.begin(), noises.end(), 1.0) != noises.end();
       for (double n : noises)
         for (const auto& r : rows)
           if (r.azimuth_deg == az && r.noise_px == n && r.config.name == name) {
@@ -293,9 +297,11 @@ std::string LiftingExperimentResult::ToMarkdown() const {
                   << " (" << Fixed(r.mpjpe_mean_mm) << "; " << Fixed(r.motion_median_mpjpe_mm)
                   << ") |";
             clamped = r.clamped_fraction;
+            if (has_one ? n == 1.0 : n == noises.back()) root_dz = r.root_depth_error_median_mm;
           }
       o << "| " << name << " | " << first->config.signs << " | " << first->config.root << " | "
-        << first->config.model << " |" << cells.str() << " " << Fixed(100 * clamped) << "% |\n";
+        << first->config.model << " |" << cells.str() << " " << Fixed(100 * clamped) << "% | "
+        << Fixed(root_dz) << " |\n";
     }
     o << "\n";
   }
@@ -320,6 +326,7 @@ nlohmann::json LiftingExperimentResult::ToJson() const {
                          {"pa_mpjpe_mean_mm", r.pa_mpjpe_mean_mm},
                          {"motion_median_mpjpe_mm", r.motion_median_mpjpe_mm},
                          {"clamped_fraction", r.clamped_fraction},
+                         {"root_depth_error_median_mm", r.root_depth_error_median_mm},
                          {"motions", r.motions},
                          {"frames", r.frames},
                          {"dropped_frames", r.dropped_frames}});

@@ -57,6 +57,7 @@ struct LiftingExperimentRow {
   double pa_mpjpe_median_mm = 0, pa_mpjpe_mean_mm = 0;
   double motion_median_mpjpe_mm = 0;  // median over motions of their mean MPJPE
   double clamped_fraction = 0;        // of segment estimates
+  double root_depth_error_median_mm = 0;  // |estimated - true pelvis depth|, median over frames
   int motions = 0, frames = 0;
   int dropped_frames = 0;  // nearer the camera than its minimum depth
 };
