@@ -12,6 +12,8 @@
 #include "monocap/lifting/depth.h"
 #include "monocap/util/error.h"
 
+
+
 namespace monocap {
 
 std::string MatcherName(MatcherKind m) { return m == MatcherKind::kPaper ? "paper" : "combined"; }
@@ -56,7 +58,7 @@ std::string TrackerOptions::Check() const {
       if (!(q > 0.5 && q < 2)) return "root_scale_steps must lie in (0.5, 2)";
   }
   for (double w : {histogram_weight, pixel_weight, child_weight, depth_weight, motion_weight,
-                   contrast_weight})
+                   contrast_weight, hip_segment_weight, hip_child_weight})
     if (!nonneg(w)) return "matcher weights must be non-negative";
   if (matcher == MatcherKind::kCombined && histogram_weight + pixel_weight == 0)
     return "combined matcher: histogram_weight and pixel_weight are both 0";
@@ -88,6 +90,7 @@ TrackerOptions TrackerOptions::Paper() {
   o.root_velocity_prediction = false;
   o.per_frame_root_scale = false;
   o.angle_velocity_prediction = 0.0;
+  o.search_centre = SearchCentre::kRelative;
   o.scale_search_to_body = false;
   return o;
 }
@@ -645,6 +648,7 @@ void Tracker::TrackJoint(const internal::MatchFrame& v, int joint, TrackedFrame*
   const TrackedFrame* prev = history_.size() >= 2 ? &history_[history_.size() - 2] : nullptr;
   const bool ortho = options_.model == ProjectionModel::kScaledOrthographic;
   const bool combined = options_.matcher == MatcherKind::kCombined;
+  const SegmentRotations& last_world = last_world_;
 
   // Search centre: last frame's angles, this frame's parent (§5.3); with
   // angle_velocity_prediction, the angles extrapolated by their last change.
@@ -661,11 +665,25 @@ void Tracker::TrackJoint(const internal::MatchFrame& v, int joint, TrackedFrame*
     a_pred.beta += step(a1.beta, a0.beta);
     a_pred.gamma += step(a1.gamma, a0.gamma);
   }
-  const Eigen::Vector3d x_pred = pe.camera + Rp * RotationFromEulerZYX(a_pred) * rest;
-  const Eigen::Vector2d c0 =
-      ortho ? Eigen::Vector2d(x_pred.x() / root_scale_ + camera_.cx,
-                              x_pred.y() / root_scale_ + camera_.cy)
-            : camera_.Project(x_pred);
+  auto project = [&](const Eigen::Vector3d& x) {
+    return ortho ? Eigen::Vector2d(x.x() / root_scale_ + camera_.cx, x.y() / root_scale_ + camera_.cy)
+                 : camera_.Project(x);
+  };
+  // Two predictions: the segment keeps its last angles relative to its
+  // parent (it turns with the parent), or its last orientation in the
+  // camera frame (it keeps its direction while the parent turns).
+  const Eigen::Vector2d c_rel = project(pe.camera + Rp * RotationFromEulerZYX(a_pred) * rest);
+  const Eigen::Vector2d c_world = project(pe.camera + last_world[seg] * rest);
+  const Eigen::Vector2d c0 = options_.search_centre == SearchCentre::kWorld ? c_world : c_rel;
+  // With kBoth, a second window around the other prediction (offset from
+  // c0 in whole pixels), when the two differ by 2 px or more.
+  int ox = 0, oy = 0;
+  bool two_windows = false;
+  if (options_.search_centre == SearchCentre::kBoth) {
+    ox = static_cast<int>(std::lround(c_world.x() - c0.x()));
+    oy = static_cast<int>(std::lround(c_world.y() - c0.y()));
+    two_windows = std::max(std::abs(ox), std::abs(oy)) >= 2;
+  }
   const double floor_px = search_factor_ * options_.search_floor_px;
   const double ceiling_px = search_factor_ * options_.search_ceiling_px;
   double h = floor_px;
@@ -765,20 +783,36 @@ void Tracker::TrackJoint(const internal::MatchFrame& v, int joint, TrackedFrame*
         auto segment_cost = [&](int sg, const SegmentScore& sc, const Eigen::Matrix3d& R,
                                 const Eigen::Vector3d& P, const Eigen::Vector3d& end,
                                 const int* kids, int num_kids) {
+          const bool hip = sg == kRightHipSegment || sg == kLeftHipSegment;
           double c = options_.histogram_weight * sc.distance + options_.pixel_weight * sc.pixel +
                      options_.background_weight * sc.background;
           if (options_.contrast_weight > 0) c += options_.contrast_weight * surround(sg, R, P);
+          if (hip) c *= options_.hip_segment_weight;
+          const double child_weight = hip ? options_.hip_child_weight : options_.child_weight;
           if (num_kids > 0) {
             double sum = 0;
             for (int i = 0; i < num_kids; ++i) {
               const int cs = kids[i];
-              const Eigen::Matrix3d Rc = R * RotationFromEulerZYX(last.lifted.angles[cs]);
-              const SegmentScore ch = score(cs, Rc, end, want_pixel, &coarse_samples_);
-              sum += options_.histogram_weight * ch.distance + options_.pixel_weight * ch.pixel +
-                     options_.background_weight * ch.background;
-              if (options_.contrast_weight > 0) sum += options_.contrast_weight * surround(cs, Rc, end);
+              auto child_term = [&](const Eigen::Matrix3d& Rc) {
+                const SegmentScore ch = score(cs, Rc, end, want_pixel, &coarse_samples_);
+                double t = options_.histogram_weight * ch.distance +
+                           options_.pixel_weight * ch.pixel +
+                           options_.background_weight * ch.background;
+                if (options_.contrast_weight > 0)
+                  t += options_.contrast_weight * surround(cs, Rc, end);
+                return t;
+              };
+              // Relative: the child keeps its last angles relative to the
+              // candidate's segment (it swings with it); world: it keeps
+              // its last orientation in the camera frame (it stays put).
+              double t = std::numeric_limits<double>::infinity();
+              if (options_.child_placement != ChildPlacement::kWorld)
+                t = child_term(R * RotationFromEulerZYX(last.lifted.angles[cs]));
+              if (options_.child_placement != ChildPlacement::kRelative)
+                t = std::min(t, child_term(last_world[cs]));
+              sum += t;
             }
-            c += options_.child_weight * sum / num_kids;
+            c += child_weight * sum / num_kids;
           }
           return c;
         };
@@ -795,7 +829,9 @@ void Tracker::TrackJoint(const internal::MatchFrame& v, int joint, TrackedFrame*
         }
         const double ddz = (cand.dz - dz_pred) / L;
         cost += options_.depth_weight * ddz * ddz;
-        const double dm = (c - c0).norm() / std::max(1.0, h);
+        const double dm =
+            (two_windows ? std::min((c - c0).norm(), (c - c_world).norm()) : (c - c0).norm()) /
+            std::max(1.0, h);
         cost += options_.motion_weight * dm * dm;
         cand.cost = cost;
       }
@@ -825,12 +861,20 @@ void Tracker::TrackJoint(const internal::MatchFrame& v, int joint, TrackedFrame*
   std::vector<Scored> stage1;
   stage1.reserve(static_cast<size_t>((2 * (H / step) + 1) * (2 * (H / step) + 1)));
   const int M = H / step;
-  for (int j = -M; j <= M; ++j)
-    for (int i = -M; i <= M; ++i) {
-      Candidate c = evaluate(c0 + Eigen::Vector2d(i * step, j * step), 0);
-      if (c.valid) stage1.push_back({c, i * step, j * step});
-    }
+  for (int w = 0; w < (two_windows ? 2 : 1); ++w)
+    for (int j = -M; j <= M; ++j)
+      for (int i = -M; i <= M; ++i) {
+        const int pi = i * step + (w ? ox : 0), pj = j * step + (w ? oy : 0);
+        if (w && std::abs(pi) <= M * step && std::abs(pj) <= M * step && pi % step == 0 && pj % step == 0)
+          continue;  // already scored in the first window
+        Candidate c = evaluate(c0 + Eigen::Vector2d(pi, pj), 0);
+        if (c.valid) stage1.push_back({c, pi, pj});
+      }
   MONOCAP_CHECK(!stage1.empty());
+  auto in_windows = [&](int i, int j) {
+    return (std::abs(i) <= H && std::abs(j) <= H) ||
+           (two_windows && std::abs(i - ox) <= H && std::abs(j - oy) <= H);
+  };
   // Exact ties (flat cost, e.g. a uniform limb) go to the point nearest the
   // search centre.
   auto better = [](const Scored& a, const Scored& b) {
@@ -846,14 +890,18 @@ void Tracker::TrackJoint(const internal::MatchFrame& v, int joint, TrackedFrame*
     std::partial_sort(stage1.begin(), stage1.begin() + K, stage1.end(), better);
     set = &fine_samples_;
     const int r2 = std::max(1, step - 1);
-    visited_.assign(static_cast<size_t>(side) * side, 0);
+    // Bookkeeping over the bounding box of the window(s).
+    const int bx0 = std::min(-H, ox - H), by0 = std::min(-H, oy - H);
+    const int bw = std::max(H, ox + H) - bx0 + 1, bh = std::max(H, oy + H) - by0 + 1;
+    visited_.assign(static_cast<size_t>(two_windows ? bw * bh : side * side), 0);
+    const int vx0 = two_windows ? bx0 : -H, vy0 = two_windows ? by0 : -H, vw = two_windows ? bw : side;
     bool have = false;
     for (int q = 0; q < K; ++q) {
       for (int dj = -r2; dj <= r2; ++dj)
         for (int di = -r2; di <= r2; ++di) {
           const int i = stage1[q].i + di, j = stage1[q].j + dj;
-          if (std::abs(i) > H || std::abs(j) > H) continue;
-          uint8_t& v = visited_[static_cast<size_t>(j + H) * side + (i + H)];
+          if (!in_windows(i, j)) continue;
+          uint8_t& v = visited_[static_cast<size_t>(j - vy0) * vw + (i - vx0)];
           if (v) continue;
           v = 1;
           // The root (sign) that won at the stage-1 point.
@@ -1091,6 +1139,7 @@ TrackedFrame Tracker::Track(const cv::Mat& frame, int index) {
   v.bilinear = options_.bilinear;
 
   std::array<Eigen::Matrix3d, kNumSegments> world;
+  last_world_ = WorldRotations(history_.back().lifted.angles);
   const bool rigid_pelvis =
       options_.matcher == MatcherKind::kCombined && options_.rigid_pelvis;
   for (int joint : DepthFirstJoints()) {

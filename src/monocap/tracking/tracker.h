@@ -10,7 +10,9 @@
 //   of the first frame's rectangle around the pelvis, then every other joint
 //   in depth-first order (DepthFirstJoints) by local search over the integer
 //   grid A = {|x - x0| <= h, |y - y0| <= h} (Eq. 18) around the joint's
-//   projection (x0, y0) with last frame's angles and this frame's parent.
+//   projection (x0, y0) with last frame's angles and this frame's parent
+//   (the paper's), and by default also around its projection with the
+//   segment's last orientation in the camera frame (SearchCentre::kBoth).
 //   h = 1.5 max(|dx|, |dy|) of the joint's image motion over the last two
 //   frames, clamped to [search_floor_px, search_ceiling_px].
 // - Each grid point is a candidate image position of the joint; Eq. 5 gives
@@ -67,6 +69,9 @@ std::string MatcherName(MatcherKind matcher);  // "paper" / "combined"
 // InputError naming the value when unknown.
 MatcherKind MatcherFromName(const std::string& name);
 std::vector<std::string> MatcherNames();
+
+enum class ChildPlacement { kRelative, kWorld, kBest };
+enum class SearchCentre { kRelative, kWorld, kBoth };
 
 struct TrackerOptions {
   ProjectionModel model = ProjectionModel::kPerspective;
@@ -137,6 +142,12 @@ struct TrackerOptions {
   // last change, each change limited to angle_velocity_limit_deg (0, the
   // default: the paper's last angles; extrapolation measured worse on our
   // sequences, docs/tracking.md).
+  // The search centre (x0, y0): the projection of the joint with last
+  // frame's angles relative to its parent (kRelative, the paper's: the
+  // segment turns with its parent), with the segment's last orientation in
+  // the camera frame (kWorld: it keeps its direction while the parent
+  // turns), or both (kBoth: the union of the two windows of radius h).
+  SearchCentre search_centre = SearchCentre::kBoth;
   double angle_velocity_prediction = 0.0;
   double angle_velocity_limit_deg = 15.0;
   // Rigid pelvis (combined matcher; off by default, measured no better on
@@ -161,6 +172,22 @@ struct TrackerOptions {
   double histogram_weight = 1.0;
   double pixel_weight = 1.0;
   double child_weight = 0.5;
+  // How a candidate's child segments are placed for the child term:
+  // kRelative keeps their last angles relative to the candidate's segment
+  // (the child swings with its parent), kWorld keeps their last orientation
+  // in the camera frame (the child stays put while its parent turns),
+  // kBest scores both and keeps the better.
+  ChildPlacement child_placement = ChildPlacement::kBest;
+  // The hips (pelvis to hip joint) lie inside the pelvis: the image there
+  // (belt, crotch) moves with the pelvis, not with the hip bone, so the hip
+  // joint is found mainly through its thigh: the hip segment's own terms
+  // are scaled by hip_segment_weight and its child (thigh) term weighs
+  // hip_child_weight instead of child_weight.
+  // (Beyond the paper. Measured on mocap renders, whose hips turn from
+  // level, in the initialisation pose, to 60 degrees down within the
+  // lead-in: docs/tracking.md.)
+  double hip_segment_weight = 0.0;
+  double hip_child_weight = 1.0;
   double depth_weight = 0.2;
   double motion_weight = 0.02;
 
@@ -304,6 +331,7 @@ class Tracker {
   cv::Mat background_known_;  // CV_8U, 255 where known
   bool background_given_ = false;
   cv::Mat previous_frame_;    // for the stillness test
+  SegmentRotations last_world_;  // last frame's world rotations (child term)
   cv::Mat background_map_;    // per frame: 255 where the pixel looks like the background
 };
 

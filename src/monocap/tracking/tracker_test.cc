@@ -149,7 +149,10 @@ TEST(TrackerTest, RootFollowsATranslation) {
   std::vector<TrackedFrame> frames;
   const Errors e = RunTracker(seq, o, &frames);
   EXPECT_LE(e.max_per_joint[kPelvis], 1.0) << Report(e);
-  EXPECT_LE(e.max_px, 5.0) << Report(e);
+  // The hips are found through their thighs (hip_segment_weight 0): a
+  // thigh slid a little along itself matches as well, so a hip may lag by
+  // a few pixels (5.6 px at most here).
+  EXPECT_LE(e.max_px, 6.0) << Report(e);
   EXPECT_LE(e.mean_px, 2.0) << Report(e);
   EXPECT_NEAR(frames.back().lifted.root_scale, frames.front().lifted.root_scale, 1e-12);
 }
@@ -216,6 +219,41 @@ TEST(TrackerTest, MetadataJsonHasArraysPerFrame) {
   ASSERT_EQ(j["match_distance"][0].size(), static_cast<size_t>(kNumJoints));
   ASSERT_EQ(j["poor"][1].size(), static_cast<size_t>(kNumJoints));
   EXPECT_EQ(j["joints"][5], "right_wrist");
+}
+
+// The hips turn down under the pelvis while the thighs keep their direction
+// in the image (as mocap renders do in their lead-in: the initialisation
+// pose has level hips, a motion capture skeleton's hip joints lie well
+// below its root). The default search looks both where each thigh turns
+// with its hip (the paper's centre) and where it keeps its last direction,
+// and finds the hips through their thighs.
+TEST(TrackerTest, FollowsHipsTurningUnderThePelvis) {
+  const int n = 26;
+  std::vector<Eigen::Vector3d> pelvis;
+  std::vector<SegmentAngles> angles;
+  for (int f = 0; f < n; ++f) {
+    pelvis.push_back(Eigen::Vector3d(0, 0.04, 3.5));
+    SegmentAngles a = BasePose();
+    const double turn = 2.0 * f * kDeg;  // 50 degrees at the end
+    a[kRightHipSegment].alpha = turn;
+    a[kRightThigh].alpha -= turn;
+    a[kLeftHipSegment].alpha = -turn;
+    a[kLeftThigh].alpha += turn;
+    angles.push_back(a);
+  }
+  const StickFigureSequence seq = Render(pelvis, angles);
+  // The hips drop well below the pelvis; the knees move less.
+  ASSERT_GT(seq.truth.back()[kRightHip].y() - seq.truth.back()[kPelvis].y(), 15) << "hip turn sign";
+  // The root's template is kept above the turning hips (this figure's hip
+  // rectangles are drawn rigidly with the hip bones, unlike a clothed body).
+  TrackerOptions o;
+  o.root_template_raise = 0.6;
+  o.root_template_height = 0.7;
+  const Errors e = RunTracker(seq, o);
+  for (int j : {kRightHip, kLeftHip}) EXPECT_LE(e.max_per_joint[j], 4.0) << JointName(j) << ": " << Report(e);
+  for (int j : {kRightKnee, kRightAnkle, kLeftKnee, kLeftAnkle})
+    EXPECT_LE(e.max_per_joint[j], 9.0) << JointName(j) << ": " << Report(e);
+  EXPECT_LE(e.mean_px, 2.5) << Report(e);
 }
 
 TEST(TrackerTest, RejectsAFrameOfAnotherSize) {
