@@ -4,7 +4,8 @@
 # video and tracking); tests: GoogleTest, Google Benchmark, Node.js + npm
 # (the independent three.js BVH check), clang and its sanitizer and libFuzzer
 # runtime (the sanitizer build and fuzz/), GNU time (bench/memory_bench.sh),
-# Xvfb and xdotool (the marking window's test drives a real window).
+# Xvfb and xdotool (the marking window's test drives a real window),
+# Chromium (the report page's test runs its script in a real browser).
 set -euo pipefail
 packages=(
   build-essential cmake pkg-config
@@ -13,7 +14,7 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   nodejs npm
   clang libclang-rt-14-dev time
-  xvfb xdotool
+  xvfb xdotool chromium
 )
 missing=()
 for p in "${packages[@]}"; do

@@ -25,5 +25,6 @@ void RegisterTrackCommand(CLI::App& app);
 void RegisterPose2simCommand(CLI::App& app);
 void RegisterBaselinesCommand(CLI::App& app);
 void RegisterMarkCommand(CLI::App& app);
+void RegisterReportCommand(CLI::App& app);
 
 }  // namespace monocap::cli

@@ -21,6 +21,7 @@ int main(int argc, char** argv) {
   RegisterPose2simCommand(app);
   RegisterBaselinesCommand(app);
   RegisterMarkCommand(app);
+  RegisterReportCommand(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -1,0 +1,70 @@
+// monocap report POSES.json [--truth TRUTH.json] -o OUTDIR [--views N] [--joint NAME]
+// The paper's outputs (§6) for one run: an interactive page and pictures.
+#include <iostream>
+#include <memory>
+
+#include <opencv2/imgcodecs.hpp>
+
+#include "commands.h"
+#include "monocap/io/atomic_file.h"
+#include "monocap/render/report.h"
+#include "monocap/util/error.h"
+#include "options.h"
+
+namespace monocap::cli {
+namespace {
+
+struct ReportFlags {
+  std::string poses, truth, out_dir, joint = "left_wrist", title;
+  int views = 6;
+  ReportOptions options;
+};
+
+void WritePng(const std::filesystem::path& path, const cv::Mat& img) {
+  std::vector<uchar> png;
+  if (!cv::imencode(".png", img, png)) ThrowInputError(path.string(), ": cannot encode the image");
+  WriteFileAtomically(path, std::string_view(reinterpret_cast<const char*>(png.data()), png.size()));
+}
+
+void RunReport(const ReportFlags& f) {
+  if (f.views < 1) ThrowInputError("--views: ", f.views, "; expected at least 1 frame");
+  const int joint = JointFromName(f.joint);
+  const PosesFile poses = ReadPosesJson(f.poses);
+  if (poses.frames.empty()) ThrowInputError(f.poses, ": no frames to report");
+  std::unique_ptr<PosesFile> truth;
+  if (!f.truth.empty()) truth = std::make_unique<PosesFile>(ReadPosesJson(f.truth));
+  ReportOptions o = f.options;
+  o.title = f.title.empty() ? "monocap: " + f.poses : f.title;
+  MakeOutputDir(f.out_dir);
+  const std::filesystem::path out(f.out_dir);
+  WriteFileAtomically(out / "report.html", MakeHtmlReport(poses, truth.get(), o));
+  const int n = static_cast<int>(poses.frames.size());
+  std::vector<int> chosen;
+  const int k = std::min(f.views, n);
+  for (int i = 0; i < k; ++i) chosen.push_back(k == 1 ? 0 : static_cast<int>(std::lround(double(i) * (n - 1) / (k - 1))));
+  WritePng(out / "views.png", DrawFrontSideViews(poses, chosen, truth.get()));
+  WritePng(out / "trajectory.png", DrawTrajectory(poses, joint, truth.get()));
+  std::cout << "wrote report.html, views.png (front and side views of " << k
+            << " frames), trajectory.png (" << f.joint << ") in " << f.out_dir << "\n";
+}
+
+}  // namespace
+
+void RegisterReportCommand(CLI::App& app) {
+  auto f = std::make_shared<ReportFlags>();
+  CLI::App* cmd = app.add_subcommand(
+      "report", "An interactive page (report.html: front, side and 3D views, trajectories, "
+                "errors) and pictures (views.png, trajectory.png) of a poses.json");
+  cmd->add_option("poses", f->poses, "poses.json (from lift or track)")->required();
+  cmd->add_option("--truth", f->truth, "Ground truth in the poses.json format (truth.json)");
+  cmd->add_option("-o,--out", f->out_dir, "Output folder")->required();
+  cmd->add_option("--views", f->views, "Frames in views.png, evenly spaced")->capture_default_str();
+  cmd->add_option("--joint", f->joint, "Joint of trajectory.png")->capture_default_str();
+  cmd->add_option("--title", f->title, "Page title");
+  cmd->add_option("--max-frames", f->options.max_frames,
+                  "Longer runs are subsampled evenly in the page")
+      ->capture_default_str();
+  cmd->callback([f] { RunReport(*f); });
+}
+
+}  // namespace monocap::cli
