@@ -108,16 +108,15 @@ double TorsoPenalty(const Eigen::Vector3d& q, const Eigen::Vector3d& pelvis,
   return d < radius ? std::pow((radius - d) / radius, 2) * 4 : 0.0;
 }
 
-struct FrameState {
-  std::array<JointEstimate, kNumJoints> joints;
-  std::array<Eigen::Matrix3d, kNumSegments> world;  // camera_from_segment, once decided
-};
+// camera_from_segment of every decided segment of a frame.
+using SegmentFrames = std::array<Eigen::Matrix3d, kNumSegments>;
 
 class SequenceSolver {
  public:
   SequenceSolver(const KeypointSequence& kp, const Skeleton& sk, const Camera& cam,
                  const SequenceLiftOptions& o, const std::vector<double>& root_scales)
-      : kp_(kp), sk_(sk), cam_(cam), o_(o), root_(root_scales), state_(kp.frames.size()) {
+      : kp_(kp), sk_(sk), cam_(cam), o_(o), root_(root_scales), state_(kp.frames.size()),
+        world_(kp.frames.size()) {
     const double rate = kp.fps > 0 ? 30.0 / kp.fps : 1.0;
     acc_scale_ = o.acceleration_scale * rate * rate;
     vel_scale_ = o.velocity_scale * rate;
@@ -134,17 +133,19 @@ class SequenceSolver {
     for (int seg : kDecisionOrder) DecideSegment(seg, report);
     if (report) report->path_cost = path_cost_;
     if (o_.direction_smoothing_frames > 0) SmoothDirections();
-    std::vector<LiftedFrame> out(n);
+    // The frames are built in place (no copy: peak memory); the segment
+    // frames are no longer needed.
+    std::vector<SegmentFrames>().swap(world_);
     for (int t = 0; t < n; ++t) {
-      out[t].index = kp_.frames[t].index;
-      out[t].root_scale = root_[t];
-      out[t].joints = state_[t].joints;
-      JointPositions p = out[t].Positions();
-      out[t].angles = InverseKinematics(p);
+      LiftedFrame& f = state_[t];
+      f.index = kp_.frames[t].index;
+      f.root_scale = root_[t];
+      JointPositions p = f.Positions();
+      f.angles = InverseKinematics(p);
       for (int s = 0; s < kNumSegments; ++s)
-        if (!out[t].joints[ChildJoint(s)].valid) out[t].angles[s] = EulerZYX{};
+        if (!f.joints[ChildJoint(s)].valid) f.angles[s] = EulerZYX{};
     }
-    return out;
+    return std::move(state_);
   }
 
  private:
@@ -400,7 +401,7 @@ class SequenceSolver {
   // parent segment's frame (the base frame for segments from the pelvis).
   double RestPrior(int seg, int t, const JointEstimate& c) const {
     const int parent_seg = ParentSegment(seg);
-    const Eigen::Matrix3d& frame = parent_seg < 0 ? CameraFromBase() : state_[t].world[parent_seg];
+    const Eigen::Matrix3d& frame = parent_seg < 0 ? CameraFromBase() : world_[t][parent_seg];
     const Eigen::Vector3d d = c.camera - J(t, ParentJointOfSegment(seg)).camera;
     const double n = d.norm();
     if (!(n > 0)) return 0;
@@ -482,9 +483,9 @@ class SequenceSolver {
       }
       state_[t].joints[child] = e;
       const int parent_seg = ParentSegment(seg);
-      const Eigen::Matrix3d& pf = parent_seg < 0 ? CameraFromBase() : state_[t].world[parent_seg];
+      const Eigen::Matrix3d& pf = parent_seg < 0 ? CameraFromBase() : world_[t][parent_seg];
       const EulerZYX a = SegmentAnglesFromDirection(seg, pf.transpose() * (e.camera - J(t, parent_joint).camera));
-      state_[t].world[seg] = pf * RotationFromEulerZYX(a);
+      world_[t][seg] = pf * RotationFromEulerZYX(a);
     }
   }
 
@@ -637,7 +638,8 @@ class SequenceSolver {
   const Camera& cam_;
   const SequenceLiftOptions& o_;
   const std::vector<double>& root_;
-  std::vector<FrameState> state_;
+  std::vector<LiftedFrame> state_;  // the result, decided segment by segment
+  std::vector<SegmentFrames> world_;
   mutable double path_cost_ = 0;  // sum of the best paths' costs (offline)
   double acc_scale_ = 0, vel_scale_ = 0, torso_radius_ = 0;
   double hip_spine_weight_ = 1.0, gait_weight_ = 1.0;
@@ -1048,6 +1050,9 @@ LiftResult LiftSequenceRobust(const KeypointSequence& input, const Skeleton& ske
       root = EstimateRootScales(kp, skeleton, o.root_estimate, &result.frames, &camera);
       if (o.root == RootDepthMode::kConstantFirstFrame) root.assign(n, root.front());
       *rep = SequenceLiftReport{};
+      // The previous lifting is not needed once the bounds are moved: free
+      // it before the next one is built (peak memory).
+      std::vector<LiftedFrame>().swap(result.frames);
       SequenceSolver solver(kp, skeleton, camera, o, root);
       result.frames = solver.Solve(rep);
     }
