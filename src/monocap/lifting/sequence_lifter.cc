@@ -415,7 +415,8 @@ class SequenceSolver {
     double c = o_.velocity_weight *
                Cauchy((dz2 - dz1) / std::sqrt(std::pow(vel_scale_ * L, 2) + n2 * n2 + n1 * n1));
     if (have2)
-      c += Cauchy((dz2 - 2 * dz1 + dz0) /
+      c += o_.acceleration_weight *
+           Cauchy((dz2 - 2 * dz1 + dz0) /
                   std::sqrt(std::pow(acc_scale_ * L, 2) + n2 * n2 + 4 * n1 * n1 + n0 * n0));
     return c;
   }
@@ -673,7 +674,8 @@ std::string SequenceLiftOptions::Check() const {
     return "sign mode 'given' needs given_signs";
   if (signs == SequenceSignMode::kOnline && online_lag < 0) return "online lag must be >= 0";
   if (!(acceleration_scale > 0 && velocity_scale > 0)) return "temporal scales must be positive";
-  if (!(velocity_weight >= 0 && anatomy_weight >= 0 && rest_prior_weight >= 0))
+  if (!(velocity_weight >= 0 && anatomy_weight >= 0 && rest_prior_weight >= 0 &&
+        acceleration_weight >= 0))
     return "weights must be >= 0";
   if (const std::string e = root_estimate.Check(); !e.empty()) return e;
   if (!(direction_smoothing_frames >= 0)) return "direction smoothing must be >= 0";
@@ -707,6 +709,7 @@ nlohmann::json SequenceLiftOptions::ToJson() const {
           {"signs", SequenceSignModeName(signs)},
           {"online_lag", online_lag},
           {"acceleration_scale", acceleration_scale},
+          {"acceleration_weight", acceleration_weight},
           {"noise_px", noise_px},
           {"velocity_scale", velocity_scale},
           {"velocity_weight", velocity_weight},

@@ -105,6 +105,7 @@ struct SequenceLiftOptions {
   // Temporal costs: dz acceleration and velocity scales as fractions of the
   // segment length per frame^2 / per frame at 30 fps.
   double acceleration_scale = 0.03;
+  double acceleration_weight = 1.0;
   // Expected 2D noise (after smoothing), pixels: sets how much each frame's
   // dz may be trusted in the temporal costs.
   double noise_px = 1.0;
