@@ -58,7 +58,10 @@ double WristError(const LiftResult& r, const Synthetic& s, int t) {
 // the plane perpendicular to its line of sight the sequence policy takes
 // the mirrored "bounce" after the tangent point — the rest prior's small
 // asymmetry between a pose and its mirror, summed over the frames after
-// the crossing, outweighs the acceleration cost of the bounce's kink.
+// the crossing, outweighs the (robust, saturating) acceleration cost of the
+// bounce's kink. With SequenceLiftOptions::acceleration_weight = 8 it
+// passes, but that costs 11 mm MPJPE at azimuth 0 on the mocap evaluation
+// (docs/lifting.md), so the default stays 1.
 // Run with --gtest_also_run_disabled_tests to see it.
 TEST(SequenceLifter, DISABLED_SwingThroughTheImagePlaneKeepsItsSign) {
   // The left arm swings from forward (toward the camera) to backward,
