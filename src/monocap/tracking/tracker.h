@@ -178,16 +178,17 @@ struct TrackerOptions {
   // in the camera frame (the child stays put while its parent turns),
   // kBest scores both and keeps the better.
   ChildPlacement child_placement = ChildPlacement::kBest;
-  // The hips (pelvis to hip joint) lie inside the pelvis: the image there
-  // (belt, crotch) moves with the pelvis, not with the hip bone, so the hip
-  // joint is found mainly through its thigh: the hip segment's own terms
-  // are scaled by hip_segment_weight and its child (thigh) term weighs
-  // hip_child_weight instead of child_weight.
-  // (Beyond the paper. Measured on mocap renders, whose hips turn from
-  // level, in the initialisation pose, to 60 degrees down within the
-  // lead-in: docs/tracking.md.)
-  double hip_segment_weight = 0.0;
-  double hip_child_weight = 1.0;
+  // The hips (pelvis to hip joint) lie inside the pelvis: where the image
+  // there (belt, crotch) moves with the pelvis rather than with the hip
+  // bone, the hip joint is better found through its thigh: the hip
+  // segment's own terms are scaled by hip_segment_weight and its child
+  // (thigh) term weighs hip_child_weight instead of child_weight. Off by
+  // default (1 and child_weight): 0 and 1 track the mocap renders better
+  // (their hips turn from level, in the initialisation pose, to 60 degrees
+  // down within the lead-in) but the real video and a spiral worse
+  // (docs/tracking.md).
+  double hip_segment_weight = 1.0;
+  double hip_child_weight = 0.5;
   double depth_weight = 0.2;
   double motion_weight = 0.02;
 

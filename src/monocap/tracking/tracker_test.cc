@@ -149,10 +149,7 @@ TEST(TrackerTest, RootFollowsATranslation) {
   std::vector<TrackedFrame> frames;
   const Errors e = RunTracker(seq, o, &frames);
   EXPECT_LE(e.max_per_joint[kPelvis], 1.0) << Report(e);
-  // The hips are found through their thighs (hip_segment_weight 0): a
-  // thigh slid a little along itself matches as well, so a hip may lag by
-  // a few pixels (5.6 px at most here).
-  EXPECT_LE(e.max_px, 6.0) << Report(e);
+  EXPECT_LE(e.max_px, 5.0) << Report(e);
   EXPECT_LE(e.mean_px, 2.0) << Report(e);
   EXPECT_NEAR(frames.back().lifted.root_scale, frames.front().lifted.root_scale, 1e-12);
 }
@@ -249,11 +246,53 @@ TEST(TrackerTest, FollowsHipsTurningUnderThePelvis) {
   TrackerOptions o;
   o.root_template_raise = 0.6;
   o.root_template_height = 0.7;
-  const Errors e = RunTracker(seq, o);
-  for (int j : {kRightHip, kLeftHip}) EXPECT_LE(e.max_per_joint[j], 4.0) << JointName(j) << ": " << Report(e);
-  for (int j : {kRightKnee, kRightAnkle, kLeftKnee, kLeftAnkle})
-    EXPECT_LE(e.max_per_joint[j], 9.0) << JointName(j) << ": " << Report(e);
-  EXPECT_LE(e.mean_px, 2.5) << Report(e);
+  for (const bool through_thighs : {false, true}) {
+    SCOPED_TRACE(through_thighs ? "hips through their thighs" : "default hips");
+    o.hip_segment_weight = through_thighs ? 0.0 : 1.0;
+    o.hip_child_weight = through_thighs ? 1.0 : 0.5;
+    const Errors e = RunTracker(seq, o);
+    for (int j : {kRightHip, kLeftHip})
+      EXPECT_LE(e.max_per_joint[j], 4.0) << JointName(j) << ": " << Report(e);
+    for (int j : {kRightKnee, kRightAnkle, kLeftKnee, kLeftAnkle})
+      EXPECT_LE(e.max_per_joint[j], 9.0) << JointName(j) << ": " << Report(e);
+    EXPECT_LE(e.mean_px, 2.5) << Report(e);
+  }
+}
+
+// The two search windows (SearchCentre::kBoth): the hips turn down 4
+// degrees a frame while the thighs keep their direction, so each knee moves
+// only with its hip (about 1 px a frame: the smallest search radius) while
+// the paper's centre, turning the thigh with its hip, predicts it 7 px
+// off. The camera-frame prediction is exact for the thighs here.
+TEST(TrackerTest, SearchWindowsFollowAParentTurningUnderAStillDirection) {
+  const int n = 14;
+  std::vector<Eigen::Vector3d> pelvis(n, Eigen::Vector3d(0, 0.04, 3.5));
+  std::vector<SegmentAngles> angles;
+  for (int f = 0; f < n; ++f) {
+    SegmentAngles a = BasePose();
+    const double turn = 4.0 * f * kDeg;
+    a[kRightHipSegment].alpha = turn;
+    a[kRightThigh].alpha -= turn;
+    a[kLeftHipSegment].alpha = -turn;
+    a[kLeftThigh].alpha += turn;
+    angles.push_back(a);
+  }
+  const StickFigureSequence seq = Render(pelvis, angles);
+  auto knees = [&](SearchCentre c) {
+    TrackerOptions o;
+    o.root_template_raise = 0.6;
+    o.root_template_height = 0.7;
+    o.search_centre = c;
+    const Errors e = RunTracker(seq, o);
+    return std::max(e.max_per_joint[kRightKnee], e.max_per_joint[kLeftKnee]);
+  };
+  const double both = knees(SearchCentre::kBoth), world = knees(SearchCentre::kWorld),
+               relative = knees(SearchCentre::kRelative);
+  std::printf("knees, max error: both windows %.1f px, camera-frame centre %.1f, paper's %.1f\n",
+              both, world, relative);
+  EXPECT_LE(both, 6.0);
+  EXPECT_LE(world, 6.0);
+  EXPECT_GT(relative, both + 3.0);  // 12 px when written
 }
 
 TEST(TrackerTest, RejectsAFrameOfAnotherSize) {
