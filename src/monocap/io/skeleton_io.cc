@@ -1,6 +1,7 @@
 #include "monocap/io/skeleton_io.h"
 
 #include <cmath>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -90,10 +91,24 @@ Skeleton SkeletonFromJson(const json& root, const std::string& source) {
   if (has_height && has_scale)
     Fail(source, "scale", "give either height_m or scale, not both");
 
-  const Skeleton skeleton(lengths, metric);
+  // Scaling (height_m, scale) can underflow or overflow a length when the
+  // given lengths span hundreds of orders of magnitude; every length of the
+  // result must be a normal positive number.
+  const auto checked = [&](const Skeleton& sk, const char* how) {
+    for (int s = 0; s < kNumSegments; ++s) {
+      const double v = sk.Length(s);
+      if (!(std::isfinite(v) && v >= std::numeric_limits<double>::min()))
+        Fail(source, std::string("lengths.") + std::string(SegmentName(s)),
+             "is ", v, how, "; expected a positive number: the lengths span too many orders "
+             "of magnitude");
+    }
+    return sk;
+  };
+  const Skeleton skeleton = checked(Skeleton(lengths, metric), "");
   if (has_height) {
-    return skeleton.WithHeightMetres(
-        PositiveNumber(*height, source, "height_m", "the performer's height in metres"));
+    return checked(skeleton.WithHeightMetres(PositiveNumber(*height, source, "height_m",
+                                                            "the performer's height in metres")),
+                   " after scaling to height_m");
   }
   if (has_scale) {
     if (!scale->is_object())
@@ -112,8 +127,9 @@ Skeleton SkeletonFromJson(const json& root, const std::string& source) {
     const auto length_m = scale->find("length_m");
     if (length_m == scale->end())
       Fail(source, "scale.length_m", "missing; expected the segment's length in metres");
-    return skeleton.WithSegmentMetres(
-        segment, PositiveNumber(*length_m, source, "scale.length_m", "metres"));
+    return checked(skeleton.WithSegmentMetres(
+                       segment, PositiveNumber(*length_m, source, "scale.length_m", "metres")),
+                   " after scaling to scale.length_m");
   }
   return skeleton;
 }

@@ -228,3 +228,32 @@ TEST_F(SkeletonIoTest, OtherFieldsAreIgnored) {
 
 }  // namespace
 }  // namespace monocap
+
+namespace monocap {
+namespace {
+
+// Found by fuzz_skeleton_json (fuzz/regressions/fuzz_skeleton_json/
+// roundtrip-height-underflow): lengths 1e-319 and 1e100 scaled to a height
+// underflowed to 0, so the file written back could not be read.
+TEST(SkeletonIo, ScalingThatUnderflowsALengthIsRejected) {
+  const nlohmann::json j = nlohmann::json::parse(
+      R"({"units": "relative", "height_m": 2.5,
+          "lengths": {"right_thigh": 1e-300, "upper_torso": 3e100}})");
+  try {
+    SkeletonFromJson(j, "s.json");
+    FAIL() << "accepted a skeleton whose scaled thigh is 0";
+  } catch (const InputError& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("s.json"), std::string::npos) << m;
+    EXPECT_NE(m.find("right_thigh"), std::string::npos) << m;
+    EXPECT_NE(m.find("after scaling to height_m"), std::string::npos) << m;
+  }
+  // A subnormal length is not a length either (the fuzzer's own input).
+  EXPECT_THROW(SkeletonFromJson(nlohmann::json::parse(
+                                    R"({"units": "relative", "lengths": {"right_thigh": 3e-319}})"),
+                                "s.json"),
+               InputError);
+}
+
+}  // namespace
+}  // namespace monocap
