@@ -5,13 +5,11 @@
 #include <memory>
 
 #include "commands.h"
-#include <opencv2/imgcodecs.hpp>
-
-#include "monocap/io/atomic_file.h"
 #include "monocap/io/init_io.h"
 #include "monocap/marking/marking_window.h"
 #include "monocap/util/error.h"
 #include "monocap/video/video_source.h"
+#include "options.h"
 
 namespace monocap::cli {
 namespace {
@@ -48,10 +46,7 @@ void RunMark(const MarkFlags& f) {
   if (!f.preview.empty()) {
     // No window: the frame with the marking drawn, to check a file.
     const cv::Mat img = session.Draw(vf.image, 1.0, !f.no_rectangles);
-    std::vector<uchar> png;
-    if (!cv::imencode(".png", img, png)) ThrowInputError(f.preview, ": cannot encode the preview");
-    WriteFileAtomically(f.preview,
-                        std::string_view(reinterpret_cast<const char*>(png.data()), png.size()));
+    WritePngAtomically(f.preview, img);
     std::cout << "wrote " << f.preview << "\n";
     return;
   }

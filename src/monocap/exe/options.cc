@@ -3,6 +3,7 @@
 #include <filesystem>
 
 #include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
 
 #include "monocap/io/atomic_file.h"
 #include "monocap/io/skeleton_io.h"
@@ -123,6 +124,12 @@ void MakeOutputDir(const std::string& dir) {
   std::filesystem::create_directories(dir, ec);
   if (ec || !std::filesystem::is_directory(dir))
     ThrowInputError(dir, ": cannot create the output folder: ", ec.message());
+}
+
+void WritePngAtomically(const std::filesystem::path& path, const cv::Mat& image) {
+  std::vector<uchar> png;
+  if (!cv::imencode(".png", image, png)) ThrowInputError(path.string(), ": cannot encode the image");
+  WriteFileAtomically(path, std::string_view(reinterpret_cast<const char*>(png.data()), png.size()));
 }
 
 }  // namespace monocap::cli

@@ -3,10 +3,12 @@
 // builds the library object, so commands stay thin.
 #pragma once
 
+#include <filesystem>
 #include <optional>
 #include <string>
 
 #include <CLI/CLI.hpp>
+#include <opencv2/core.hpp>
 
 #include "monocap/camera/camera.h"
 #include "monocap/io/keypoints_io.h"
@@ -49,5 +51,8 @@ struct KeypointFlags {
 
 // Creates the output folder or says why it cannot.
 void MakeOutputDir(const std::string& dir);
+
+// Writes a BGR image as PNG, atomically (io/atomic_file.h); InputError naming the path.
+void WritePngAtomically(const std::filesystem::path& path, const cv::Mat& image);
 
 }  // namespace monocap::cli

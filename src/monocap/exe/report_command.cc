@@ -3,8 +3,6 @@
 #include <iostream>
 #include <memory>
 
-#include <opencv2/imgcodecs.hpp>
-
 #include "commands.h"
 #include "monocap/io/atomic_file.h"
 #include "monocap/render/report.h"
@@ -19,12 +17,6 @@ struct ReportFlags {
   int views = 6;
   ReportOptions options;
 };
-
-void WritePng(const std::filesystem::path& path, const cv::Mat& img) {
-  std::vector<uchar> png;
-  if (!cv::imencode(".png", img, png)) ThrowInputError(path.string(), ": cannot encode the image");
-  WriteFileAtomically(path, std::string_view(reinterpret_cast<const char*>(png.data()), png.size()));
-}
 
 void RunReport(const ReportFlags& f) {
   if (f.views < 1) ThrowInputError("--views: ", f.views, "; expected at least 1 frame");
@@ -42,8 +34,8 @@ void RunReport(const ReportFlags& f) {
   std::vector<int> chosen;
   const int k = std::min(f.views, n);
   for (int i = 0; i < k; ++i) chosen.push_back(k == 1 ? 0 : static_cast<int>(std::lround(double(i) * (n - 1) / (k - 1))));
-  WritePng(out / "views.png", DrawFrontSideViews(poses, chosen, truth.get()));
-  WritePng(out / "trajectory.png", DrawTrajectory(poses, joint, truth.get()));
+  WritePngAtomically(out / "views.png", DrawFrontSideViews(poses, chosen, truth.get()));
+  WritePngAtomically(out / "trajectory.png", DrawTrajectory(poses, joint, truth.get()));
   std::cout << "wrote report.html, views.png (front and side views of " << k
             << " frames), trajectory.png (" << f.joint << ") in " << f.out_dir << "\n";
 }
