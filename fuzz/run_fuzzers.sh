@@ -14,7 +14,7 @@
 # and one line per target (executions, exec/s, seconds, corpus units, peak
 # RSS, result) to BUILD_DIR/fuzz-summary-<mode>.tsv.
 #
-# Every input is bounded: -timeout=5 (a slower input is a hang finding),
+# Every input is bounded: -timeout=FUZZ_TIMEOUT (5 s; a slower input is a hang finding),
 # -rss_limit_mb=2048, -malloc_limit_mb=2048. Exit status: 0 when no target
 # found anything, 1 otherwise. A finding's reproducer belongs in
 # fuzz/regressions/<target>/ (tests/fuzz_regressions_test.cc replays it).
@@ -59,7 +59,7 @@ for t in "${targets[@]}"; do
   start=$(date +%s)
   nice -n "$nice_level" "$build/$t" "$corpus" "$build/seeds/$t" \
     -dict="$dict" -max_total_time="$seconds" -runs="$runs" \
-    -timeout=5 -rss_limit_mb=2048 -malloc_limit_mb=2048 -max_len=20000 \
+    -timeout="${FUZZ_TIMEOUT:-5}" -rss_limit_mb=2048 -malloc_limit_mb=2048 -max_len=20000 \
     -artifact_prefix="$artifacts/" -print_final_stats=1 -detect_leaks=1 \
     > "$log" 2>&1
   rc=$?

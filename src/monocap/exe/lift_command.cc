@@ -1,9 +1,11 @@
 // monocap lift KEYPOINTS [--skeleton S] [--focal-px F | --fov-deg D] -o OUTDIR
 #include <iostream>
 #include <memory>
+#include <optional>
 #include <vector>
 
 #include "commands.h"
+#include "monocap/io/frame_spill.h"
 #include "monocap/io/motion_outputs.h"
 #include "monocap/lifting/lifter.h"
 #include "monocap/lifting/sequence_lifter.h"
@@ -54,7 +56,11 @@ void RunLift(const LiftFlags& f) {
                                                             : ProjectionModel(-1);
   if (static_cast<int>(model) < 0)
     ThrowInputError("--model: expected perspective or orthographic, got '", f.model, "'");
+  // The output folder first: the sequence lifter hands its frames to a
+  // spill file there (memory bounded by its chunk, not the sequence).
+  MakeOutputDir(f.out_dir);
   LiftResult result;
+  std::optional<LiftedFrameSpill> spill;
   std::string policy_name, root_name;
   nlohmann::json method;
   const bool frame_by_frame = f.root == "first-frame-reference" || f.root == "first-frame-all";
@@ -101,7 +107,9 @@ void RunLift(const LiftFlags& f) {
       skeleton_how += "; proportions estimated from the video";
     }
     SequenceLiftReport report;
-    result = LiftSequenceRobust(seq, used, cam, so, &report);
+    spill.emplace(f.out_dir);
+    result.summary = LiftSequenceInChunks(seq, used, cam, so,
+                                          [&](LiftedFrame&& frame) { spill->Add(frame); }, &report);
     sk_used = used;
     policy_name = SequenceSignModeName(so.signs);
     root_name = RootDepthModeName(so.root);
@@ -113,7 +121,6 @@ void RunLift(const LiftFlags& f) {
   // The 2D input is not needed any more: free it before the outputs are made.
   std::vector<KeypointFrame>().swap(seq.frames);
 
-  MakeOutputDir(f.out_dir);
   PosesMetadata meta;
   meta.source = seq.source;
   meta.camera = cam;
@@ -128,7 +135,9 @@ void RunLift(const LiftFlags& f) {
   meta.extra["summary"] = {{"frames", result.summary.frames},
                            {"clamped_joints", result.summary.clamped_joints},
                            {"missing_joints", result.summary.missing_joints}};
-  const MotionOutputFiles files = WriteMotionOutputs(f.out_dir, result, meta);
+  const MotionOutputFiles files =
+      spill ? WriteMotionOutputs(f.out_dir, spill->Source(), result.summary, meta)
+            : WriteMotionOutputs(f.out_dir, result, meta);
   std::cout << result.summary.BriefReport() << "\n"
             << "camera: f = " << cam.FocalPx() << " px (" << camera_how << ")\n"
             << "skeleton: " << skeleton_how << (sk.IsMetric() ? " [metres]" : " [relative units]")

@@ -172,7 +172,7 @@ void WriteFileAtomically(const fs::path& path,
 
 fs::path TemporaryPathBeside(const fs::path& path) { return TemporaryPathFor(path); }
 
-std::string ReadTextFile(const fs::path& path) {
+std::ifstream OpenFileForReading(const fs::path& path) {
   std::error_code ec;
   const fs::file_status status = fs::status(path, ec);
   if (!fs::exists(status))
@@ -181,6 +181,11 @@ std::string ReadTextFile(const fs::path& path) {
     ThrowInputError("cannot read ", path.string(), ": it is a folder, expected a file");
   std::ifstream in(path, std::ios::binary);
   if (!in) ThrowInputError("cannot read ", path.string(), ": ", ErrnoText(errno));
+  return in;
+}
+
+std::string ReadTextFile(const fs::path& path) {
+  std::ifstream in = OpenFileForReading(path);
   std::ostringstream text;
   text << in.rdbuf();
   if (in.bad()) ThrowInputError("cannot read ", path.string(), ": read error");

@@ -10,6 +10,7 @@
 #pragma once
 
 #include <filesystem>
+#include <fstream>
 #include <functional>
 #include <ostream>
 #include <string>
@@ -33,5 +34,7 @@ std::filesystem::path TemporaryPathBeside(const std::filesystem::path& path);
 
 // Reads a whole text file; InputError naming the path if it cannot be read.
 std::string ReadTextFile(const std::filesystem::path& path);
+// Opens a file to read (binary) with ReadTextFile's checks and messages.
+std::ifstream OpenFileForReading(const std::filesystem::path& path);
 
 }  // namespace monocap

@@ -5,6 +5,7 @@
 #include <climits>
 #include <cmath>
 #include <exception>
+#include <fstream>
 #include <map>
 #include <optional>
 #include <string_view>
@@ -805,17 +806,15 @@ class StreamedFrames : public FrameSink {
   int width_ = 0, height_ = 0;
 };
 
-// ParseJsonText, handing the frames of a monocap keypoint file to `sink` (may be null).
-json ParseJsonTextWith(const std::string& text, const std::string& source, FrameSink* sink) {
-  json root;
-  PathTrackingSax sax(root, sink);
-  const bool ok = json::sax_parse(text, &sax);
-  if (ok && !sax.failed()) return root;
+// The InputError of a failed parse; `prefix` holds the bytes before the
+// error (for its line and column).
+[[noreturn]] void ThrowJsonError(const PathTrackingSax& sax, std::string_view prefix,
+                                 const std::string& source) {
   const size_t byte = sax.error_position();
   // Line and column of the byte (1-based), counting the bytes read so far.
   size_t line = 1, column = 1;
-  for (size_t i = 0; i + 1 < byte && i < text.size(); ++i) {
-    if (text[i] == '\n') {
+  for (size_t i = 0; i + 1 < byte && i < prefix.size(); ++i) {
+    if (prefix[i] == '\n') {
       ++line;
       column = 1;
     } else {
@@ -827,6 +826,35 @@ json ParseJsonTextWith(const std::string& text, const std::string& source, Frame
          "double (byte ", byte, ", line ", line, ", column ", column, "): ", sax.error_text());
   ThrowInputError(source, ": malformed JSON at byte ", byte, " (line ", line, ", column ", column,
                   "), near ", sax.error_path(), ": ", sax.error_text());
+}
+
+// ParseJsonText, handing the frames of a monocap keypoint file to `sink` (may be null).
+json ParseJsonTextWith(const std::string& text, const std::string& source, FrameSink* sink) {
+  json root;
+  PathTrackingSax sax(root, sink);
+  const bool ok = json::sax_parse(text, &sax);
+  if (ok && !sax.failed()) return root;
+  ThrowJsonError(sax, text, source);
+}
+
+// The same, reading the file as it is parsed, so that a long keypoint file
+// is never held whole as text (peak memory of monocap lift).
+json ParseJsonFileWith(const fs::path& path, const std::string& source, FrameSink* sink) {
+  json root;
+  PathTrackingSax sax(root, sink);
+  bool ok = false;
+  {
+    std::ifstream in = OpenFileForReading(path);
+    ok = json::sax_parse(in, &sax);
+    if (in.bad()) ThrowInputError("cannot read ", path.string(), ": read error");
+  }
+  if (ok && !sax.failed()) return root;
+  // Only a malformed file is read again, up to the error, for its line.
+  std::string prefix(sax.error_position(), '\0');
+  std::ifstream again = OpenFileForReading(path);
+  again.read(prefix.data(), static_cast<std::streamsize>(prefix.size()));
+  prefix.resize(static_cast<size_t>(std::max<std::streamsize>(again.gcount(), 0)));
+  ThrowJsonError(sax, prefix, source);
 }
 
 }  // namespace
@@ -1011,23 +1039,21 @@ KeypointSequence ReadKeypoints(const fs::path& path, const KeypointReadOptions& 
   // follow, is parsed whole.
   json root;
   std::optional<StreamedFrames> streamed;
-  {
-    const std::string text = ReadTextFile(path);
-    if (options.format == KeypointFormat::kAuto || options.format == KeypointFormat::kMonocap) {
-      streamed.emplace(source, options);
-      root = ParseJsonTextWith(text, source, &*streamed);
-      const bool ours = options.format == KeypointFormat::kMonocap ||
-                        DetectFormatOrNothing(root) == KeypointFormat::kMonocap;
-      if (streamed->streaming() && (!streamed->usable() || !ours)) {
-        streamed.reset();
-        root = json();
-        root = ParseJsonText(text, source);
-      } else if (!streamed->streaming()) {
-        streamed.reset();
-      }
-    } else {
-      root = ParseJsonText(text, source);
+  // The file is parsed as it is read (ParseJsonFileWith), never held whole.
+  if (options.format == KeypointFormat::kAuto || options.format == KeypointFormat::kMonocap) {
+    streamed.emplace(source, options);
+    root = ParseJsonFileWith(path, source, &*streamed);
+    const bool ours = options.format == KeypointFormat::kMonocap ||
+                      DetectFormatOrNothing(root) == KeypointFormat::kMonocap;
+    if (streamed->streaming() && (!streamed->usable() || !ours)) {
+      streamed.reset();
+      root = json();
+      root = ParseJsonFileWith(path, source, nullptr);
+    } else if (!streamed->streaming()) {
+      streamed.reset();
     }
+  } else {
+    root = ParseJsonFileWith(path, source, nullptr);
   }
   const KeypointFormat format =
       options.format == KeypointFormat::kAuto ? DetectFormat(root, source) : options.format;

@@ -679,6 +679,8 @@ std::string SequenceLiftOptions::Check() const {
     return "weights must be >= 0";
   if (const std::string e = root_estimate.Check(); !e.empty()) return e;
   if (!(direction_smoothing_frames >= 0)) return "direction smoothing must be >= 0";
+  if (chunk_frames < 0) return "chunk frames must be >= 0 (0 = the whole sequence at once)";
+  if (chunk_margin_frames < 0) return "chunk margin must be >= 0 frames";
   return smoothing_2d.Check();
 }
 
@@ -724,6 +726,8 @@ nlohmann::json SequenceLiftOptions::ToJson() const {
           {"root_refinements", root_estimate.refinements},
           {"smoothing_2d", smoothing_2d.Describe()},
           {"direction_smoothing_frames", direction_smoothing_frames},
+          {"chunk_frames", chunk_frames},
+          {"chunk_margin_frames", chunk_margin_frames},
           {"lookahead_frames", LookaheadFrames()}};
 }
 
@@ -1069,6 +1073,72 @@ LiftResult LiftSequenceRobust(const KeypointSequence& input, const Skeleton& ske
   result.summary.frames = n;
   result.summary.root_scale_first = root.front();
   return result;
+}
+
+LiftSummary LiftSequenceInChunks(const KeypointSequence& input, const Skeleton& skeleton,
+                                 const Camera& camera, const SequenceLiftOptions& o,
+                                 const std::function<void(LiftedFrame&&)>& sink,
+                                 SequenceLiftReport* report) {
+  if (const std::string e = o.Check(); !e.empty()) ThrowInputError("lift options: ", e);
+  const int n = static_cast<int>(input.frames.size());
+  const int chunk = o.chunk_frames, margin = o.chunk_margin_frames;
+  SequenceLiftReport local;
+  SequenceLiftReport* rep = report ? report : &local;
+  if (chunk == 0 || n <= chunk + 2 * margin || o.signs == SequenceSignMode::kContinuity) {
+    LiftResult whole = LiftSequenceRobust(input, skeleton, camera, o, rep);
+    for (LiftedFrame& f : whole.frames) sink(std::move(f));
+    return whole.summary;
+  }
+  if (o.root == RootDepthMode::kGiven && static_cast<int>(o.given_root_scales.size()) != n)
+    ThrowInputError("given root scales: ", o.given_root_scales.size(), " values for ", n,
+                    " frames");
+  if (o.signs == SequenceSignMode::kGiven && static_cast<int>(o.given_signs.size()) != n)
+    ThrowInputError("given signs: ", o.given_signs.size(), " frames for ", n);
+  *rep = SequenceLiftReport{};
+  LiftSummary summary;
+  summary.frames = n;
+  SequenceLiftOptions co = o;
+  KeypointSequence part;
+  part.width = input.width;
+  part.height = input.height;
+  part.fps = input.fps;
+  part.source = input.source;
+  for (int a = 0; a < n; a += chunk) {
+    const int b = std::min(n, a + chunk);
+    const int lo = std::max(0, a - margin), hi = std::min(n, b + margin);
+    part.frames.assign(input.frames.begin() + lo, input.frames.begin() + hi);
+    if (o.root == RootDepthMode::kGiven)
+      co.given_root_scales.assign(o.given_root_scales.begin() + lo,
+                                  o.given_root_scales.begin() + hi);
+    if (o.root == RootDepthMode::kConstantFirstFrame && a > 0) {
+      // The first chunk's constant for every later chunk.
+      co.root = RootDepthMode::kGiven;
+      co.given_root_scales.assign(hi - lo, summary.root_scale_first);
+    }
+    if (o.signs == SequenceSignMode::kGiven)
+      co.given_signs.assign(o.given_signs.begin() + lo, o.given_signs.begin() + hi);
+    SequenceLiftReport part_report;
+    LiftResult r = LiftSequenceRobust(part, skeleton, camera, co, &part_report);
+    if (a == 0) summary.root_scale_first = r.summary.root_scale_first;
+    rep->path_cost += part_report.path_cost;
+    for (int t = a; t < b; ++t) {
+      LiftedFrame& f = r.frames[t - lo];
+      rep->root_scales.push_back(part_report.root_scales[t - lo]);
+      summary.clamped_joints += f.NumClamped();
+      for (const JointEstimate& j : f.joints) {
+        summary.missing_joints += !j.valid;
+        if (!j.valid || j.rule == "root") continue;
+        if (j.rule == "clamped") {
+          ++rep->clamped;
+        } else {
+          ++rep->decisions;
+          rep->decided_by_anatomy += j.rule == "dp:anatomy";
+        }
+      }
+      sink(std::move(f));
+    }
+  }
+  return summary;
 }
 
 }  // namespace monocap

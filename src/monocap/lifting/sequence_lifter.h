@@ -37,6 +37,7 @@
 //   path is, in cost units).
 #pragma once
 
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -129,6 +130,11 @@ struct SequenceLiftOptions {
   // (Gaussian, frames; 0 = off). Keeps lengths; moves joints off their rays.
   double direction_smoothing_frames = 0.0;
 
+  // LiftSequenceInChunks: frames kept per chunk (0 = the whole sequence at
+  // once) and frames of context lifted on each side of a chunk and dropped.
+  int chunk_frames = 1000;
+  int chunk_margin_frames = 150;
+
   std::string Check() const;
   nlohmann::json ToJson() const;
   // Frames after t that the result of frame t depends on (0 = causal; -1 =
@@ -173,5 +179,24 @@ Skeleton EstimateLengthsFromSequence(const KeypointSequence& keypoints,
 LiftResult LiftSequenceRobust(const KeypointSequence& keypoints, const Skeleton& skeleton,
                               const Camera& camera, const SequenceLiftOptions& options,
                               SequenceLiftReport* report = nullptr);
+
+// LiftSequenceRobust with memory bounded by the chunk, not the sequence:
+// frames [a, a + chunk_frames) are lifted with chunk_margin_frames of
+// context on each side (whose results are dropped), and each kept frame is
+// handed to `sink` in order, then forgotten. Every stage is local in time
+// (2D smoothing, the root's window, the sign paths, which merge within a
+// few frames), so the result matches the whole-sequence lifting
+// (sequence_lifter_test: same signs and rules, positions within 1e-6
+// skeleton units, on a 2 400-frame motion in 500-frame chunks). A constant root (kConstantFirstFrame) is the
+// first chunk's frame-0 value for every chunk. Sequences of at most
+// chunk_frames + 2 margins, chunk_frames 0, and the frame-by-frame
+// continuity policy (whose choice carries through the whole sequence) are
+// lifted at once. The report's root_scales, decisions, decided_by_anatomy
+// and clamped count kept frames only; path_cost sums the chunks' paths
+// (their margins included).
+LiftSummary LiftSequenceInChunks(const KeypointSequence& keypoints, const Skeleton& skeleton,
+                                 const Camera& camera, const SequenceLiftOptions& options,
+                                 const std::function<void(LiftedFrame&&)>& sink,
+                                 SequenceLiftReport* report = nullptr);
 
 }  // namespace monocap

@@ -237,6 +237,122 @@ TEST(SequenceLifter, OnlineResultDependsOnlyOnItsLookahead) {
   EXPECT_GT(last, 1e-6);
 }
 
+// A long, varied motion for the chunking tests: arms and legs swinging at
+// different rates (so signs change often), the body turning, the pelvis
+// walking toward and away from the camera, and 1 px of deterministic noise.
+Synthetic LongMotion(const Skeleton& sk, const Camera& cam, int n) {
+  Synthetic s = Make(
+      sk, cam, n,
+      [&](int t) {
+        SegmentAngles a = Stance();
+        a[kLowerTorso].beta = 0.6 * std::sin(0.011 * t);
+        a[kLeftUpperArm].gamma = 0.9 * std::sin(0.07 * t);
+        a[kRightUpperArm].gamma = -0.8 * std::sin(0.05 * t + 1);
+        a[kLeftLowerArm].gamma = -0.6 - 0.5 * std::sin(0.09 * t);
+        a[kRightThigh].gamma = 0.45 * std::sin(0.12 * t);
+        a[kLeftThigh].gamma = -0.45 * std::sin(0.12 * t);
+        a[kRightLeg].gamma = 0.3 + 0.3 * std::sin(0.12 * t + 0.5);
+        return a;
+      },
+      [&](int t) { return Eigen::Vector3d(0.2 * std::sin(0.004 * t), 0, 400 + 80 * std::sin(0.006 * t)); });
+  uint32_t state = 12345;
+  auto noise = [&] {
+    state = state * 1664525u + 1013904223u;
+    return (static_cast<double>(state >> 8) / (1u << 24) - 0.5) * 2.0;  // [-1, 1) px
+  };
+  for (auto& f : s.keypoints.frames)
+    for (auto& j : f.joints) j->px += Eigen::Vector2d(noise(), noise());
+  return s;
+}
+
+std::vector<LiftedFrame> LiftInChunks(const Synthetic& s, const Skeleton& sk, const Camera& cam,
+                                      const SequenceLiftOptions& o, LiftSummary* summary,
+                                      SequenceLiftReport* report) {
+  std::vector<LiftedFrame> frames;
+  *summary = LiftSequenceInChunks(s.keypoints, sk, cam, o,
+                                  [&](LiftedFrame&& f) { frames.push_back(std::move(f)); }, report);
+  return frames;
+}
+
+TEST(SequenceLifter, ChunkedLiftingMatchesTheWholeSequence) {
+  const Skeleton sk;
+  const Camera cam = Camera::FromFocalPx(640, 480, 850);
+  const int n = 2400;
+  const Synthetic s = LongMotion(sk, cam, n);
+  SequenceLiftOptions constant_root;
+  constant_root.root = RootDepthMode::kConstantFirstFrame;
+  for (SequenceLiftOptions o : {SequenceLiftOptions{}, constant_root, SequenceLiftOptions::Online()}) {
+    SCOPED_TRACE(RootDepthModeName(o.root) + " " + SequenceSignModeName(o.signs));
+    SequenceLiftReport whole_report, chunk_report;
+    const LiftResult whole = LiftSequenceRobust(s.keypoints, sk, cam, o, &whole_report);
+    o.chunk_frames = 500;
+    o.chunk_margin_frames = 150;
+    LiftSummary summary;
+    const std::vector<LiftedFrame> chunked = LiftInChunks(s, sk, cam, o, &summary, &chunk_report);
+    ASSERT_EQ(chunked.size(), whole.frames.size());
+    int sign_changes = 0;
+    double worst = 0;
+    for (int t = 0; t < n; ++t) {
+      ASSERT_EQ(chunked[t].index, whole.frames[t].index);
+      for (int j = 0; j < kNumJoints; ++j) {
+        const JointEstimate& a = whole.frames[t].joints[j];
+        const JointEstimate& b = chunked[t].joints[j];
+        ASSERT_EQ(a.sign, b.sign) << "frame " << t << " joint " << JointName(j);
+        ASSERT_EQ(a.rule, b.rule) << "frame " << t << " joint " << JointName(j);
+        worst = std::max(worst, (a.camera - b.camera).norm());
+        if (t > 0) sign_changes += a.sign != whole.frames[t - 1].joints[j].sign;
+      }
+    }
+    EXPECT_LT(worst, 1e-6);
+    EXPECT_GT(sign_changes, 50);  // the signs do change: a real test of the chunks' joins
+    EXPECT_EQ(summary.frames, whole.summary.frames);
+    EXPECT_EQ(summary.clamped_joints, whole.summary.clamped_joints);
+    EXPECT_EQ(summary.missing_joints, whole.summary.missing_joints);
+    EXPECT_DOUBLE_EQ(summary.root_scale_first, whole.summary.root_scale_first);
+    EXPECT_EQ(chunk_report.decisions, whole_report.decisions);
+    EXPECT_EQ(chunk_report.decided_by_anatomy, whole_report.decided_by_anatomy);
+    EXPECT_EQ(chunk_report.clamped, whole_report.clamped);
+    ASSERT_EQ(chunk_report.root_scales.size(), whole_report.root_scales.size());
+    for (int t = 0; t < n; ++t)
+      ASSERT_NEAR(chunk_report.root_scales[t], whole_report.root_scales[t], 1e-12) << t;
+  }
+}
+
+TEST(SequenceLifter, ChunksWithoutContextDiffer) {
+  // With no margin the joins are lifted blind, and some frame near one
+  // differs: the margin is what makes chunking exact (the test above can fail).
+  const Skeleton sk;
+  const Camera cam = Camera::FromFocalPx(640, 480, 850);
+  const Synthetic s = LongMotion(sk, cam, 1200);
+  SequenceLiftOptions o;
+  o.chunk_frames = 0;
+  LiftSummary summary;
+  SequenceLiftReport report;
+  const std::vector<LiftedFrame> whole = LiftInChunks(s, sk, cam, o, &summary, &report);
+  o.chunk_frames = 100;
+  o.chunk_margin_frames = 0;
+  const std::vector<LiftedFrame> blind = LiftInChunks(s, sk, cam, o, &summary, &report);
+  ASSERT_EQ(blind.size(), whole.size());
+  double worst = 0;
+  for (size_t t = 0; t < whole.size(); ++t)
+    for (int j = 0; j < kNumJoints; ++j)
+      worst = std::max(worst, (whole[t].joints[j].camera - blind[t].joints[j].camera).norm());
+  EXPECT_GT(worst, 1e-3);
+}
+
+TEST(SequenceLifter, ChunkOptionsAreChecked) {
+  SequenceLiftOptions o;
+  o.chunk_frames = -1;
+  EXPECT_NE(o.Check(), "");
+  o = SequenceLiftOptions{};
+  o.chunk_margin_frames = -1;
+  EXPECT_NE(o.Check(), "");
+  const Skeleton sk;
+  const Camera cam = Camera::FromFocalPx(640, 480, 850);
+  const Synthetic s = LongMotion(sk, cam, 50);
+  EXPECT_THROW(LiftSequenceInChunks(s.keypoints, sk, cam, o, [](LiftedFrame&&) {}), InputError);
+}
+
 TEST(SequenceLifter, OptionsAreChecked) {
   SequenceLiftOptions o;
   o.root = RootDepthMode::kGiven;
