@@ -8,6 +8,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "monocap/appearance/appearance_model.h"
+#include "monocap/render/overlay.h"
 #include "monocap/util/error.h"
 
 namespace monocap {
@@ -17,14 +18,6 @@ std::string Readable(int joint) {
   std::string s(JointName(joint));
   std::replace(s.begin(), s.end(), '_', ' ');
   return s;
-}
-
-// Trunk, the performer's right, left (BGR).
-cv::Scalar SideColour(int joint) {
-  const std::string name(JointName(joint));
-  if (name.rfind("right", 0) == 0) return {60, 60, 230};
-  if (name.rfind("left", 0) == 0) return {230, 140, 40};
-  return {60, 220, 60};
 }
 
 cv::Point2f ToDisplay(const Eigen::Vector2d& px, double scale) {

@@ -85,4 +85,12 @@ void DrawOverlay(cv::Mat& image, const std::array<Eigen::Vector2d, kNumJoints>& 
   }
 }
 
+cv::Scalar SideColour(int joint) {
+  switch (JointSide(joint)) {
+    case 1: return {60, 60, 230};
+    case 2: return {230, 140, 40};
+    default: return {60, 200, 60};
+  }
+}
+
 }  // namespace monocap

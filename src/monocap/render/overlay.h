@@ -30,4 +30,9 @@ void DrawOverlay(cv::Mat& image, const std::array<Eigen::Vector2d, kNumJoints>& 
                  const std::vector<SegmentQuad>& rectangles, const std::vector<bool>& poor,
                  const OverlayStyle& style = {});
 
+// The colour of a joint's side (JointSide), used by every drawing of the
+// skeleton that tells the sides apart (the marking window, the report's
+// views): the performer's right red, left blue, the trunk green (BGR).
+cv::Scalar SideColour(int joint);
+
 }  // namespace monocap

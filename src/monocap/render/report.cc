@@ -9,26 +9,11 @@
 #include <opencv2/imgproc.hpp>
 
 #include "monocap/eval/pose_evaluation.h"
+#include "monocap/render/overlay.h"
 #include "monocap/util/error.h"
 
 namespace monocap {
 namespace {
-
-// 0 trunk, 1 the performer's right, 2 left.
-int Side(int joint) {
-  const std::string n(JointName(joint));
-  if (n.rfind("right", 0) == 0) return 1;
-  if (n.rfind("left", 0) == 0) return 2;
-  return 0;
-}
-
-cv::Scalar SideColour(int side) {
-  switch (side) {
-    case 1: return {60, 60, 230};
-    case 2: return {230, 140, 40};
-    default: return {60, 180, 60};
-  }
-}
 
 // Root-relative camera positions of a frame's valid joints.
 std::array<std::optional<Eigen::Vector3d>, kNumJoints> Relative(const LiftedFrame& f) {
@@ -63,7 +48,7 @@ void DrawFigure(cv::Mat& img, const std::array<std::optional<Eigen::Vector3d>, k
     const auto& a = p[ParentJointOfSegment(s)];
     const auto& b = p[ChildJoint(s)];
     if (!a || !b) continue;
-    const cv::Scalar c = grey ? cv::Scalar(150, 150, 150) : SideColour(Side(ChildJoint(s)));
+    const cv::Scalar c = grey ? cv::Scalar(150, 150, 150) : SideColour(ChildJoint(s));
     cv::line(img, at(*a), at(*b), c, grey ? 1 : 2, cv::LINE_AA);
   }
   if (grey) return;
@@ -310,7 +295,7 @@ std::string MakeHtmlReport(const PosesFile& input, const PosesFile* truth, const
   d["fps"] = fps / step;
   for (int j = 0; j < kNumJoints; ++j) {
     d["joints"].push_back(std::string(JointName(j)));
-    d["side"].push_back(Side(j));
+    d["side"].push_back(JointSide(j));
   }
   for (int s = 0; s < kNumSegments; ++s) d["edges"].push_back({ParentJointOfSegment(s), ChildJoint(s)});
   d["frames"] = nlohmann::json::array();

@@ -49,6 +49,12 @@ std::string_view SegmentName(int segment) {
   MONOCAP_CHECK(segment >= 0 && segment < kNumSegments);
   return kSegmentNames[segment];
 }
+int JointSide(int joint) {
+  const std::string_view n = JointName(joint);
+  if (n.starts_with("right")) return 1;
+  if (n.starts_with("left")) return 2;
+  return 0;
+}
 int JointFromName(std::string_view name) {
   for (int j = 0; j < kNumJoints; ++j)
     if (kJointNames[j] == name) return j;

@@ -67,6 +67,9 @@ enum Segment : int {
 // Fixed file-format names (docs/formats.md).
 std::string_view JointName(int joint);
 std::string_view SegmentName(int segment);
+// Which side of the body a joint is on, from its name: 0 the trunk (pelvis,
+// neck, head), 1 the performer's right, 2 the left.
+int JointSide(int joint);
 // -1 when the name is unknown.
 int JointFromName(std::string_view name);
 int SegmentFromName(std::string_view name);
