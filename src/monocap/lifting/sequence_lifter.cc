@@ -108,6 +108,13 @@ double TorsoPenalty(const Eigen::Vector3d& q, const Eigen::Vector3d& pelvis,
   return d < radius ? std::pow((radius - d) / radius, 2) * 4 : 0.0;
 }
 
+// Whether any segment hangs from `seg` (leaves need no frame).
+bool HasChildSegment(int seg) {
+  for (int s = 0; s < kNumSegments; ++s)
+    if (ParentSegment(s) == seg) return true;
+  return false;
+}
+
 // camera_from_segment of every decided segment of a frame.
 using SegmentFrames = std::array<Eigen::Matrix3d, kNumSegments>;
 
@@ -140,10 +147,14 @@ class SequenceSolver {
       LiftedFrame& f = state_[t];
       f.index = kp_.frames[t].index;
       f.root_scale = root_[t];
-      JointPositions p = f.Positions();
-      f.angles = InverseKinematics(p);
-      for (int s = 0; s < kNumSegments; ++s)
-        if (!f.joints[ChildJoint(s)].valid) f.angles[s] = EulerZYX{};
+      // Without direction smoothing the angles were found as the segments
+      // were decided (DecideSegment; zero for missing segments).
+      if (o_.direction_smoothing_frames > 0) {
+        JointPositions p = f.Positions();
+        f.angles = InverseKinematics(p);
+        for (int s = 0; s < kNumSegments; ++s)
+          if (!f.joints[ChildJoint(s)].valid) f.angles[s] = EulerZYX{};
+      }
     }
     return std::move(state_);
   }
@@ -409,16 +420,33 @@ class SequenceSolver {
   }
 
   // Velocity and acceleration of dz, each against its natural scale plus
-  // the noise of the dz values involved.
-  double Temporal(double dz2, double dz1, double dz0, double L, bool have2, double n2,
-                  double n1, double n0) const {
-    double c = o_.velocity_weight *
-               Cauchy((dz2 - dz1) / std::sqrt(std::pow(vel_scale_ * L, 2) + n2 * n2 + n1 * n1));
-    if (have2)
-      c += o_.acceleration_weight *
-           Cauchy((dz2 - 2 * dz1 + dz0) /
-                  std::sqrt(std::pow(acc_scale_ * L, 2) + n2 * n2 + 4 * n1 * n1 + n0 * n0));
-    return c;
+  // the noise of the dz values involved. The costs of a run of frames are
+  // computed once per segment (PrecomputeTemporal): tv_[t][2 s + p] is the
+  // velocity cost of states (s, p) at frames (t, t - 1), ta_[t][4 s + 2 p + q]
+  // the velocity plus acceleration cost of states (s, p, q) at frames
+  // (t, t - 1, t - 2). The denominators depend on the frames only.
+  void PrecomputeTemporal(const std::vector<Candidate>& cand, double L, int start, int end) {
+    const double vel2 = std::pow(vel_scale_ * L, 2);
+    const double acc2 = std::pow(acc_scale_ * L, 2);
+    const double vw = o_.velocity_weight, aw = o_.acceleration_weight;
+    for (int t = start + 1; t < end; ++t) {
+      const double n2 = cand[t].dz_sigma, n1 = cand[t - 1].dz_sigma;
+      const double vden = std::sqrt(vel2 + n2 * n2 + n1 * n1);
+      for (int s = 0; s < 2; ++s)
+        for (int p = 0; p < 2; ++p)
+          tv_[t][2 * s + p] = vw * Cauchy((cand[t].est[s].dz - cand[t - 1].est[p].dz) / vden);
+      if (t < start + 2) continue;
+      const double n0 = cand[t - 2].dz_sigma;
+      const double aden = std::sqrt(acc2 + n2 * n2 + 4 * n1 * n1 + n0 * n0);
+      for (int s = 0; s < 2; ++s)
+        for (int p = 0; p < 2; ++p)
+          for (int q = 0; q < 2; ++q) {
+            double c = tv_[t][2 * s + p];
+            c += aw * Cauchy((cand[t].est[s].dz - 2 * cand[t - 1].est[p].dz + cand[t - 2].est[q].dz) /
+                             aden);
+            ta_[t][4 * s + 2 * p + q] = c;
+          }
+    }
   }
 
   void DecideSegment(int seg, SequenceLiftReport* report) {
@@ -440,7 +468,7 @@ class SequenceSolver {
     }
     std::vector<int> choice(n, 0);
     std::vector<double> margin(n, 0);
-    std::vector<std::string> rule(n);
+    std::vector<const char*> rule(n, "");
     switch (o_.signs) {
       case SequenceSignMode::kGiven:
         for (int t = 0; t < n; ++t) {
@@ -467,9 +495,12 @@ class SequenceSolver {
         Viterbi(cand, L, &choice, &margin, &rule);
         break;
     }
+    const int parent_seg = ParentSegment(seg);
+    const bool has_children = HasChildSegment(seg);
     for (int t = 0; t < n; ++t) {
       if (!cand[t].valid) continue;
-      JointEstimate e = cand[t].est[choice[t]];
+      JointEstimate& e = state_[t].joints[child];
+      e = std::move(cand[t].est[choice[t]]);
       if (cand[t].roots.clamped) {
         e.rule = "clamped";
         e.margin = 0;
@@ -479,21 +510,29 @@ class SequenceSolver {
         e.margin = margin[t];
         if (report) {
           ++report->decisions;
-          report->decided_by_anatomy += rule[t] == "dp:anatomy";
+          report->decided_by_anatomy += e.rule == "dp:anatomy";
         }
       }
-      state_[t].joints[child] = e;
-      const int parent_seg = ParentSegment(seg);
+      // The segment's frame (for its children's rest prior) and its angles:
+      // the same computation as InverseKinematics of the final joints (the
+      // joints do not move afterwards unless the directions are smoothed),
+      // so Solve need not repeat it.
       const Eigen::Matrix3d& pf = parent_seg < 0 ? CameraFromBase() : world_[t][parent_seg];
-      const EulerZYX a = SegmentAnglesFromDirection(seg, pf.transpose() * (e.camera - J(t, parent_joint).camera));
-      world_[t][seg] = pf * RotationFromEulerZYX(a);
+      const Eigen::Vector3d d = e.camera - J(t, parent_joint).camera;
+      const EulerZYX a = SegmentAnglesFromDirection(seg, pf.transpose() * d);
+      state_[t].angles[seg] = a;
+      if (has_children) world_[t][seg] = pf * RotationFromEulerZYX(a);
     }
   }
 
   // Second-order Viterbi over runs of consecutive valid frames.
   void Viterbi(const std::vector<Candidate>& cand, double L, std::vector<int>* choice,
-               std::vector<double>* margin, std::vector<std::string>* rule) const {
+               std::vector<double>* margin, std::vector<const char*>* rule) {
     const int n = static_cast<int>(cand.size());
+    if (static_cast<int>(tv_.size()) < n) {
+      tv_.resize(n);
+      ta_.resize(n);
+    }
     int start = 0;
     while (start < n) {
       if (!cand[start].valid) {
@@ -503,6 +542,7 @@ class SequenceSolver {
       int end = start + 1;
       while (end < n && cand[end].valid && kp_.frames[end].index == kp_.frames[end - 1].index + 1)
         ++end;
+      PrecomputeTemporal(cand, L, start, end);
       if (o_.signs == SequenceSignMode::kOnline) {
         // Fixed lag: frame t is decided from frames up to t + lag; the
         // history is cut to the last kOnlineHistory frames so the cost per
@@ -510,40 +550,40 @@ class SequenceSolver {
         constexpr int kOnlineHistory = 16;
         for (int t = start; t < end; ++t) {
           const int horizon = std::min(end, t + o_.online_lag + 1);
-          ViterbiRun(cand, L, std::max(start, t - kOnlineHistory), horizon, t, choice, margin, rule);
+          ViterbiRun(cand, std::max(start, t - kOnlineHistory), horizon, t, choice, margin, rule);
         }
       } else {
-        ViterbiRun(cand, L, start, end, -1, choice, margin, rule);
+        ViterbiRun(cand, start, end, -1, choice, margin, rule);
       }
       start = end;
     }
   }
 
   // Viterbi on frames [a, b). If only >= 0, writes the decision of that
-  // frame only (online form); else of every frame.
-  void ViterbiRun(const std::vector<Candidate>& cand, double L, int a, int b, int only,
+  // frame only (online form); else of every frame. The temporal costs come
+  // from PrecomputeTemporal (velocity only at a + 1, the window's second
+  // frame).
+  void ViterbiRun(const std::vector<Candidate>& cand, int a, int b, int only,
                   std::vector<int>* choice, std::vector<double>* margin,
-                  std::vector<std::string>* rule) const {
+                  std::vector<const char*>* rule) {
     const int m = b - a;
-    auto dz = [&](int t, int s) { return cand[t].est[s].dz; };
-    auto ns = [&](int t) { return cand[t].dz_sigma; };
-    // tr[i][s][p][q]: temporal cost of states (s, p, q) at frames
-    // (a+i, a+i-1, a+i-2), computed once for the forward and backward passes
-    // (q is ignored at i = 1).
-    std::vector<std::array<double, 8>> tr(m);
-    for (int i = 1; i < m; ++i) {
-      const int t = a + i;
-      for (int s = 0; s < 2; ++s)
-        for (int p = 0; p < 2; ++p)
-          for (int q = 0; q < 2; ++q)
-            tr[i][4 * s + 2 * p + q] =
-                i == 1 ? Temporal(dz(t, s), dz(t - 1, p), 0, L, false, ns(t), ns(t - 1), 0)
-                       : Temporal(dz(t, s), dz(t - 1, p), dz(t - 2, q), L, true, ns(t),
-                                  ns(t - 1), ns(t - 2));
-    }
+    // tr(i, k): temporal cost of states (s, p, q) = k at frames (a+i,
+    // a+i-1, a+i-2) (q is ignored at i = 1).
+    auto tr = [&](int i, int k) -> double {
+      return i == 1 ? tv_[a + 1][k >> 1] : ta_[a + i][k];
+    };
+    // Only the forward costs up to the decided frame and the backward costs
+    // from it are needed.
+    const int last_f = only >= 0 ? only - a : m - 1;
+    const int first_b = only >= 0 ? only - a : 0;
     // F[i][s][p]: best cost of frames a..a+i with state s at a+i, p before.
-    std::vector<std::array<std::array<double, 2>, 2>> F(m), B(m);
-    for (int i = 0; i < m; ++i) {
+    if (static_cast<int>(F_.size()) < m) {
+      F_.resize(m);
+      B_.resize(m);
+    }
+    auto& F = F_;
+    auto& B = B_;
+    for (int i = 0; i <= last_f; ++i) {
       const int t = a + i;
       for (int s = 0; s < 2; ++s)
         for (int p = 0; p < 2; ++p) {
@@ -551,18 +591,18 @@ class SequenceSolver {
           if (i == 0) {
             F[i][s][p] = p == 0 ? u : kInf;  // p is a dummy at the start
           } else if (i == 1) {
-            F[i][s][p] = std::min(F[0][p][0], F[0][p][1]) + tr[1][4 * s + 2 * p] + u;
+            F[i][s][p] = std::min(F[0][p][0], F[0][p][1]) + tr(1, 4 * s + 2 * p) + u;
           } else {
-            F[i][s][p] = std::min(F[i - 1][p][0] + tr[i][4 * s + 2 * p],
-                                  F[i - 1][p][1] + tr[i][4 * s + 2 * p + 1]) + u;
+            F[i][s][p] = std::min(F[i - 1][p][0] + tr(i, 4 * s + 2 * p),
+                                  F[i - 1][p][1] + tr(i, 4 * s + 2 * p + 1)) + u;
           }
         }
     }
     if (only >= 0 && only - a == m - 1) {
       // Online, deciding the last frame of the window: no backward pass needed.
-      for (auto& b : B) b = {{{0, 0}, {0, 0}}};
+      B[m - 1] = {{{0, 0}, {0, 0}}};
     } else {
-      for (int i = m - 1; i >= 0; --i) {
+      for (int i = m - 1; i >= first_b; --i) {
         const int t = a + i;
         for (int s = 0; s < 2; ++s)
           for (int p = 0; p < 2; ++p) {
@@ -572,7 +612,7 @@ class SequenceSolver {
             }
             double best = kInf;
             for (int r = 0; r < 2; ++r)
-              best = std::min(best, tr[i + 1][4 * r + 2 * s + p] + cand[t + 1].unary[r] +
+              best = std::min(best, tr(i + 1, 4 * r + 2 * s + p) + cand[t + 1].unary[r] +
                                         B[i + 1][r][s]);
             B[i][s][p] = best;
           }
@@ -641,7 +681,11 @@ class SequenceSolver {
   const std::vector<double>& root_;
   std::vector<LiftedFrame> state_;  // the result, decided segment by segment
   std::vector<SegmentFrames> world_;
-  mutable double path_cost_ = 0;  // sum of the best paths' costs (offline)
+  double path_cost_ = 0;  // sum of the best paths' costs (offline)
+  // Scratch of the sign paths, reused over segments (see PrecomputeTemporal).
+  std::vector<std::array<double, 4>> tv_;
+  std::vector<std::array<double, 8>> ta_;
+  std::vector<std::array<std::array<double, 2>, 2>> F_, B_;
   double acc_scale_ = 0, vel_scale_ = 0, torso_radius_ = 0;
   double hip_spine_weight_ = 1.0, gait_weight_ = 1.0;
 };
