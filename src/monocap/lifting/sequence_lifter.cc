@@ -11,6 +11,13 @@
 
 #include "monocap/util/error.h"
 
+#if defined(__GNUC__) && defined(__x86_64__)
+#include <immintrin.h>
+#define MONOCAP_GRID_AVX2 1
+#else
+#define MONOCAP_GRID_AVX2 0
+#endif
+
 namespace monocap {
 namespace {
 
@@ -812,6 +819,27 @@ class BoundLikelihood {
     const double b = r.hi[ix] + ax * (r.hi[ix + 1] - r.hi[ix]);
     return a + r.w * (b - a);
   }
+  // curve[g] += At(r, L / sqrt(lateral2)), or -20 where lateral2 <= 0, for
+  // g < n, with lateral2 = sc^2 aa + 2 sc ab + bb and sc = s0 rel[g]: one
+  // segment's term of the refinement's grid. Four grid points at a time
+  // with AVX2 where the processor has it; the same operations in the same
+  // order (no fused multiply-add), so the same bits as the scalar loop.
+  static void AddToCurve(const Row& r, double s0, double aa, double ab, double bb, double L,
+                         const double* rel, int n, double* curve) {
+    int g = 0;
+#if MONOCAP_GRID_AVX2
+    static const bool avx2 = [] {
+      __builtin_cpu_init();
+      return __builtin_cpu_supports("avx2") != 0;
+    }();
+    if (avx2) g = AddToCurveAvx2(r, s0, aa, ab, bb, L, rel, n, curve);
+#endif
+    for (; g < n; ++g) {
+      const double sc = s0 * rel[g];
+      const double lateral2 = sc * sc * aa + 2 * sc * ab + bb;
+      curve[g] += lateral2 > 0 ? At(r, L / std::sqrt(lateral2)) : -20.0;
+    }
+  }
 
  private:
   static constexpr double kXMin = 0.5, kXStep = 0.004;
@@ -820,6 +848,56 @@ class BoundLikelihood {
   static constexpr int kNs = 24;
   static constexpr double kLogSigmaStep = (kLogSigmaMax - kLogSigmaMin) / (kNs - 1);
   static constexpr double kOutlier = 0.02;  // uniform density over x in [0.5, 4.5]
+
+#if MONOCAP_GRID_AVX2
+  // (t[i[k]]) and (t[i[k] + 1]) for k = 0..3.
+  __attribute__((target("avx2"))) static void Pairs(const double* t, const int* i, __m256d* v0,
+                                                    __m256d* v1) {
+    const __m128d p0 = _mm_loadu_pd(t + i[0]), p1 = _mm_loadu_pd(t + i[1]);
+    const __m128d p2 = _mm_loadu_pd(t + i[2]), p3 = _mm_loadu_pd(t + i[3]);
+    *v0 = _mm256_set_m128d(_mm_unpacklo_pd(p2, p3), _mm_unpacklo_pd(p0, p1));
+    *v1 = _mm256_set_m128d(_mm_unpackhi_pd(p2, p3), _mm_unpackhi_pd(p0, p1));
+  }
+  // AddToCurve's loop over whole groups of four; returns the points done.
+  __attribute__((target("avx2"))) static int AddToCurveAvx2(const Row& r, double s0, double aa,
+                                                            double ab, double bb, double L,
+                                                            const double* rel, int n,
+                                                            double* curve) {
+    const __m256d vs0 = _mm256_set1_pd(s0), vaa = _mm256_set1_pd(aa), vab = _mm256_set1_pd(ab),
+                  vbb = _mm256_set1_pd(bb), vL = _mm256_set1_pd(L), two = _mm256_set1_pd(2.0),
+                  zero = _mm256_setzero_pd(), xmin = _mm256_set1_pd(kXMin),
+                  inv_step = _mm256_set1_pd(1.0 / kXStep), fx_max = _mm256_set1_pd(kNx - 1.001),
+                  w = _mm256_set1_pd(r.w), outside = _mm256_set1_pd(-20.0);
+    int g = 0;
+    for (; g + 4 <= n; g += 4) {
+      const __m256d sc = _mm256_mul_pd(vs0, _mm256_loadu_pd(rel + g));
+      const __m256d lateral2 =
+          _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(_mm256_mul_pd(sc, sc), vaa),
+                                      _mm256_mul_pd(_mm256_mul_pd(two, sc), vab)),
+                        vbb);
+      const __m256d ok = _mm256_cmp_pd(lateral2, zero, _CMP_GT_OQ);
+      // Where lateral2 <= 0 the lookup is of x = 0 (in range) and discarded.
+      const __m256d x = _mm256_blendv_pd(zero, _mm256_div_pd(vL, _mm256_sqrt_pd(lateral2)), ok);
+      // std::clamp(v, 0, kNx - 1.001) for non-NaN v.
+      const __m256d fx =
+          _mm256_min_pd(_mm256_max_pd(_mm256_mul_pd(_mm256_sub_pd(x, xmin), inv_step), zero), fx_max);
+      const __m128i ix = _mm256_cvttpd_epi32(fx);
+      const __m256d ax = _mm256_sub_pd(fx, _mm256_cvtepi32_pd(ix));
+      // The table's neighbours (t[i], t[i + 1]) of each point as pairs, then
+      // transposed (plain loads: gathers are slow on many processors).
+      alignas(16) int i4[4];
+      _mm_store_si128(reinterpret_cast<__m128i*>(i4), ix);
+      __m256d lo0, lo1, hi0, hi1;
+      Pairs(r.lo, i4, &lo0, &lo1);
+      Pairs(r.hi, i4, &hi0, &hi1);
+      const __m256d a = _mm256_add_pd(lo0, _mm256_mul_pd(ax, _mm256_sub_pd(lo1, lo0)));
+      const __m256d b = _mm256_add_pd(hi0, _mm256_mul_pd(ax, _mm256_sub_pd(hi1, hi0)));
+      const __m256d v = _mm256_blendv_pd(outside, _mm256_add_pd(a, _mm256_mul_pd(w, _mm256_sub_pd(b, a))), ok);
+      _mm256_storeu_pd(curve + g, _mm256_add_pd(_mm256_loadu_pd(curve + g), v));
+    }
+    return g;
+  }
+#endif
 
   BoundLikelihood() : table_(static_cast<size_t>(kNx) * kNs) {
     constexpr int kSteps = 400;
@@ -888,11 +966,7 @@ std::vector<double> RefineRootScales(const KeypointSequence& kp, const Skeleton&
       const BoundLikelihood::Row row = like.RowFor(sigma);
       // lateral^2 = s^2 |d_uv|^2 + 2 s d_uv.d_k + |d_k|^2
       const double aa = d_uv.squaredNorm(), ab = d_uv.dot(d_k), bb = d_k.squaredNorm();
-      for (int g = 0; g < kGrid; ++g) {
-        const double sc = s0 * rel[g];
-        const double lateral2 = sc * sc * aa + 2 * sc * ab + bb;
-        curve[t][g] += lateral2 > 0 ? BoundLikelihood::At(row, L / std::sqrt(lateral2)) : -20.0;
-      }
+      BoundLikelihood::AddToCurve(row, s0, aa, ab, bb, L, rel.data(), kGrid, curve[t].data());
       has[t] = 1;
     }
   }
