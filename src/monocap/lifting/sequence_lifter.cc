@@ -46,7 +46,8 @@ constexpr double kKneeSideWeight = 0.3;
 
 double Cauchy(double x) { return std::log1p(x * x); }
 
-double Median(std::vector<double> v) {
+// Reorders v.
+double Median(std::vector<double>& v) {
   if (v.empty()) return std::numeric_limits<double>::quiet_NaN();
   const size_t n = v.size() / 2;
   std::nth_element(v.begin(), v.begin() + n, v.end());
@@ -128,9 +129,10 @@ using SegmentFrames = std::array<Eigen::Matrix3d, kNumSegments>;
 class SequenceSolver {
  public:
   SequenceSolver(const KeypointSequence& kp, const Skeleton& sk, const Camera& cam,
-                 const SequenceLiftOptions& o, const std::vector<double>& root_scales)
+                 const SequenceLiftOptions& o, const std::vector<double>& root_scales,
+                 bool leaf_angles = true)
       : kp_(kp), sk_(sk), cam_(cam), o_(o), root_(root_scales), state_(kp.frames.size()),
-        world_(kp.frames.size()) {
+        world_(kp.frames.size()), leaf_angles_(leaf_angles) {
     const double rate = kp.fps > 0 ? 30.0 / kp.fps : 1.0;
     acc_scale_ = o.acceleration_scale * rate * rate;
     vel_scale_ = o.velocity_scale * rate;
@@ -436,23 +438,38 @@ class SequenceSolver {
     const double vel2 = std::pow(vel_scale_ * L, 2);
     const double acc2 = std::pow(acc_scale_ * L, 2);
     const double vw = o_.velocity_weight, aw = o_.acceleration_weight;
+    // A frame whose two roots have the same dz (clamped) gives the same
+    // costs for both its states: computed once (the same operands, so the
+    // same value; a zero's sign is lost in the square).
+    auto one = [&](int t) { return cand[t].est[0].dz == cand[t].est[1].dz; };
     for (int t = start + 1; t < end; ++t) {
       const double n2 = cand[t].dz_sigma, n1 = cand[t - 1].dz_sigma;
       const double vden = std::sqrt(vel2 + n2 * n2 + n1 * n1);
-      for (int s = 0; s < 2; ++s)
-        for (int p = 0; p < 2; ++p)
+      const int ns = one(t) ? 1 : 2, np = one(t - 1) ? 1 : 2;
+      for (int s = 0; s < ns; ++s)
+        for (int p = 0; p < np; ++p)
           tv_[t][2 * s + p] = vw * Cauchy((cand[t].est[s].dz - cand[t - 1].est[p].dz) / vden);
+      if (np == 1) tv_[t][1] = tv_[t][0], tv_[t][3] = tv_[t][2];
+      if (ns == 1) tv_[t][2] = tv_[t][0], tv_[t][3] = tv_[t][1];
       if (t < start + 2) continue;
       const double n0 = cand[t - 2].dz_sigma;
       const double aden = std::sqrt(acc2 + n2 * n2 + 4 * n1 * n1 + n0 * n0);
-      for (int s = 0; s < 2; ++s)
-        for (int p = 0; p < 2; ++p)
-          for (int q = 0; q < 2; ++q) {
+      const int nq = one(t - 2) ? 1 : 2;
+      auto& ta = ta_[t];
+      for (int s = 0; s < ns; ++s)
+        for (int p = 0; p < np; ++p)
+          for (int q = 0; q < nq; ++q) {
             double c = tv_[t][2 * s + p];
             c += aw * Cauchy((cand[t].est[s].dz - 2 * cand[t - 1].est[p].dz + cand[t - 2].est[q].dz) /
                              aden);
-            ta_[t][4 * s + 2 * p + q] = c;
+            ta[4 * s + 2 * p + q] = c;
           }
+      if (nq == 1)
+        for (int k = 0; k < 8; k += 2) ta[k + 1] = ta[k];
+      if (np == 1)
+        for (int k : {0, 1, 4, 5}) ta[k + 2] = ta[k];
+      if (ns == 1)
+        for (int k = 0; k < 4; ++k) ta[k + 4] = ta[k];
     }
   }
 
@@ -460,10 +477,12 @@ class SequenceSolver {
     const int n = static_cast<int>(kp_.frames.size());
     const int parent_joint = ParentJointOfSegment(seg), child = ChildJoint(seg);
     const double L = sk_.Length(seg);
-    std::vector<Candidate> cand(n);
+    cand_.resize(n);
+    std::vector<Candidate>& cand = cand_;
     for (int t = 0; t < n; ++t) {
       Candidate& c = cand[t];
       c.valid = Place(J(t, parent_joint), seg, t, c.est, &c.roots);
+      c.unary[0] = c.unary[1] = 0;
       if (!c.valid) continue;
       c.dz_sigma = DzSigma(J(t, parent_joint), seg, t, c.roots);
       if (o_.signs == SequenceSignMode::kSequence || o_.signs == SequenceSignMode::kOnline) {
@@ -525,6 +544,7 @@ class SequenceSolver {
       // joints do not move afterwards unless the directions are smoothed),
       // so Solve need not repeat it.
       const Eigen::Matrix3d& pf = parent_seg < 0 ? CameraFromBase() : world_[t][parent_seg];
+      if (!has_children && !leaf_angles_) continue;
       const Eigen::Vector3d d = e.camera - J(t, parent_joint).camera;
       const EulerZYX a = SegmentAnglesFromDirection(seg, pf.transpose() * d);
       state_[t].angles[seg] = a;
@@ -688,6 +708,10 @@ class SequenceSolver {
   const std::vector<double>& root_;
   std::vector<LiftedFrame> state_;  // the result, decided segment by segment
   std::vector<SegmentFrames> world_;
+  // Angles of the leaf segments (no child needs their frame): off for a
+  // lifting only used to refine the root.
+  bool leaf_angles_ = true;
+  std::vector<Candidate> cand_;  // DecideSegment's, reused over segments
   double path_cost_ = 0;  // sum of the best paths' costs (offline)
   // Scratch of the sign paths, reused over segments (see PrecomputeTemporal).
   std::vector<std::array<double, 4>> tv_;
@@ -1044,15 +1068,23 @@ std::vector<double> EstimateRootScales(const KeypointSequence& kp, const Skeleto
     const size_t skip = std::min<size_t>(lifted ? 0 : o.outliers, bounds.size() - 1);
     double lo = bounds[skip].first - 3 * bounds[skip].second;
     double hi = bounds[skip].first + 3 * bounds[skip].second + 1e-12;
-    std::vector<double> violation;
+    // The bounds are sorted: those violated by `mid` are a prefix. Each
+    // bisection step sums the violations in decreasing order, the `skip`
+    // largest left out (an insertion sort into a small array).
+    const size_t nb = bounds.size();
+    std::array<double, kRootSegments.size()> sd, violation;
+    for (size_t i = 0; i < nb; ++i) sd[i] = std::max(bounds[i].second, 1e-12);
     for (int it = 0; it < 40; ++it) {
       const double mid = 0.5 * (lo + hi);
-      violation.clear();
-      for (const auto& [bd, sg] : bounds)
-        if (mid > bd) violation.push_back(std::pow((mid - bd) / std::max(sg, 1e-12), 2));
-      std::sort(violation.begin(), violation.end(), std::greater<>());
+      size_t nv = 0;
+      for (; nv < nb && mid > bounds[nv].first; ++nv) {
+        const double v = std::pow((mid - bounds[nv].first) / sd[nv], 2);
+        size_t j = nv;
+        for (; j > 0 && violation[j - 1] < v; --j) violation[j] = violation[j - 1];
+        violation[j] = v;
+      }
       double g = 0;
-      for (size_t i = std::min(skip, violation.size()); i < violation.size(); ++i) g += violation[i];
+      for (size_t i = std::min(skip, nv); i < nv; ++i) g += violation[i];
       (g <= o.tolerance ? lo : hi) = mid;
     }
     estimate[t] = lo;
@@ -1060,8 +1092,10 @@ std::vector<double> EstimateRootScales(const KeypointSequence& kp, const Skeleto
   std::vector<double> out(n);
   const int half = o.window / 2;
   bool any = false;
+  std::vector<double> w;
+  w.reserve(2 * half + 1);
   for (int t = 0; t < n; ++t) {
-    std::vector<double> w;
+    w.clear();
     for (int i = std::max(0, t - half); i <= std::min(n - 1, t + half); ++i)
       if (std::isfinite(estimate[i])) w.push_back(estimate[i]);
     out[t] = Median(w);
@@ -1164,8 +1198,10 @@ LiftResult LiftSequenceRobust(const KeypointSequence& input, const Skeleton& ske
   SequenceLiftReport* rep = report ? report : &local;
   rep->root_scales = root;
   LiftResult result;
+  // The liftings before the last only refine the root (their joints).
+  const int passes = o.root != RootDepthMode::kGiven ? o.root_estimate.refinements : 0;
   {
-    SequenceSolver solver(kp, skeleton, camera, o, root);
+    SequenceSolver solver(kp, skeleton, camera, o, root, passes == 0);
     result.frames = solver.Solve(rep);
   }
   if (o.root != RootDepthMode::kGiven) {
@@ -1178,7 +1214,7 @@ LiftResult LiftSequenceRobust(const KeypointSequence& input, const Skeleton& ske
       // The previous lifting is not needed once the bounds are moved: free
       // it before the next one is built (peak memory).
       std::vector<LiftedFrame>().swap(result.frames);
-      SequenceSolver solver(kp, skeleton, camera, o, root);
+      SequenceSolver solver(kp, skeleton, camera, o, root, pass == passes - 1);
       result.frames = solver.Solve(rep);
     }
     if (o.root == RootDepthMode::kConstantFirstFrame) root.assign(n, root.front());
