@@ -77,31 +77,59 @@ double BendPenalty(const Eigen::Vector3d& a, const Eigen::Vector3d& b, double to
 
 // Knee: a hinge bending backward. The shin may not point forward of the
 // thigh's line, nor bend far to the side of the body's back (the thigh's
-// rotation allows about `kKneeSideDeg`).
+// rotation allows about `kKneeSideDeg`). The thigh's part is computed once
+// for the shins under one knee.
+class KneeHinge {
+ public:
+  KneeHinge(const Eigen::Vector3d& thigh, const Eigen::Vector3d& front) : u_(thigh.normalized()) {
+    back_ = -front + front.dot(u_) * u_;
+    ok_ = back_.norm() > 1e-6;
+    if (ok_) back_.normalize();
+  }
+  double Penalty(const Eigen::Vector3d& shin) const {
+    if (!ok_) return 0;
+    const Eigen::Vector3d f = shin.normalized();
+    const Eigen::Vector3d perp = f - f.dot(u_) * u_;  // the bend; |perp| = sin(flexion)
+    const double along = perp.dot(back_);
+    double p = along < 0 ? std::pow(along / 0.15, 2) : 0.0;
+    const double side = (perp - along * back_).norm();
+    static const double kTanSide = std::tan(kKneeSideDeg * std::numbers::pi / 180);
+    const double excess = side - kTanSide * std::max(along, 0.0);
+    if (excess > 0) p += kKneeSideWeight * std::pow(excess / 0.15, 2);
+    return p;
+  }
+
+ private:
+  Eigen::Vector3d u_, back_;
+  bool ok_ = false;
+};
+
 double KneePenalty(const Eigen::Vector3d& thigh, const Eigen::Vector3d& shin,
                    const Eigen::Vector3d& front) {
-  const Eigen::Vector3d u = thigh.normalized(), f = shin.normalized();
-  const Eigen::Vector3d perp = f - f.dot(u) * u;  // the bend; |perp| = sin(flexion)
-  Eigen::Vector3d back = -front + front.dot(u) * u;
-  if (!(back.norm() > 1e-6)) return 0;
-  back.normalize();
-  const double along = perp.dot(back);
-  double p = along < 0 ? std::pow(along / 0.15, 2) : 0.0;
-  const double side = (perp - along * back).norm();
-  static const double kTanSide = std::tan(kKneeSideDeg * std::numbers::pi / 180);
-  const double excess = side - kTanSide * std::max(along, 0.0);
-  if (excess > 0) p += kKneeSideWeight * std::pow(excess / 0.15, 2);
-  return p;
+  return KneeHinge(thigh, front).Penalty(shin);
 }
 
-// Elbow: when the upper arm hangs, the forearm may not bend backward.
+// Elbow: when the upper arm hangs, the forearm may not bend backward. The
+// upper arm's part is computed once for the forearms under one elbow.
+class ElbowHinge {
+ public:
+  ElbowHinge(const Eigen::Vector3d& upper, const Eigen::Vector3d& up)
+      : u_(upper.normalized()), down_(std::max(0.0, -u_.dot(up))) {}
+  double Penalty(const Eigen::Vector3d& fore, const Eigen::Vector3d& front) const {
+    const Eigen::Vector3d f = fore.normalized();
+    const Eigen::Vector3d perp = f - f.dot(u_) * u_;
+    const double backward = -perp.dot(front);
+    return backward > 0 ? down_ * std::pow(backward / 0.2, 2) : 0.0;
+  }
+
+ private:
+  Eigen::Vector3d u_;
+  double down_;
+};
+
 double ElbowPenalty(const Eigen::Vector3d& upper, const Eigen::Vector3d& fore,
                     const Eigen::Vector3d& front, const Eigen::Vector3d& up) {
-  const Eigen::Vector3d u = upper.normalized(), f = fore.normalized();
-  const double down = std::max(0.0, -u.dot(up));
-  const Eigen::Vector3d perp = f - f.dot(u) * u;
-  const double backward = -perp.dot(front);
-  return backward > 0 ? down * std::pow(backward / 0.2, 2) : 0.0;
+  return ElbowHinge(upper, up).Penalty(fore, front);
 }
 
 // A point inside the torso's cylinder (between pelvis and neck base).
@@ -146,7 +174,13 @@ class SequenceSolver {
     for (int t = 0; t < n; ++t)
       if (kp_.frames[t].joints[kPelvis])
         state_[t].joints[kPelvis] = PlaceRootJoint(*kp_.frames[t].joints[kPelvis], root_[t], cam_);
-    for (int seg : kDecisionOrder) DecideSegment(seg, report);
+    frame_cache_.resize(n);
+    for (int seg : kDecisionOrder) {
+      DecideSegment(seg, report);
+      if (seg == kUpperTorso) CacheUp();
+      if (seg == kLeftHipSegment) CacheLegFront();
+      if (seg == kLeftClavicle) CacheArmFront();
+    }
     if (report) report->path_cost = path_cost_;
     if (o_.direction_smoothing_frames > 0) SmoothDirections();
     // The frames are built in place (no copy: peak memory); the segment
@@ -218,7 +252,22 @@ class SequenceSolver {
 
   const JointEstimate& J(int t, int joint) const { return state_[t].joints[joint]; }
 
-  Eigen::Vector3d Up(int t) const { return (J(t, kNeckBase).camera - J(t, kPelvis).camera).normalized(); }
+  // The spine's direction and the body's front from the hips and from the
+  // shoulders, per frame, kept once their joints are decided (Solve).
+  const Eigen::Vector3d& Up(int t) const { return frame_cache_[t].up; }
+  void CacheUp() {
+    for (size_t t = 0; t < frame_cache_.size(); ++t)
+      frame_cache_[t].up = (J(t, kNeckBase).camera - J(t, kPelvis).camera).normalized();
+  }
+  void CacheLegFront() {
+    for (size_t t = 0; t < frame_cache_.size(); ++t)
+      frame_cache_[t].leg_front = Front(J(t, kLeftHip).camera - J(t, kRightHip).camera, Up(t));
+  }
+  void CacheArmFront() {
+    for (size_t t = 0; t < frame_cache_.size(); ++t)
+      frame_cache_[t].arm_front =
+          Front(J(t, kLeftShoulder).camera - J(t, kRightShoulder).camera, Up(t));
+  }
 
   // Front of the body from a left-to-right vector and the spine.
   static Eigen::Vector3d Front(const Eigen::Vector3d& right_to_left, const Eigen::Vector3d& up) {
@@ -229,8 +278,9 @@ class SequenceSolver {
   // Knee penalty of a leg hanging from `hip`, best over its thigh and shin roots.
   double LegLookahead(const JointEstimate& hip, int thigh, const Eigen::Vector3d& front, int t) const {
     return BestOf(hip, thigh, t, [&](const JointEstimate& knee) {
+      const KneeHinge hinge(knee.camera - hip.camera, front);
       return BestOf(knee, thigh + 1, t, [&](const JointEstimate& ankle) {
-        return KneePenalty(knee.camera - hip.camera, ankle.camera - knee.camera, front);
+        return hinge.Penalty(ankle.camera - knee.camera);
       });
     });
   }
@@ -238,8 +288,9 @@ class SequenceSolver {
   double ArmLookahead(const JointEstimate& shoulder, int upper, const Eigen::Vector3d& front,
                       const Eigen::Vector3d& up, int t) const {
     return BestOf(shoulder, upper, t, [&](const JointEstimate& elbow) {
+      const ElbowHinge hinge(elbow.camera - shoulder.camera, up);
       return BestOf(elbow, upper + 1, t, [&](const JointEstimate& wrist) {
-        return ElbowPenalty(elbow.camera - shoulder.camera, wrist.camera - elbow.camera, front, up) +
+        return hinge.Penalty(wrist.camera - elbow.camera, front) +
                TorsoPenalty(wrist.camera, J(t, kPelvis).camera, J(t, kNeckBase).camera,
                             torso_radius_);
       });
@@ -254,7 +305,7 @@ class SequenceSolver {
     if (b <= a || !J(a, kPelvis).valid || !J(b, kPelvis).valid) return 0;
     const double dt = (b - a) / (kp_.fps > 0 ? kp_.fps : 30.0);
     Eigen::Vector3d v = (J(b, kPelvis).camera - J(a, kPelvis).camera) / dt;
-    const Eigen::Vector3d up = Up(t);
+    const Eigen::Vector3d& up = Up(t);
     v -= v.dot(up) * up;
     const double body = sk_.Length(kLowerTorso) + sk_.Length(kUpperTorso);
     const double speed = v.norm() / body;  // body lengths per second
@@ -298,7 +349,7 @@ class SequenceSolver {
       case kLeftHipSegment: {
         const bool right = seg == kRightHipSegment;
         const Eigen::Vector3d half = c.camera - P;
-        const Eigen::Vector3d up = Up(t);
+        const Eigen::Vector3d& up = Up(t);
         // Girdle: the other hip opposite (decided, or its best root).
         if (right) {
           anatomy += BestOf(J(t, kPelvis), kLeftHipSegment, t, [&](const JointEstimate& l) {
@@ -335,7 +386,7 @@ class SequenceSolver {
         const bool right = seg == kRightClavicle;
         const JointEstimate& n = J(t, kNeckBase);
         const Eigen::Vector3d half = c.camera - n.camera;
-        const Eigen::Vector3d up = Up(t);
+        const Eigen::Vector3d& up = Up(t);
         if (right) {
           anatomy += BestOf(n, kLeftClavicle, t, [&](const JointEstimate& l) {
             return Collinear(half, l.camera - n.camera);
@@ -363,14 +414,13 @@ class SequenceSolver {
       case kRightLeg:
       case kLeftLeg: {
         const bool thigh = seg == kRightThigh || seg == kLeftThigh;
-        const Eigen::Vector3d up = Up(t);
-        const Eigen::Vector3d front =
-            Front(J(t, kLeftHip).camera - J(t, kRightHip).camera, up);
+        const Eigen::Vector3d& front = frame_cache_[t].leg_front;
         const int hip_joint = (seg == kRightThigh || seg == kRightLeg) ? kRightHip : kLeftHip;
         const JointEstimate& hip = J(t, hip_joint);
         if (thigh) {
+          const KneeHinge hinge(c.camera - hip.camera, front);
           anatomy += BestOf(c, seg + 1, t, [&](const JointEstimate& ankle) {
-            return KneePenalty(c.camera - hip.camera, ankle.camera - c.camera, front);
+            return hinge.Penalty(ankle.camera - c.camera);
           });
           // Hip extension: the knee not far behind the body.
           const double back = -(c.camera - hip.camera).normalized().dot(front);
@@ -387,16 +437,16 @@ class SequenceSolver {
       case kRightLowerArm:
       case kLeftLowerArm: {
         const bool upper = seg == kRightUpperArm || seg == kLeftUpperArm;
-        const Eigen::Vector3d up = Up(t);
-        const Eigen::Vector3d front =
-            Front(J(t, kLeftShoulder).camera - J(t, kRightShoulder).camera, up);
+        const Eigen::Vector3d& up = Up(t);
+        const Eigen::Vector3d& front = frame_cache_[t].arm_front;
         const int shoulder_joint =
             (seg == kRightUpperArm || seg == kRightLowerArm) ? kRightShoulder : kLeftShoulder;
         const JointEstimate& sh = J(t, shoulder_joint);
         anatomy += TorsoPenalty(c.camera, P, J(t, kNeckBase).camera, torso_radius_);
         if (upper) {
+          const ElbowHinge hinge(c.camera - sh.camera, up);
           anatomy += BestOf(c, seg + 1, t, [&](const JointEstimate& w) {
-            return ElbowPenalty(c.camera - sh.camera, w.camera - c.camera, front, up) +
+            return hinge.Penalty(w.camera - c.camera, front) +
                    TorsoPenalty(w.camera, P, J(t, kNeckBase).camera, torso_radius_);
           });
           prior = std::max(0.0, -(c.camera - sh.camera).normalized().dot(front));
@@ -712,6 +762,10 @@ class SequenceSolver {
   // lifting only used to refine the root.
   bool leaf_angles_ = true;
   std::vector<Candidate> cand_;  // DecideSegment's, reused over segments
+  struct FrameCache {
+    Eigen::Vector3d up, leg_front, arm_front;
+  };
+  std::vector<FrameCache> frame_cache_;
   double path_cost_ = 0;  // sum of the best paths' costs (offline)
   // Scratch of the sign paths, reused over segments (see PrecomputeTemporal).
   std::vector<std::array<double, 4>> tv_;
