@@ -101,14 +101,8 @@ JointEstimate PlaceRootJoint(const Keypoint& pelvis, double root_scale, const Ca
 DepthRoots ChildDepthRoots(const JointEstimate& parent, const Eigen::Vector2d& child_px,
                            double length, const Camera& camera, ProjectionModel model,
                            double root_scale) {
-  // The parent's centred image point as its 3D position projects (not its
-  // marked pixel: a clamped parent sits off its ray), so that the child is
-  // exactly `length` from where the parent really is.
-  const bool ortho = model == ProjectionModel::kScaledOrthographic;
-  const Eigen::Vector2d puv = parent.camera.head<2>() / (ortho ? root_scale : parent.scale);
-  const Eigen::Vector2d uv = camera.Centre(child_px);
-  return ortho ? SolveChildDepthOrthographic(puv, uv, length, root_scale)
-               : SolveChildDepth(puv, parent.scale, uv, length, camera.k);
+  return lifting_internal::ChildDepthRoots(parent.camera, parent.scale, child_px, length, camera,
+                                           model, root_scale);
 }
 
 JointEstimate PlaceChildJoint(const JointEstimate& pe, const Keypoint& child,
@@ -120,25 +114,11 @@ JointEstimate PlaceChildJoint(const JointEstimate& pe, const Keypoint& child,
   est.confidence = child.confidence;
   est.clamped = roots.clamped;
   est.sign = roots.clamped ? 0 : (sign < 0 ? -1 : 1);
-  est.dz = roots.clamped ? roots.nearer : roots.ForSign(est.sign);
-  const Eigen::Vector2d uv = camera.Centre(child.px);
-  const bool ortho = model == ProjectionModel::kScaledOrthographic;
-  if (ortho) {
-    est.scale = root_scale;
-    est.camera = Eigen::Vector3d(root_scale * uv.x(), root_scale * uv.y(), pe.camera.z() + est.dz);
-  } else {
-    est.scale = pe.scale + camera.k * est.dz;
-    est.camera = camera.Backproject(child.px, est.scale);
-  }
-  if (est.clamped) {
-    // No point on the child's ray is L from the parent: keep the closest
-    // direction but the segment's true length, so that the 3D body stays
-    // a rigid skeleton (FK of the IK angles reproduces it exactly).
-    const Eigen::Vector3d d = est.camera - pe.camera;
-    if (d.norm() > 0) est.camera = pe.camera + length * d.normalized();
-    est.dz = est.camera.z() - pe.camera.z();
-    if (!ortho) est.scale = camera.ScaleAtDepth(est.camera.z());
-  }
+  const lifting_internal::ChildPlacement p = lifting_internal::PlaceChild(
+      pe.camera, pe.scale, child.px, roots, sign, length, camera, model, root_scale);
+  est.camera = p.camera;
+  est.scale = p.scale;
+  est.dz = p.dz;
   return est;
 }
 

@@ -86,6 +86,58 @@ struct LiftResult {
   LiftSummary summary;
 };
 
+namespace lifting_internal {
+// The arithmetic of ChildDepthRoots and PlaceChildJoint on the parent's
+// position and scale only, inline for the sequence lifter's inner loops
+// (both public functions are written with these, so the results are the
+// same bits).
+inline DepthRoots ChildDepthRoots(const Eigen::Vector3d& parent_camera, double parent_scale,
+                                  const Eigen::Vector2d& child_px, double length,
+                                  const Camera& camera, ProjectionModel model, double root_scale) {
+  // The parent's centred image point as its 3D position projects (not its
+  // marked pixel: a clamped parent sits off its ray), so that the child is
+  // exactly `length` from where the parent really is.
+  const bool ortho = model == ProjectionModel::kScaledOrthographic;
+  const Eigen::Vector2d puv = parent_camera.head<2>() / (ortho ? root_scale : parent_scale);
+  const Eigen::Vector2d uv = camera.Centre(child_px);
+  return ortho ? SolveChildDepthOrthographic(puv, uv, length, root_scale)
+               : SolveChildDepth(puv, parent_scale, uv, length, camera.k);
+}
+
+// The child's position, scale and dz (PlaceChildJoint without the record).
+struct ChildPlacement {
+  Eigen::Vector3d camera;
+  double scale;
+  double dz;
+};
+inline ChildPlacement PlaceChild(const Eigen::Vector3d& pe_camera, double pe_scale,
+                                 const Eigen::Vector2d& child_px, const DepthRoots& roots,
+                                 int sign, double length, const Camera& camera,
+                                 ProjectionModel model, double root_scale) {
+  ChildPlacement est;
+  est.dz = roots.clamped ? roots.nearer : roots.ForSign(sign < 0 ? -1 : 1);
+  const Eigen::Vector2d uv = camera.Centre(child_px);
+  const bool ortho = model == ProjectionModel::kScaledOrthographic;
+  if (ortho) {
+    est.scale = root_scale;
+    est.camera = Eigen::Vector3d(root_scale * uv.x(), root_scale * uv.y(), pe_camera.z() + est.dz);
+  } else {
+    est.scale = pe_scale + camera.k * est.dz;
+    est.camera = camera.Backproject(child_px, est.scale);
+  }
+  if (roots.clamped) {
+    // No point on the child's ray is L from the parent: keep the closest
+    // direction but the segment's true length, so that the 3D body stays
+    // a rigid skeleton (FK of the IK angles reproduces it exactly).
+    const Eigen::Vector3d d = est.camera - pe_camera;
+    if (d.norm() > 0) est.camera = pe_camera + length * d.normalized();
+    est.dz = est.camera.z() - pe_camera.z();
+    if (!ortho) est.scale = camera.ScaleAtDepth(est.camera.z());
+  }
+  return est;
+}
+}  // namespace lifting_internal
+
 // Places a child joint given its parent's estimate and the chosen root
 // (sign -1/+1; ignored when clamped): scale factor, camera position, dz; a
 // clamped child keeps the segment's length along the closest direction.

@@ -203,10 +203,19 @@ class SequenceSolver {
   }
 
  private:
+  // A placement of a child joint: PlaceChildJoint's position, scale and dz
+  // without the decision record (the look-aheads need no more).
+  struct Placed {
+    bool valid = false;
+    Eigen::Vector3d camera = Eigen::Vector3d::Zero();
+    double scale = 0.0;
+    double dz = 0.0;
+  };
+
   struct Candidate {
     bool valid = false;
     DepthRoots roots;
-    JointEstimate est[2];  // [0] nearer, [1] farther
+    Placed est[2];  // [0] nearer, [1] farther
     double unary[2] = {0, 0};
     double dz_sigma = 0;   // std. dev. of dz from the 2D noise (both roots)
   };
@@ -223,29 +232,32 @@ class SequenceSolver {
     return s * s * img * std::sqrt(2.0) * o_.noise_px / h;
   }
 
-  DepthRoots Roots(const JointEstimate& parent, int seg, int t) const {
-    const auto& kp = kp_.frames[t].joints[ChildJoint(seg)];
-    return ChildDepthRoots(parent, kp->px, sk_.Length(seg), cam_, o_.model, root_[t]);
-  }
-
-  // The two placements of a segment's child given a parent estimate.
-  bool Place(const JointEstimate& parent, int seg, int t, JointEstimate out[2],
-             DepthRoots* roots_out = nullptr) const {
+  // The two placements of a segment's child given a parent estimate (a
+  // JointEstimate or a Placed): as ChildDepthRoots and PlaceChildJoint.
+  template <typename P>
+  bool Place(const P& parent, int seg, int t, Placed out[2], DepthRoots* roots_out = nullptr) const {
     const auto& kp = kp_.frames[t].joints[ChildJoint(seg)];
     if (!parent.valid || !kp) return false;
-    const DepthRoots r = Roots(parent, seg, t);
-    for (int i = 0; i < 2; ++i)
-      out[i] = PlaceChildJoint(parent, *kp, r, i == 0 ? -1 : 1, sk_.Length(seg), cam_, o_.model,
-                               root_[t]);
+    const double L = sk_.Length(seg);
+    const DepthRoots r = lifting_internal::ChildDepthRoots(parent.camera, parent.scale, kp->px, L,
+                                                           cam_, o_.model, root_[t]);
+    for (int i = 0; i < 2; ++i) {
+      const lifting_internal::ChildPlacement c = lifting_internal::PlaceChild(
+          parent.camera, parent.scale, kp->px, r, i == 0 ? -1 : 1, L, cam_, o_.model, root_[t]);
+      out[i].valid = true;
+      out[i].camera = c.camera;
+      out[i].scale = c.scale;
+      out[i].dz = c.dz;
+    }
     if (roots_out) *roots_out = r;
     return true;
   }
 
   // Best (lowest) penalty over the two placements of `seg` under `parent`,
   // with `score` evaluating a placement; 0 when the joint is missing.
-  template <typename F>
-  double BestOf(const JointEstimate& parent, int seg, int t, F score) const {
-    JointEstimate c[2];
+  template <typename P, typename F>
+  double BestOf(const P& parent, int seg, int t, F score) const {
+    Placed c[2];
     if (!Place(parent, seg, t, c)) return 0;
     return std::min(score(c[0]), score(c[1]));
   }
@@ -276,20 +288,21 @@ class SequenceSolver {
   }
 
   // Knee penalty of a leg hanging from `hip`, best over its thigh and shin roots.
-  double LegLookahead(const JointEstimate& hip, int thigh, const Eigen::Vector3d& front, int t) const {
-    return BestOf(hip, thigh, t, [&](const JointEstimate& knee) {
+  template <typename P>
+  double LegLookahead(const P& hip, int thigh, const Eigen::Vector3d& front, int t) const {
+    return BestOf(hip, thigh, t, [&](const Placed& knee) {
       const KneeHinge hinge(knee.camera - hip.camera, front);
-      return BestOf(knee, thigh + 1, t, [&](const JointEstimate& ankle) {
+      return BestOf(knee, thigh + 1, t, [&](const Placed& ankle) {
         return hinge.Penalty(ankle.camera - knee.camera);
       });
     });
   }
 
-  double ArmLookahead(const JointEstimate& shoulder, int upper, const Eigen::Vector3d& front,
+  double ArmLookahead(const Placed& shoulder, int upper, const Eigen::Vector3d& front,
                       const Eigen::Vector3d& up, int t) const {
-    return BestOf(shoulder, upper, t, [&](const JointEstimate& elbow) {
+    return BestOf(shoulder, upper, t, [&](const Placed& elbow) {
       const ElbowHinge hinge(elbow.camera - shoulder.camera, up);
-      return BestOf(elbow, upper + 1, t, [&](const JointEstimate& wrist) {
+      return BestOf(elbow, upper + 1, t, [&](const Placed& wrist) {
         return hinge.Penalty(wrist.camera - elbow.camera, front) +
                TorsoPenalty(wrist.camera, J(t, kPelvis).camera, J(t, kNeckBase).camera,
                             torso_radius_);
@@ -322,14 +335,14 @@ class SequenceSolver {
   }
 
   // Unary cost of a placement (anatomy and prior), all weights applied.
-  double Unary(int seg, int t, const JointEstimate& c) const {
+  double Unary(int seg, int t, const Placed& c) const {
     const Eigen::Vector3d P = J(t, kPelvis).camera;
     const double L = sk_.Length(seg);
     double anatomy = 0, prior = 0;
     switch (seg) {
       case kLowerTorso:
         prior = std::pow((c.camera.z() - P.z()) / L, 2);
-        anatomy = BestOf(c, kUpperTorso, t, [&](const JointEstimate& n) {
+        anatomy = BestOf(c, kUpperTorso, t, [&](const Placed& n) {
           return BendPenalty(c.camera - P, n.camera - c.camera, 20);
         });
         break;
@@ -352,7 +365,7 @@ class SequenceSolver {
         const Eigen::Vector3d& up = Up(t);
         // Girdle: the other hip opposite (decided, or its best root).
         if (right) {
-          anatomy += BestOf(J(t, kPelvis), kLeftHipSegment, t, [&](const JointEstimate& l) {
+          anatomy += BestOf(J(t, kPelvis), kLeftHipSegment, t, [&](const Placed& l) {
             return Collinear(half, l.camera - P);
           });
         } else if (J(t, kRightHip).valid) {
@@ -371,11 +384,10 @@ class SequenceSolver {
         anatomy += gait_weight_ * GaitPenalty(front, t);
         if (right) {
           // The other leg's knee under the mirrored hip.
-          JointEstimate mirror = c;
+          // (Its position and scale are all a placement under it uses.)
+          Placed mirror = c;
           mirror.camera = P - half;
           mirror.scale = cam_.ScaleAtDepth(mirror.camera.z());
-          mirror.image = kp_.frames[t].joints[kLeftHip] ? kp_.frames[t].joints[kLeftHip]->px
-                                                        : mirror.image;
           anatomy += LegLookahead(mirror, kLeftThigh, front, t);
         }
         prior = std::pow((c.camera.z() - P.z()) / L, 2);
@@ -388,7 +400,7 @@ class SequenceSolver {
         const Eigen::Vector3d half = c.camera - n.camera;
         const Eigen::Vector3d& up = Up(t);
         if (right) {
-          anatomy += BestOf(n, kLeftClavicle, t, [&](const JointEstimate& l) {
+          anatomy += BestOf(n, kLeftClavicle, t, [&](const Placed& l) {
             return Collinear(half, l.camera - n.camera);
           });
         } else if (J(t, kRightShoulder).valid) {
@@ -419,7 +431,7 @@ class SequenceSolver {
         const JointEstimate& hip = J(t, hip_joint);
         if (thigh) {
           const KneeHinge hinge(c.camera - hip.camera, front);
-          anatomy += BestOf(c, seg + 1, t, [&](const JointEstimate& ankle) {
+          anatomy += BestOf(c, seg + 1, t, [&](const Placed& ankle) {
             return hinge.Penalty(ankle.camera - c.camera);
           });
           // Hip extension: the knee not far behind the body.
@@ -445,7 +457,7 @@ class SequenceSolver {
         anatomy += TorsoPenalty(c.camera, P, J(t, kNeckBase).camera, torso_radius_);
         if (upper) {
           const ElbowHinge hinge(c.camera - sh.camera, up);
-          anatomy += BestOf(c, seg + 1, t, [&](const JointEstimate& w) {
+          anatomy += BestOf(c, seg + 1, t, [&](const Placed& w) {
             return hinge.Penalty(w.camera - c.camera, front) +
                    TorsoPenalty(w.camera, P, J(t, kNeckBase).camera, torso_radius_);
           });
@@ -469,7 +481,7 @@ class SequenceSolver {
 
   // 1 - cos of the angle between the segment and its rest direction in its
   // parent segment's frame (the base frame for segments from the pelvis).
-  double RestPrior(int seg, int t, const JointEstimate& c) const {
+  double RestPrior(int seg, int t, const Placed& c) const {
     const int parent_seg = ParentSegment(seg);
     const Eigen::Matrix3d& frame = parent_seg < 0 ? CameraFromBase() : world_[t][parent_seg];
     const Eigen::Vector3d d = c.camera - J(t, ParentJointOfSegment(seg)).camera;
@@ -575,8 +587,18 @@ class SequenceSolver {
     const bool has_children = HasChildSegment(seg);
     for (int t = 0; t < n; ++t) {
       if (!cand[t].valid) continue;
+      // The record PlaceChildJoint makes, with the decision.
       JointEstimate& e = state_[t].joints[child];
-      e = std::move(cand[t].est[choice[t]]);
+      const Placed& pl = cand[t].est[choice[t]];
+      const Keypoint& kp = *kp_.frames[t].joints[child];
+      e.valid = true;
+      e.image = kp.px;
+      e.confidence = kp.confidence;
+      e.clamped = cand[t].roots.clamped;
+      e.sign = e.clamped ? 0 : (choice[t] == 0 ? -1 : 1);
+      e.camera = pl.camera;
+      e.scale = pl.scale;
+      e.dz = pl.dz;
       if (cand[t].roots.clamped) {
         e.rule = "clamped";
         e.margin = 0;
