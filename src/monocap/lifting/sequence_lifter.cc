@@ -968,9 +968,14 @@ class BoundLikelihood {
                   zero = _mm256_setzero_pd(), xmin = _mm256_set1_pd(kXMin),
                   inv_step = _mm256_set1_pd(1.0 / kXStep), fx_max = _mm256_set1_pd(kNx - 1.001),
                   w = _mm256_set1_pd(r.w), outside = _mm256_set1_pd(-20.0);
-    int g = 0;
-    for (; g + 4 <= n; g += 4) {
-      const __m256d sc = _mm256_mul_pd(vs0, _mm256_loadu_pd(rel + g));
+    // Two passes over the grid, each with a short chain of dependent
+    // operations per group (the square root and division, then the
+    // look-ups), so that several groups are in flight at once.
+    constexpr int kMaxGroups = 32;
+    const int groups = std::min(n / 4, kMaxGroups);
+    __m256d fxs[kMaxGroups], oks[kMaxGroups];
+    for (int k = 0; k < groups; ++k) {
+      const __m256d sc = _mm256_mul_pd(vs0, _mm256_loadu_pd(rel + 4 * k));
       const __m256d lateral2 =
           _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(_mm256_mul_pd(sc, sc), vaa),
                                       _mm256_mul_pd(_mm256_mul_pd(two, sc), vab)),
@@ -979,8 +984,12 @@ class BoundLikelihood {
       // Where lateral2 <= 0 the lookup is of x = 0 (in range) and discarded.
       const __m256d x = _mm256_blendv_pd(zero, _mm256_div_pd(vL, _mm256_sqrt_pd(lateral2)), ok);
       // std::clamp(v, 0, kNx - 1.001) for non-NaN v.
-      const __m256d fx =
+      fxs[k] =
           _mm256_min_pd(_mm256_max_pd(_mm256_mul_pd(_mm256_sub_pd(x, xmin), inv_step), zero), fx_max);
+      oks[k] = ok;
+    }
+    for (int k = 0; k < groups; ++k) {
+      const __m256d fx = fxs[k];
       const __m128i ix = _mm256_cvttpd_epi32(fx);
       const __m256d ax = _mm256_sub_pd(fx, _mm256_cvtepi32_pd(ix));
       // The table's neighbours (t[i], t[i + 1]) of each point as pairs, then
@@ -992,9 +1001,10 @@ class BoundLikelihood {
       Pairs(r.hi, i4, &hi0, &hi1);
       const __m256d a = _mm256_add_pd(lo0, _mm256_mul_pd(ax, _mm256_sub_pd(lo1, lo0)));
       const __m256d b = _mm256_add_pd(hi0, _mm256_mul_pd(ax, _mm256_sub_pd(hi1, hi0)));
-      const __m256d v = _mm256_blendv_pd(outside, _mm256_add_pd(a, _mm256_mul_pd(w, _mm256_sub_pd(b, a))), ok);
-      _mm256_storeu_pd(curve + g, _mm256_add_pd(_mm256_loadu_pd(curve + g), v));
+      const __m256d v = _mm256_blendv_pd(outside, _mm256_add_pd(a, _mm256_mul_pd(w, _mm256_sub_pd(b, a))), oks[k]);
+      _mm256_storeu_pd(curve + 4 * k, _mm256_add_pd(_mm256_loadu_pd(curve + 4 * k), v));
     }
+    const int g = 4 * groups;
     return g;
   }
 #endif
