@@ -920,7 +920,8 @@ class BoundLikelihood {
     return a + r.w * (b - a);
   }
   // curve[g] += At(r, L / sqrt(lateral2)), or -20 where lateral2 <= 0, for
-  // g < n, with lateral2 = sc^2 aa + 2 sc ab + bb and sc = s0 rel[g]: one
+  // g < n, with lateral2 = sc^2 aa + 2 sc ab + bb and sc = s0 rel[g] (rel
+  // has n rounded up to a multiple of 4 finite entries): one
   // segment's term of the refinement's grid. Four grid points at a time
   // with AVX2 where the processor has it; the same operations in the same
   // order (no fused multiply-add), so the same bits as the scalar loop.
@@ -972,7 +973,7 @@ class BoundLikelihood {
     // operations per group (the square root and division, then the
     // look-ups), so that several groups are in flight at once.
     constexpr int kMaxGroups = 32;
-    const int groups = std::min(n / 4, kMaxGroups);
+    const int groups = std::min((n + 3) / 4, kMaxGroups);
     __m256d fxs[kMaxGroups], oks[kMaxGroups];
     for (int k = 0; k < groups; ++k) {
       const __m256d sc = _mm256_mul_pd(vs0, _mm256_loadu_pd(rel + 4 * k));
@@ -1002,9 +1003,17 @@ class BoundLikelihood {
       const __m256d a = _mm256_add_pd(lo0, _mm256_mul_pd(ax, _mm256_sub_pd(lo1, lo0)));
       const __m256d b = _mm256_add_pd(hi0, _mm256_mul_pd(ax, _mm256_sub_pd(hi1, hi0)));
       const __m256d v = _mm256_blendv_pd(outside, _mm256_add_pd(a, _mm256_mul_pd(w, _mm256_sub_pd(b, a))), oks[k]);
-      _mm256_storeu_pd(curve + 4 * k, _mm256_add_pd(_mm256_loadu_pd(curve + 4 * k), v));
+      if (4 * k + 4 <= n) {
+        _mm256_storeu_pd(curve + 4 * k, _mm256_add_pd(_mm256_loadu_pd(curve + 4 * k), v));
+      } else {
+        // The last, partial group: the points past n are discarded.
+        const __m256i lanes = _mm256_cmpgt_epi64(_mm256_set1_epi64x(n - 4 * k),
+                                                 _mm256_setr_epi64x(0, 1, 2, 3));
+        _mm256_maskstore_pd(curve + 4 * k, lanes,
+                            _mm256_add_pd(_mm256_maskload_pd(curve + 4 * k, lanes), v));
+      }
     }
-    const int g = 4 * groups;
+    const int g = std::min(n, 4 * groups);
     return g;
   }
 #endif
@@ -1047,8 +1056,9 @@ std::vector<double> RefineRootScales(const KeypointSequence& kp, const Skeleton&
   const BoundLikelihood& like = BoundLikelihood::Get();
   std::vector<std::array<double, kGrid>> curve(n);
   std::vector<char> has(n, 0);
-  std::array<double, kGrid> rel;
-  for (int g = 0; g < kGrid; ++g) rel[g] = std::exp((g - kGrid / 2) * kStep);
+  // Padded to a multiple of 4 for BoundLikelihood::AddToCurve.
+  std::array<double, (kGrid + 3) / 4 * 4> rel;
+  for (int g = 0; g < static_cast<int>(rel.size()); ++g) rel[g] = std::exp((g - kGrid / 2) * kStep);
   const Eigen::Vector2d centre(cam.cx, cam.cy);
   for (int t = 0; t < n; ++t) {
     curve[t].fill(0.0);
@@ -1099,7 +1109,14 @@ std::vector<double> RefineRootScales(const KeypointSequence& kp, const Skeleton&
       out[t] = lifted[t].root_scale;
       continue;
     }
-    const int best = static_cast<int>(std::max_element(sum.begin(), sum.end()) - sum.begin());
+    // std::max_element: the first of the largest (the maximum found with
+    // four independent chains, then its first index; the sums are finite).
+    double m4[4] = {sum[0], sum[0], sum[0], sum[0]};
+    for (int g = 0; g < kGrid; ++g) m4[g & 3] = std::max(m4[g & 3], sum[g]);
+    const double top = std::max(std::max(m4[0], m4[1]), std::max(m4[2], m4[3]));
+    int best = 0;
+    if (top == top)  // (NaN only if sum[0] is: max_element gives 0 too)
+      while (!(sum[best] == top)) ++best;
     double off = 0;
     if (best > 0 && best < kGrid - 1) {
       const double d = sum[best - 1] - 2 * sum[best] + sum[best + 1];
