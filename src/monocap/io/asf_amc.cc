@@ -3,10 +3,13 @@
 #include <algorithm>
 #include <array>
 #include <cctype>
+#include <charconv>
 #include <cmath>
 #include <fstream>
+#include <limits>
 #include <numbers>
 #include <sstream>
+#include <system_error>
 #include <utility>
 
 #include <Eigen/Geometry>
@@ -308,8 +311,13 @@ AmcMotion ParseAmc(const std::string& text, const std::string& source, const Asf
     }
     if (t.size() == 1 && std::all_of(t[0].begin(), t[0].end(),
                                      [](char c) { return std::isdigit(static_cast<unsigned char>(c)); })) {
+      int number = 0;
+      const auto [end, ec] = std::from_chars(t[0].data(), t[0].data() + t[0].size(), number);
+      if (ec != std::errc() || end != t[0].data() + t[0].size())
+        ThrowInputError(source, ":", n, ": frame number ", t[0],
+                        " is too large; expected at most ", std::numeric_limits<int>::max());
       m.frames.emplace_back(asf.bones.size());
-      m.frame_numbers.push_back(std::stoi(t[0]));
+      m.frame_numbers.push_back(number);
       continue;
     }
     if (m.frames.empty()) ThrowInputError(source, ":", n, ": bone values before the first frame number");

@@ -77,6 +77,21 @@ TEST(AsfAmcTest, MalformedNamesFileAndLine) {
   EXPECT_THROW(AsfMappedJointPositions(asf, AmcFrame(asf.bones.size())), InputError);
 }
 
+// Found by fuzz_asf_amc (fuzz/regressions/fuzz_asf_amc/amc-frame-number-overflow):
+// a frame number beyond int escaped from std::stoi as std::out_of_range.
+TEST(AsfAmcTest, FrameNumberTooLargeIsAnInputError) {
+  const AsfSkeleton asf = ParseAsf(kTinyAsf, "tiny.asf");
+  try {
+    ParseAmc("1\nroot 0 0 0 0 0 0\na 0\nb 0\n99999999999999999999\n", "big.amc", asf);
+    FAIL() << "accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("big.amc:5: frame number 99999999999999999999 is too large"),
+              std::string::npos) << e.what();
+  }
+  EXPECT_EQ(ParseAmc("2147483647\nroot 0 0 0 0 0 0\na 0\nb 0\n", "max.amc", asf).frame_numbers[0],
+            2147483647);
+}
+
 // 01.asf + 01_01.amc against the BVH conversion of the same take
 // (01_01.bvh: frame 0 is an added T-pose, so AMC frame i is BVH frame i+1).
 TEST(AsfAmcTest, CmuAmcMatchesBvhConversion) {
