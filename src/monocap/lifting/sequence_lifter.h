@@ -106,7 +106,11 @@ struct SequenceLiftOptions {
   // Temporal costs: dz acceleration and velocity scales as fractions of the
   // segment length per frame^2 / per frame at 30 fps.
   double acceleration_scale = 0.03;
-  double acceleration_weight = 1.0;
+  // 3: an arm swinging through the image-parallel plane keeps its sign (at 1
+  // the path bounced after the tangent point), and over the mocap
+  // evaluation's four sequence-DP rows at 1 px the mean MPJPE is lower
+  // (docs/lifting.md).
+  double acceleration_weight = 3.0;
   // Expected 2D noise (after smoothing), pixels: sets how much each frame's
   // dz may be trusted in the temporal costs.
   double noise_px = 1.0;

@@ -54,16 +54,13 @@ double WristError(const LiftResult& r, const Synthetic& s, int t) {
   return (r.frames[t].joints[kLeftWrist].camera - s.truth[t][kLeftWrist]).norm();
 }
 
-// KNOWN FAILURE, disabled (issue: depth signs): for an arm swinging through
-// the plane perpendicular to its line of sight the sequence policy takes
-// the mirrored "bounce" after the tangent point — the rest prior's small
-// asymmetry between a pose and its mirror, summed over the frames after
-// the crossing, outweighs the (robust, saturating) acceleration cost of the
-// bounce's kink. With SequenceLiftOptions::acceleration_weight = 8 it
-// passes, but that costs 11 mm MPJPE at azimuth 0 on the mocap evaluation
-// (docs/lifting.md), so the default stays 1.
-// Run with --gtest_also_run_disabled_tests to see it.
-TEST(SequenceLifter, DISABLED_SwingThroughTheImagePlaneKeepsItsSign) {
+// An arm swinging through the plane perpendicular to its line of sight: the
+// path must cross (keep its velocity) rather than take the mirrored bounce
+// after the tangent point. It failed with acceleration_weight 1 (the rest
+// prior's small asymmetry between a pose and its mirror, summed over the
+// frames after the crossing, outweighed the saturating cost of the
+// bounce's kink); the default is 3 since (docs/lifting.md).
+TEST(SequenceLifter, SwingThroughTheImagePlaneKeepsItsSign) {
   // The left arm swings from forward (toward the camera) to backward,
   // passing through the plane parallel to the image at constant speed.
   const Skeleton sk;
