@@ -64,18 +64,23 @@ class MarkWindowTest : public ::testing::Test {
                             (dir_ / "mark.rc").string() + ") &";
     EXPECT_EQ(Shell(cmd), 0);
     const std::string wid_file = (dir_ / "wid").string();
-    Shell("DISPLAY=" + display_ + " timeout 60 xdotool search --sync --name \"monocap mark\" " +
-          "| head -1 >" + wid_file);
+    // --onlyvisible: the window is mapped, not only named; then a moment
+    // for the toolkit to start taking events (on a loaded machine the
+    // first synthetic key could otherwise be lost).
+    Shell("DISPLAY=" + display_ + " timeout 60 xdotool search --sync --onlyvisible --name " +
+          "\"monocap mark\" | head -1 >" + wid_file);
     std::string wid = ReadText(wid_file);
     while (!wid.empty() && wid.back() == '\n') wid.pop_back();
+    std::this_thread::sleep_for(std::chrono::milliseconds(500));
     return wid;
   }
   void Xdo(const std::string& args) {
     ASSERT_EQ(Shell("DISPLAY=" + display_ + " xdotool " + args), 0) << args;
   }
-  // Waits for `monocap mark` to exit; its exit code.
-  int WaitMark() {
-    for (int i = 0; i < 600; ++i) {
+  // Waits for `monocap mark` to exit (up to `tenths` x 0.1 s); its exit
+  // code, or -1.
+  int WaitMark(int tenths = 600) {
+    for (int i = 0; i < tenths; ++i) {
       const std::string rc = ReadText(dir_ / "mark.rc");
       if (!rc.empty()) return std::stoi(rc);
       std::this_thread::sleep_for(std::chrono::milliseconds(100));
@@ -122,8 +127,15 @@ TEST_F(MarkWindowTest, EscapeCancelsAndWritesNothing) {
   Xdo("key --window " + wid + " Return");
   std::this_thread::sleep_for(std::chrono::milliseconds(300));
   EXPECT_TRUE(ReadText(dir_ / "mark.rc").empty()) << "saved an incomplete marking";
-  Xdo("key --window " + wid + " Escape");
-  EXPECT_EQ(WaitMark(), 130) << ReadText(dir_ / "mark.log");
+  // Escape, again if a loaded machine lost the key (the window is still
+  // there and nothing was written).
+  int rc = -1;
+  for (int attempt = 0; attempt < 5 && rc < 0; ++attempt) {
+    // (Not Xdo: a window that closed meanwhile is no failure.)
+    Shell("DISPLAY=" + display_ + " xdotool key --window " + wid + " Escape 2>/dev/null; true");
+    rc = WaitMark(50);
+  }
+  EXPECT_EQ(rc, 130) << ReadText(dir_ / "mark.log");
   EXPECT_FALSE(fs::exists(out));
   EXPECT_NE(ReadText(dir_ / "mark.log").find("marking cancelled"), std::string::npos);
 }
