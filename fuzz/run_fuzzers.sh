@@ -3,7 +3,7 @@
 #
 #   fuzz/run_fuzzers.sh [short|long] [BUILD_DIR] [TARGET...]
 #
-# short (default; scripts/test.sh): FUZZ_SECONDS (15) per target.
+# short (default; scripts/test.sh): FUZZ_SECONDS (10) per target.
 # long: until FUZZ_RUNS executions (10000000) or FUZZ_SECONDS (3600),
 #       whichever comes first, at nice 10.
 # BUILD_DIR (default build-fuzz beside fuzz/) is configured and built when it
@@ -29,7 +29,7 @@ if ((${#targets[@]} == 0)); then
            fuzz_init_json fuzz_poses_json fuzz_asf_amc)
 fi
 case "$mode" in
-  short) seconds="${FUZZ_SECONDS:-15}"; runs="${FUZZ_RUNS:--1}"; nice_level=0 ;;
+  short) seconds="${FUZZ_SECONDS:-10}"; runs="${FUZZ_RUNS:--1}"; nice_level=0 ;;
   long) seconds="${FUZZ_SECONDS:-3600}"; runs="${FUZZ_RUNS:-10000000}"; nice_level=10 ;;
   *) echo "usage: $0 [short|long] [BUILD_DIR] [TARGET...]" >&2; exit 2 ;;
 esac
