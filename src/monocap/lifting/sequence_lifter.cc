@@ -31,6 +31,11 @@ constexpr std::array<int, kNumSegments> kDecisionOrder = {
     kLeftLeg,       kRightUpperArm,  kRightLowerArm,   kLeftUpperArm,   kLeftLowerArm};
 
 // Long segments used for the root scale's bounds.
+// The refinement's (all but the neck, whose length the head's marking sets).
+constexpr std::array<int, 14> kRefineSegments = {
+    kLowerTorso, kUpperTorso, kRightThigh, kLeftThigh, kRightLeg, kLeftLeg, kRightUpperArm,
+    kLeftUpperArm, kRightLowerArm, kLeftLowerArm, kRightClavicle, kLeftClavicle,
+    kRightHipSegment, kLeftHipSegment};
 constexpr std::array<int, 10> kRootSegments = {kLowerTorso, kUpperTorso,   kRightThigh,
                                                kLeftThigh,  kRightLeg,     kLeftLeg,
                                                kRightUpperArm, kLeftUpperArm, kRightLowerArm,
@@ -843,16 +848,16 @@ int SequenceLiftOptions::LookaheadFrames() const {
     smooth = static_cast<int>(std::ceil(3 * smoothing_2d.gaussian_sigma_frames));
   const int lag = signs == SequenceSignMode::kOnline ? online_lag : 0;
   const int half = root == RootDepthMode::kGiven ? 0 : root_estimate.window / 2;
+  const int refine_half = root == RootDepthMode::kGiven ? 0 : root_estimate.refine_window / 2;
   const int passes = root == RootDepthMode::kGiven ? 1 : 1 + root_estimate.refinements;
-  return smooth + half + passes * kTreeDepth * lag + (passes - 1) * half;
+  return smooth + half + passes * kTreeDepth * lag + (passes - 1) * refine_half;
 }
 
 SequenceLiftOptions SequenceLiftOptions::Online(int lag) {
   SequenceLiftOptions o;
   o.signs = SequenceSignMode::kOnline;
   o.online_lag = lag;
-  o.root_estimate.refinements = 1;
-  o.root_estimate.window = 9;
+  o.root_estimate.refinements = 2;
   return o;
 }
 
@@ -872,6 +877,7 @@ nlohmann::json SequenceLiftOptions::ToJson() const {
           {"gait_weight", gait_weight},
           {"front_weight", front_weight},
           {"root_window", root_estimate.window},
+          {"root_refine_window", root_estimate.refine_window},
           {"root_bias", root_estimate.bias},
           {"root_noise_px", root_estimate.noise_px},
           {"root_refinements", root_estimate.refinements},
@@ -1066,7 +1072,7 @@ std::vector<double> RefineRootScales(const KeypointSequence& kp, const Skeleton&
     const double s0 = f.root_scale;
     if (!(s0 > 0) || !f.joints[kPelvis].valid) continue;
     const double z0 = f.joints[kPelvis].camera.z();
-    for (int seg : kRootSegments) {
+    for (int seg : kRefineSegments) {
       const int pj = ParentJointOfSegment(seg), cj = ChildJoint(seg);
       const auto& a = kp.frames[t].joints[pj];
       const auto& b = kp.frames[t].joints[cj];
@@ -1090,7 +1096,7 @@ std::vector<double> RefineRootScales(const KeypointSequence& kp, const Skeleton&
       has[t] = 1;
     }
   }
-  const int half = o.window / 2;
+  const int half = o.refine_window / 2;
   std::vector<double> out(n, std::numeric_limits<double>::quiet_NaN());
   std::array<double, kGrid> sum;
   // Running sum of the curves over the window [t - half, t + half].

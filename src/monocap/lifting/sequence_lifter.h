@@ -68,6 +68,9 @@ std::string SequenceSignModeName(SequenceSignMode m);
 
 struct RootScaleOptions {
   int window = 21;         // frames in the running median over time
+  // Frames whose likelihoods a refinement pools: 1, each frame on its own
+  // (the first estimate's window already smooths; docs/lifting.md).
+  int refine_window = 1;
   // Fraction subtracted from the estimate. The refinement's likelihood puts
   // the root about 1-2% too near the camera on the synthetic evaluation
   // (docs/lifting.md: noise in the first lifting's depths), and a root too
@@ -75,9 +78,9 @@ struct RootScaleOptions {
   double bias = -0.01;
   // Expected error of a segment's image length end (marking noise plus the
   // performer's segments not being exactly their nominal length), pixels.
-  double noise_px = 3.0;
+  double noise_px = 1.5;
   double tolerance = 1.0;  // sum of squared normalised violations allowed
-  int refinements = 2;     // passes correcting the bounds by lifted depth
+  int refinements = 3;     // passes correcting the bounds by lifted depth
   // First pass: bounds not counted per frame (the most violated ones).
   int outliers = 2;
   // Refinements score the bounds by their likelihood under random segment
@@ -86,7 +89,7 @@ struct RootScaleOptions {
   bool likelihood = true;
   double length_sd = 0.02;  // the performer's segments vs their nominal length, fraction
   std::string Check() const {
-    if (window < 1) return "root window must be >= 1 frame";
+    if (window < 1 || refine_window < 1) return "root windows must be >= 1 frame";
     if (!(bias > -0.5 && bias < 0.5)) return "root bias must be within (-0.5, 0.5)";
     if (!(noise_px > 0) || !(tolerance > 0)) return "root noise and tolerance must be positive";
     if (refinements < 0) return "root refinements must be >= 0";
@@ -146,8 +149,8 @@ struct SequenceLiftOptions {
   // root window, and per lifting pass the lag of each level of the segment
   // tree (a child's decision waits for its parent's).
   int LookaheadFrames() const;
-  // The online form's defaults: one root refinement over a 9-frame window,
-  // so that the look-ahead stays near 3 s at lag 8 and 30 fps.
+  // The online form's defaults: two root refinements instead of three, so
+  // that the look-ahead stays near 4.5 s at lag 8 and 30 fps (136 frames).
   static SequenceLiftOptions Online(int lag = 8);
 };
 
