@@ -1147,7 +1147,11 @@ std::vector<double> EstimateRootScales(const KeypointSequence& kp, const Skeleto
   std::vector<std::pair<double, double>> bounds;  // (bound, sigma)
   for (int t = 0; t < n; ++t) {
     bounds.clear();
-    for (int seg : kRootSegments) {
+    const int* segs = lifted ? kRefineSegments.data() : kRootSegments.data();
+    const int nsegs = lifted ? static_cast<int>(kRefineSegments.size())
+                             : static_cast<int>(kRootSegments.size());
+    for (int si = 0; si < nsegs; ++si) {
+      const int seg = segs[si];
       const int pj = ParentJointOfSegment(seg), cj = ChildJoint(seg);
       const auto& a = kp.frames[t].joints[pj];
       const auto& b = kp.frames[t].joints[cj];
@@ -1159,10 +1163,24 @@ std::vector<double> EstimateRootScales(const KeypointSequence& kp, const Skeleto
         // The bound is on the segment's own scale; move it to the root's
         // with the segment's depth relative to the root (perspective).
         const auto& f = (*lifted)[t];
-        if (!f.joints[pj].valid || !f.joints[cj].valid) continue;
-        const double dz = 0.5 * (f.joints[pj].camera.z() + f.joints[cj].camera.z()) -
-                          f.joints[kPelvis].camera.z();
-        bound -= k * dz;
+        if (!f.joints[pj].valid || !f.joints[cj].valid || !f.joints[kPelvis].valid) continue;
+        if (camera) {
+          // Exactly: the largest root scale s whose lateral extent
+          // |s d_uv + k (dz_c uv_c - dz_p uv_p)| (joints at their lifted
+          // depths) stays within L (RefineRootScales' extent).
+          const Eigen::Vector2d centre(camera->cx, camera->cy);
+          const Eigen::Vector2d up = a->px - centre, uc = b->px - centre;
+          const double z0 = f.joints[kPelvis].camera.z();
+          const double dzp = f.joints[pj].camera.z() - z0, dzc = f.joints[cj].camera.z() - z0;
+          const Eigen::Vector2d d_uv = uc - up, d_k = k * (dzc * uc - dzp * up);
+          const double aa = d_uv.squaredNorm(), ab = d_uv.dot(d_k), bb = d_k.squaredNorm();
+          const double L = sk.Length(seg);
+          bound = (-ab + std::sqrt(std::max(0.0, ab * ab - aa * (bb - L * L)))) / aa;
+        } else {
+          const double dz = 0.5 * (f.joints[pj].camera.z() + f.joints[cj].camera.z()) -
+                            f.joints[kPelvis].camera.z();
+          bound -= k * dz;
+        }
       }
       const double sigma = bound * std::sqrt(2.0) * o.noise_px / l;
       bounds.emplace_back(bound, sigma);
@@ -1181,7 +1199,7 @@ std::vector<double> EstimateRootScales(const KeypointSequence& kp, const Skeleto
     // bisection step sums the violations in decreasing order, the `skip`
     // largest left out (an insertion sort into a small array).
     const size_t nb = bounds.size();
-    std::array<double, kRootSegments.size()> sd, violation;
+    std::array<double, kRefineSegments.size()> sd, violation;
     for (size_t i = 0; i < nb; ++i) sd[i] = std::max(bounds[i].second, 1e-12);
     for (int it = 0; it < 40; ++it) {
       const double mid = 0.5 * (lo + hi);
