@@ -3,6 +3,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <memory>
 #include <numbers>
 
 #include <gtest/gtest.h>
@@ -16,6 +17,7 @@
 #include "monocap/io/keypoints_io.h"
 #include "monocap/io/poses_io.h"
 #include "monocap/kinematics/kinematics.h"
+#include "monocap/lifting/sequence_lifter.h"
 #include "monocap/tracking/stick_figure.h"
 #include "monocap/tracking/tracker.h"
 #include "test_support.h"
@@ -25,13 +27,10 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// `monocap track` keeps its frames in a spill file and streams its outputs;
-// they must be what the tracker's results give when kept in memory and
-// written whole: the frames of poses.json, metadata.tracking's per-frame
-// arrays (TrackingMetadataJson), poses.csv and motion.bvh byte for byte.
-TEST(Cli, TrackOutputsAreTheTrackersResultsWrittenWhole) {
+// A stick figure waving its left forearm, as numbered PNG frames with its
+// init.json in `dir` (frames/, init.json).
+StickFigureSequence WriteTrackInput(const fs::path& dir, int n) {
   constexpr double kDeg = std::numbers::pi / 180.0;
-  const int n = 10;
   std::vector<Eigen::Vector3d> pelvis;
   std::vector<SegmentAngles> angles;
   for (int f = 0; f < n; ++f) {
@@ -42,20 +41,29 @@ TEST(Cli, TrackOutputsAreTheTrackersResultsWrittenWhole) {
     a[kLeftLowerArm].alpha = 2.0 * f * kDeg;
     angles.push_back(a);
   }
-  const StickFigureSequence seq = MakeStickFigureSequence(
+  StickFigureSequence seq = MakeStickFigureSequence(
       pelvis, angles, Skeleton().WithHeightMetres(1.75), Camera::FromFocalPx(640, 480, 850));
-  const fs::path dir = testing::MakeTempDir("monocap-cli-track");
   fs::create_directories(dir / "frames");
   for (int f = 0; f < n; ++f) {
     char name[32];
     std::snprintf(name, sizeof name, "frame_%04d.png", f);
-    ASSERT_TRUE(cv::imwrite((dir / "frames" / name).string(), seq.frames[f]));
+    EXPECT_TRUE(cv::imwrite((dir / "frames" / name).string(), seq.frames[f]));
   }
   WriteInitFile(dir / "init.json", seq.init);
+  return seq;
+}
+
+// Runs `monocap track` on WriteTrackInput's frames (extra flags appended);
+// checks that only the three outputs are left, and returns the tracker's
+// results computed in memory.
+TrackResult TrackBothWays(const fs::path& dir, const StickFigureSequence& seq, int n,
+                          const std::string& flags, Tracker** tracker_out,
+                          std::unique_ptr<Tracker>* holder) {
   std::string log;
-  ASSERT_EQ(testing::RunCli("track " + (dir / "frames").string() + " --init " +
+  EXPECT_EQ(testing::RunCli("track " + (dir / "frames").string() + " --init " +
                                 (dir / "init.json").string() +
-                                " --focal-px 850 --no-overlay -o " + (dir / "out").string(),
+                                " --focal-px 850 --no-overlay -o " + (dir / "out").string() +
+                                flags,
                             &log),
             0)
       << log;
@@ -65,30 +73,78 @@ TEST(Cli, TrackOutputsAreTheTrackersResultsWrittenWhole) {
   std::sort(names.begin(), names.end());
   EXPECT_EQ(names, (std::vector<std::string>{"motion.bvh", "poses.csv", "poses.json"}))
       << "no spill or temporary file left";
-
-  // The same tracking in memory.
   const Camera camera = Camera::FromFocalPx(640, 480, 850);
-  Tracker tracker(seq.frames[0], seq.init, camera, TrackerOptions());
+  *holder = std::make_unique<Tracker>(seq.frames[0], seq.init, camera, TrackerOptions());
+  *tracker_out = holder->get();
   TrackResult expected;
-  expected.frames.push_back(tracker.InitialFrame());
-  for (int f = 1; f < n; ++f) expected.frames.push_back(tracker.Track(seq.frames[f], f));
-  const LiftResult lifted = expected.ToLiftResult();
+  expected.frames.push_back((*holder)->InitialFrame());
+  for (int f = 1; f < n; ++f) expected.frames.push_back((*holder)->Track(seq.frames[f], f));
+  return expected;
+}
 
-  const nlohmann::json written =
-      nlohmann::json::parse(ReadTextFile(dir / "out" / "poses.json"));
+// The outputs of a run against `lifted` (what they must hold) and the
+// tracker's per-frame figures.
+void ExpectOutputsOf(const fs::path& out, const LiftResult& lifted, const TrackResult& tracked,
+                     const Tracker& tracker, int n) {
+  const nlohmann::json written = nlohmann::json::parse(ReadTextFile(out / "poses.json"));
   PosesMetadata meta;
-  meta.camera = camera;
+  meta.camera = tracker.camera();
   meta.skeleton = tracker.skeleton();
   EXPECT_EQ(written["frames"], PosesToJson(lifted, meta)["frames"]);
   EXPECT_EQ(written["metadata"]["num_frames"], n);
   EXPECT_EQ(written["metadata"]["summary"], PosesToJson(lifted, meta)["metadata"]["summary"]);
-  const nlohmann::json tracking = TrackingMetadataJson(expected.frames);
+  const nlohmann::json tracking = TrackingMetadataJson(tracked.frames);
   for (const auto& [key, value] : tracking.items())
     EXPECT_EQ(written["metadata"]["tracking"][key], value) << key;
-  EXPECT_EQ(ReadTextFile(dir / "out" / "poses.csv"), PosesToCsv(lifted));
+  EXPECT_EQ(ReadTextFile(out / "poses.csv"), PosesToCsv(lifted));
   const double fps = written["metadata"]["fps"].get<double>();
-  EXPECT_EQ(ReadTextFile(dir / "out" / "motion.bvh"),
+  EXPECT_EQ(ReadTextFile(out / "motion.bvh"),
             FormatBvh(BvhFromLifted(lifted.frames, tracker.skeleton(), fps)));
+}
+
+// `monocap track` (`--lift tracker`, the default) keeps its frames in a spill file and
+// streams its outputs; they must be what the tracker's results give when
+// kept in memory and written whole: the frames of poses.json,
+// metadata.tracking's per-frame arrays (TrackingMetadataJson), poses.csv
+// and motion.bvh byte for byte.
+TEST(Cli, TrackOutputsAreTheTrackersResultsWrittenWhole) {
+  const int n = 10;
+  const fs::path dir = testing::MakeTempDir("monocap-cli-track");
+  const StickFigureSequence seq = WriteTrackInput(dir, n);
+  Tracker* tracker = nullptr;
+  std::unique_ptr<Tracker> holder;
+  const TrackResult expected = TrackBothWays(dir, seq, n, "", &tracker, &holder);
+  ExpectOutputsOf(dir / "out", expected.ToLiftResult(), expected, *tracker, n);
+  const nlohmann::json written = nlohmann::json::parse(ReadTextFile(dir / "out" / "poses.json"));
+  EXPECT_EQ(written["metadata"]["tracking"]["lift"], "tracker");
+  fs::remove_all(dir);
+}
+
+// With `--lift sequence` the 3D is the sequence lifter's on the tracked
+// image points, with the tracker's skeleton and camera; the tracking
+// figures stay the tracker's.
+TEST(Cli, TrackLiftsTheTrackedPointsWithTheSequenceLifter) {
+  const int n = 10;
+  const fs::path dir = testing::MakeTempDir("monocap-cli-track-seq");
+  const StickFigureSequence seq = WriteTrackInput(dir, n);
+  Tracker* tracker = nullptr;
+  std::unique_ptr<Tracker> holder;
+  const TrackResult expected = TrackBothWays(dir, seq, n, " --lift sequence", &tracker, &holder);
+  const nlohmann::json written = nlohmann::json::parse(ReadTextFile(dir / "out" / "poses.json"));
+  KeypointSequence kp;
+  kp.width = 640;
+  kp.height = 480;
+  kp.fps = written["metadata"]["fps"].get<double>();
+  for (const TrackedFrame& t : expected.frames) kp.frames.push_back(t.Keypoints());
+  LiftResult lifted;
+  lifted.summary = LiftSequenceInChunks(kp, tracker->skeleton(), tracker->camera(),
+                                        SequenceLiftOptions{},
+                                        [&](LiftedFrame&& f) { lifted.frames.push_back(f); });
+  ExpectOutputsOf(dir / "out", lifted, expected, *tracker, n);
+  EXPECT_EQ(written["metadata"]["tracking"]["lift"], "sequence");
+  EXPECT_EQ(written["metadata"]["root_scale_mode"], "per-frame");
+  // Not the tracker's own 3D: the root's scale is estimated per frame.
+  EXPECT_NE(written["frames"], PosesToJson(expected.ToLiftResult(), PosesMetadata{})["frames"]);
   fs::remove_all(dir);
 }
 

@@ -18,6 +18,7 @@
 #include <functional>
 #include <iostream>
 #include <memory>
+#include <optional>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -27,6 +28,7 @@
 #include "monocap/io/init_io.h"
 #include "monocap/io/motion_outputs.h"
 #include "monocap/io/skeleton_io.h"
+#include "monocap/lifting/sequence_lifter.h"
 #include "monocap/render/overlay.h"
 #include "monocap/tracking/tracker.h"
 #include "monocap/util/error.h"
@@ -55,6 +57,7 @@ struct TrackFlags {
   bool fast = false;
   bool background = false;
   bool no_overlay = false;
+  std::string lift = "tracker";  // tracker | sequence
 };
 
 std::string Clock(double seconds) {
@@ -219,7 +222,18 @@ void RunTrack(const TrackFlags& f) {
   LiftedFrameSpill spill(dir);
   LiftSummary lift_summary;  // as TrackResult::ToLiftResult() makes it
   TrackingArrays tracking;
+  // --lift sequence: the tracked 2D, lifted again once tracking ends (a few
+  // hundred bytes per frame).
+  const bool relift = f.lift == "sequence";
+  if (!relift && f.lift != "tracker")
+    ThrowInputError("--lift: expected sequence or tracker, got '", f.lift, "'");
+  KeypointSequence tracked_2d;
+  tracked_2d.width = camera.width;
+  tracked_2d.height = camera.height;
+  tracked_2d.fps = fps;
+  tracked_2d.source = f.video + " (tracked)";
   auto keep = [&](const cv::Mat& image, const TrackedFrame& t) {
+    if (relift) tracked_2d.frames.push_back(t.Keypoints());
     if (overlay) {
       cv::Mat canvas = image.clone();
       DrawOverlay(canvas, t.ImagePoints(), t.rectangles, t.PoorFlags());
@@ -295,7 +309,30 @@ void RunTrack(const TrackFlags& f) {
       {"tracking_fps", tracking_seconds > 0 ? (num_frames - 1) / tracking_seconds : 0.0}};
   if (!source->report().skipped_frames.empty())
     meta.extra["video"] = {{"skipped_frames", source->report().skipped_frames}};
-  const MotionOutputFiles files = WriteMotionOutputs(dir, spill.Source(), lift_summary, meta);
+  meta.extra["tracking"]["lift"] = f.lift;
+  // --lift sequence: the 3D from the tracked 2D by the sequence lifter
+  // (depth signs over the whole video, the root's depth per frame), with the
+  // tracker's skeleton, camera and projection model; the tracking figures
+  // above stay the tracker's.
+  std::optional<LiftedFrameSpill> lifted;
+  if (relift) {
+    SequenceLiftOptions so;
+    so.model = options.model;
+
+    SequenceLiftReport report;
+    lifted.emplace(dir);
+    lift_summary = LiftSequenceInChunks(tracked_2d, tracker.skeleton(), camera, so,
+                                        [&](LiftedFrame&& fr) { lifted->Add(fr); }, &report);
+    std::vector<KeypointFrame>().swap(tracked_2d.frames);
+    meta.sign_policy = SequenceSignModeName(so.signs) + " (sequence lifter, on the tracked 2D)";
+    meta.root_scale_mode = RootDepthModeName(so.root);
+    nlohmann::json method = so.ToJson();
+    method["decided_by_anatomy"] = report.decided_by_anatomy;
+    method["decisions"] = report.decisions;
+    meta.extra["method"] = method;
+  }
+  const MotionOutputFiles files =
+      WriteMotionOutputs(dir, relift ? lifted->Source() : spill.Source(), lift_summary, meta);
   if (overlay) overlay->Close();
 
   std::cout << summary.BriefReport() << "\n"
@@ -352,6 +389,11 @@ void RegisterTrackCommand(CLI::App& app) {
                 "Static camera: learn the background from the first frame and penalise "
                 "segments placed on it (combined matcher)");
   cmd->add_flag("--no-overlay", f->no_overlay, "Do not write overlay.mp4");
+  cmd->add_option("--lift", f->lift,
+                  "3D from: tracker (the tracker's own per-frame 3D, the paper's) or sequence "
+                  "(the tracked 2D lifted again by the sequence lifter: depth signs over the "
+                  "whole video, the root's depth per frame; docs/tracking.md 4.2)")
+      ->capture_default_str();
   cmd->callback([f] { RunTrack(*f); });
 }
 

@@ -127,6 +127,14 @@ std::string TrackSummary::BriefReport() const {
   return out.str();
 }
 
+KeypointFrame TrackedFrame::Keypoints() const {
+  KeypointFrame k;
+  k.index = lifted.index;
+  for (int j = 0; j < kNumJoints; ++j)
+    if (lifted.joints[j].valid) k.joints[j] = Keypoint{lifted.joints[j].image, 1.0};
+  return k;
+}
+
 LiftResult TrackResult::ToLiftResult() const {
   LiftResult r;
   for (const TrackedFrame& f : frames) {

@@ -53,6 +53,7 @@
 #include "monocap/io/init_io.h"
 #include "monocap/lifting/lifter.h"
 #include "monocap/render/overlay.h"
+#include "monocap/skeleton/keypoints.h"
 #include "monocap/skeleton/skeleton.h"
 
 namespace monocap {
@@ -242,6 +243,9 @@ struct TrackedFrame {
   std::vector<SegmentQuad> rectangles;  // the 15 morphed rectangles (overlay)
   std::array<Eigen::Vector2d, kNumJoints> ImagePoints() const;
   std::vector<bool> PoorFlags() const;
+  // The tracked image points as lifting input (every joint, confidence 1):
+  // `monocap track` lifts them again with the sequence lifter.
+  KeypointFrame Keypoints() const;
 };
 
 struct TrackSummary {
