@@ -183,8 +183,10 @@ LiftResult LiftWithConfig(const LiftingConfig& config, const ProjectedMotion& pm
   else if (config.signs == "continuity") so.signs = SequenceSignMode::kContinuity;
   else MONOCAP_CHECK(false, "signs ", config.signs);
   Skeleton sk = pm.skeleton;
-  if (config.lengths == "estimated")
+  if (config.lengths == "estimated") {
     sk = EstimateLengthsFromSequence(pm.keypoints, pm.skeleton);  // height known, metric
+    so.root_estimate.UseEstimatedLengths();
+  }
   return LiftSequenceRobust(pm.keypoints, sk, pm.camera, so);
 }
 

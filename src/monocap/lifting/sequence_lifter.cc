@@ -813,6 +813,10 @@ std::string RootDepthModeName(RootDepthMode m) {
   return "?";
 }
 
+std::string RootRefinementName(RootRefinement r) {
+  return r == RootRefinement::kEnvelope ? "envelope" : "likelihood";
+}
+
 std::string SequenceSignModeName(SequenceSignMode m) {
   switch (m) {
     case SequenceSignMode::kSequence: return "sequence";
@@ -848,7 +852,12 @@ int SequenceLiftOptions::LookaheadFrames() const {
     smooth = static_cast<int>(std::ceil(3 * smoothing_2d.gaussian_sigma_frames));
   const int lag = signs == SequenceSignMode::kOnline ? online_lag : 0;
   const int half = root == RootDepthMode::kGiven ? 0 : root_estimate.window / 2;
-  const int refine_half = root == RootDepthMode::kGiven ? 0 : root_estimate.refine_window / 2;
+  const int refine_half =
+      root == RootDepthMode::kGiven
+          ? 0
+          : (root_estimate.refinement == RootRefinement::kEnvelope ? root_estimate.window
+                                                                    : root_estimate.refine_window) /
+                2;
   const int passes = root == RootDepthMode::kGiven ? 1 : 1 + root_estimate.refinements;
   return smooth + half + passes * kTreeDepth * lag + (passes - 1) * refine_half;
 }
@@ -877,6 +886,7 @@ nlohmann::json SequenceLiftOptions::ToJson() const {
           {"gait_weight", gait_weight},
           {"front_weight", front_weight},
           {"root_window", root_estimate.window},
+          {"root_refinement", RootRefinementName(root_estimate.refinement)},
           {"root_refine_window", root_estimate.refine_window},
           {"root_bias", root_estimate.bias},
           {"root_noise_px", root_estimate.noise_px},
@@ -1142,7 +1152,8 @@ std::vector<double> EstimateRootScales(const KeypointSequence& kp, const Skeleto
                                        const Camera* camera) {
   const double k = camera ? camera->k : 0.0;
   const int n = static_cast<int>(kp.frames.size());
-  if (lifted && camera && o.likelihood) return RefineRootScales(kp, sk, o, *lifted, *camera);
+  if (lifted && camera && o.refinement == RootRefinement::kLikelihood)
+    return RefineRootScales(kp, sk, o, *lifted, *camera);
   std::vector<double> estimate(n, std::numeric_limits<double>::quiet_NaN());
   std::vector<std::pair<double, double>> bounds;  // (bound, sigma)
   for (int t = 0; t < n; ++t) {
@@ -1192,6 +1203,11 @@ std::vector<double> EstimateRootScales(const KeypointSequence& kp, const Skeleto
     // perspective a segment nearer the camera than the root (an arm
     // reaching forward, a close performer) bounds its own, smaller scale.
     std::sort(bounds.begin(), bounds.end());
+    if (lifted && camera) {
+      // kEnvelope: the tightest exact bound.
+      estimate[t] = bounds.front().first;
+      continue;
+    }
     const size_t skip = std::min<size_t>(lifted ? 0 : o.outliers, bounds.size() - 1);
     double lo = bounds[skip].first - 3 * bounds[skip].second;
     double hi = bounds[skip].first + 3 * bounds[skip].second + 1e-12;
@@ -1257,6 +1273,7 @@ Skeleton EstimateLengthsFromSequence(const KeypointSequence& kp, const Skeleton&
     est = Skeleton(l0, reference.IsMetric());
   }
   RootScaleOptions ro;
+  ro.window = 21;
   ro.noise_px = 2.0;
   ro.outliers = 0;
   constexpr int kIterations = 8;
@@ -1335,7 +1352,11 @@ LiftResult LiftSequenceRobust(const KeypointSequence& input, const Skeleton& ske
     // Refine: correct each segment's bound by its depth in the first lifting
     // (perspective), then lift again.
     for (int pass = 0; pass < o.root_estimate.refinements; ++pass) {
-      root = EstimateRootScales(kp, skeleton, o.root_estimate, &result.frames, &camera);
+      // Scaled orthography puts every joint at the root's scale: the
+      // extents without the perspective term (k = 0).
+      Camera extent_camera = camera;
+      if (o.model == ProjectionModel::kScaledOrthographic) extent_camera.k = 0;
+      root = EstimateRootScales(kp, skeleton, o.root_estimate, &result.frames, &extent_camera);
       if (o.root == RootDepthMode::kConstantFirstFrame) root.assign(n, root.front());
       *rep = SequenceLiftReport{};
       // The previous lifting is not needed once the bounds are moved: free

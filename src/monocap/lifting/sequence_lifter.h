@@ -13,12 +13,13 @@
 //   long segments (spine, thighs, shins, upper arms, forearms) by no more
 //   than their expected noise, made robust over time by a running median
 //   (RootScaleOptions::window frames). Then, with a first lifting, each
-//   segment's lateral extent is computed for candidate root scales with its
-//   joints at their lifted depths (perspective), and the scale that makes
-//   the extents most likely under random segment directions (the out-of-
-//   image-plane angle theta has density cos(theta); extent = L cos(theta)
-//   plus noise), pooled over the window, is taken; the sequence is lifted
-//   again (RootScaleOptions::refinements times).
+//   segment's lateral extent |s d_uv + k (dz_c uv_c - dz_p uv_p)| is taken
+//   with its joints at their lifted depths (perspective), and per frame the
+//   largest root scale s that keeps every extent within its length (the
+//   envelope; or, RootRefinement::kLikelihood, the scale that makes the
+//   extents most likely under random segment directions), smoothed by the
+//   running median; the sequence is lifted again
+//   (RootScaleOptions::refinements times).
 // - Signs: for each segment in a fixed topological order (torso, hips,
 //   clavicles, neck, thighs, shins, upper arms, forearms), the two roots
 //   of every frame are the states of a Viterbi path with second-order
@@ -66,28 +67,44 @@ enum class SequenceSignMode {
 };
 std::string SequenceSignModeName(SequenceSignMode m);
 
+// How a refinement turns the bounds of a lifting into root scales.
+enum class RootRefinement {
+  // Per frame the tightest exact bound over the segments (the largest root
+  // scale whose lateral extents, joints at their lifted depths, stay within
+  // the segment lengths), then the running median over `window` frames.
+  kEnvelope,
+  // Each bound scored by its likelihood under random segment directions
+  // (BoundLikelihood in sequence_lifter.cc), pooled over `refine_window`.
+  kLikelihood,
+};
+std::string RootRefinementName(RootRefinement r);  // "envelope" / "likelihood"
+
 struct RootScaleOptions {
-  int window = 21;         // frames in the running median over time
-  // Frames whose likelihoods a refinement pools: 1, each frame on its own
-  // (the first estimate's window already smooths; docs/lifting.md).
+  int window = 15;         // frames in the running median over time
+  RootRefinement refinement = RootRefinement::kEnvelope;
+  // kLikelihood: frames whose likelihoods a refinement pools.
   int refine_window = 1;
-  // Fraction subtracted from the estimate. The refinement's likelihood puts
-  // the root about 1-2% too near the camera on the synthetic evaluation
-  // (docs/lifting.md: noise in the first lifting's depths), and a root too
-  // near costs more than one too far, hence -0.01.
+  // Fraction subtracted from the estimate: the envelope of noisy bounds puts
+  // the root too near the camera, and a root too near costs more than one
+  // too far, hence -0.01 (docs/lifting.md).
   double bias = -0.01;
   // Expected error of a segment's image length end (marking noise plus the
-  // performer's segments not being exactly their nominal length), pixels.
-  double noise_px = 1.5;
+  // performer's segments not being exactly their nominal length), pixels:
+  // the first estimate's tolerance (and kLikelihood's noise).
+  double noise_px = 3.0;
   double tolerance = 1.0;  // sum of squared normalised violations allowed
   int refinements = 3;     // passes correcting the bounds by lifted depth
   // First pass: bounds not counted per frame (the most violated ones).
   int outliers = 2;
-  // Refinements score the bounds by their likelihood under random segment
-  // directions (BoundLikelihood in sequence_lifter.cc) pooled over the
-  // window, instead of the per-frame largest admissible scale.
-  bool likelihood = true;
   double length_sd = 0.02;  // the performer's segments vs their nominal length, fraction
+  // For lengths estimated from the video (EstimateLengthsFromSequence): the
+  // envelope trusts every length and follows the one most under-estimated;
+  // the likelihood (noise_px 1.5) pools them (docs/lifting.md: 90 against
+  // 75-78 mm on the lifting table).
+  void UseEstimatedLengths() {
+    refinement = RootRefinement::kLikelihood;
+    noise_px = 1.5;
+  }
   std::string Check() const {
     if (window < 1 || refine_window < 1) return "root windows must be >= 1 frame";
     if (!(bias > -0.5 && bias < 0.5)) return "root bias must be within (-0.5, 0.5)";
@@ -164,9 +181,11 @@ struct SequenceLiftReport {
 
 // Root scale factor per frame (see above): per frame the largest s that
 // the long segments' bounds L / |Δuv| allow within the marking noise; with
-// `lifted` (a previous lifting) each bound is first moved from the segment's
-// depth to the root's (s_root = s_seg - k dz). Frames with no long segment
-// take the neighbours' value; InputError if no frame has any.
+// `lifted` (a previous lifting) and `camera`, the refinement of
+// options.refinement over every segment but the neck, the joints at their
+// lifted depths (without `camera`: the bounds moved by s_root = s_seg -
+// k dz). Frames with no segment take the neighbours' value; InputError if
+// no frame has any.
 std::vector<double> EstimateRootScales(const KeypointSequence& keypoints, const Skeleton& skeleton,
                                        const RootScaleOptions& options,
                                        const std::vector<LiftedFrame>* lifted = nullptr,
