@@ -13,12 +13,11 @@ cmake --build "$here/build" -j"$jobs"
 "$here/build/src/monocap/monocap" demo -o "$here/build/demo-check" > /dev/null
 
 # Sanitizers: the test suite again with AddressSanitizer + UndefinedBehavior-
-# Sanitizer (leaks included), the CLI too, at -O1 with assertions on; -g1
-# (line tables: reports keep file and line) compiles a third faster than -g. Leak
+# Sanitizer (leaks included), the CLI too, at -O1 with assertions on. Leak
 # suppressions (tests/lsan.supp) are for system libraries only.
 # MONOCAP_SKIP_SANITIZERS=1 skips this and the fuzzing below.
 if [ "${MONOCAP_SKIP_SANITIZERS:-0}" != 1 ]; then
-  cmake -S "$here" -B "$here/build-asan" -DCMAKE_BUILD_TYPE=Debug "-DCMAKE_CXX_FLAGS_DEBUG=-O1 -g1" \
+  cmake -S "$here" -B "$here/build-asan" -DCMAKE_BUILD_TYPE=Debug "-DCMAKE_CXX_FLAGS_DEBUG=-O1 -g" \
     -DMONOCAP_SANITIZE=ON -DMONOCAP_BUILD_BENCHMARKS=OFF -DMONOCAP_BUILD_EXAMPLES=OFF > /dev/null
   cmake --build "$here/build-asan" -j"$jobs"
   (cd "$here/build-asan" &&
