@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 #include <numbers>
+#include <span>
 
 #include <Eigen/Geometry>
 
@@ -1058,6 +1059,21 @@ class BoundLikelihood {
   std::vector<double> table_;
 };
 
+// Lateral extent of a segment for a root scale s, its joints at depths dzp,
+// dzc relative to the root (perspective: a joint at dz has scale s + k dz):
+// |s (uv_c - uv_p) + k (dz_c uv_c - dz_p uv_p)| squared = s^2 aa + 2 s ab + bb.
+struct ExtentQuadratic {
+  double aa, ab, bb;
+};
+ExtentQuadratic SegmentExtent(const Eigen::Vector2d& parent_px, const Eigen::Vector2d& child_px,
+                              double dzp, double dzc, const Camera& cam) {
+  const Eigen::Vector2d centre(cam.cx, cam.cy);
+  const Eigen::Vector2d up = parent_px - centre, uc = child_px - centre;
+  const Eigen::Vector2d d_uv = uc - up;
+  const Eigen::Vector2d d_k = cam.k * (dzc * uc - dzp * up);
+  return {d_uv.squaredNorm(), d_uv.dot(d_k), d_k.squaredNorm()};
+}
+
 // Refinement with a first lifting: each long segment's bound, moved to the
 // root's depth, is scored by BoundLikelihood on a grid of scales relative to
 // the first lifting's (log steps); the curves of the frames within the window
@@ -1075,7 +1091,6 @@ std::vector<double> RefineRootScales(const KeypointSequence& kp, const Skeleton&
   // Padded to a multiple of 4 for BoundLikelihood::AddToCurve.
   std::array<double, (kGrid + 3) / 4 * 4> rel;
   for (int g = 0; g < static_cast<int>(rel.size()); ++g) rel[g] = std::exp((g - kGrid / 2) * kStep);
-  const Eigen::Vector2d centre(cam.cx, cam.cy);
   for (int t = 0; t < n; ++t) {
     curve[t].fill(0.0);
     const LiftedFrame& f = lifted[t];
@@ -1093,16 +1108,13 @@ std::vector<double> RefineRootScales(const KeypointSequence& kp, const Skeleton&
       // their lifted depths relative to the root (perspective: a joint at
       // dz has scale s + k dz): |s (uv_c - uv_p) + k (dz_c uv_c - dz_p uv_p)|,
       // never more than L.
-      const Eigen::Vector2d up = a->px - centre, uc = b->px - centre;
       const double dzp = f.joints[pj].camera.z() - z0, dzc = f.joints[cj].camera.z() - z0;
-      const Eigen::Vector2d d_uv = uc - up;
-      const Eigen::Vector2d d_k = cam.k * (dzc * uc - dzp * up);
+      const ExtentQuadratic e = SegmentExtent(a->px, b->px, dzp, dzc, cam);
       const double L = sk.Length(seg);
       const double sigma = std::hypot(std::sqrt(2.0) * o.noise_px / l, o.length_sd);
       const BoundLikelihood::Row row = like.RowFor(sigma);
-      // lateral^2 = s^2 |d_uv|^2 + 2 s d_uv.d_k + |d_k|^2
-      const double aa = d_uv.squaredNorm(), ab = d_uv.dot(d_k), bb = d_k.squaredNorm();
-      BoundLikelihood::AddToCurve(row, s0, aa, ab, bb, L, rel.data(), kGrid, curve[t].data());
+      BoundLikelihood::AddToCurve(row, s0, e.aa, e.ab, e.bb, L, rel.data(), kGrid,
+                                  curve[t].data());
       has[t] = 1;
     }
   }
@@ -1158,11 +1170,9 @@ std::vector<double> EstimateRootScales(const KeypointSequence& kp, const Skeleto
   std::vector<std::pair<double, double>> bounds;  // (bound, sigma)
   for (int t = 0; t < n; ++t) {
     bounds.clear();
-    const int* segs = lifted ? kRefineSegments.data() : kRootSegments.data();
-    const int nsegs = lifted ? static_cast<int>(kRefineSegments.size())
-                             : static_cast<int>(kRootSegments.size());
-    for (int si = 0; si < nsegs; ++si) {
-      const int seg = segs[si];
+    const std::span<const int> segs =
+        lifted ? std::span<const int>(kRefineSegments) : std::span<const int>(kRootSegments);
+    for (int seg : segs) {
       const int pj = ParentJointOfSegment(seg), cj = ChildJoint(seg);
       const auto& a = kp.frames[t].joints[pj];
       const auto& b = kp.frames[t].joints[cj];
@@ -1179,14 +1189,11 @@ std::vector<double> EstimateRootScales(const KeypointSequence& kp, const Skeleto
           // Exactly: the largest root scale s whose lateral extent
           // |s d_uv + k (dz_c uv_c - dz_p uv_p)| (joints at their lifted
           // depths) stays within L (RefineRootScales' extent).
-          const Eigen::Vector2d centre(camera->cx, camera->cy);
-          const Eigen::Vector2d up = a->px - centre, uc = b->px - centre;
           const double z0 = f.joints[kPelvis].camera.z();
-          const double dzp = f.joints[pj].camera.z() - z0, dzc = f.joints[cj].camera.z() - z0;
-          const Eigen::Vector2d d_uv = uc - up, d_k = k * (dzc * uc - dzp * up);
-          const double aa = d_uv.squaredNorm(), ab = d_uv.dot(d_k), bb = d_k.squaredNorm();
+          const ExtentQuadratic e = SegmentExtent(a->px, b->px, f.joints[pj].camera.z() - z0,
+                                                  f.joints[cj].camera.z() - z0, *camera);
           const double L = sk.Length(seg);
-          bound = (-ab + std::sqrt(std::max(0.0, ab * ab - aa * (bb - L * L)))) / aa;
+          bound = (-e.ab + std::sqrt(std::max(0.0, e.ab * e.ab - e.aa * (e.bb - L * L)))) / e.aa;
         } else {
           const double dz = 0.5 * (f.joints[pj].camera.z() + f.joints[cj].camera.z()) -
                             f.joints[kPelvis].camera.z();
