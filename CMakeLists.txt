@@ -12,6 +12,8 @@ endif()
 option(MONOCAP_BUILD_TESTS "Build the unit tests" ON)
 option(MONOCAP_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
 option(MONOCAP_BUILD_EXAMPLES "Build the example programs" ON)
+option(MONOCAP_PCH "Precompile the common third-party headers (faster builds)" ON)
+option(MONOCAP_TESTS_O0 "Compile the test program's own sources at -O0 (faster builds)" ON)
 option(MONOCAP_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 
 if(MONOCAP_SANITIZE)

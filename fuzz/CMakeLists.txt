@@ -40,10 +40,10 @@ foreach(module util skeleton camera kinematics lifting io)
 endforeach()
 list(APPEND fuzz_lib_sources ${src}/eval/synthetic_motion.cc ${src}/eval/virtual_camera.cc)
 
-# -O1 -g: fast enough, readable stacks; assertions on (no NDEBUG): Eigen's
+# -O1 -g1 (line tables): fast enough, stacks with lines; assertions on (no NDEBUG): Eigen's
 # and libstdc++'s (_GLIBCXX_ASSERTIONS: bounds-checked operator[]) checks
 # turn silent out-of-range reads into findings.
-set(fuzz_common_flags -O1 -g -fno-omit-frame-pointer -D_GLIBCXX_ASSERTIONS
+set(fuzz_common_flags -O1 -g1 -fno-omit-frame-pointer -D_GLIBCXX_ASSERTIONS
     -fno-sanitize-recover=undefined)
 
 add_library(monocap_fuzz_lib STATIC ${fuzz_lib_sources})

@@ -10,6 +10,15 @@ target_compile_definitions(monocap_tests PRIVATE
   MONOCAP_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   MONOCAP_CLI="$<TARGET_FILE:monocap_cli>")
 add_dependencies(monocap_tests monocap_cli)
+# The test program's own sources unoptimised (MONOCAP_TESTS_O0, on by
+# default): they are gtest cases calling into the library, which keeps the
+# build type's optimisation; compiling them at -O0 halves their build time.
+if(MONOCAP_TESTS_O0)
+  target_compile_options(monocap_tests PRIVATE -O0)
+endif()
+if(MONOCAP_PCH)
+  target_precompile_headers(monocap_tests PRIVATE ${MONOCAP_PCH_HEADERS} <gtest/gtest.h>)
+endif()
 include(GoogleTest)
 gtest_discover_tests(monocap_tests DISCOVERY_TIMEOUT 60)
 

@@ -17,8 +17,24 @@ target_include_directories(monocap PUBLIC
 target_link_libraries(monocap PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json ${MONOCAP_OPENCV_LIBS})
 target_compile_options(monocap PRIVATE -Wall -Wextra)
 
+# Precompiled headers (MONOCAP_PCH, on by default): the third-party headers
+# nearly every file includes (Eigen, nlohmann-json, OpenCV core, CLI11, the
+# standard library), parsed once per target instead of once per file; a third
+# of the build's time. Each file still includes what it uses.
+set(MONOCAP_PCH_HEADERS <algorithm> <array> <cmath> <filesystem> <fstream> <map>
+    <memory> <optional> <sstream> <string> <vector>
+    <Eigen/Core> <Eigen/Geometry> <nlohmann/json.hpp>
+    <opencv2/core.hpp> <opencv2/imgproc.hpp>)
+set(MONOCAP_PCH_HEADERS ${MONOCAP_PCH_HEADERS} PARENT_SCOPE)
+if(MONOCAP_PCH)
+  target_precompile_headers(monocap PRIVATE ${MONOCAP_PCH_HEADERS})
+endif()
+
 file(GLOB cli_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/exe/*.cc)
 list(FILTER cli_sources EXCLUDE REGEX "_test\\.cc$")
 add_executable(monocap_cli ${cli_sources})
 set_target_properties(monocap_cli PROPERTIES OUTPUT_NAME monocap)
 target_link_libraries(monocap_cli PRIVATE monocap CLI11::CLI11)
+if(MONOCAP_PCH)
+  target_precompile_headers(monocap_cli PRIVATE ${MONOCAP_PCH_HEADERS} <CLI/CLI.hpp>)
+endif()
