@@ -649,13 +649,15 @@ class SequenceSolver {
         ++end;
       PrecomputeTemporal(cand, L, start, end);
       if (o_.signs == SequenceSignMode::kOnline) {
-        // Fixed lag: frame t is decided from frames up to t + lag; the
-        // history is cut to the last kOnlineHistory frames so the cost per
-        // frame stays bounded.
-        constexpr int kOnlineHistory = 16;
+        // Fixed-lag smoothing: the forward costs are causal (frame t's
+        // depend on frames <= t only), so they are computed once over the
+        // whole run, as offline; frame t is then decided with the backward
+        // costs from its horizon t + lag only. The decisions differ from
+        // the offline ones only by the future beyond the lag.
+        ViterbiRun(cand, start, end, -1, nullptr, nullptr, nullptr);
         for (int t = start; t < end; ++t) {
           const int horizon = std::min(end, t + o_.online_lag + 1);
-          ViterbiRun(cand, std::max(start, t - kOnlineHistory), horizon, t, choice, margin, rule);
+          ViterbiRun(cand, start, horizon, t, choice, margin, rule, /*forward_done=*/true);
         }
       } else {
         ViterbiRun(cand, start, end, -1, choice, margin, rule);
@@ -665,12 +667,14 @@ class SequenceSolver {
   }
 
   // Viterbi on frames [a, b). If only >= 0, writes the decision of that
-  // frame only (online form); else of every frame. The temporal costs come
-  // from PrecomputeTemporal (velocity only at a + 1, the window's second
-  // frame).
+  // frame only (online form), from the forward costs already computed over
+  // [a, b') with b' >= b when forward_done; else of every frame. Without a
+  // `choice`, only the forward costs are computed (over [a, b)). The
+  // temporal costs come from PrecomputeTemporal (velocity only at a + 1,
+  // the window's second frame).
   void ViterbiRun(const std::vector<Candidate>& cand, int a, int b, int only,
                   std::vector<int>* choice, std::vector<double>* margin,
-                  std::vector<const char*>* rule) {
+                  std::vector<const char*>* rule, bool forward_done = false) {
     const int m = b - a;
     // tr(i, k): temporal cost of states (s, p, q) = k at frames (a+i,
     // a+i-1, a+i-2) (q is ignored at i = 1).
@@ -688,7 +692,7 @@ class SequenceSolver {
     }
     auto& F = F_;
     auto& B = B_;
-    for (int i = 0; i <= last_f; ++i) {
+    for (int i = 0; i <= last_f && !forward_done; ++i) {
       const int t = a + i;
       for (int s = 0; s < 2; ++s)
         for (int p = 0; p < 2; ++p) {
@@ -703,6 +707,7 @@ class SequenceSolver {
           }
         }
     }
+    if (!choice) return;
     if (only >= 0 && only - a == m - 1) {
       // Online, deciding the last frame of the window: no backward pass needed.
       B[m - 1] = {{{0, 0}, {0, 0}}};
