@@ -13,6 +13,7 @@ option(MONOCAP_BUILD_TESTS "Build the unit tests" ON)
 option(MONOCAP_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
 option(MONOCAP_BUILD_EXAMPLES "Build the example programs" ON)
 option(MONOCAP_PCH "Precompile the common third-party headers (faster builds)" ON)
+option(MONOCAP_UNITY "Unity-build the library and the CLI (8 files per unit: half the build time)" ON)
 option(MONOCAP_TESTS_O0 "Compile the test program's own sources at -O0 (faster builds)" ON)
 option(MONOCAP_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 

@@ -47,6 +47,8 @@ set(fuzz_common_flags -O1 -g1 -fno-omit-frame-pointer -D_GLIBCXX_ASSERTIONS
     -fno-sanitize-recover=undefined)
 
 add_library(monocap_fuzz_lib STATIC ${fuzz_lib_sources})
+# Unity build, as the main library (../src/monocap/CMakeLists.txt).
+set_target_properties(monocap_fuzz_lib PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 8)
 target_include_directories(monocap_fuzz_lib PUBLIC ${MONOCAP_FUZZ_ROOT}/src)
 target_link_libraries(monocap_fuzz_lib PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json)
 target_compile_options(monocap_fuzz_lib PRIVATE ${fuzz_common_flags}

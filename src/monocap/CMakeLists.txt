@@ -35,6 +35,13 @@ list(FILTER cli_sources EXCLUDE REGEX "_test\\.cc$")
 add_executable(monocap_cli ${cli_sources})
 set_target_properties(monocap_cli PROPERTIES OUTPUT_NAME monocap)
 target_link_libraries(monocap_cli PRIVATE monocap CLI11::CLI11)
+# Unity build (MONOCAP_UNITY): the library's and the CLI's files compiled
+# 8 to a unit, so the templates they share (nlohmann-json, Eigen, CLI11) are
+# instantiated once per unit; names in anonymous namespaces must therefore be
+# unique across a target's files.
+if(MONOCAP_UNITY)
+  set_target_properties(monocap monocap_cli PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 8)
+endif()
 if(MONOCAP_PCH)
   target_precompile_headers(monocap_cli PRIVATE ${MONOCAP_PCH_HEADERS} <CLI/CLI.hpp>)
 endif()

@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "monocap/util/error.h"
+#include "monocap/util/statistics.h"
 
 namespace monocap {
 namespace {
@@ -84,15 +85,6 @@ double KSigma(const TriplePoints& p, const Skeleton& sk, const LinkedSegments& t
   }
   (void)k;
   return std::sqrt(var) * sigma_px;
-}
-
-double Median(std::vector<double> v) {
-  MONOCAP_CHECK(!v.empty());
-  const size_t n = v.size() / 2;
-  std::nth_element(v.begin(), v.begin() + n, v.end());
-  double m = v[n];
-  if (v.size() % 2 == 0) m = 0.5 * (m + *std::max_element(v.begin(), v.begin() + n));
-  return m;
 }
 
 }  // namespace
@@ -211,6 +203,7 @@ RobustKSummary EstimateKRobust(const std::vector<KeypointFrame>& frames, const C
   }
   std::vector<double> ks;
   for (const auto& o : obs) ks.push_back(o.k);
+  MONOCAP_CHECK(!ks.empty());
   s.k_median = Median(ks);
   std::vector<double> dev;
   for (double k : ks) dev.push_back(std::abs(k - s.k_median));

@@ -18,6 +18,9 @@
 namespace monocap {
 namespace {
 
+// The median of the values, 0 for none (ErrorStats).
+double MedianOrZero(std::vector<double> v) { return Summarise(std::move(v)).median; }
+
 // Picks, per frame and segment, the root nearest the true dz (an oracle for
 // evaluation only; its rule says "truth").
 class OracleSignPolicy : public DepthSignPolicy {
@@ -52,8 +55,6 @@ std::unique_ptr<DepthSignPolicy> MakePolicy(const std::string& name, const Proje
   MONOCAP_CHECK(false, "unknown sign policy ", name);
   return nullptr;
 }
-
-double Median(std::vector<double> v) { return Summarise(std::move(v)).median; }
 
 std::string Fixed(double v, int digits = 1) {
   std::ostringstream o;
@@ -245,7 +246,7 @@ LiftingExperimentResult RunLiftingExperiment(const std::vector<std::filesystem::
         row.mpjpe_mean_mm = m.mean;
         row.pa_mpjpe_median_mm = p.median;
         row.pa_mpjpe_mean_mm = p.mean;
-        row.motion_median_mpjpe_mm = Median(per_motion);
+        row.motion_median_mpjpe_mm = MedianOrZero(per_motion);
         row.clamped_fraction = segments ? double(clamped) / segments : 0;
         row.root_depth_error_median_mm = Summarise(root_dz).median;
         row.motions = static_cast<int>(projected.size());
@@ -414,9 +415,9 @@ CalibrationExperimentResult RunCalibrationExperiment(const GroundTruthMotion& mo
     std::sort(errs.begin(), errs.end());
     row.single_fail_fraction = double(fails) / o.trials;
     if (!errs.empty()) {
-      row.single_k_median_rel_error = Median(errs);
+      row.single_k_median_rel_error = MedianOrZero(errs);
       row.single_k_p90_rel_error = errs[std::min(errs.size() - 1, size_t(0.9 * errs.size()))];
-      row.single_mpjpe_mm = Median(mpjpes);
+      row.single_mpjpe_mm = MedianOrZero(mpjpes);
     }
     std::vector<double> rerrs, rsig, rmp;
     for (int t = 0; t < 20; ++t) {
@@ -436,9 +437,9 @@ CalibrationExperimentResult RunCalibrationExperiment(const GroundTruthMotion& mo
       }
     }
     if (!rerrs.empty()) {
-      row.robust_k_rel_error = Median(rerrs);
-      row.robust_k_sigma_rel = Median(rsig);
-      row.robust_mpjpe_mm = Median(rmp);
+      row.robust_k_rel_error = MedianOrZero(rerrs);
+      row.robust_k_sigma_rel = MedianOrZero(rsig);
+      row.robust_mpjpe_mm = MedianOrZero(rmp);
     }
     result.rows.push_back(row);
   }

@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 
 #include "monocap/util/error.h"
+#include "monocap/util/statistics.h"
 
 #if defined(__GNUC__) && defined(__x86_64__)
 #include <immintrin.h>
@@ -51,16 +52,6 @@ constexpr double kKneeSideDeg = 10;
 constexpr double kKneeSideWeight = 0.3;
 
 double Cauchy(double x) { return std::log1p(x * x); }
-
-// Reorders v.
-double Median(std::vector<double>& v) {
-  if (v.empty()) return std::numeric_limits<double>::quiet_NaN();
-  const size_t n = v.size() / 2;
-  std::nth_element(v.begin(), v.begin() + n, v.end());
-  double m = v[n];
-  if (v.size() % 2 == 0) m = 0.5 * (m + *std::max_element(v.begin(), v.begin() + n));
-  return m;
-}
 
 double Quantile(std::vector<double> v, double q) {
   if (v.empty()) return std::numeric_limits<double>::quiet_NaN();
@@ -1253,7 +1244,7 @@ std::vector<double> EstimateRootScales(const KeypointSequence& kp, const Skeleto
     w.clear();
     for (int i = std::max(0, t - half); i <= std::min(n - 1, t + half); ++i)
       if (std::isfinite(estimate[i])) w.push_back(estimate[i]);
-    out[t] = Median(w);
+    out[t] = MedianInPlace(w);
     any |= std::isfinite(out[t]);
   }
   if (!any)
