@@ -136,7 +136,7 @@ std::vector<LiftingConfig> SequenceLiftingConfigs() {
       {"sequence DP, root estimated per frame", "dp", "estimated", "perspective", false},
       {"sequence DP, root estimated, orthographic", "dp", "estimated", "orthographic", false},
       {"sequence DP, root constant from frame 0", "dp", "estimated-first", "perspective", false},
-      {"online DP (lag 8), root estimated per frame", "online", "estimated", "perspective", false},
+      {"online DP (lag 16), root estimated per frame", "online", "estimated", "perspective", false},
       {"sequence DP, root estimated, lengths from the video", "dp", "estimated", "perspective",
        false, "estimated"},
   };

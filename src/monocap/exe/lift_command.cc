@@ -25,7 +25,8 @@ struct LiftFlags {
   std::string root = "per-frame";
   std::string smooth_2d = "auto";
   double smooth_sigma = 1.0;
-  int online_lag = 8;
+  int online_lag = 16;
+  int online_refinement_lag = -1;
   double noise_px = 1.0;
   bool lengths_from_video = false;
   std::vector<std::string> nearer, farther;
@@ -96,6 +97,7 @@ void RunLift(const LiftFlags& f) {
     else if (f.signs == "continuity") so.signs = SequenceSignMode::kContinuity;
     else ThrowInputError("--signs: expected dp, online, continuity or paper, got '", f.signs, "'");
     so.online_lag = f.online_lag;
+    so.online_refinement_lag = f.online_refinement_lag;
     so.noise_px = f.noise_px;
     const std::string smooth =
         f.smooth_2d == "auto" ? "gaussian" : f.smooth_2d;
@@ -175,7 +177,14 @@ void RegisterLiftCommand(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--smooth-sigma", flags->smooth_sigma, "Gaussian sigma in frames")
       ->capture_default_str();
-  cmd->add_option("--online-lag", flags->online_lag, "Frames of look-ahead for --signs online")
+  cmd->add_option("--online-lag", flags->online_lag,
+                  "Frames of look-ahead of each sign decision for --signs online (the whole "
+                  "look-ahead, in poses.json's lookahead_frames, adds the root's window and "
+                  "the segment tree's depth)")
+      ->capture_default_str();
+  cmd->add_option("--online-refinement-lag", flags->online_refinement_lag,
+                  "--signs online: the lag of the liftings that only refine the root (-1: "
+                  "--online-lag)")
       ->capture_default_str();
   cmd->add_option("--noise-px", flags->noise_px, "Expected 2D noise in pixels")
       ->capture_default_str();

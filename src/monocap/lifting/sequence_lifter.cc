@@ -830,6 +830,8 @@ std::string SequenceLiftOptions::Check() const {
   if (signs == SequenceSignMode::kGiven && given_signs.empty())
     return "sign mode 'given' needs given_signs";
   if (signs == SequenceSignMode::kOnline && online_lag < 0) return "online lag must be >= 0";
+  if (online_refinement_lag < -1)
+    return "online refinement lag must be >= 0 (or -1: the online lag)";
   if (!(acceleration_scale > 0 && velocity_scale > 0)) return "temporal scales must be positive";
   if (!(velocity_weight >= 0 && anatomy_weight >= 0 && rest_prior_weight >= 0 &&
         acceleration_weight >= 0))
@@ -848,6 +850,7 @@ int SequenceLiftOptions::LookaheadFrames() const {
   if (smoothing_2d.method == SmoothingMethod::kGaussian)
     smooth = static_cast<int>(std::ceil(3 * smoothing_2d.gaussian_sigma_frames));
   const int lag = signs == SequenceSignMode::kOnline ? online_lag : 0;
+  const int refine_lag = signs == SequenceSignMode::kOnline ? RefinementLag() : 0;
   const int half = root == RootDepthMode::kGiven ? 0 : root_estimate.window / 2;
   const int refine_half =
       root == RootDepthMode::kGiven
@@ -855,15 +858,14 @@ int SequenceLiftOptions::LookaheadFrames() const {
           : (root_estimate.refinement == RootRefinement::kEnvelope ? root_estimate.window
                                                                     : root_estimate.refine_window) /
                 2;
-  const int passes = root == RootDepthMode::kGiven ? 1 : 1 + root_estimate.refinements;
-  return smooth + half + passes * kTreeDepth * lag + (passes - 1) * refine_half;
+  const int refinements = root == RootDepthMode::kGiven ? 0 : root_estimate.refinements;
+  return smooth + half + kTreeDepth * (lag + refinements * refine_lag) + refinements * refine_half;
 }
 
 SequenceLiftOptions SequenceLiftOptions::Online(int lag) {
   SequenceLiftOptions o;
   o.signs = SequenceSignMode::kOnline;
   o.online_lag = lag;
-  o.root_estimate.refinements = 2;
   return o;
 }
 
@@ -872,6 +874,7 @@ nlohmann::json SequenceLiftOptions::ToJson() const {
           {"root_depth", RootDepthModeName(root)},
           {"signs", SequenceSignModeName(signs)},
           {"online_lag", online_lag},
+          {"online_refinement_lag", RefinementLag()},
           {"acceleration_scale", acceleration_scale},
           {"acceleration_weight", acceleration_weight},
           {"noise_px", noise_px},
@@ -1347,8 +1350,12 @@ LiftResult LiftSequenceRobust(const KeypointSequence& input, const Skeleton& ske
   LiftResult result;
   // The liftings before the last only refine the root (their joints).
   const int passes = o.root != RootDepthMode::kGiven ? o.root_estimate.refinements : 0;
+  // The liftings before the last: the online form's refinement lag.
+  SequenceLiftOptions refine_options = o;
+  refine_options.online_lag = o.RefinementLag();
   {
-    SequenceSolver solver(kp, skeleton, camera, o, root, passes == 0);
+    SequenceSolver solver(kp, skeleton, camera, passes == 0 ? o : refine_options, root,
+                          passes == 0);
     result.frames = solver.Solve(rep);
   }
   if (o.root != RootDepthMode::kGiven) {
@@ -1365,7 +1372,8 @@ LiftResult LiftSequenceRobust(const KeypointSequence& input, const Skeleton& ske
       // The previous lifting is not needed once the bounds are moved: free
       // it before the next one is built (peak memory).
       std::vector<LiftedFrame>().swap(result.frames);
-      SequenceSolver solver(kp, skeleton, camera, o, root, pass == passes - 1);
+      const bool last = pass == passes - 1;
+      SequenceSolver solver(kp, skeleton, camera, last ? o : refine_options, root, last);
       result.frames = solver.Solve(rep);
     }
     if (o.root == RootDepthMode::kConstantFirstFrame) root.assign(n, root.front());

@@ -121,7 +121,13 @@ struct SequenceLiftOptions {
   std::vector<double> given_root_scales;
   SequenceSignMode signs = SequenceSignMode::kSequence;
   std::vector<std::array<int, kNumSegments>> given_signs;
-  int online_lag = 8;  // frames
+  int online_lag = 16;  // frames (SequenceLiftOptions::Online)
+  // Online: the lag of the liftings before the last, which only refine the
+  // root (-1 = online_lag). Each lifting adds its lag times the segment
+  // tree's depth to the look-ahead, so a short one here buys a longer
+  // online_lag for the lifting whose signs are kept.
+  int online_refinement_lag = -1;
+  int RefinementLag() const { return online_refinement_lag < 0 ? online_lag : online_refinement_lag; }
 
   // Temporal costs: dz acceleration and velocity scales as fractions of the
   // segment length per frame^2 / per frame at 30 fps.
@@ -166,9 +172,10 @@ struct SequenceLiftOptions {
   // root window, and per lifting pass the lag of each level of the segment
   // tree (a child's decision waits for its parent's).
   int LookaheadFrames() const;
-  // The online form's defaults: two root refinements instead of three, so
-  // that the look-ahead stays near 4.5 s at lag 8 and 30 fps (136 frames).
-  static SequenceLiftOptions Online(int lag = 8);
+  // The online form's defaults: lag 16 (within 10% of the offline form's
+  // MPJPE on the lifting table; lag 12: 17%, lag 8: 34%), three root
+  // refinements as offline; look-ahead 351 frames (11.7 s at 30 fps).
+  static SequenceLiftOptions Online(int lag = 16);
 };
 
 struct SequenceLiftReport {

@@ -201,7 +201,7 @@ TEST(SequenceLifter, OnlineResultDependsOnlyOnItsLookahead) {
   // signs): frame t's 3D pose is fixed once t + LookaheadFrames() is seen.
   const Skeleton sk;
   const Camera cam = Camera::FromFocalPx(640, 480, 850);
-  const int n = 150;
+  const int n = 220;
   auto pose = [&](int t) {
     SegmentAngles a = Stance();
     a[kLeftLowerArm].gamma = 0.8 * std::sin(0.13 * t);
@@ -211,27 +211,32 @@ TEST(SequenceLifter, OnlineResultDependsOnlyOnItsLookahead) {
   };
   const Synthetic s =
       Make(sk, cam, n, pose, [](int t) { return Eigen::Vector3d(0, 0, 450 - 1.0 * t); });
-  const SequenceLiftOptions o = SequenceLiftOptions::Online(6);
-  const int lookahead = o.LookaheadFrames();
-  ASSERT_GT(lookahead, 6);
-  ASSERT_LT(lookahead, n - 20);
   EXPECT_EQ(SequenceLiftOptions{}.LookaheadFrames(), -1);  // offline: the whole sequence
-  const LiftResult full = LiftSequenceRobust(s.keypoints, sk, cam, o);
-  Synthetic cut = s;
-  const int m = n - 10;
-  cut.keypoints.frames.resize(m);
-  const LiftResult part = LiftSequenceRobust(cut.keypoints, sk, cam, o);
-  for (int t = 0; t + lookahead < m; ++t)
+  // The refinement liftings at the online lag, and at a shorter one of their own.
+  for (int refinement_lag : {-1, 2}) {
+    SCOPED_TRACE("refinement lag " + std::to_string(refinement_lag));
+    SequenceLiftOptions o = SequenceLiftOptions::Online(6);
+    o.online_refinement_lag = refinement_lag;
+    const int lookahead = o.LookaheadFrames();
+    ASSERT_GT(lookahead, 6);
+    ASSERT_LT(lookahead, n - 20);
+    const LiftResult full = LiftSequenceRobust(s.keypoints, sk, cam, o);
+    Synthetic cut = s;
+    const int m = n - 10;
+    cut.keypoints.frames.resize(m);
+    const LiftResult part = LiftSequenceRobust(cut.keypoints, sk, cam, o);
+    for (int t = 0; t + lookahead < m; ++t)
+      for (int j = 0; j < kNumJoints; ++j)
+        ASSERT_NEAR((full.frames[t].joints[j].camera - part.frames[t].joints[j].camera).norm(),
+                    0, 1e-9)
+            << "frame " << t << " joint " << JointName(j);
+    // ... and the cut does change frames near its end (the test can fail).
+    double last = 0;
     for (int j = 0; j < kNumJoints; ++j)
-      ASSERT_NEAR((full.frames[t].joints[j].camera - part.frames[t].joints[j].camera).norm(), 0,
-                  1e-9)
-          << "frame " << t << " joint " << JointName(j);
-  // ... and the cut does change frames near its end (the test can fail).
-  double last = 0;
-  for (int j = 0; j < kNumJoints; ++j)
-    last = std::max(last, (full.frames[m - 1].joints[j].camera -
-                           part.frames[m - 1].joints[j].camera).norm());
-  EXPECT_GT(last, 1e-6);
+      last = std::max(last, (full.frames[m - 1].joints[j].camera -
+                             part.frames[m - 1].joints[j].camera).norm());
+    EXPECT_GT(last, 1e-6);
+  }
 }
 
 // A long, varied motion for the chunking tests: arms and legs swinging at
