@@ -83,7 +83,6 @@ void DrawStickFigure(cv::Mat& image, const std::array<Eigen::Vector2d, kNumJoint
     }
   }
   for (const Part& part : parts) {
-    const int seg = part.seg;
     const Eigen::Vector2d a = part.a, b = part.b;
     const double len = (b - a).norm();
     const double w = part.w;

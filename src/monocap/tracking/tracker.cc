@@ -235,7 +235,12 @@ namespace {
 
 // Image offsets (bytes into the frame) of the nearest pixels of the morphed
 // samples, -1 outside the image. A loop without branches on data, so that
-// the compiler vectorises it.
+// the compiler vectorises it; compiled twice, for AVX2 (8 floats a step)
+// and for the baseline (SSE2, 4), the CPU choosing at load time. The same
+// IEEE operations in both (AVX2 without FMA), so the same offsets.
+#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+__attribute__((target_clones("avx2", "default")))
+#endif
 void ProjectNearest(const float* xs, const float* ys, int n, const Eigen::Matrix3d& R,
                     const Eigen::Vector3d& P, int step, int W, int H, float k, float cx,
                     float cy, bool ortho, float root_scale, int32_t* out) {
