@@ -155,9 +155,9 @@ class SequenceSolver {
  public:
   SequenceSolver(const KeypointSequence& kp, const Skeleton& sk, const Camera& cam,
                  const SequenceLiftOptions& o, const std::vector<double>& root_scales,
-                 bool leaf_angles = true)
+                 bool leaf_angles, int lag)
       : kp_(kp), sk_(sk), cam_(cam), o_(o), root_(root_scales), state_(kp.frames.size()),
-        world_(kp.frames.size()), leaf_angles_(leaf_angles) {
+        world_(kp.frames.size()), leaf_angles_(leaf_angles), lag_(lag) {
     const double rate = kp.fps > 0 ? 30.0 / kp.fps : 1.0;
     acc_scale_ = o.acceleration_scale * rate * rate;
     vel_scale_ = o.velocity_scale * rate;
@@ -639,51 +639,47 @@ class SequenceSolver {
       while (end < n && cand[end].valid && kp_.frames[end].index == kp_.frames[end - 1].index + 1)
         ++end;
       PrecomputeTemporal(cand, L, start, end);
+      // The forward costs are causal (frame t's depend on frames <= t
+      // only): computed once over the run, offline and online alike.
+      ViterbiForward(cand, start, end);
       if (o_.signs == SequenceSignMode::kOnline) {
-        // Fixed-lag smoothing: the forward costs are causal (frame t's
-        // depend on frames <= t only), so they are computed once over the
-        // whole run, as offline; frame t is then decided with the backward
-        // costs from its horizon t + lag only. The decisions differ from
-        // the offline ones only by the future beyond the lag.
-        ViterbiRun(cand, start, end, -1, nullptr, nullptr, nullptr);
+        // Fixed-lag smoothing: frame t is decided with the backward costs
+        // from its horizon t + lag only, so the decisions differ from the
+        // offline ones only by the future beyond the lag.
         for (int t = start; t < end; ++t) {
-          const int horizon = std::min(end, t + o_.online_lag + 1);
-          ViterbiRun(cand, start, horizon, t, choice, margin, rule, /*forward_done=*/true);
+          ViterbiBackward(cand, start, std::min(end, t + lag_ + 1), t - start);
+          ViterbiDecide(cand, start, t - start, choice, margin, rule);
         }
       } else {
-        ViterbiRun(cand, start, end, -1, choice, margin, rule);
+        ViterbiBackward(cand, start, end, 0);
+        for (int i = 0; i < end - start; ++i) ViterbiDecide(cand, start, i, choice, margin, rule);
+        double best = kInf;
+        for (const auto& row : F_[end - start - 1])
+          for (double v : row) best = std::min(best, v);
+        if (std::isfinite(best)) path_cost_ += best;
       }
       start = end;
     }
   }
 
-  // Viterbi on frames [a, b). If only >= 0, writes the decision of that
-  // frame only (online form), from the forward costs already computed over
-  // [a, b') with b' >= b when forward_done; else of every frame. Without a
-  // `choice`, only the forward costs are computed (over [a, b)). The
-  // temporal costs come from PrecomputeTemporal (velocity only at a + 1,
-  // the window's second frame).
-  void ViterbiRun(const std::vector<Candidate>& cand, int a, int b, int only,
-                  std::vector<int>* choice, std::vector<double>* margin,
-                  std::vector<const char*>* rule, bool forward_done = false) {
+  // The second-order Viterbi on a run of frames starting at `a`, index i
+  // for frame a + i. Temporal cost of states (s, p, q) = k at frames
+  // (a+i, a+i-1, a+i-2), from PrecomputeTemporal (velocity only at i = 1,
+  // where q is ignored).
+  double Temporal(int a, int i, int k) const {
+    return i == 1 ? tv_[a + 1][k >> 1] : ta_[a + i][k];
+  }
+
+  // F_[i][s][p]: best cost of frames a..a+i with state s at a+i, p before;
+  // for the frames [a, b).
+  void ViterbiForward(const std::vector<Candidate>& cand, int a, int b) {
     const int m = b - a;
-    // tr(i, k): temporal cost of states (s, p, q) = k at frames (a+i,
-    // a+i-1, a+i-2) (q is ignored at i = 1).
-    auto tr = [&](int i, int k) -> double {
-      return i == 1 ? tv_[a + 1][k >> 1] : ta_[a + i][k];
-    };
-    // Only the forward costs up to the decided frame and the backward costs
-    // from it are needed.
-    const int last_f = only >= 0 ? only - a : m - 1;
-    const int first_b = only >= 0 ? only - a : 0;
-    // F[i][s][p]: best cost of frames a..a+i with state s at a+i, p before.
     if (static_cast<int>(F_.size()) < m) {
       F_.resize(m);
       B_.resize(m);
     }
     auto& F = F_;
-    auto& B = B_;
-    for (int i = 0; i <= last_f && !forward_done; ++i) {
+    for (int i = 0; i < m; ++i) {
       const int t = a + i;
       for (int s = 0; s < 2; ++s)
         for (int p = 0; p < 2; ++p) {
@@ -691,58 +687,51 @@ class SequenceSolver {
           if (i == 0) {
             F[i][s][p] = p == 0 ? u : kInf;  // p is a dummy at the start
           } else if (i == 1) {
-            F[i][s][p] = std::min(F[0][p][0], F[0][p][1]) + tr(1, 4 * s + 2 * p) + u;
+            F[i][s][p] = std::min(F[0][p][0], F[0][p][1]) + Temporal(a, 1, 4 * s + 2 * p) + u;
           } else {
-            F[i][s][p] = std::min(F[i - 1][p][0] + tr(i, 4 * s + 2 * p),
-                                  F[i - 1][p][1] + tr(i, 4 * s + 2 * p + 1)) + u;
+            F[i][s][p] = std::min(F[i - 1][p][0] + Temporal(a, i, 4 * s + 2 * p),
+                                  F[i - 1][p][1] + Temporal(a, i, 4 * s + 2 * p + 1)) + u;
           }
         }
     }
-    if (!choice) return;
-    if (only >= 0 && only - a == m - 1) {
-      // Online, deciding the last frame of the window: no backward pass needed.
-      B[m - 1] = {{{0, 0}, {0, 0}}};
-    } else {
-      for (int i = m - 1; i >= first_b; --i) {
-        const int t = a + i;
-        for (int s = 0; s < 2; ++s)
-          for (int p = 0; p < 2; ++p) {
-            if (i == m - 1) {
-              B[i][s][p] = 0;
-              continue;
-            }
-            double best = kInf;
-            for (int r = 0; r < 2; ++r)
-              best = std::min(best, tr(i + 1, 4 * r + 2 * s + p) + cand[t + 1].unary[r] +
-                                        B[i + 1][r][s]);
-            B[i][s][p] = best;
-          }
-      }
-    }
-    auto decide = [&](int i) {
+  }
+
+  // B_[i][s][p]: best cost of frames a+i+1 .. b-1 given states s at a+i
+  // and p before; for i from b - a - 1 down to `first`.
+  void ViterbiBackward(const std::vector<Candidate>& cand, int a, int b, int first) {
+    auto& B = B_;
+    const int m = b - a;
+    B[m - 1] = {{{0, 0}, {0, 0}}};
+    for (int i = m - 2; i >= first; --i) {
       const int t = a + i;
-      double tot[2];
-      for (int s = 0; s < 2; ++s) {
-        tot[s] = kInf;
-        for (int p = 0; p < 2; ++p) tot[s] = std::min(tot[s], F[i][s][p] + B[i][s][p]);
-      }
-      const int s = tot[0] <= tot[1] ? 0 : 1;
-      (*choice)[t] = s;
-      (*margin)[t] = std::abs(tot[1] - tot[0]);
-      const double unary_gap = cand[t].unary[1 - s] - cand[t].unary[s];
-      (*rule)[t] = unary_gap > 0.5 * (*margin)[t] && unary_gap > 0.1
-                       ? (o_.signs == SequenceSignMode::kOnline ? "online:anatomy" : "dp:anatomy")
-                       : (o_.signs == SequenceSignMode::kOnline ? "online:velocity" : "dp:velocity");
-    };
-    if (only >= 0) {
-      decide(only - a);
-    } else {
-      for (int i = 0; i < m; ++i) decide(i);
-      double best = kInf;
-      for (const auto& row : F[m - 1])
-        for (double v : row) best = std::min(best, v);
-      if (std::isfinite(best)) path_cost_ += best;
+      for (int s = 0; s < 2; ++s)
+        for (int p = 0; p < 2; ++p) {
+          double best = kInf;
+          for (int r = 0; r < 2; ++r)
+            best = std::min(best, Temporal(a, i + 1, 4 * r + 2 * s + p) + cand[t + 1].unary[r] +
+                                      B[i + 1][r][s]);
+          B[i][s][p] = best;
+        }
     }
+  }
+
+  // The decision of frame a + i from F_ and B_, with its margin and rule.
+  void ViterbiDecide(const std::vector<Candidate>& cand, int a, int i, std::vector<int>* choice,
+                     std::vector<double>* margin, std::vector<const char*>* rule) const {
+    const int t = a + i;
+    double tot[2];
+    for (int s = 0; s < 2; ++s) {
+      tot[s] = kInf;
+      for (int p = 0; p < 2; ++p) tot[s] = std::min(tot[s], F_[i][s][p] + B_[i][s][p]);
+    }
+    const int s = tot[0] <= tot[1] ? 0 : 1;
+    (*choice)[t] = s;
+    (*margin)[t] = std::abs(tot[1] - tot[0]);
+    const double unary_gap = cand[t].unary[1 - s] - cand[t].unary[s];
+    const bool online = o_.signs == SequenceSignMode::kOnline;
+    (*rule)[t] = unary_gap > 0.5 * (*margin)[t] && unary_gap > 0.1
+                     ? (online ? "online:anatomy" : "dp:anatomy")
+                     : (online ? "online:velocity" : "dp:velocity");
   }
 
   void SmoothDirections() {
@@ -785,6 +774,7 @@ class SequenceSolver {
   // Angles of the leaf segments (no child needs their frame): off for a
   // lifting only used to refine the root.
   bool leaf_angles_ = true;
+  int lag_ = 0;  // online: frames of look-ahead of each decision
   std::vector<Candidate> cand_;  // DecideSegment's, reused over segments
   struct FrameCache {
     Eigen::Vector3d up, leg_front, arm_front;
@@ -1350,12 +1340,10 @@ LiftResult LiftSequenceRobust(const KeypointSequence& input, const Skeleton& ske
   LiftResult result;
   // The liftings before the last only refine the root (their joints).
   const int passes = o.root != RootDepthMode::kGiven ? o.root_estimate.refinements : 0;
-  // The liftings before the last: the online form's refinement lag.
-  SequenceLiftOptions refine_options = o;
-  refine_options.online_lag = o.RefinementLag();
+  // The liftings before the last decide with the online form's refinement lag.
   {
-    SequenceSolver solver(kp, skeleton, camera, passes == 0 ? o : refine_options, root,
-                          passes == 0);
+    SequenceSolver solver(kp, skeleton, camera, o, root, passes == 0,
+                          passes == 0 ? o.online_lag : o.RefinementLag());
     result.frames = solver.Solve(rep);
   }
   if (o.root != RootDepthMode::kGiven) {
@@ -1373,7 +1361,8 @@ LiftResult LiftSequenceRobust(const KeypointSequence& input, const Skeleton& ske
       // it before the next one is built (peak memory).
       std::vector<LiftedFrame>().swap(result.frames);
       const bool last = pass == passes - 1;
-      SequenceSolver solver(kp, skeleton, camera, last ? o : refine_options, root, last);
+      SequenceSolver solver(kp, skeleton, camera, o, root, last,
+                            last ? o.online_lag : o.RefinementLag());
       result.frames = solver.Solve(rep);
     }
     if (o.root == RootDepthMode::kConstantFirstFrame) root.assign(n, root.front());
