@@ -1,6 +1,8 @@
-// Lifting throughput: poses (frames of 16 joints) per second, one core.
+// Lifting throughput: poses (frames of 16 joints) per second, one core
+// (the sequence lifter also on every core, wall time).
 // Run: build/bench/monocap_bench --benchmark_min_time=1
-// Reduce variance: an idle machine, `taskset -c 0`, the Release build.
+// Reduce variance: an idle machine, `taskset -c 0` for the one-core rows
+// (the *_all_cores rows need every core), the Release build.
 #include <memory>
 #include <random>
 
@@ -46,11 +48,12 @@ BENCHMARK_CAPTURE(BM_LiftSequence, orthographic_continuity, ProjectionModel::kSc
                   "continuity")->Unit(benchmark::kMillisecond);
 
 // The sequence lifter (depth signs over the whole sequence, per-frame root).
-void BM_LiftSequenceRobust(benchmark::State& state, SequenceSignMode signs) {
+void BM_LiftSequenceRobust(benchmark::State& state, SequenceSignMode signs, int threads) {
   const ProjectedMotion& pm = Spiral();
   SequenceLiftOptions o =
       signs == SequenceSignMode::kOnline ? SequenceLiftOptions::Online() : SequenceLiftOptions{};
   o.signs = signs;
+  o.num_threads = threads;
   for (auto _ : state) {
     LiftResult r = LiftSequenceRobust(pm.keypoints, pm.skeleton, pm.camera, o);
     benchmark::DoNotOptimize(r);
@@ -59,10 +62,17 @@ void BM_LiftSequenceRobust(benchmark::State& state, SequenceSignMode signs) {
       static_cast<double>(state.iterations() * pm.keypoints.frames.size()),
       benchmark::Counter::kIsRate);
 }
-BENCHMARK_CAPTURE(BM_LiftSequenceRobust, offline_dp, SequenceSignMode::kSequence)
+BENCHMARK_CAPTURE(BM_LiftSequenceRobust, offline_dp, SequenceSignMode::kSequence, 1)
     ->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_LiftSequenceRobust, online_dp, SequenceSignMode::kOnline)
+BENCHMARK_CAPTURE(BM_LiftSequenceRobust, online_dp, SequenceSignMode::kOnline, 1)
     ->Unit(benchmark::kMillisecond);
+// Every core (SequenceLiftOptions::num_threads -1): the rate over wall time.
+BENCHMARK_CAPTURE(BM_LiftSequenceRobust, offline_dp_all_cores, SequenceSignMode::kSequence, -1)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+BENCHMARK_CAPTURE(BM_LiftSequenceRobust, online_dp_all_cores, SequenceSignMode::kOnline, -1)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 
 }  // namespace
 }  // namespace monocap

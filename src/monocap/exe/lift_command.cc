@@ -27,6 +27,7 @@ struct LiftFlags {
   double smooth_sigma = 1.0;
   int online_lag = 16;
   int online_refinement_lag = -1;
+  int threads = -1;
   double noise_px = 1.0;
   bool lengths_from_video = false;
   std::vector<std::string> nearer, farther;
@@ -98,6 +99,7 @@ void RunLift(const LiftFlags& f) {
     else ThrowInputError("--signs: expected dp, online, continuity or paper, got '", f.signs, "'");
     so.online_lag = f.online_lag;
     so.online_refinement_lag = f.online_refinement_lag;
+    so.num_threads = f.threads;
     so.noise_px = f.noise_px;
     const std::string smooth =
         f.smooth_2d == "auto" ? "gaussian" : f.smooth_2d;
@@ -187,6 +189,10 @@ void RegisterLiftCommand(CLI::App& app) {
                   "--online-lag)")
       ->capture_default_str();
   cmd->add_option("--noise-px", flags->noise_px, "Expected 2D noise in pixels")
+      ->capture_default_str();
+  cmd->add_option("--threads", flags->threads,
+                  "Threads of the sequence lifter (-1: every core); the result does not "
+                  "depend on it")
       ->capture_default_str();
   cmd->add_flag("--lengths-from-video", flags->lengths_from_video,
                 "Estimate the performer's proportions from the whole video");

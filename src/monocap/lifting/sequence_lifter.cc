@@ -5,12 +5,14 @@
 #include <limits>
 #include <numbers>
 #include <span>
+#include <string_view>
 
 #include <Eigen/Geometry>
 
 #include <nlohmann/json.hpp>
 
 #include "monocap/util/error.h"
+#include "monocap/util/parallel.h"
 #include "monocap/util/statistics.h"
 
 #if defined(__GNUC__) && defined(__x86_64__)
@@ -501,7 +503,8 @@ class SequenceSolver {
     // costs for both its states: computed once (the same operands, so the
     // same value; a zero's sign is lost in the square).
     auto one = [&](int t) { return cand[t].est[0].dz == cand[t].est[1].dz; };
-    for (int t = start + 1; t < end; ++t) {
+    ParallelFor(start + 1, end, o_.num_threads, [&](int b, int e) {
+    for (int t = b; t < e; ++t) {
       const double n2 = cand[t].dz_sigma, n1 = cand[t - 1].dz_sigma;
       const double vden = std::sqrt(vel2 + n2 * n2 + n1 * n1);
       const int ns = one(t) ? 1 : 2, np = one(t - 1) ? 1 : 2;
@@ -530,6 +533,7 @@ class SequenceSolver {
       if (ns == 1)
         for (int k = 0; k < 4; ++k) ta[k + 4] = ta[k];
     }
+    }, 128);
   }
 
   void DecideSegment(int seg, SequenceLiftReport* report) {
@@ -538,19 +542,23 @@ class SequenceSolver {
     const double L = sk_.Length(seg);
     cand_.resize(n);
     std::vector<Candidate>& cand = cand_;
-    for (int t = 0; t < n; ++t) {
-      Candidate& c = cand[t];
-      c.valid = Place(J(t, parent_joint), seg, t, c.est, &c.roots);
-      c.unary[0] = c.unary[1] = 0;
-      if (!c.valid) continue;
-      c.dz_sigma = DzSigma(J(t, parent_joint), seg, t, c.roots);
-      if (o_.signs == SequenceSignMode::kSequence || o_.signs == SequenceSignMode::kOnline) {
-        if (!c.roots.clamped) {
-          c.unary[0] = Unary(seg, t, c.est[0]);
-          c.unary[1] = Unary(seg, t, c.est[1]);
+    // Frames are independent here and in the record below (each reads its
+    // own frame's decided joints and writes its own candidate and state).
+    ParallelFor(0, n, o_.num_threads, [&](int b, int e) {
+      for (int t = b; t < e; ++t) {
+        Candidate& c = cand[t];
+        c.valid = Place(J(t, parent_joint), seg, t, c.est, &c.roots);
+        c.unary[0] = c.unary[1] = 0;
+        if (!c.valid) continue;
+        c.dz_sigma = DzSigma(J(t, parent_joint), seg, t, c.roots);
+        if (o_.signs == SequenceSignMode::kSequence || o_.signs == SequenceSignMode::kOnline) {
+          if (!c.roots.clamped) {
+            c.unary[0] = Unary(seg, t, c.est[0]);
+            c.unary[1] = Unary(seg, t, c.est[1]);
+          }
         }
       }
-    }
+    });
     std::vector<int> choice(n, 0);
     std::vector<double> margin(n, 0);
     std::vector<const char*> rule(n, "");
@@ -580,9 +588,20 @@ class SequenceSolver {
         Viterbi(cand, L, &choice, &margin, &rule);
         break;
     }
+    if (report)
+      for (int t = 0; t < n; ++t) {
+        if (!cand[t].valid) continue;
+        if (cand[t].roots.clamped) {
+          ++report->clamped;
+        } else {
+          ++report->decisions;
+          report->decided_by_anatomy += std::string_view(rule[t]) == "dp:anatomy";
+        }
+      }
     const int parent_seg = ParentSegment(seg);
     const bool has_children = HasChildSegment(seg);
-    for (int t = 0; t < n; ++t) {
+    ParallelFor(0, n, o_.num_threads, [&](int b, int end) {
+    for (int t = b; t < end; ++t) {
       if (!cand[t].valid) continue;
       // The record PlaceChildJoint makes, with the decision.
       JointEstimate& e = state_[t].joints[child];
@@ -599,14 +618,9 @@ class SequenceSolver {
       if (cand[t].roots.clamped) {
         e.rule = "clamped";
         e.margin = 0;
-        if (report) ++report->clamped;
       } else {
         e.rule = rule[t];
         e.margin = margin[t];
-        if (report) {
-          ++report->decisions;
-          report->decided_by_anatomy += e.rule == "dp:anatomy";
-        }
       }
       // The segment's frame (for its children's rest prior) and its angles:
       // the same computation as InverseKinematics of the final joints (the
@@ -619,6 +633,7 @@ class SequenceSolver {
       state_[t].angles[seg] = a;
       if (has_children) world_[t][seg] = pf * RotationFromEulerZYX(a);
     }
+    });
   }
 
   // Second-order Viterbi over runs of consecutive valid frames.
@@ -830,6 +845,7 @@ std::string SequenceLiftOptions::Check() const {
   if (!(direction_smoothing_frames >= 0)) return "direction smoothing must be >= 0";
   if (chunk_frames < 0) return "chunk frames must be >= 0 (0 = the whole sequence at once)";
   if (chunk_margin_frames < 0) return "chunk margin must be >= 0 frames";
+  if (num_threads == 0 || num_threads < -1) return "threads must be -1 (every core) or >= 1";
   return smoothing_2d.Check();
 }
 
@@ -1070,7 +1086,8 @@ ExtentQuadratic SegmentExtent(const Eigen::Vector2d& parent_px, const Eigen::Vec
 // level) and the best scale taken, with parabolic interpolation.
 std::vector<double> RefineRootScales(const KeypointSequence& kp, const Skeleton& sk,
                                      const RootScaleOptions& o,
-                                     const std::vector<LiftedFrame>& lifted, const Camera& cam) {
+                                     const std::vector<LiftedFrame>& lifted, const Camera& cam,
+                                     int num_threads) {
   const int n = static_cast<int>(kp.frames.size());
   constexpr int kGrid = 61;
   constexpr double kStep = 0.005;  // +-15%
@@ -1080,7 +1097,8 @@ std::vector<double> RefineRootScales(const KeypointSequence& kp, const Skeleton&
   // Padded to a multiple of 4 for BoundLikelihood::AddToCurve.
   std::array<double, (kGrid + 3) / 4 * 4> rel;
   for (int g = 0; g < static_cast<int>(rel.size()); ++g) rel[g] = std::exp((g - kGrid / 2) * kStep);
-  for (int t = 0; t < n; ++t) {
+  ParallelFor(0, n, num_threads, [&](int begin, int end) {
+  for (int t = begin; t < end; ++t) {
     curve[t].fill(0.0);
     const LiftedFrame& f = lifted[t];
     const double s0 = f.root_scale;
@@ -1107,6 +1125,7 @@ std::vector<double> RefineRootScales(const KeypointSequence& kp, const Skeleton&
       has[t] = 1;
     }
   }
+  });
   const int half = o.refine_window / 2;
   std::vector<double> out(n, std::numeric_limits<double>::quiet_NaN());
   std::array<double, kGrid> sum;
@@ -1150,14 +1169,15 @@ std::vector<double> RefineRootScales(const KeypointSequence& kp, const Skeleton&
 std::vector<double> EstimateRootScales(const KeypointSequence& kp, const Skeleton& sk,
                                        const RootScaleOptions& o,
                                        const std::vector<LiftedFrame>* lifted,
-                                       const Camera* camera) {
+                                       const Camera* camera, int num_threads) {
   const double k = camera ? camera->k : 0.0;
   const int n = static_cast<int>(kp.frames.size());
   if (lifted && camera && o.refinement == RootRefinement::kLikelihood)
-    return RefineRootScales(kp, sk, o, *lifted, *camera);
+    return RefineRootScales(kp, sk, o, *lifted, *camera, num_threads);
   std::vector<double> estimate(n, std::numeric_limits<double>::quiet_NaN());
+  ParallelFor(0, n, num_threads, [&](int begin, int end) {
   std::vector<std::pair<double, double>> bounds;  // (bound, sigma)
-  for (int t = 0; t < n; ++t) {
+  for (int t = begin; t < end; ++t) {
     bounds.clear();
     const std::span<const int> segs =
         lifted ? std::span<const int>(kRefineSegments) : std::span<const int>(kRootSegments);
@@ -1228,6 +1248,7 @@ std::vector<double> EstimateRootScales(const KeypointSequence& kp, const Skeleto
     }
     estimate[t] = lo;
   }
+  });
   std::vector<double> out(n);
   const int half = o.window / 2;
   bool any = false;
@@ -1327,7 +1348,7 @@ LiftResult LiftSequenceRobust(const KeypointSequence& input, const Skeleton& ske
       break;
     case RootDepthMode::kPerFrame:
     case RootDepthMode::kConstantFirstFrame:
-      root = EstimateRootScales(kp, skeleton, o.root_estimate);
+      root = EstimateRootScales(kp, skeleton, o.root_estimate, nullptr, nullptr, o.num_threads);
       break;
   }
   for (int t = 0; t < n; ++t)
@@ -1354,7 +1375,8 @@ LiftResult LiftSequenceRobust(const KeypointSequence& input, const Skeleton& ske
       // extents without the perspective term (k = 0).
       Camera extent_camera = camera;
       if (o.model == ProjectionModel::kScaledOrthographic) extent_camera.k = 0;
-      root = EstimateRootScales(kp, skeleton, o.root_estimate, &result.frames, &extent_camera);
+      root = EstimateRootScales(kp, skeleton, o.root_estimate, &result.frames, &extent_camera,
+                                o.num_threads);
       if (o.root == RootDepthMode::kConstantFirstFrame) root.assign(n, root.front());
       *rep = SequenceLiftReport{};
       // The previous lifting is not needed once the bounds are moved: free

@@ -165,6 +165,11 @@ struct SequenceLiftOptions {
   int chunk_frames = 1000;
   int chunk_margin_frames = 150;
 
+  // Threads the per-frame work may use (-1: every core; 1: the calling
+  // thread only). The result does not depend on it (frames are independent
+  // in every parallel loop), so it is not part of ToJson.
+  int num_threads = -1;
+
   std::string Check() const;
   nlohmann::json ToJson() const;
   // Frames after t that the result of frame t depends on (0 = causal; -1 =
@@ -196,7 +201,7 @@ struct SequenceLiftReport {
 std::vector<double> EstimateRootScales(const KeypointSequence& keypoints, const Skeleton& skeleton,
                                        const RootScaleOptions& options,
                                        const std::vector<LiftedFrame>* lifted = nullptr,
-                                       const Camera* camera = nullptr);
+                                       const Camera* camera = nullptr, int num_threads = 1);
 
 // Segment lengths from the video when the performer was not measured.
 // Starting from Table 2's proportions at the height of `reference`, it

@@ -320,6 +320,55 @@ TEST(SequenceLifter, ChunkedLiftingMatchesTheWholeSequence) {
   }
 }
 
+TEST(SequenceLifter, ThreadCountDoesNotChangeTheResult) {
+  // Every parallel loop writes only its own frames' outputs: the same bits
+  // for one thread and for several (the ranges split differently).
+  const Skeleton sk;
+  const Camera cam = Camera::FromFocalPx(640, 480, 850);
+  const Synthetic s = LongMotion(sk, cam, 700);
+  SequenceLiftOptions likelihood;
+  likelihood.root_estimate.UseEstimatedLengths();
+  SequenceLiftOptions ortho;
+  ortho.model = ProjectionModel::kScaledOrthographic;
+  for (SequenceLiftOptions o :
+       {SequenceLiftOptions{}, SequenceLiftOptions::Online(), likelihood, ortho}) {
+    SCOPED_TRACE(SequenceSignModeName(o.signs) + " " + ProjectionModelName(o.model) + " " +
+                 RootRefinementName(o.root_estimate.refinement));
+    o.num_threads = 1;
+    SequenceLiftReport one_report;
+    const LiftResult one = LiftSequenceRobust(s.keypoints, sk, cam, o, &one_report);
+    for (int threads : {2, 3}) {
+      o.num_threads = threads;
+      SequenceLiftReport report;
+      const LiftResult many = LiftSequenceRobust(s.keypoints, sk, cam, o, &report);
+      ASSERT_EQ(many.frames.size(), one.frames.size());
+      for (size_t t = 0; t < one.frames.size(); ++t) {
+        ASSERT_EQ(many.frames[t].root_scale, one.frames[t].root_scale) << t;
+        for (int j = 0; j < kNumJoints; ++j) {
+          const JointEstimate& a = one.frames[t].joints[j];
+          const JointEstimate& b = many.frames[t].joints[j];
+          ASSERT_EQ(a.camera, b.camera) << "frame " << t << " joint " << JointName(j);
+          ASSERT_EQ(a.sign, b.sign);
+          ASSERT_EQ(a.rule, b.rule);
+          ASSERT_EQ(a.margin, b.margin);
+        }
+        for (int g = 0; g < kNumSegments; ++g) {
+          ASSERT_EQ(one.frames[t].angles[g].alpha, many.frames[t].angles[g].alpha);
+          ASSERT_EQ(one.frames[t].angles[g].beta, many.frames[t].angles[g].beta);
+          ASSERT_EQ(one.frames[t].angles[g].gamma, many.frames[t].angles[g].gamma);
+        }
+      }
+      EXPECT_EQ(report.decisions, one_report.decisions);
+      EXPECT_EQ(report.decided_by_anatomy, one_report.decided_by_anatomy);
+      EXPECT_EQ(report.clamped, one_report.clamped);
+      EXPECT_EQ(report.path_cost, one_report.path_cost);
+    }
+  }
+  SequenceLiftOptions bad;
+  bad.num_threads = 0;
+  EXPECT_NE(bad.Check(), "");
+}
+
 TEST(SequenceLifter, ChunksWithoutContextDiffer) {
   // With no margin the joins are lifted blind, and some frame near one
   // differs: the margin is what makes chunking exact (the test above can fail).
