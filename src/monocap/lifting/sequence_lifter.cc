@@ -342,13 +342,13 @@ class SequenceSolver {
       case kLowerTorso:
         prior = std::pow((c.camera.z() - P.z()) / L, 2);
         anatomy = BestOf(c, kUpperTorso, t, [&](const Placed& n) {
-          return BendPenalty(c.camera - P, n.camera - c.camera, 20);
+          return BendPenalty(c.camera - P, n.camera - c.camera, o_.spine_tolerance_deg);
         });
         break;
       case kUpperTorso: {
         const JointEstimate& chest = J(t, kChest);
         prior = std::pow((c.camera.z() - chest.camera.z()) / L, 2);
-        anatomy = BendPenalty(chest.camera - P, c.camera - chest.camera, 20);
+        anatomy = BendPenalty(chest.camera - P, c.camera - chest.camera, o_.spine_tolerance_deg);
         break;
       }
       case kNeck: {
@@ -841,6 +841,8 @@ std::string SequenceLiftOptions::Check() const {
   if (!(velocity_weight >= 0 && anatomy_weight >= 0 && rest_prior_weight >= 0 &&
         acceleration_weight >= 0))
     return "weights must be >= 0";
+  if (!(spine_tolerance_deg > 0 && spine_tolerance_deg < 90))
+    return "spine tolerance must be within (0, 90) degrees";
   if (const std::string e = root_estimate.Check(); !e.empty()) return e;
   if (!(direction_smoothing_frames >= 0)) return "direction smoothing must be >= 0";
   if (chunk_frames < 0) return "chunk frames must be >= 0 (0 = the whole sequence at once)";
@@ -891,6 +893,7 @@ nlohmann::json SequenceLiftOptions::ToJson() const {
           {"hip_spine_weight", hip_spine_weight},
           {"gait_weight", gait_weight},
           {"front_weight", front_weight},
+          {"spine_tolerance_deg", spine_tolerance_deg},
           {"root_window", root_estimate.window},
           {"root_refinement", RootRefinementName(root_estimate.refinement)},
           {"root_refine_window", root_estimate.refine_window},

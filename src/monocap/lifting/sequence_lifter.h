@@ -27,9 +27,9 @@
 //   plane (dz passes through 0 with steady velocity) is told from one that
 //   turns back — robust (Cauchy) costs, plus unary terms: anatomical limits
 //   (knees do not bend forward, elbows do not hyperextend when the arm
-//   hangs, a straight spine and neck, hips and clavicles collinear through
-//   their joint, shoulders not twisted far from the hips, limbs not through
-//   the torso), each looking one or two segments ahead (e.g. a hip's sign
+//   hangs, a spine and neck bent little (spine_tolerance_deg), hips and
+//   clavicles collinear through their joint, shoulders not twisted far from
+//   the hips, limbs not through the torso), each looking one or two segments ahead (e.g. a hip's sign
 //   is scored by the best knee its thigh and shin allow), and a weak prior
 //   toward the rest pose. `online_lag` > 0 gives the streaming form: the
 //   decision for frame t uses frames up to t + lag only.
@@ -152,6 +152,13 @@ struct SequenceLiftOptions {
   // Upper arms preferring the body's front (the shoulder flexes forward far
   // more than it extends backward).
   double front_weight = 0.0;
+  // The bend between the two torso segments (pelvis-chest, chest-neck
+  // base) that costs 1 in the anatomy term (BendPenalty: the square of
+  // (1 - cos bend) / (1 - cos tolerance)). A standing spine is not straight
+  // (lumbar lordosis, thoracic kyphosis): 20 degrees made the true torso of
+  // the motion-capture skeletons cost more than its mirror image; 30-45 are
+  // within 0.5 mm of each other on the lifting table (docs/lifting.md).
+  double spine_tolerance_deg = 40.0;
 
   RootScaleOptions root_estimate;
 
