@@ -16,6 +16,8 @@ target_include_directories(monocap PUBLIC
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(monocap PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json ${MONOCAP_OPENCV_LIBS})
 target_compile_options(monocap PRIVATE -Wall -Wextra)
+# util/parallel.cc runs its loops on OpenCV's thread pool (TBB).
+target_compile_definitions(monocap PRIVATE MONOCAP_PARALLEL_OPENCV=1)
 
 # Precompiled headers (MONOCAP_PCH, on by default): the third-party headers
 # nearly every file includes (Eigen, nlohmann-json, OpenCV core, CLI11, the
