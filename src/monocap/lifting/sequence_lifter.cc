@@ -504,35 +504,35 @@ class SequenceSolver {
     // same value; a zero's sign is lost in the square).
     auto one = [&](int t) { return cand[t].est[0].dz == cand[t].est[1].dz; };
     ParallelFor(start + 1, end, o_.num_threads, [&](int b, int e) {
-    for (int t = b; t < e; ++t) {
-      const double n2 = cand[t].dz_sigma, n1 = cand[t - 1].dz_sigma;
-      const double vden = std::sqrt(vel2 + n2 * n2 + n1 * n1);
-      const int ns = one(t) ? 1 : 2, np = one(t - 1) ? 1 : 2;
-      for (int s = 0; s < ns; ++s)
-        for (int p = 0; p < np; ++p)
-          tv_[t][2 * s + p] = vw * Cauchy((cand[t].est[s].dz - cand[t - 1].est[p].dz) / vden);
-      if (np == 1) tv_[t][1] = tv_[t][0], tv_[t][3] = tv_[t][2];
-      if (ns == 1) tv_[t][2] = tv_[t][0], tv_[t][3] = tv_[t][1];
-      if (t < start + 2) continue;
-      const double n0 = cand[t - 2].dz_sigma;
-      const double aden = std::sqrt(acc2 + n2 * n2 + 4 * n1 * n1 + n0 * n0);
-      const int nq = one(t - 2) ? 1 : 2;
-      auto& ta = ta_[t];
-      for (int s = 0; s < ns; ++s)
-        for (int p = 0; p < np; ++p)
-          for (int q = 0; q < nq; ++q) {
-            double c = tv_[t][2 * s + p];
-            c += aw * Cauchy((cand[t].est[s].dz - 2 * cand[t - 1].est[p].dz + cand[t - 2].est[q].dz) /
-                             aden);
-            ta[4 * s + 2 * p + q] = c;
-          }
-      if (nq == 1)
-        for (int k = 0; k < 8; k += 2) ta[k + 1] = ta[k];
-      if (np == 1)
-        for (int k : {0, 1, 4, 5}) ta[k + 2] = ta[k];
-      if (ns == 1)
-        for (int k = 0; k < 4; ++k) ta[k + 4] = ta[k];
-    }
+      for (int t = b; t < e; ++t) {
+        const double n2 = cand[t].dz_sigma, n1 = cand[t - 1].dz_sigma;
+        const double vden = std::sqrt(vel2 + n2 * n2 + n1 * n1);
+        const int ns = one(t) ? 1 : 2, np = one(t - 1) ? 1 : 2;
+        for (int s = 0; s < ns; ++s)
+          for (int p = 0; p < np; ++p)
+            tv_[t][2 * s + p] = vw * Cauchy((cand[t].est[s].dz - cand[t - 1].est[p].dz) / vden);
+        if (np == 1) tv_[t][1] = tv_[t][0], tv_[t][3] = tv_[t][2];
+        if (ns == 1) tv_[t][2] = tv_[t][0], tv_[t][3] = tv_[t][1];
+        if (t < start + 2) continue;
+        const double n0 = cand[t - 2].dz_sigma;
+        const double aden = std::sqrt(acc2 + n2 * n2 + 4 * n1 * n1 + n0 * n0);
+        const int nq = one(t - 2) ? 1 : 2;
+        auto& ta = ta_[t];
+        for (int s = 0; s < ns; ++s)
+          for (int p = 0; p < np; ++p)
+            for (int q = 0; q < nq; ++q) {
+              double c = tv_[t][2 * s + p];
+              c += aw * Cauchy((cand[t].est[s].dz - 2 * cand[t - 1].est[p].dz +
+                                cand[t - 2].est[q].dz) / aden);
+              ta[4 * s + 2 * p + q] = c;
+            }
+        if (nq == 1)
+          for (int k = 0; k < 8; k += 2) ta[k + 1] = ta[k];
+        if (np == 1)
+          for (int k : {0, 1, 4, 5}) ta[k + 2] = ta[k];
+        if (ns == 1)
+          for (int k = 0; k < 4; ++k) ta[k + 4] = ta[k];
+      }
     }, 128);
   }
 
@@ -601,38 +601,38 @@ class SequenceSolver {
     const int parent_seg = ParentSegment(seg);
     const bool has_children = HasChildSegment(seg);
     ParallelFor(0, n, o_.num_threads, [&](int b, int end) {
-    for (int t = b; t < end; ++t) {
-      if (!cand[t].valid) continue;
-      // The record PlaceChildJoint makes, with the decision.
-      JointEstimate& e = state_[t].joints[child];
-      const Placed& pl = cand[t].est[choice[t]];
-      const Keypoint& kp = *kp_.frames[t].joints[child];
-      e.valid = true;
-      e.image = kp.px;
-      e.confidence = kp.confidence;
-      e.clamped = cand[t].roots.clamped;
-      e.sign = e.clamped ? 0 : (choice[t] == 0 ? -1 : 1);
-      e.camera = pl.camera;
-      e.scale = pl.scale;
-      e.dz = pl.dz;
-      if (cand[t].roots.clamped) {
-        e.rule = "clamped";
-        e.margin = 0;
-      } else {
-        e.rule = rule[t];
-        e.margin = margin[t];
+      for (int t = b; t < end; ++t) {
+        if (!cand[t].valid) continue;
+        // The record PlaceChildJoint makes, with the decision.
+        JointEstimate& e = state_[t].joints[child];
+        const Placed& pl = cand[t].est[choice[t]];
+        const Keypoint& kp = *kp_.frames[t].joints[child];
+        e.valid = true;
+        e.image = kp.px;
+        e.confidence = kp.confidence;
+        e.clamped = cand[t].roots.clamped;
+        e.sign = e.clamped ? 0 : (choice[t] == 0 ? -1 : 1);
+        e.camera = pl.camera;
+        e.scale = pl.scale;
+        e.dz = pl.dz;
+        if (cand[t].roots.clamped) {
+          e.rule = "clamped";
+          e.margin = 0;
+        } else {
+          e.rule = rule[t];
+          e.margin = margin[t];
+        }
+        // The segment's frame (for its children's rest prior) and its angles:
+        // the same computation as InverseKinematics of the final joints (the
+        // joints do not move afterwards unless the directions are smoothed),
+        // so Solve need not repeat it.
+        const Eigen::Matrix3d& pf = parent_seg < 0 ? CameraFromBase() : world_[t][parent_seg];
+        if (!has_children && !leaf_angles_) continue;
+        const Eigen::Vector3d d = e.camera - J(t, parent_joint).camera;
+        const EulerZYX a = SegmentAnglesFromDirection(seg, pf.transpose() * d);
+        state_[t].angles[seg] = a;
+        if (has_children) world_[t][seg] = pf * RotationFromEulerZYX(a);
       }
-      // The segment's frame (for its children's rest prior) and its angles:
-      // the same computation as InverseKinematics of the final joints (the
-      // joints do not move afterwards unless the directions are smoothed),
-      // so Solve need not repeat it.
-      const Eigen::Matrix3d& pf = parent_seg < 0 ? CameraFromBase() : world_[t][parent_seg];
-      if (!has_children && !leaf_angles_) continue;
-      const Eigen::Vector3d d = e.camera - J(t, parent_joint).camera;
-      const EulerZYX a = SegmentAnglesFromDirection(seg, pf.transpose() * d);
-      state_[t].angles[seg] = a;
-      if (has_children) world_[t][seg] = pf * RotationFromEulerZYX(a);
-    }
     });
   }
 
@@ -1101,33 +1101,33 @@ std::vector<double> RefineRootScales(const KeypointSequence& kp, const Skeleton&
   std::array<double, (kGrid + 3) / 4 * 4> rel;
   for (int g = 0; g < static_cast<int>(rel.size()); ++g) rel[g] = std::exp((g - kGrid / 2) * kStep);
   ParallelFor(0, n, num_threads, [&](int begin, int end) {
-  for (int t = begin; t < end; ++t) {
-    curve[t].fill(0.0);
-    const LiftedFrame& f = lifted[t];
-    const double s0 = f.root_scale;
-    if (!(s0 > 0) || !f.joints[kPelvis].valid) continue;
-    const double z0 = f.joints[kPelvis].camera.z();
-    for (int seg : kRefineSegments) {
-      const int pj = ParentJointOfSegment(seg), cj = ChildJoint(seg);
-      const auto& a = kp.frames[t].joints[pj];
-      const auto& b = kp.frames[t].joints[cj];
-      if (!a || !b || !f.joints[pj].valid || !f.joints[cj].valid) continue;
-      const double l = (a->px - b->px).norm();
-      if (!(l > 2.0)) continue;
-      // Lateral extent of the segment for a root scale s, its joints at
-      // their lifted depths relative to the root (perspective: a joint at
-      // dz has scale s + k dz): |s (uv_c - uv_p) + k (dz_c uv_c - dz_p uv_p)|,
-      // never more than L.
-      const double dzp = f.joints[pj].camera.z() - z0, dzc = f.joints[cj].camera.z() - z0;
-      const ExtentQuadratic e = SegmentExtent(a->px, b->px, dzp, dzc, cam);
-      const double L = sk.Length(seg);
-      const double sigma = std::hypot(std::sqrt(2.0) * o.noise_px / l, o.length_sd);
-      const BoundLikelihood::Row row = like.RowFor(sigma);
-      BoundLikelihood::AddToCurve(row, s0, e.aa, e.ab, e.bb, L, rel.data(), kGrid,
-                                  curve[t].data());
-      has[t] = 1;
+    for (int t = begin; t < end; ++t) {
+      curve[t].fill(0.0);
+      const LiftedFrame& f = lifted[t];
+      const double s0 = f.root_scale;
+      if (!(s0 > 0) || !f.joints[kPelvis].valid) continue;
+      const double z0 = f.joints[kPelvis].camera.z();
+      for (int seg : kRefineSegments) {
+        const int pj = ParentJointOfSegment(seg), cj = ChildJoint(seg);
+        const auto& a = kp.frames[t].joints[pj];
+        const auto& b = kp.frames[t].joints[cj];
+        if (!a || !b || !f.joints[pj].valid || !f.joints[cj].valid) continue;
+        const double l = (a->px - b->px).norm();
+        if (!(l > 2.0)) continue;
+        // Lateral extent of the segment for a root scale s, its joints at
+        // their lifted depths relative to the root (perspective: a joint at
+        // dz has scale s + k dz): |s (uv_c - uv_p) + k (dz_c uv_c - dz_p uv_p)|,
+        // never more than L.
+        const double dzp = f.joints[pj].camera.z() - z0, dzc = f.joints[cj].camera.z() - z0;
+        const ExtentQuadratic e = SegmentExtent(a->px, b->px, dzp, dzc, cam);
+        const double L = sk.Length(seg);
+        const double sigma = std::hypot(std::sqrt(2.0) * o.noise_px / l, o.length_sd);
+        const BoundLikelihood::Row row = like.RowFor(sigma);
+        BoundLikelihood::AddToCurve(row, s0, e.aa, e.ab, e.bb, L, rel.data(), kGrid,
+                                    curve[t].data());
+        has[t] = 1;
+      }
     }
-  }
   });
   const int half = o.refine_window / 2;
   std::vector<double> out(n, std::numeric_limits<double>::quiet_NaN());
@@ -1179,78 +1179,78 @@ std::vector<double> EstimateRootScales(const KeypointSequence& kp, const Skeleto
     return RefineRootScales(kp, sk, o, *lifted, *camera, num_threads);
   std::vector<double> estimate(n, std::numeric_limits<double>::quiet_NaN());
   ParallelFor(0, n, num_threads, [&](int begin, int end) {
-  std::vector<std::pair<double, double>> bounds;  // (bound, sigma)
-  for (int t = begin; t < end; ++t) {
-    bounds.clear();
-    const std::span<const int> segs =
-        lifted ? std::span<const int>(kRefineSegments) : std::span<const int>(kRootSegments);
-    for (int seg : segs) {
-      const int pj = ParentJointOfSegment(seg), cj = ChildJoint(seg);
-      const auto& a = kp.frames[t].joints[pj];
-      const auto& b = kp.frames[t].joints[cj];
-      if (!a || !b) continue;
-      const double l = (a->px - b->px).norm();
-      if (!(l > 2.0)) continue;
-      double bound = sk.Length(seg) / l;
-      if (lifted) {
-        // The bound is on the segment's own scale; move it to the root's
-        // with the segment's depth relative to the root (perspective).
-        const auto& f = (*lifted)[t];
-        if (!f.joints[pj].valid || !f.joints[cj].valid || !f.joints[kPelvis].valid) continue;
-        if (camera) {
-          // Exactly: the largest root scale s whose lateral extent
-          // |s d_uv + k (dz_c uv_c - dz_p uv_p)| (joints at their lifted
-          // depths) stays within L (RefineRootScales' extent).
-          const double z0 = f.joints[kPelvis].camera.z();
-          const ExtentQuadratic e = SegmentExtent(a->px, b->px, f.joints[pj].camera.z() - z0,
-                                                  f.joints[cj].camera.z() - z0, *camera);
-          const double L = sk.Length(seg);
-          bound = (-e.ab + std::sqrt(std::max(0.0, e.ab * e.ab - e.aa * (e.bb - L * L)))) / e.aa;
-        } else {
-          const double dz = 0.5 * (f.joints[pj].camera.z() + f.joints[cj].camera.z()) -
-                            f.joints[kPelvis].camera.z();
-          bound -= k * dz;
+    std::vector<std::pair<double, double>> bounds;  // (bound, sigma)
+    for (int t = begin; t < end; ++t) {
+      bounds.clear();
+      const std::span<const int> segs =
+          lifted ? std::span<const int>(kRefineSegments) : std::span<const int>(kRootSegments);
+      for (int seg : segs) {
+        const int pj = ParentJointOfSegment(seg), cj = ChildJoint(seg);
+        const auto& a = kp.frames[t].joints[pj];
+        const auto& b = kp.frames[t].joints[cj];
+        if (!a || !b) continue;
+        const double l = (a->px - b->px).norm();
+        if (!(l > 2.0)) continue;
+        double bound = sk.Length(seg) / l;
+        if (lifted) {
+          // The bound is on the segment's own scale; move it to the root's
+          // with the segment's depth relative to the root (perspective).
+          const auto& f = (*lifted)[t];
+          if (!f.joints[pj].valid || !f.joints[cj].valid || !f.joints[kPelvis].valid) continue;
+          if (camera) {
+            // Exactly: the largest root scale s whose lateral extent
+            // |s d_uv + k (dz_c uv_c - dz_p uv_p)| (joints at their lifted
+            // depths) stays within L (RefineRootScales' extent).
+            const double z0 = f.joints[kPelvis].camera.z();
+            const ExtentQuadratic e = SegmentExtent(a->px, b->px, f.joints[pj].camera.z() - z0,
+                                                    f.joints[cj].camera.z() - z0, *camera);
+            const double L = sk.Length(seg);
+            bound = (-e.ab + std::sqrt(std::max(0.0, e.ab * e.ab - e.aa * (e.bb - L * L)))) / e.aa;
+          } else {
+            const double dz = 0.5 * (f.joints[pj].camera.z() + f.joints[cj].camera.z()) -
+                              f.joints[kPelvis].camera.z();
+            bound -= k * dz;
+          }
         }
+        const double sigma = bound * std::sqrt(2.0) * o.noise_px / l;
+        bounds.emplace_back(bound, sigma);
       }
-      const double sigma = bound * std::sqrt(2.0) * o.noise_px / l;
-      bounds.emplace_back(bound, sigma);
-    }
-    if (bounds.empty()) continue;
-    // The largest s whose violations of the bounds (s > bound) stay within
-    // the marking noise: sum ((s - b) / sigma)^2 over violated bounds <= 1.
-    // The `outliers` most violated bounds are not counted: under
-    // perspective a segment nearer the camera than the root (an arm
-    // reaching forward, a close performer) bounds its own, smaller scale.
-    std::sort(bounds.begin(), bounds.end());
-    if (lifted && camera) {
-      // kEnvelope: the tightest exact bound.
-      estimate[t] = bounds.front().first;
-      continue;
-    }
-    const size_t skip = std::min<size_t>(lifted ? 0 : o.outliers, bounds.size() - 1);
-    double lo = bounds[skip].first - 3 * bounds[skip].second;
-    double hi = bounds[skip].first + 3 * bounds[skip].second + 1e-12;
-    // The bounds are sorted: those violated by `mid` are a prefix. Each
-    // bisection step sums the violations in decreasing order, the `skip`
-    // largest left out (an insertion sort into a small array).
-    const size_t nb = bounds.size();
-    std::array<double, kRefineSegments.size()> sd, violation;
-    for (size_t i = 0; i < nb; ++i) sd[i] = std::max(bounds[i].second, 1e-12);
-    for (int it = 0; it < 40; ++it) {
-      const double mid = 0.5 * (lo + hi);
-      size_t nv = 0;
-      for (; nv < nb && mid > bounds[nv].first; ++nv) {
-        const double v = std::pow((mid - bounds[nv].first) / sd[nv], 2);
-        size_t j = nv;
-        for (; j > 0 && violation[j - 1] < v; --j) violation[j] = violation[j - 1];
-        violation[j] = v;
+      if (bounds.empty()) continue;
+      // The largest s whose violations of the bounds (s > bound) stay within
+      // the marking noise: sum ((s - b) / sigma)^2 over violated bounds <= 1.
+      // The `outliers` most violated bounds are not counted: under
+      // perspective a segment nearer the camera than the root (an arm
+      // reaching forward, a close performer) bounds its own, smaller scale.
+      std::sort(bounds.begin(), bounds.end());
+      if (lifted && camera) {
+        // kEnvelope: the tightest exact bound.
+        estimate[t] = bounds.front().first;
+        continue;
       }
-      double g = 0;
-      for (size_t i = std::min(skip, nv); i < nv; ++i) g += violation[i];
-      (g <= o.tolerance ? lo : hi) = mid;
+      const size_t skip = std::min<size_t>(lifted ? 0 : o.outliers, bounds.size() - 1);
+      double lo = bounds[skip].first - 3 * bounds[skip].second;
+      double hi = bounds[skip].first + 3 * bounds[skip].second + 1e-12;
+      // The bounds are sorted: those violated by `mid` are a prefix. Each
+      // bisection step sums the violations in decreasing order, the `skip`
+      // largest left out (an insertion sort into a small array).
+      const size_t nb = bounds.size();
+      std::array<double, kRefineSegments.size()> sd, violation;
+      for (size_t i = 0; i < nb; ++i) sd[i] = std::max(bounds[i].second, 1e-12);
+      for (int it = 0; it < 40; ++it) {
+        const double mid = 0.5 * (lo + hi);
+        size_t nv = 0;
+        for (; nv < nb && mid > bounds[nv].first; ++nv) {
+          const double v = std::pow((mid - bounds[nv].first) / sd[nv], 2);
+          size_t j = nv;
+          for (; j > 0 && violation[j - 1] < v; --j) violation[j] = violation[j - 1];
+          violation[j] = v;
+        }
+        double g = 0;
+        for (size_t i = std::min(skip, nv); i < nv; ++i) g += violation[i];
+        (g <= o.tolerance ? lo : hi) = mid;
+      }
+      estimate[t] = lo;
     }
-    estimate[t] = lo;
-  }
   });
   std::vector<double> out(n);
   const int half = o.window / 2;
