@@ -64,14 +64,18 @@ double Quantile(std::vector<double> v, double q) {
   return v[lo] + (pos - lo) * (v[hi] - v[lo]);
 }
 
-// Soft penalty of an angle beyond a tolerance: 0 at 0, 1 at `tol`.
-double BendPenalty(const Eigen::Vector3d& a, const Eigen::Vector3d& b, double tol_deg) {
+// Soft penalty of an angle beyond a tolerance: 0 at 0, 1 at the tolerance,
+// given by its cosine (computed once by the caller: std::cos is not free in
+// the look-aheads' inner loops).
+double BendPenaltyCos(const Eigen::Vector3d& a, const Eigen::Vector3d& b, double cos_tol) {
   const double na = a.norm(), nb = b.norm();
   if (!(na > 0 && nb > 0)) return 0;
   const double c = std::clamp(a.dot(b) / (na * nb), -1.0, 1.0);
-  const double ct = std::cos(tol_deg * std::numbers::pi / 180);
-  const double p = (1 - c) / (1 - ct);
+  const double p = (1 - c) / (1 - cos_tol);
   return p * p;
+}
+double BendPenalty(const Eigen::Vector3d& a, const Eigen::Vector3d& b, double tol_deg) {
+  return BendPenaltyCos(a, b, std::cos(tol_deg * std::numbers::pi / 180));
 }
 
 // Knee: a hinge bending backward. The shin may not point forward of the
@@ -165,6 +169,7 @@ class SequenceSolver {
     vel_scale_ = o.velocity_scale * rate;
     torso_radius_ = 0.2 * (sk.Length(kLowerTorso) + sk.Length(kUpperTorso));
     hip_spine_weight_ = o.hip_spine_weight;
+    spine_cos_ = std::cos(o.spine_tolerance_deg * std::numbers::pi / 180);
     gait_weight_ = o.gait_weight;
   }
 
@@ -342,13 +347,13 @@ class SequenceSolver {
       case kLowerTorso:
         prior = std::pow((c.camera.z() - P.z()) / L, 2);
         anatomy = BestOf(c, kUpperTorso, t, [&](const Placed& n) {
-          return BendPenalty(c.camera - P, n.camera - c.camera, o_.spine_tolerance_deg);
+          return BendPenaltyCos(c.camera - P, n.camera - c.camera, spine_cos_);
         });
         break;
       case kUpperTorso: {
         const JointEstimate& chest = J(t, kChest);
         prior = std::pow((c.camera.z() - chest.camera.z()) / L, 2);
-        anatomy = BendPenalty(chest.camera - P, c.camera - chest.camera, o_.spine_tolerance_deg);
+        anatomy = BendPenaltyCos(chest.camera - P, c.camera - chest.camera, spine_cos_);
         break;
       }
       case kNeck: {
@@ -802,6 +807,7 @@ class SequenceSolver {
   std::vector<std::array<std::array<double, 2>, 2>> F_, B_;
   double acc_scale_ = 0, vel_scale_ = 0, torso_radius_ = 0;
   double hip_spine_weight_ = 1.0, gait_weight_ = 1.0;
+  double spine_cos_ = 1.0;  // cos of SequenceLiftOptions::spine_tolerance_deg
 };
 
 }  // namespace
