@@ -196,6 +196,7 @@ LiftResult LiftWithConfig(const LiftingConfig& config, const ProjectedMotion& pm
 LiftingExperimentResult RunLiftingExperiment(const std::vector<std::filesystem::path>& files,
                                              const LiftingExperimentOptions& o) {
   LiftingExperimentResult result;
+  result.seed = o.seed;
   std::vector<GroundTruthMotion> motions;
   for (const auto& f : files) {
     GroundTruthMotion m = LoadMocapMotion(f);
@@ -210,7 +211,7 @@ LiftingExperimentResult RunLiftingExperiment(const std::vector<std::filesystem::
         VirtualCameraOptions cam = o.camera;
         cam.azimuth_deg = az;
         cam.noise_px = noise;
-        cam.seed = 1000 + static_cast<unsigned>(mi);
+        cam.seed = o.seed + static_cast<unsigned>(mi);
         cam.drop_near_frames = true;
         projected.push_back(ProjectMotion(motions[mi], cam));
       }
@@ -261,7 +262,7 @@ std::string LiftingExperimentResult::ToMarkdown() const {
   std::ostringstream o;
   o << "Motions (" << motions.size() << "): ";
   for (size_t i = 0; i < motions.size(); ++i) o << (i ? ", " : "") << motions[i];
-  o << "\n\n";
+  o << "\n\nNoise seed: " << seed << " (motion i drawn with seed " << seed << " + i).\n\n";
   // One table per azimuth; columns per noise level.
   std::vector<double> azimuths, noises;
   for (const auto& r : rows) {
@@ -314,6 +315,7 @@ std::string LiftingExperimentResult::ToMarkdown() const {
 nlohmann::json LiftingExperimentResult::ToJson() const {
   nlohmann::json j;
   j["motions"] = motions;
+  j["seed"] = seed;
   j["rows"] = nlohmann::json::array();
   for (const auto& r : rows)
     j["rows"].push_back({{"configuration", r.config.name},
@@ -350,6 +352,20 @@ JointPositions GesturePose(const Skeleton& sk, double tilt, double alpha,
   return ForwardKinematics(pelvis, a, sk);
 }
 
+// A random calibration gesture: the upper arm's tilt and turn, the pelvis
+// shifted sideways and vertically at `distance_m`. The draws are made in a
+// fixed order (the pelvis's y then x, the turn, the tilt: the order GCC gave
+// the former nested argument lists, whose evaluation order is unspecified
+// and differs under clang), so every compiler makes the same trials.
+JointPositions RandomGesture(const Skeleton& sk, double distance_m, std::mt19937& rng) {
+  std::uniform_real_distribution<double> tilt(0.4, 1.0), alpha(-0.6, -0.2), shift(-0.3, 0.3);
+  const double sy = shift(rng);
+  const double sx = shift(rng);
+  const double a = alpha(rng);
+  const double t = tilt(rng);
+  return GesturePose(sk, t, a, Eigen::Vector3d(sx, sy, distance_m));
+}
+
 KeypointFrame Mark(const JointPositions& p, const Camera& cam, std::mt19937& rng, double sigma,
                    int index) {
   std::normal_distribution<double> n(0, sigma > 0 ? sigma : 1);
@@ -357,7 +373,12 @@ KeypointFrame Mark(const JointPositions& p, const Camera& cam, std::mt19937& rng
   f.index = index;
   for (int j = 0; j < kNumJoints; ++j) {
     Eigen::Vector2d px = cam.Project(p[j]);
-    if (sigma > 0) px += Eigen::Vector2d(n(rng), n(rng));
+    if (sigma > 0) {
+      // Draws in a fixed order (y, then x; see virtual_camera.cc).
+      const double dy = n(rng);
+      const double dx = n(rng);
+      px += Eigen::Vector2d(dx, dy);
+    }
     f.joints[j] = Keypoint{px, 1};
   }
   return f;
@@ -394,16 +415,13 @@ CalibrationExperimentResult RunCalibrationExperiment(const GroundTruthMotion& mo
   };
 
   std::mt19937 rng(o.seed);
-  std::uniform_real_distribution<double> tilt(0.4, 1.0), alpha(-0.6, -0.2), shift(-0.3, 0.3);
   for (double sigma : o.noise_px) {
     CalibrationExperimentRow row;
     row.noise_px = sigma;
     std::vector<double> errs, mpjpes;
     int fails = 0;
     for (int t = 0; t < o.trials; ++t) {
-      const Eigen::Vector3d pelvis(shift(rng), shift(rng), o.distance_m);
-      const KeypointFrame f = Mark(GesturePose(sk, tilt(rng), alpha(rng), pelvis), true_cam, rng,
-                                   sigma, t);
+      const KeypointFrame f = Mark(RandomGesture(sk, o.distance_m, rng), true_cam, rng, sigma, t);
       try {
         const KCalibration c = CalibrateK(f, geometry, sk, {}, std::max(sigma, 0.5));
         errs.push_back(std::abs(c.k - true_cam.k) / true_cam.k);
@@ -423,8 +441,7 @@ CalibrationExperimentResult RunCalibrationExperiment(const GroundTruthMotion& mo
     for (int t = 0; t < 20; ++t) {
       std::vector<KeypointFrame> seq;
       for (int i = 0; i < o.sequence_frames; ++i) {
-        const Eigen::Vector3d pelvis(shift(rng), shift(rng), o.distance_m);
-        seq.push_back(Mark(GesturePose(sk, tilt(rng), alpha(rng), pelvis), true_cam, rng, sigma, i));
+        seq.push_back(Mark(RandomGesture(sk, o.distance_m, rng), true_cam, rng, sigma, i));
       }
       RobustKOptions ro;
       ro.marking_sigma_px = std::max(sigma, 0.5);

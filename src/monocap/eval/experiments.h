@@ -48,6 +48,9 @@ struct LiftingExperimentOptions {
   VirtualCameraOptions camera;  // 640x480, f = 850 px, 3.5 m, elevation 10 deg
   double target_fps = 30.0;     // mocap is subsampled to this rate
   std::vector<LiftingConfig> configs = DefaultLiftingConfigs();
+  // The 2D noise of motion i is drawn with seed `seed + i` (the committed
+  // tables: 1000). Other seeds give other draws of the same noise level.
+  unsigned seed = 1000;
 };
 
 struct LiftingExperimentRow {
@@ -64,6 +67,7 @@ struct LiftingExperimentRow {
 
 struct LiftingExperimentResult {
   std::vector<std::string> motions;
+  unsigned seed = 1000;  // LiftingExperimentOptions::seed
   std::vector<LiftingExperimentRow> rows;
   std::string ToMarkdown() const;
   nlohmann::json ToJson() const;

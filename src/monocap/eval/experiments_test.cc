@@ -17,7 +17,11 @@ namespace {
 // median MPJPE <= 35 mm and PA-MPJPE <= 32 mm at azimuths 0 and 45 deg, the
 // online form within 15% of the offline one, perspective better than
 // scaled orthography. docs/results/lifting_table.md has the full table.
-TEST(LiftingEvaluation, SequencePolicyMeetsTheDepthSignTargetsOnMotionCapture) {
+// This is the table's draw of the noise (seed 1000): over other draws the
+// 0 deg MPJPE is 33.3-42.2 mm, 37.8 on the mean of eight (docs/lifting.md,
+// "Other draws of the same noise"), so at 0 deg the test guards the table,
+// not the target on every draw; 45 deg holds on all eight.
+TEST(LiftingEvaluation, TableMeetsTheDepthSignTargetsOnMotionCapture) {
   const std::filesystem::path data = testing::SharedDataDir();
   if (data.empty() || !std::filesystem::is_directory(data / "mocap"))
     GTEST_SKIP() << "../shared/data/mocap is absent: the evaluation needs the real motion capture";

@@ -122,7 +122,15 @@ ProjectedMotion ProjectMotion(const GroundTruthMotion& motion, const VirtualCame
       image[j] = out.camera.Project(cam[j]);
       Keypoint kp;
       kp.px = image[j];
-      if (o.noise_px > 0) kp.px += Eigen::Vector2d(noise(rng), noise(rng));
+      if (o.noise_px > 0) {
+        // The draws in a fixed order (y, then x): the order of a
+        // constructor's arguments is unspecified, and GCC and clang
+        // evaluate them differently, which gave the two builds different
+        // noise (this order keeps the GCC builds' tables).
+        const double dy = noise(rng);
+        const double dx = noise(rng);
+        kp.px += Eigen::Vector2d(dx, dy);
+      }
       kf.joints[j] = kp;
     }
     std::array<int, kNumSegments> signs{};

@@ -32,6 +32,7 @@ struct ExperimentFlags {
   std::vector<double> noise;
   std::vector<double> azimuths;
   std::string configs = "all";
+  unsigned seed = 1000;
 };
 
 void RunExperiment(const ExperimentFlags& f) {
@@ -41,6 +42,7 @@ void RunExperiment(const ExperimentFlags& f) {
     LiftingExperimentOptions o;
     if (!f.noise.empty()) o.noise_px = f.noise;
     if (!f.azimuths.empty()) o.azimuths_deg = f.azimuths;
+    o.seed = f.seed;
     if (f.configs == "sequence") o.configs = SequenceLiftingConfigs();
     else if (f.configs == "all") {
       o.configs = DefaultLiftingConfigs();
@@ -93,6 +95,10 @@ void RegisterEvalCommand(CLI::App& app) {
   ex->add_option("--azimuth-deg", e->azimuths, "Camera azimuths (default 0 45)");
   ex->add_option("--configs", e->configs,
                  "lifting rows: paper (the core baseline), sequence (the depth-sign policies), all")
+      ->capture_default_str();
+  ex->add_option("--seed", e->seed,
+                 "lifting: the noise of motion i is drawn with seed + i (another seed, another "
+                 "draw of the same noise)")
       ->capture_default_str();
   ex->callback([e] { RunExperiment(*e); });
 }

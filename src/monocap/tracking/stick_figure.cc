@@ -41,7 +41,8 @@ cv::Mat StickFigureBackground(int width, int height, unsigned seed) {
   std::uniform_int_distribution<int> u(70, 190);
   for (int y = 0; y < noise.rows; ++y)
     for (int x = 0; x < noise.cols; ++x)
-      noise.at<cv::Vec3b>(y, x) = cv::Vec3b(u(rng), u(rng), u(rng));
+      for (int c = 2; c >= 0; --c)  // a fixed order (GCC's of the former
+        noise.at<cv::Vec3b>(y, x)[c] = static_cast<uint8_t>(u(rng));  // constructor call)
   cv::Mat bg;
   cv::resize(noise, bg, cv::Size(width, height), 0, 0, cv::INTER_CUBIC);
   cv::GaussianBlur(bg, bg, cv::Size(0, 0), 2.0);
