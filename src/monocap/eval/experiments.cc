@@ -373,12 +373,7 @@ KeypointFrame Mark(const JointPositions& p, const Camera& cam, std::mt19937& rng
   f.index = index;
   for (int j = 0; j < kNumJoints; ++j) {
     Eigen::Vector2d px = cam.Project(p[j]);
-    if (sigma > 0) {
-      // Draws in a fixed order (y, then x; see virtual_camera.cc).
-      const double dy = n(rng);
-      const double dx = n(rng);
-      px += Eigen::Vector2d(dx, dy);
-    }
+    if (sigma > 0) px += DrawPixelNoise(n, rng);
     f.joints[j] = Keypoint{px, 1};
   }
   return f;

@@ -66,6 +66,12 @@ std::vector<LiftedFrame> ProjectedMotion::TruthFrames() const {
   return out;
 }
 
+Eigen::Vector2d DrawPixelNoise(std::normal_distribution<double>& noise, std::mt19937& rng) {
+  const double dy = noise(rng);
+  const double dx = noise(rng);
+  return {dx, dy};
+}
+
 ProjectedMotion ProjectMotion(const GroundTruthMotion& motion, const VirtualCameraOptions& o) {
   if (const std::string e = o.Check(); !e.empty()) ThrowInputError("virtual camera: ", e);
   if (motion.world.empty()) ThrowInputError(motion.source, ": motion has no frames");
@@ -122,15 +128,7 @@ ProjectedMotion ProjectMotion(const GroundTruthMotion& motion, const VirtualCame
       image[j] = out.camera.Project(cam[j]);
       Keypoint kp;
       kp.px = image[j];
-      if (o.noise_px > 0) {
-        // The draws in a fixed order (y, then x): the order of a
-        // constructor's arguments is unspecified, and GCC and clang
-        // evaluate them differently, which gave the two builds different
-        // noise (this order keeps the GCC builds' tables).
-        const double dy = noise(rng);
-        const double dx = noise(rng);
-        kp.px += Eigen::Vector2d(dx, dy);
-      }
+      if (o.noise_px > 0) kp.px += DrawPixelNoise(noise, rng);
       kf.joints[j] = kp;
     }
     std::array<int, kNumSegments> signs{};

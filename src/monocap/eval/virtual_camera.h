@@ -15,6 +15,7 @@
 #pragma once
 
 #include <array>
+#include <random>
 #include <string>
 #include <vector>
 
@@ -71,6 +72,13 @@ struct ProjectedMotion {
 Skeleton MeanSegmentLengths(const std::vector<JointPositions>& frames);
 
 ProjectedMotion ProjectMotion(const GroundTruthMotion& motion, const VirtualCameraOptions& options);
+
+// One point's 2D marking noise (x, y) from `noise`. The draws are made in a
+// fixed order, y then x: a constructor's argument order is unspecified, and
+// GCC and clang evaluated a former Vector2d(noise(rng), noise(rng))
+// differently, so the two builds lifted different noise (this order keeps
+// the GCC builds' tables).
+Eigen::Vector2d DrawPixelNoise(std::normal_distribution<double>& noise, std::mt19937& rng);
 
 // Keep every `stride`-th frame (e.g. 120 fps mocap to 30 fps).
 GroundTruthMotion Subsample(const GroundTruthMotion& motion, int stride);

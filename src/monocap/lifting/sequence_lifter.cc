@@ -1173,90 +1173,96 @@ std::vector<double> RefineRootScales(const KeypointSequence& kp, const Skeleton&
   return out;
 }
 
+// One frame's root scale before the running median (EstimateRootScales):
+// from the bounds of its long segments, moved by `lifted` (the frame in a
+// previous lifting) when given; NaN when no segment bounds it. `bounds` is
+// scratch (bound, sigma) pairs, reused over frames.
+double FrameRootScale(const KeypointFrame& frame, const LiftedFrame* lifted, const Skeleton& sk,
+                      const RootScaleOptions& o, const Camera* camera,
+                      std::vector<std::pair<double, double>>& bounds) {
+  const double k = camera ? camera->k : 0.0;
+  bounds.clear();
+  const std::span<const int> segs =
+      lifted ? std::span<const int>(kRefineSegments) : std::span<const int>(kRootSegments);
+  for (int seg : segs) {
+    const int pj = ParentJointOfSegment(seg), cj = ChildJoint(seg);
+    const auto& a = frame.joints[pj];
+    const auto& b = frame.joints[cj];
+    if (!a || !b) continue;
+    const double l = (a->px - b->px).norm();
+    if (!(l > 2.0)) continue;
+    double bound = sk.Length(seg) / l;
+    if (lifted) {
+      // The bound is on the segment's own scale; move it to the root's
+      // with the segment's depth relative to the root (perspective).
+      const LiftedFrame& f = *lifted;
+      if (!f.joints[pj].valid || !f.joints[cj].valid || !f.joints[kPelvis].valid) continue;
+      if (camera) {
+        // Exactly: the largest root scale s whose lateral extent
+        // |s d_uv + k (dz_c uv_c - dz_p uv_p)| (joints at their lifted
+        // depths) stays within L (RefineRootScales' extent).
+        const double z0 = f.joints[kPelvis].camera.z();
+        const ExtentQuadratic e = SegmentExtent(a->px, b->px, f.joints[pj].camera.z() - z0,
+                                                f.joints[cj].camera.z() - z0, *camera);
+        const double L = sk.Length(seg);
+        bound = (-e.ab + std::sqrt(std::max(0.0, e.ab * e.ab - e.aa * (e.bb - L * L)))) / e.aa;
+      } else {
+        const double dz = 0.5 * (f.joints[pj].camera.z() + f.joints[cj].camera.z()) -
+                          f.joints[kPelvis].camera.z();
+        bound -= k * dz;
+      }
+    }
+    const double sigma = bound * std::sqrt(2.0) * o.noise_px / l;
+    bounds.emplace_back(bound, sigma);
+  }
+  if (bounds.empty()) return std::numeric_limits<double>::quiet_NaN();
+  // The largest s whose violations of the bounds (s > bound) stay within
+  // the marking noise: sum ((s - b) / sigma)^2 over violated bounds <= 1.
+  // The `outliers` most violated bounds are not counted: under
+  // perspective a segment nearer the camera than the root (an arm
+  // reaching forward, a close performer) bounds its own, smaller scale.
+  std::sort(bounds.begin(), bounds.end());
+  if (lifted && camera) return bounds.front().first;  // kEnvelope: the tightest exact bound
+  const size_t skip = std::min<size_t>(lifted ? 0 : o.outliers, bounds.size() - 1);
+  double lo = bounds[skip].first - 3 * bounds[skip].second;
+  double hi = bounds[skip].first + 3 * bounds[skip].second + 1e-12;
+  // The bounds are sorted: those violated by `mid` are a prefix. Each
+  // bisection step sums the violations in decreasing order, the `skip`
+  // largest left out (an insertion sort into a small array).
+  const size_t nb = bounds.size();
+  std::array<double, kRefineSegments.size()> sd, violation;
+  for (size_t i = 0; i < nb; ++i) sd[i] = std::max(bounds[i].second, 1e-12);
+  for (int it = 0; it < 40; ++it) {
+    const double mid = 0.5 * (lo + hi);
+    size_t nv = 0;
+    for (; nv < nb && mid > bounds[nv].first; ++nv) {
+      const double v = std::pow((mid - bounds[nv].first) / sd[nv], 2);
+      size_t j = nv;
+      for (; j > 0 && violation[j - 1] < v; --j) violation[j] = violation[j - 1];
+      violation[j] = v;
+    }
+    double g = 0;
+    for (size_t i = std::min(skip, nv); i < nv; ++i) g += violation[i];
+    (g <= o.tolerance ? lo : hi) = mid;
+  }
+  return lo;
+}
+
 }  // namespace
 
 std::vector<double> EstimateRootScales(const KeypointSequence& kp, const Skeleton& sk,
                                        const RootScaleOptions& o,
                                        const std::vector<LiftedFrame>* lifted,
                                        const Camera* camera, int num_threads) {
-  const double k = camera ? camera->k : 0.0;
   const int n = static_cast<int>(kp.frames.size());
   if (lifted && camera && o.refinement == RootRefinement::kLikelihood)
     return RefineRootScales(kp, sk, o, *lifted, *camera, num_threads);
   std::vector<double> estimate(n, std::numeric_limits<double>::quiet_NaN());
   ParallelFor(0, n, num_threads, [&](int begin, int end) {
-    std::vector<std::pair<double, double>> bounds;  // (bound, sigma)
-    for (int t = begin; t < end; ++t) {
-      bounds.clear();
-      const std::span<const int> segs =
-          lifted ? std::span<const int>(kRefineSegments) : std::span<const int>(kRootSegments);
-      for (int seg : segs) {
-        const int pj = ParentJointOfSegment(seg), cj = ChildJoint(seg);
-        const auto& a = kp.frames[t].joints[pj];
-        const auto& b = kp.frames[t].joints[cj];
-        if (!a || !b) continue;
-        const double l = (a->px - b->px).norm();
-        if (!(l > 2.0)) continue;
-        double bound = sk.Length(seg) / l;
-        if (lifted) {
-          // The bound is on the segment's own scale; move it to the root's
-          // with the segment's depth relative to the root (perspective).
-          const auto& f = (*lifted)[t];
-          if (!f.joints[pj].valid || !f.joints[cj].valid || !f.joints[kPelvis].valid) continue;
-          if (camera) {
-            // Exactly: the largest root scale s whose lateral extent
-            // |s d_uv + k (dz_c uv_c - dz_p uv_p)| (joints at their lifted
-            // depths) stays within L (RefineRootScales' extent).
-            const double z0 = f.joints[kPelvis].camera.z();
-            const ExtentQuadratic e = SegmentExtent(a->px, b->px, f.joints[pj].camera.z() - z0,
-                                                    f.joints[cj].camera.z() - z0, *camera);
-            const double L = sk.Length(seg);
-            bound = (-e.ab + std::sqrt(std::max(0.0, e.ab * e.ab - e.aa * (e.bb - L * L)))) / e.aa;
-          } else {
-            const double dz = 0.5 * (f.joints[pj].camera.z() + f.joints[cj].camera.z()) -
-                              f.joints[kPelvis].camera.z();
-            bound -= k * dz;
-          }
-        }
-        const double sigma = bound * std::sqrt(2.0) * o.noise_px / l;
-        bounds.emplace_back(bound, sigma);
-      }
-      if (bounds.empty()) continue;
-      // The largest s whose violations of the bounds (s > bound) stay within
-      // the marking noise: sum ((s - b) / sigma)^2 over violated bounds <= 1.
-      // The `outliers` most violated bounds are not counted: under
-      // perspective a segment nearer the camera than the root (an arm
-      // reaching forward, a close performer) bounds its own, smaller scale.
-      std::sort(bounds.begin(), bounds.end());
-      if (lifted && camera) {
-        // kEnvelope: the tightest exact bound.
-        estimate[t] = bounds.front().first;
-        continue;
-      }
-      const size_t skip = std::min<size_t>(lifted ? 0 : o.outliers, bounds.size() - 1);
-      double lo = bounds[skip].first - 3 * bounds[skip].second;
-      double hi = bounds[skip].first + 3 * bounds[skip].second + 1e-12;
-      // The bounds are sorted: those violated by `mid` are a prefix. Each
-      // bisection step sums the violations in decreasing order, the `skip`
-      // largest left out (an insertion sort into a small array).
-      const size_t nb = bounds.size();
-      std::array<double, kRefineSegments.size()> sd, violation;
-      for (size_t i = 0; i < nb; ++i) sd[i] = std::max(bounds[i].second, 1e-12);
-      for (int it = 0; it < 40; ++it) {
-        const double mid = 0.5 * (lo + hi);
-        size_t nv = 0;
-        for (; nv < nb && mid > bounds[nv].first; ++nv) {
-          const double v = std::pow((mid - bounds[nv].first) / sd[nv], 2);
-          size_t j = nv;
-          for (; j > 0 && violation[j - 1] < v; --j) violation[j] = violation[j - 1];
-          violation[j] = v;
-        }
-        double g = 0;
-        for (size_t i = std::min(skip, nv); i < nv; ++i) g += violation[i];
-        (g <= o.tolerance ? lo : hi) = mid;
-      }
-      estimate[t] = lo;
-    }
+    std::vector<std::pair<double, double>> bounds;
+    for (int t = begin; t < end; ++t)
+      estimate[t] = FrameRootScale(kp.frames[t], lifted ? &(*lifted)[t] : nullptr, sk, o, camera,
+                                   bounds);
   });
   std::vector<double> out(n);
   const int half = o.window / 2;
