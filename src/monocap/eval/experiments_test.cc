@@ -18,8 +18,8 @@ namespace {
 // online form within 15% of the offline one, perspective better than
 // scaled orthography. docs/results/lifting_table.md has the full table.
 // This is the table's draw of the noise (seed 1000): over other draws the
-// 0 deg MPJPE is 33.3-42.2 mm, 37.8 on the mean of eight (docs/lifting.md,
-// "Other draws of the same noise"), so at 0 deg the test guards the table,
+// 0 deg MPJPE is 32.1-37.5 mm, 35.7 on the mean of eight (docs/lifting.md,
+// "The torso lean prior over the eight draws"), so at 0 deg the test guards the table,
 // not the target on every draw; 45 deg holds on all eight.
 TEST(LiftingEvaluation, TableMeetsTheDepthSignTargetsOnMotionCapture) {
   const std::filesystem::path data = testing::SharedDataDir();

@@ -154,6 +154,64 @@ bool HasChildSegment(int seg) {
   return false;
 }
 
+// The torso's lean in a previous lifting, for the lean prior of the next
+// (SequenceLiftOptions::torso_lean_weight): per frame the hip line (left
+// minus right hip; zero where unknown) and the median lean of each torso
+// segment toward the body's front (the cosine between the segment and
+// hips x spine) over the frames within `half_window` of it (NaN when none
+// is known). Offline and online alike: the window's future half is part of
+// the online form's look-ahead (SequenceLiftOptions::LookaheadFrames).
+struct TorsoLean {
+  std::vector<Eigen::Vector3d> hips;
+  std::vector<double> lower, upper;
+};
+
+// The running median of `v` over [t - half, t + half] for every t, NaN
+// values skipped (a sorted window updated by one insertion and one removal
+// per frame).
+std::vector<double> WindowedMedian(const std::vector<double>& v, int half) {
+  const int n = static_cast<int>(v.size());
+  std::vector<double> out(n, std::numeric_limits<double>::quiet_NaN());
+  std::vector<double> w;
+  auto add = [&](int i) {
+    if (i >= 0 && i < n && std::isfinite(v[i])) w.insert(std::upper_bound(w.begin(), w.end(), v[i]), v[i]);
+  };
+  auto remove = [&](int i) {
+    if (i >= 0 && i < n && std::isfinite(v[i])) w.erase(std::lower_bound(w.begin(), w.end(), v[i]));
+  };
+  for (int i = 0; i < half; ++i) add(i);
+  for (int t = 0; t < n; ++t) {
+    add(t + half);
+    remove(t - half - 1);
+    const size_t m = w.size();
+    if (m) out[t] = m % 2 ? w[m / 2] : 0.5 * (w[m / 2 - 1] + w[m / 2]);
+  }
+  return out;
+}
+
+TorsoLean MeasureTorsoLean(const std::vector<LiftedFrame>& frames, int half_window) {
+  const size_t n = frames.size();
+  TorsoLean out;
+  out.hips.assign(n, Eigen::Vector3d::Zero());
+  std::vector<double> lower(n, std::numeric_limits<double>::quiet_NaN()), upper = lower;
+  for (size_t t = 0; t < n; ++t) {
+    const auto& j = frames[t].joints;
+    if (!(j[kPelvis].valid && j[kChest].valid && j[kNeckBase].valid && j[kLeftHip].valid &&
+          j[kRightHip].valid))
+      continue;
+    const Eigen::Vector3d hips = j[kLeftHip].camera - j[kRightHip].camera;
+    const Eigen::Vector3d f = hips.cross((j[kNeckBase].camera - j[kPelvis].camera).normalized());
+    if (!(f.norm() > 0)) continue;
+    out.hips[t] = hips;
+    const Eigen::Vector3d front = f.normalized();
+    lower[t] = (j[kChest].camera - j[kPelvis].camera).normalized().dot(front);
+    upper[t] = (j[kNeckBase].camera - j[kChest].camera).normalized().dot(front);
+  }
+  out.lower = WindowedMedian(lower, half_window);
+  out.upper = WindowedMedian(upper, half_window);
+  return out;
+}
+
 // camera_from_segment of every decided segment of a frame.
 using SegmentFrames = std::array<Eigen::Matrix3d, kNumSegments>;
 
@@ -172,6 +230,9 @@ class SequenceSolver {
     spine_cos_ = std::cos(o.spine_tolerance_deg * std::numbers::pi / 180);
     gait_weight_ = o.gait_weight;
   }
+
+  // The lean prior's reference (a previous lifting's); none: no prior.
+  void SetTorsoLean(const TorsoLean* lean) { lean_ = lean; }
 
   std::vector<LiftedFrame> Solve(SequenceLiftReport* report) {
     const int n = static_cast<int>(kp_.frames.size());
@@ -331,6 +392,20 @@ class SequenceSolver {
     return backward > 0 ? std::min(speed, 3.0) * backward : 0.0;
   }
 
+  // Lean prior of a torso segment from `from` to `to`, the spine along
+  // `up`: the squared difference between its lean toward the body's front
+  // (the previous lifting's hips) and that lifting's median lean.
+  double LeanPenalty(int t, bool lower, const Eigen::Vector3d& from, const Eigen::Vector3d& to,
+                     const Eigen::Vector3d& up) const {
+    if (!lean_ || !(o_.torso_lean_weight > 0)) return 0;
+    const double median = lower ? lean_->lower[t] : lean_->upper[t];
+    const Eigen::Vector3d f = lean_->hips[t].cross(up);
+    const Eigen::Vector3d d = to - from;
+    if (!std::isfinite(median) || !(f.norm() > 0) || !(d.norm() > 0)) return 0;
+    const double lean = d.normalized().dot(f.normalized());
+    return o_.torso_lean_weight * (lean - median) * (lean - median);
+  }
+
   double Collinear(const Eigen::Vector3d& a, const Eigen::Vector3d& b) const {
     // a and b are the two halves of one girdle from its joint: a = -b ideally.
     const double na = a.norm(), nb = b.norm();
@@ -347,13 +422,15 @@ class SequenceSolver {
       case kLowerTorso:
         prior = std::pow((c.camera.z() - P.z()) / L, 2);
         anatomy = BestOf(c, kUpperTorso, t, [&](const Placed& n) {
-          return BendPenaltyCos(c.camera - P, n.camera - c.camera, spine_cos_);
+          return BendPenaltyCos(c.camera - P, n.camera - c.camera, spine_cos_) +
+                 LeanPenalty(t, true, P, c.camera, (n.camera - P).normalized());
         });
         break;
       case kUpperTorso: {
         const JointEstimate& chest = J(t, kChest);
         prior = std::pow((c.camera.z() - chest.camera.z()) / L, 2);
-        anatomy = BendPenaltyCos(chest.camera - P, c.camera - chest.camera, spine_cos_);
+        anatomy = BendPenaltyCos(chest.camera - P, c.camera - chest.camera, spine_cos_) +
+                  LeanPenalty(t, false, chest.camera, c.camera, (c.camera - P).normalized());
         break;
       }
       case kNeck: {
@@ -808,6 +885,7 @@ class SequenceSolver {
   double acc_scale_ = 0, vel_scale_ = 0, torso_radius_ = 0;
   double hip_spine_weight_ = 1.0, gait_weight_ = 1.0;
   double spine_cos_ = 1.0;  // cos of SequenceLiftOptions::spine_tolerance_deg
+  const TorsoLean* lean_ = nullptr;
 };
 
 }  // namespace
@@ -847,6 +925,8 @@ std::string SequenceLiftOptions::Check() const {
   if (!(velocity_weight >= 0 && anatomy_weight >= 0 && rest_prior_weight >= 0 &&
         acceleration_weight >= 0))
     return "weights must be >= 0";
+  if (!(torso_lean_weight >= 0)) return "torso lean weight must be >= 0";
+  if (torso_lean_half_window < 0) return "torso lean half window must be >= 0 frames";
   if (!(spine_tolerance_deg > 0 && spine_tolerance_deg < 90))
     return "spine tolerance must be within (0, 90) degrees";
   if (const std::string e = root_estimate.Check(); !e.empty()) return e;
@@ -873,7 +953,9 @@ int SequenceLiftOptions::LookaheadFrames() const {
                                                                     : root_estimate.refine_window) /
                 2;
   const int refinements = root == RootDepthMode::kGiven ? 0 : root_estimate.refinements;
-  return smooth + half + kTreeDepth * (lag + refinements * refine_lag) + refinements * refine_half;
+  const int lean = UsesTorsoLeanPrior() ? torso_lean_half_window : 0;
+  return smooth + half + kTreeDepth * (lag + refinements * refine_lag) +
+         refinements * (refine_half + lean);
 }
 
 SequenceLiftOptions SequenceLiftOptions::Online(int lag) {
@@ -900,6 +982,8 @@ nlohmann::json SequenceLiftOptions::ToJson() const {
           {"gait_weight", gait_weight},
           {"front_weight", front_weight},
           {"spine_tolerance_deg", spine_tolerance_deg},
+          {"torso_lean_weight", UsesTorsoLeanPrior() ? torso_lean_weight : 0.0},
+          {"torso_lean_half_window", torso_lean_half_window},
           {"root_window", root_estimate.window},
           {"root_refinement", RootRefinementName(root_estimate.refinement)},
           {"root_refine_window", root_estimate.refine_window},
@@ -910,6 +994,7 @@ nlohmann::json SequenceLiftOptions::ToJson() const {
           {"direction_smoothing_frames", direction_smoothing_frames},
           {"chunk_frames", chunk_frames},
           {"chunk_margin_frames", chunk_margin_frames},
+          {"chunk_context_frames", ChunkContextFrames()},
           {"lookahead_frames", LookaheadFrames()}};
 }
 
@@ -1396,10 +1481,14 @@ LiftResult LiftSequenceRobust(const KeypointSequence& input, const Skeleton& ske
       *rep = SequenceLiftReport{};
       // The previous lifting is not needed once the bounds are moved: free
       // it before the next one is built (peak memory).
+      const bool lean_prior = o.UsesTorsoLeanPrior();
+      const TorsoLean lean =
+          lean_prior ? MeasureTorsoLean(result.frames, o.torso_lean_half_window) : TorsoLean{};
       std::vector<LiftedFrame>().swap(result.frames);
       const bool last = pass == passes - 1;
       SequenceSolver solver(kp, skeleton, camera, o, root, last,
                             last ? o.online_lag : o.RefinementLag());
+      if (lean_prior) solver.SetTorsoLean(&lean);
       result.frames = solver.Solve(rep);
     }
     if (o.root == RootDepthMode::kConstantFirstFrame) root.assign(n, root.front());
@@ -1420,7 +1509,7 @@ LiftSummary LiftSequenceInChunks(const KeypointSequence& input, const Skeleton& 
                                  SequenceLiftReport* report) {
   if (const std::string e = o.Check(); !e.empty()) ThrowInputError("lift options: ", e);
   const int n = static_cast<int>(input.frames.size());
-  const int chunk = o.chunk_frames, margin = o.chunk_margin_frames;
+  const int chunk = o.chunk_frames, margin = o.ChunkContextFrames();
   SequenceLiftReport local;
   SequenceLiftReport* rep = report ? report : &local;
   if (chunk == 0 || n <= chunk + 2 * margin || o.signs == SequenceSignMode::kContinuity) {

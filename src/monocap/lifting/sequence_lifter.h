@@ -159,6 +159,22 @@ struct SequenceLiftOptions {
   // the motion-capture skeletons cost more than its mirror image; 30-45 are
   // within 0.5 mm of each other on the lifting table (docs/lifting.md).
   double spine_tolerance_deg = 40.0;
+  // A person's spine leans toward the body's front (the hip line x the
+  // spine) by about the same amount from one second to the next: from the
+  // second lifting on, each torso segment's lean (the cosine between it and
+  // the front) costs torso_lean_weight times its squared difference from
+  // the previous lifting's median lean over the frames within
+  // torso_lean_half_window (offline and online alike; the window's future
+  // half adds to the online look-ahead), inside the anatomy term. With the
+  // perspective model and the per-frame root only (it made the
+  // scaled-orthographic rows of the lifting table 20-35 mm worse;
+  // docs/lifting.md).
+  double torso_lean_weight = 7.5;
+  int torso_lean_half_window = 90;  // frames (3 s at 30 fps)
+  bool UsesTorsoLeanPrior() const {
+    return torso_lean_weight > 0 && model == ProjectionModel::kPerspective &&
+           root == RootDepthMode::kPerFrame;
+  }
 
   RootScaleOptions root_estimate;
 
@@ -171,6 +187,12 @@ struct SequenceLiftOptions {
   // once) and frames of context lifted on each side of a chunk and dropped.
   int chunk_frames = 1000;
   int chunk_margin_frames = 150;
+  // The context lifted on each side of a chunk: chunk_margin_frames, plus
+  // the reach of the torso lean prior's windows (one per refinement).
+  int ChunkContextFrames() const {
+    return chunk_margin_frames +
+           (UsesTorsoLeanPrior() ? root_estimate.refinements * torso_lean_half_window : 0);
+  }
 
   // Threads the per-frame work may use (-1: every core; 1: the calling
   // thread only). The result does not depend on it (frames are independent
@@ -184,9 +206,10 @@ struct SequenceLiftOptions {
   // root window, and per lifting pass the lag of each level of the segment
   // tree (a child's decision waits for its parent's).
   int LookaheadFrames() const;
-  // The online form's defaults: lag 16 (within 10% of the offline form's
-  // MPJPE on the lifting table; lag 12: 17%, lag 8: 34%), three root
-  // refinements as offline; look-ahead 351 frames (11.7 s at 30 fps).
+  // The online form's defaults: lag 16 (within 15% of the offline form's
+  // MPJPE on the lifting table; lag 12: 17%, lag 8: 34% in session 5), three
+  // root refinements as offline; look-ahead 621 frames (20.7 s at 30 fps),
+  // 270 of them the torso lean prior's windows.
   static SequenceLiftOptions Online(int lag = 16);
 };
 
@@ -226,7 +249,7 @@ LiftResult LiftSequenceRobust(const KeypointSequence& keypoints, const Skeleton&
                               SequenceLiftReport* report = nullptr);
 
 // LiftSequenceRobust with memory bounded by the chunk, not the sequence:
-// frames [a, a + chunk_frames) are lifted with chunk_margin_frames of
+// frames [a, a + chunk_frames) are lifted with ChunkContextFrames() of
 // context on each side (whose results are dropped), and each kept frame is
 // handed to `sink` in order, then forgotten. Every stage is local in time
 // (2D smoothing, the root's window, the sign paths, which merge within a

@@ -217,6 +217,10 @@ TEST(SequenceLifter, OnlineResultDependsOnlyOnItsLookahead) {
     SCOPED_TRACE("refinement lag " + std::to_string(refinement_lag));
     SequenceLiftOptions o = SequenceLiftOptions::Online(6);
     o.online_refinement_lag = refinement_lag;
+    // The lean prior's window (its future half is look-ahead too), shorter
+    // than the default so that the look-ahead fits the motion.
+    o.torso_lean_half_window = 8;
+    ASSERT_TRUE(o.UsesTorsoLeanPrior());
     const int lookahead = o.LookaheadFrames();
     ASSERT_GT(lookahead, 6);
     ASSERT_LT(lookahead, n - 20);
@@ -237,6 +241,44 @@ TEST(SequenceLifter, OnlineResultDependsOnlyOnItsLookahead) {
                              part.frames[m - 1].joints[j].camera).norm());
     EXPECT_GT(last, 1e-6);
   }
+}
+
+TEST(SequenceLifter, OnlineLookaheadCoversTheTorsoLeanWindow) {
+  // The lean prior's reference is the previous lifting's median lean over
+  // +- torso_lean_half_window frames: its future half is look-ahead, one
+  // window per refinement. With a short sign lag, a torso that leans back
+  // and forth and a long window, the contract still holds: cutting the
+  // sequence changes no frame more than LookaheadFrames() before the cut.
+  const Skeleton sk;
+  const Camera cam = Camera::FromFocalPx(640, 480, 850);
+  const int n = 240;
+  auto pose = [&](int t) {
+    SegmentAngles a = Stance();
+    a[kLowerTorso].gamma = 0.35 * std::sin(0.09 * t);
+    a[kUpperTorso].gamma = 0.2 * std::sin(0.07 * t);
+    a[kLeftLowerArm].gamma = 0.8 * std::sin(0.13 * t);
+    return a;
+  };
+  const Synthetic s =
+      Make(sk, cam, n, pose, [](int t) { return Eigen::Vector3d(0, 0, 450 - 0.5 * t); });
+  SequenceLiftOptions o = SequenceLiftOptions::Online(1);
+  o.online_refinement_lag = 1;
+  o.torso_lean_half_window = 40;
+  SequenceLiftOptions without = o;
+  without.torso_lean_weight = 0;
+  const int lookahead = o.LookaheadFrames();
+  ASSERT_EQ(lookahead - without.LookaheadFrames(), o.root_estimate.refinements * 40);
+  ASSERT_LT(lookahead, n - 40);
+  const LiftResult full = LiftSequenceRobust(s.keypoints, sk, cam, o);
+  Synthetic cut = s;
+  const int m = n - 30;
+  cut.keypoints.frames.resize(m);
+  const LiftResult part = LiftSequenceRobust(cut.keypoints, sk, cam, o);
+  for (int t = 0; t + lookahead < m; ++t)
+    for (int j = 0; j < kNumJoints; ++j)
+      ASSERT_NEAR((full.frames[t].joints[j].camera - part.frames[t].joints[j].camera).norm(), 0,
+                  1e-9)
+          << "frame " << t << " joint " << JointName(j);
 }
 
 // A long, varied motion for the chunking tests: arms and legs swinging at
@@ -376,12 +418,14 @@ TEST(SequenceLifter, ChunksWithoutContextDiffer) {
   const Camera cam = Camera::FromFocalPx(640, 480, 850);
   const Synthetic s = LongMotion(sk, cam, 1200);
   SequenceLiftOptions o;
+  o.torso_lean_weight = 0;  // no lean windows: the context is the margin alone
   o.chunk_frames = 0;
   LiftSummary summary;
   SequenceLiftReport report;
   const std::vector<LiftedFrame> whole = LiftInChunks(s, sk, cam, o, &summary, &report);
   o.chunk_frames = 100;
   o.chunk_margin_frames = 0;
+  ASSERT_EQ(o.ChunkContextFrames(), 0);
   const std::vector<LiftedFrame> blind = LiftInChunks(s, sk, cam, o, &summary, &report);
   ASSERT_EQ(blind.size(), whole.size());
   double worst = 0;
