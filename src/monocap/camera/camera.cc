@@ -41,11 +41,6 @@ Eigen::Vector2d Camera::Project(const Eigen::Vector3d& point) const {
   return {point.x() / s + cx, point.y() / s + cy};
 }
 
-Eigen::Vector3d Camera::Backproject(const Eigen::Vector2d& px, double s) const {
-  const Eigen::Vector2d uv = Centre(px);
-  return {s * uv.x(), s * uv.y(), s / k};
-}
-
 std::string Camera::Validate() const {
   if (width <= 0 || height <= 0)
     return internal::StrCat("image size must be positive, got ", width, "x", height);

@@ -43,7 +43,10 @@ struct Camera {
   // Camera point -> pixel (perspective).
   Eigen::Vector2d Project(const Eigen::Vector3d& point) const;
   // Pixel and scale factor -> camera point (Eq. 6).
-  Eigen::Vector3d Backproject(const Eigen::Vector2d& px, double s) const;
+  Eigen::Vector3d Backproject(const Eigen::Vector2d& px, double s) const {
+    const Eigen::Vector2d uv = Centre(px);
+    return {s * uv.x(), s * uv.y(), s / k};
+  }
 
   // Empty if valid, else what is wrong.
   std::string Validate() const;

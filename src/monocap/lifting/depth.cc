@@ -4,28 +4,6 @@
 
 namespace monocap {
 
-DepthRoots SolveChildDepth(const Eigen::Vector2d& p, double sp, const Eigen::Vector2d& c,
-                           double length, double k) {
-  const double a = sp * (p.x() - c.x());
-  const double b = sp * (p.y() - c.y());
-  const double A = 1.0 + k * k * c.squaredNorm();
-  const double B = -2.0 * k * (a * c.x() + b * c.y());
-  const double C = a * a + b * b - length * length;
-  const double mid = -B / (2.0 * A);
-  const double disc = mid * mid - C / A;  // (B^2 - 4AC) / 4A^2
-  DepthRoots r;
-  r.discriminant = disc;
-  if (disc < 0) {
-    r.nearer = r.farther = mid;
-    r.clamped = true;
-    return r;
-  }
-  const double half = std::sqrt(disc);
-  r.nearer = mid - half;
-  r.farther = mid + half;
-  return r;
-}
-
 int RootClosestTo(const DepthRoots& r, double dz) {
   return std::abs(dz - r.nearer) <= std::abs(dz - r.farther) ? -1 : 1;
 }

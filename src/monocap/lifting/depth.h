@@ -9,6 +9,8 @@
 // tangent solution dz = -B / 2A is returned and the result is clamped.
 #pragma once
 
+#include <cmath>
+
 #include <Eigen/Core>
 
 namespace monocap {
@@ -34,9 +36,29 @@ int RootClosestTo(const DepthRoots& roots, double dz);
 // exact 3D points (camera axes) seen by a camera with scale constant k.
 int TrueRootSign(const Eigen::Vector3d& parent, const Eigen::Vector3d& child, double k);
 
-// Perspective (Eq. 5).
-DepthRoots SolveChildDepth(const Eigen::Vector2d& parent_uv, double parent_scale,
-                           const Eigen::Vector2d& child_uv, double length, double k);
+// Perspective (Eq. 5). Inline: the sequence lifter's look-aheads call it
+// tens of times per frame.
+inline DepthRoots SolveChildDepth(const Eigen::Vector2d& p, double sp, const Eigen::Vector2d& c,
+                                  double length, double k) {
+  const double a = sp * (p.x() - c.x());
+  const double b = sp * (p.y() - c.y());
+  const double A = 1.0 + k * k * c.squaredNorm();
+  const double B = -2.0 * k * (a * c.x() + b * c.y());
+  const double C = a * a + b * b - length * length;
+  const double mid = -B / (2.0 * A);
+  const double disc = mid * mid - C / A;  // (B^2 - 4AC) / 4A^2
+  DepthRoots r;
+  r.discriminant = disc;
+  if (disc < 0) {
+    r.nearer = r.farther = mid;
+    r.clamped = true;
+    return r;
+  }
+  const double half = std::sqrt(disc);
+  r.nearer = mid - half;
+  r.farther = mid + half;
+  return r;
+}
 
 // Scaled orthographic (§6.4, Taylor 2000): every point has scale `s`,
 // dz = ±sqrt(L^2 - s^2 |Δuv|^2), 0 (clamped) when negative.

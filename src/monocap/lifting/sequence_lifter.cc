@@ -27,6 +27,14 @@ namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
+// The look-aheads' small helpers, inlined into their lambdas (GCC's size
+// heuristics left them as calls); the same operations, so the same bits.
+#if defined(__GNUC__) || defined(__clang__)
+#define MONOCAP_LOOKAHEAD_INLINE __attribute__((always_inline)) inline
+#else
+#define MONOCAP_LOOKAHEAD_INLINE inline
+#endif
+
 // Parents before children; torso and girdles before limbs so that the
 // body's front is known when limbs are decided.
 constexpr std::array<int, kNumSegments> kDecisionOrder = {
@@ -84,12 +92,13 @@ double BendPenalty(const Eigen::Vector3d& a, const Eigen::Vector3d& b, double to
 // for the shins under one knee.
 class KneeHinge {
  public:
-  KneeHinge(const Eigen::Vector3d& thigh, const Eigen::Vector3d& front) : u_(thigh.normalized()) {
+  MONOCAP_LOOKAHEAD_INLINE KneeHinge(const Eigen::Vector3d& thigh, const Eigen::Vector3d& front)
+      : u_(thigh.normalized()) {
     back_ = -front + front.dot(u_) * u_;
     ok_ = back_.norm() > 1e-6;
     if (ok_) back_.normalize();
   }
-  double Penalty(const Eigen::Vector3d& shin) const {
+  MONOCAP_LOOKAHEAD_INLINE double Penalty(const Eigen::Vector3d& shin) const {
     if (!ok_) return 0;
     const Eigen::Vector3d f = shin.normalized();
     const Eigen::Vector3d perp = f - f.dot(u_) * u_;  // the bend; |perp| = sin(flexion)
