@@ -3,6 +3,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <memory>
 #include <numbers>
 
@@ -176,6 +177,41 @@ TEST(Cli, DemoLiftEvalPipeline) {
   // smoothing, and the 3D error is bounded.
   EXPECT_LT(ev["limb_pixel_error"].get<double>(), 2.0);
   EXPECT_LT(ev["mpjpe"]["median"].get<double>(), 0.25);
+  fs::remove_all(dir);
+}
+
+TEST(Cli, LiftTorsoLeanFlagsReachTheLifter) {
+  // --torso-lean-weight / --torso-lean-window set the sequence lifter's lean
+  // prior (metadata.method says so, and the look-ahead follows the window);
+  // a negative weight is an input error naming the option's meaning.
+  const fs::path dir = testing::MakeTempDir("monocap-cli-lean");
+  std::string out;
+  ASSERT_EQ(testing::RunCli("demo -o " + (dir / "demo").string(), &out), 0) << out;
+  auto method = [&](const std::string& flags) {
+    const fs::path o = dir / ("lift" + std::to_string(std::hash<std::string>{}(flags)));
+    EXPECT_EQ(testing::RunCli("lift " + (dir / "demo/keypoints.json").string() +
+                                  " --focal-px 850 --signs online " + flags + " -o " + o.string(),
+                              &out),
+              0)
+        << out;
+    return nlohmann::json::parse(std::ifstream(o / "poses.json"))["metadata"]["method"];
+  };
+  const nlohmann::json d = method("");
+  const nlohmann::json w = method("--torso-lean-window 30");
+  const nlohmann::json off = method("--torso-lean-weight 0");
+  EXPECT_EQ(d["torso_lean_weight"], 7.5);
+  EXPECT_EQ(w["torso_lean_half_window"], 30);
+  EXPECT_EQ(off["torso_lean_weight"], 0.0);
+  // Three refinements, each with the window's future half.
+  EXPECT_EQ(d["lookahead_frames"].get<int>() - w["lookahead_frames"].get<int>(), 3 * (90 - 30));
+  EXPECT_EQ(d["lookahead_frames"].get<int>() - off["lookahead_frames"].get<int>(), 3 * 90);
+  EXPECT_EQ(testing::RunCli("lift " + (dir / "demo/keypoints.json").string() +
+                                " --focal-px 850 --torso-lean-weight -1 -o " +
+                                (dir / "bad").string(),
+                            &out),
+            3);
+  EXPECT_NE(out.find("torso lean weight must be >= 0"), std::string::npos) << out;
+  EXPECT_FALSE(fs::exists(dir / "bad/poses.json"));
   fs::remove_all(dir);
 }
 

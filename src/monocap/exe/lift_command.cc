@@ -29,6 +29,8 @@ struct LiftFlags {
   int online_refinement_lag = -1;
   int threads = -1;
   double noise_px = 1.0;
+  double torso_lean_weight = SequenceLiftOptions{}.torso_lean_weight;
+  int torso_lean_window = SequenceLiftOptions{}.torso_lean_half_window;
   bool lengths_from_video = false;
   std::vector<std::string> nearer, farther;
 };
@@ -101,6 +103,8 @@ void RunLift(const LiftFlags& f) {
     so.online_refinement_lag = f.online_refinement_lag;
     so.num_threads = f.threads;
     so.noise_px = f.noise_px;
+    so.torso_lean_weight = f.torso_lean_weight;
+    so.torso_lean_half_window = f.torso_lean_window;
     const std::string smooth =
         f.smooth_2d == "auto" ? "gaussian" : f.smooth_2d;
     so.smoothing_2d.method = SmoothingMethodFromName(smooth);
@@ -193,6 +197,14 @@ void RegisterLiftCommand(CLI::App& app) {
   cmd->add_option("--threads", flags->threads,
                   "Threads of the sequence lifter (-1: every core); the result does not "
                   "depend on it")
+      ->capture_default_str();
+  cmd->add_option("--torso-lean-weight", flags->torso_lean_weight,
+                  "Weight of the prior that the torso leans toward the body's front as it did "
+                  "over the surrounding frames (0: off; perspective, per-frame root only)")
+      ->capture_default_str();
+  cmd->add_option("--torso-lean-window", flags->torso_lean_window,
+                  "Half width of that prior's window in frames (its future half adds to "
+                  "--signs online's look-ahead)")
       ->capture_default_str();
   cmd->add_flag("--lengths-from-video", flags->lengths_from_video,
                 "Estimate the performer's proportions from the whole video");
