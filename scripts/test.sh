@@ -19,6 +19,10 @@ phase "release build, tests and demo done"
 # Sanitizer (leaks included), the CLI too, at -O1 with assertions on, built
 # with clang (half GCC's compile time with UBSan, the same checks or more).
 # Leak suppressions (tests/lsan.supp) are for system libraries only.
+# The evaluation on the real motion capture (the lifting table's targets)
+# runs in the Release phase above only: under the sanitizers it took three
+# minutes of the CI's twenty, and its code paths are the sequence lifter's,
+# which its unit tests run here.
 # MONOCAP_SKIP_SANITIZERS=1 skips this and the fuzzing below.
 if [ "${MONOCAP_SKIP_SANITIZERS:-0}" != 1 ]; then
   # A build-asan configured with another compiler is configured afresh.
@@ -34,7 +38,8 @@ if [ "${MONOCAP_SKIP_SANITIZERS:-0}" != 1 ]; then
    ASAN_OPTIONS=detect_leaks=1:abort_on_error=0:strict_string_checks=1:detect_stack_use_after_return=1 \
    LSAN_OPTIONS="suppressions=$here/tests/lsan.supp:print_suppressions=0" \
    UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 \
-   ctest --output-on-failure -j"$jobs" -E '^InstalledPackageConsumer$')
+   ctest --output-on-failure -j"$jobs" \
+     -E '^(InstalledPackageConsumer|LiftingEvaluation\.TableMeetsTheDepthSignTargetsOnMotionCapture)$')
   phase "sanitizer build and tests done"
 
   # Fuzzing: every parser's libFuzzer target (clang), a short bounded run

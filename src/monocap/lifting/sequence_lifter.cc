@@ -183,10 +183,12 @@ std::vector<double> WindowedMedian(const std::vector<double>& v, int half) {
   std::vector<double> out(n, std::numeric_limits<double>::quiet_NaN());
   std::vector<double> w;
   auto add = [&](int i) {
-    if (i >= 0 && i < n && std::isfinite(v[i])) w.insert(std::upper_bound(w.begin(), w.end(), v[i]), v[i]);
+    if (i >= 0 && i < n && std::isfinite(v[i]))
+      w.insert(std::upper_bound(w.begin(), w.end(), v[i]), v[i]);
   };
   auto remove = [&](int i) {
-    if (i >= 0 && i < n && std::isfinite(v[i])) w.erase(std::lower_bound(w.begin(), w.end(), v[i]));
+    if (i >= 0 && i < n && std::isfinite(v[i]))
+      w.erase(std::lower_bound(w.begin(), w.end(), v[i]));
   };
   for (int i = 0; i < half; ++i) add(i);
   for (int t = 0; t < n; ++t) {
@@ -1488,11 +1490,12 @@ LiftResult LiftSequenceRobust(const KeypointSequence& input, const Skeleton& ske
                                 o.num_threads);
       if (o.root == RootDepthMode::kConstantFirstFrame) root.assign(n, root.front());
       *rep = SequenceLiftReport{};
-      // The previous lifting is not needed once the bounds are moved: free
-      // it before the next one is built (peak memory).
+      // The lean prior's reference from the previous lifting.
       const bool lean_prior = o.UsesTorsoLeanPrior();
       const TorsoLean lean =
           lean_prior ? MeasureTorsoLean(result.frames, o.torso_lean_half_window) : TorsoLean{};
+      // The previous lifting is not needed once the bounds are moved and
+      // its lean measured: free it before the next one is built (peak memory).
       std::vector<LiftedFrame>().swap(result.frames);
       const bool last = pass == passes - 1;
       SequenceSolver solver(kp, skeleton, camera, o, root, last,
@@ -1577,5 +1580,7 @@ LiftSummary LiftSequenceInChunks(const KeypointSequence& input, const Skeleton& 
   }
   return summary;
 }
+
+#undef MONOCAP_LOOKAHEAD_INLINE
 
 }  // namespace monocap

@@ -167,8 +167,8 @@ struct SequenceLiftOptions {
   // torso_lean_half_window (offline and online alike; the window's future
   // half adds to the online look-ahead), inside the anatomy term. With the
   // perspective model and the per-frame root only (it made the
-  // scaled-orthographic rows of the lifting table 20-35 mm worse;
-  // docs/lifting.md).
+  // scaled-orthographic rows of the lifting table worse: 85.8 -> 121.0 mm
+  // at 0 deg with a +-120 window; docs/lifting.md).
   double torso_lean_weight = 7.5;
   int torso_lean_half_window = 90;  // frames (3 s at 30 fps)
   bool UsesTorsoLeanPrior() const {

@@ -327,6 +327,10 @@ TEST(SequenceLifter, ChunkedLiftingMatchesTheWholeSequence) {
   constant_root.root = RootDepthMode::kConstantFirstFrame;
   for (SequenceLiftOptions o : {SequenceLiftOptions{}, constant_root, SequenceLiftOptions::Online()}) {
     SCOPED_TRACE(RootDepthModeName(o.root) + " " + SequenceSignModeName(o.signs));
+    // A shorter lean window than the default's 90 frames keeps the chunks'
+    // context (150 + 3 x 45 frames) and the test's time down; the context
+    // still has to cover it.
+    o.torso_lean_half_window = 45;
     SequenceLiftReport whole_report, chunk_report;
     const LiftResult whole = LiftSequenceRobust(s.keypoints, sk, cam, o, &whole_report);
     o.chunk_frames = 500;
