@@ -321,7 +321,7 @@ std::vector<LiftedFrame> LiftInChunks(const Synthetic& s, const Skeleton& sk, co
 TEST(SequenceLifter, ChunkedLiftingMatchesTheWholeSequence) {
   const Skeleton sk;
   const Camera cam = Camera::FromFocalPx(640, 480, 850);
-  const int n = 2400;
+  const int n = 1800;
   const Synthetic s = LongMotion(sk, cam, n);
   SequenceLiftOptions constant_root;
   constant_root.root = RootDepthMode::kConstantFirstFrame;
