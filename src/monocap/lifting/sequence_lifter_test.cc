@@ -371,7 +371,9 @@ TEST(SequenceLifter, ThreadCountDoesNotChangeTheResult) {
   // for one thread and for several (the ranges split differently).
   const Skeleton sk;
   const Camera cam = Camera::FromFocalPx(640, 480, 850);
-  const Synthetic s = LongMotion(sk, cam, 700);
+  // 400 frames: every loop still splits over 2 and 3 threads (at least 64
+  // or 128 frames per range).
+  const Synthetic s = LongMotion(sk, cam, 400);
   SequenceLiftOptions likelihood;
   likelihood.root_estimate.UseEstimatedLengths();
   SequenceLiftOptions ortho;
