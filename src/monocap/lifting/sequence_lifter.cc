@@ -408,7 +408,7 @@ class SequenceSolver {
   // (the previous lifting's hips) and that lifting's median lean.
   double LeanPenalty(int t, bool lower, const Eigen::Vector3d& from, const Eigen::Vector3d& to,
                      const Eigen::Vector3d& up) const {
-    if (!lean_ || !(o_.torso_lean_weight > 0)) return 0;
+    if (!lean_) return 0;  // set only when UsesTorsoLeanPrior()
     const double median = lower ? lean_->lower[t] : lean_->upper[t];
     const Eigen::Vector3d f = lean_->hips[t].cross(up);
     const Eigen::Vector3d d = to - from;
