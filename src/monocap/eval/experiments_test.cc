@@ -17,10 +17,10 @@ namespace {
 // median MPJPE <= 35 mm and PA-MPJPE <= 32 mm at azimuths 0 and 45 deg, the
 // online form within 15% of the offline one, perspective better than
 // scaled orthography. docs/results/lifting_table.md has the full table.
-// This is the table's draw of the noise (seed 1000): over other draws the
-// 0 deg MPJPE is 32.1-37.5 mm, 35.7 on the mean of eight (docs/lifting.md,
-// "The torso lean prior over the eight draws"), so at 0 deg the test guards the table,
-// not the target on every draw; 45 deg holds on all eight.
+// This is the table's draw of the noise (seed 1000): over sixteen draws the
+// 0 deg MPJPE is 32.2-37.3 mm, 34.7 on the mean (docs/lifting.md,
+// "Smoothing and the sign paths' noise"), so at 0 deg the test guards the
+// table's draw, not the target on every draw; 45 deg holds on all sixteen.
 TEST(LiftingEvaluation, TableMeetsTheDepthSignTargetsOnMotionCapture) {
   const std::filesystem::path data = testing::SharedDataDir();
   if (data.empty() || !std::filesystem::is_directory(data / "mocap"))

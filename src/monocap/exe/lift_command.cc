@@ -24,11 +24,11 @@ struct LiftFlags {
   std::string model = "perspective";
   std::string root = "per-frame";
   std::string smooth_2d = "auto";
-  double smooth_sigma = 1.0;
+  double smooth_sigma = SequenceLiftOptions{}.smoothing_2d.gaussian_sigma_frames;
   int online_lag = 16;
   int online_refinement_lag = -1;
   int threads = -1;
-  double noise_px = 1.0;
+  double noise_px = SequenceLiftOptions{}.noise_px;
   double torso_lean_weight = SequenceLiftOptions{}.torso_lean_weight;
   int torso_lean_window = SequenceLiftOptions{}.torso_lean_half_window;
   bool lengths_from_video = false;
@@ -179,7 +179,7 @@ void RegisterLiftCommand(CLI::App& app) {
                   "--signs paper|continuity), first-frame-all")
       ->capture_default_str();
   cmd->add_option("--smooth-2d", flags->smooth_2d,
-                  "2D filtering: auto (gaussian, sigma 1 frame: 3 frames of look-ahead, also online), none, gaussian, one-euro (causal)")
+                  "2D filtering: auto (gaussian, sigma 1.3 frames: 4 frames of look-ahead, also online), none, gaussian, one-euro (causal)")
       ->capture_default_str();
   cmd->add_option("--smooth-sigma", flags->smooth_sigma, "Gaussian sigma in frames")
       ->capture_default_str();
@@ -192,7 +192,9 @@ void RegisterLiftCommand(CLI::App& app) {
                   "--signs online: the lag of the liftings that only refine the root (-1: "
                   "--online-lag)")
       ->capture_default_str();
-  cmd->add_option("--noise-px", flags->noise_px, "Expected 2D noise in pixels")
+  cmd->add_option("--noise-px", flags->noise_px,
+                  "2D noise in pixels as the sign paths assume it (the default suits marks "
+                  "with about 1 px of noise)")
       ->capture_default_str();
   cmd->add_option("--threads", flags->threads,
                   "Threads of the sequence lifter (-1: every core); the result does not "

@@ -137,9 +137,12 @@ struct SequenceLiftOptions {
   // evaluation's four sequence-DP rows at 1 px the mean MPJPE is lower
   // (docs/lifting.md).
   double acceleration_weight = 3.0;
-  // Expected 2D noise (after smoothing), pixels: sets how much each frame's
-  // dz may be trusted in the temporal costs.
-  double noise_px = 1.0;
+  // 2D noise, pixels, as the sign paths' temporal costs assume it: sets how
+  // much each frame's dz may be trusted. 1.2 for marks with about 1 px of
+  // noise: over 16 draws of the lifting table's 1 px noise it gave about 1 mm
+  // lower MPJPE than 1.0 at both azimuths (with the 2D smoothing's sigma of
+  // 1.3 frames; docs/lifting.md, session 8).
+  double noise_px = 1.2;
   double velocity_scale = 0.5;
   double velocity_weight = 0.2;
   double anatomy_weight = 4.0;
@@ -178,7 +181,9 @@ struct SequenceLiftOptions {
 
   RootScaleOptions root_estimate;
 
-  SmoothingOptions smoothing_2d{SmoothingMethod::kGaussian};
+  // Gaussian, sigma 1.3 frames (4 frames of support each side; 1.0 until
+  // session 8, see noise_px).
+  SmoothingOptions smoothing_2d{SmoothingMethod::kGaussian, 1.3};
   // Smoothing of each segment's 3D direction after the signs are chosen
   // (Gaussian, frames; 0 = off). Keeps lengths; moves joints off their rays.
   double direction_smoothing_frames = 0.0;
@@ -208,7 +213,7 @@ struct SequenceLiftOptions {
   int LookaheadFrames() const;
   // The online form's defaults: lag 16 (within 15% of the offline form's
   // MPJPE on the lifting table; lag 12: 17%, lag 8: 34% in session 5), three
-  // root refinements as offline; look-ahead 621 frames (20.7 s at 30 fps),
+  // root refinements as offline; look-ahead 622 frames (20.7 s at 30 fps),
   // 270 of them the torso lean prior's windows.
   static SequenceLiftOptions Online(int lag = 16);
 };
