@@ -244,10 +244,12 @@ std::vector<double> EstimateRootScales(const KeypointSequence& keypoints, const 
 // lengths) and each length as the `quantile` over the frames of its image
 // length times that scale (a projected length only ever under-estimates),
 // mirrored segments averaged, rescaled to the reference's standing height
-// (Table 2 by default, or a metric skeleton giving metres).
+// (Table 2 by default, or a metric skeleton giving metres). The quantile
+// 0.97 (0.95 until session 8) lifted the lifting table's motions 1-3.5 mm
+// better over sixteen noise draws (docs/lifting.md).
 Skeleton EstimateLengthsFromSequence(const KeypointSequence& keypoints,
                                      const Skeleton& reference = Skeleton(),
-                                     double quantile = 0.95);
+                                     double quantile = 0.97);
 
 LiftResult LiftSequenceRobust(const KeypointSequence& keypoints, const Skeleton& skeleton,
                               const Camera& camera, const SequenceLiftOptions& options,
