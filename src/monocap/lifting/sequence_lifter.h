@@ -262,7 +262,7 @@ LiftResult LiftSequenceRobust(const KeypointSequence& keypoints, const Skeleton&
 // (2D smoothing, the root's window, the sign paths, which merge within a
 // few frames), so the result matches the whole-sequence lifting
 // (sequence_lifter_test: same signs and rules, positions within 1e-6
-// skeleton units, on a 1 800-frame motion in 500-frame chunks). A constant root (kConstantFirstFrame) is the
+// skeleton units, on a 1 200-frame motion in 400-frame chunks). A constant root (kConstantFirstFrame) is the
 // first chunk's frame-0 value for every chunk. Sequences of at most
 // chunk_frames + 2 margins, chunk_frames 0, and the frame-by-frame
 // continuity policy (whose choice carries through the whole sequence) are

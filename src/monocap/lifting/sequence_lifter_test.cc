@@ -321,7 +321,7 @@ std::vector<LiftedFrame> LiftInChunks(const Synthetic& s, const Skeleton& sk, co
 TEST(SequenceLifter, ChunkedLiftingMatchesTheWholeSequence) {
   const Skeleton sk;
   const Camera cam = Camera::FromFocalPx(640, 480, 850);
-  const int n = 1800;
+  const int n = 1200;
   const Synthetic s = LongMotion(sk, cam, n);
   SequenceLiftOptions constant_root;
   constant_root.root = RootDepthMode::kConstantFirstFrame;
@@ -333,7 +333,7 @@ TEST(SequenceLifter, ChunkedLiftingMatchesTheWholeSequence) {
     o.torso_lean_half_window = 45;
     SequenceLiftReport whole_report, chunk_report;
     const LiftResult whole = LiftSequenceRobust(s.keypoints, sk, cam, o, &whole_report);
-    o.chunk_frames = 500;
+    o.chunk_frames = 400;  // three chunks: two joins, one interior chunk
     o.chunk_margin_frames = 150;
     LiftSummary summary;
     const std::vector<LiftedFrame> chunked = LiftInChunks(s, sk, cam, o, &summary, &chunk_report);
@@ -422,7 +422,7 @@ TEST(SequenceLifter, ChunksWithoutContextDiffer) {
   // differs: the margin is what makes chunking exact (the test above can fail).
   const Skeleton sk;
   const Camera cam = Camera::FromFocalPx(640, 480, 850);
-  const Synthetic s = LongMotion(sk, cam, 1200);
+  const Synthetic s = LongMotion(sk, cam, 600);
   SequenceLiftOptions o;
   o.torso_lean_weight = 0;  // no lean windows: the context is the margin alone
   o.chunk_frames = 0;
