@@ -23,6 +23,10 @@ phase "release build, tests and demo done"
 # runs in the Release phase above only: under the sanitizers it took three
 # minutes of the CI's twenty, and its code paths are the sequence lifter's,
 # which its unit tests run here.
+# ASan runs with its default stack checks: detect_stack_use_after_return
+# (fake stack frames) made the suite 23% slower (docs/ci.md), and nothing
+# here keeps a pointer to a returned frame (the parallel loops are
+# synchronous; the compiler warns on returned addresses of locals).
 # MONOCAP_SKIP_SANITIZERS=1 skips this and the fuzzing below.
 if [ "${MONOCAP_SKIP_SANITIZERS:-0}" != 1 ]; then
   # A build-asan configured with another compiler is configured afresh.
@@ -35,7 +39,7 @@ if [ "${MONOCAP_SKIP_SANITIZERS:-0}" != 1 ]; then
     -DMONOCAP_SANITIZE=ON -DMONOCAP_BUILD_BENCHMARKS=OFF -DMONOCAP_BUILD_EXAMPLES=OFF > /dev/null
   cmake --build "$here/build-asan" -j"$jobs"
   (cd "$here/build-asan" &&
-   ASAN_OPTIONS=detect_leaks=1:abort_on_error=0:strict_string_checks=1:detect_stack_use_after_return=1 \
+   ASAN_OPTIONS=detect_leaks=1:abort_on_error=0:strict_string_checks=1 \
    LSAN_OPTIONS="suppressions=$here/tests/lsan.supp:print_suppressions=0" \
    UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 \
    ctest --output-on-failure -j"$jobs" \
