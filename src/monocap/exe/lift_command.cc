@@ -179,7 +179,7 @@ void RegisterLiftCommand(CLI::App& app) {
                   "--signs paper|continuity), first-frame-all")
       ->capture_default_str();
   cmd->add_option("--smooth-2d", flags->smooth_2d,
-                  "2D filtering: auto (gaussian, sigma 1.3 frames: 4 frames of look-ahead, also online), none, gaussian, one-euro (causal)")
+                  "2D filtering: auto (gaussian with --smooth-sigma: ceil(3 sigma) frames of look-ahead, also online), none, gaussian, one-euro (causal)")
       ->capture_default_str();
   cmd->add_option("--smooth-sigma", flags->smooth_sigma, "Gaussian sigma in frames")
       ->capture_default_str();
