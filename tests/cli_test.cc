@@ -59,7 +59,8 @@ StickFigureSequence WriteTrackInput(const fs::path& dir, int n) {
 // results computed in memory.
 TrackResult TrackBothWays(const fs::path& dir, const StickFigureSequence& seq, int n,
                           const std::string& flags, Tracker** tracker_out,
-                          std::unique_ptr<Tracker>* holder) {
+                          std::unique_ptr<Tracker>* holder,
+                          const TrackerOptions& options = TrackerOptions()) {
   std::string log;
   EXPECT_EQ(testing::RunCli("track " + (dir / "frames").string() + " --init " +
                                 (dir / "init.json").string() +
@@ -75,7 +76,7 @@ TrackResult TrackBothWays(const fs::path& dir, const StickFigureSequence& seq, i
   EXPECT_EQ(names, (std::vector<std::string>{"motion.bvh", "poses.csv", "poses.json"}))
       << "no spill or temporary file left";
   const Camera camera = Camera::FromFocalPx(640, 480, 850);
-  *holder = std::make_unique<Tracker>(seq.frames[0], seq.init, camera, TrackerOptions());
+  *holder = std::make_unique<Tracker>(seq.frames[0], seq.init, camera, options);
   *tracker_out = holder->get();
   TrackResult expected;
   expected.frames.push_back((*holder)->InitialFrame());
@@ -146,6 +147,37 @@ TEST(Cli, TrackLiftsTheTrackedPointsWithTheSequenceLifter) {
   EXPECT_EQ(written["metadata"]["root_scale_mode"], "per-frame");
   // Not the tracker's own 3D: the root's scale is estimated per frame.
   EXPECT_NE(written["frames"], PosesToJson(expected.ToLiftResult(), PosesMetadata{})["frames"]);
+  fs::remove_all(dir);
+}
+
+// --hip-segment-weight and --hip-child-weight reach the tracker (the hips
+// found through their thighs, docs/tracking.md §4.1) and are recorded;
+// a negative weight is an input error naming the option.
+TEST(Cli, TrackHipWeightsReachTheTracker) {
+  const int n = 10;
+  const fs::path dir = testing::MakeTempDir("monocap-cli-track-hips");
+  const StickFigureSequence seq = WriteTrackInput(dir, n);
+  TrackerOptions options;
+  options.hip_segment_weight = 0;
+  options.hip_child_weight = 1;
+  Tracker* tracker = nullptr;
+  std::unique_ptr<Tracker> holder;
+  const TrackResult expected =
+      TrackBothWays(dir, seq, n, " --hip-segment-weight 0 --hip-child-weight 1", &tracker,
+                    &holder, options);
+  ExpectOutputsOf(dir / "out", expected.ToLiftResult(), expected, *tracker, n);
+  const nlohmann::json written = nlohmann::json::parse(ReadTextFile(dir / "out" / "poses.json"));
+  EXPECT_EQ(written["metadata"]["tracking"]["hip_segment_weight"], 0.0);
+  EXPECT_EQ(written["metadata"]["tracking"]["hip_child_weight"], 1.0);
+  std::string log;
+  EXPECT_EQ(testing::RunCli("track " + (dir / "frames").string() + " --init " +
+                                (dir / "init.json").string() + " --focal-px 850 --no-overlay" +
+                                " --hip-segment-weight -1 -o " + (dir / "bad").string(),
+                            &log),
+            3)
+      << log;
+  EXPECT_NE(log.find("hip_segment_weight must be non-negative"), std::string::npos) << log;
+  EXPECT_FALSE(fs::exists(dir / "bad" / "poses.json"));
   fs::remove_all(dir);
 }
 

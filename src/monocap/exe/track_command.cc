@@ -51,6 +51,7 @@ struct TrackFlags {
   std::string matcher = "combined";
   std::string skeleton_file;
   std::optional<double> search_floor, search_ceiling;
+  std::optional<double> hip_segment_weight, hip_child_weight;
   int max_frames = 0;
   std::string root;  // constant | per-frame (empty: the matcher's default)
   bool exhaustive = false;
@@ -157,6 +158,8 @@ TrackerOptions MakeOptions(const TrackFlags& f) {
   if (f.search_floor) o.search_floor_px = *f.search_floor;
   if (f.search_ceiling) o.search_ceiling_px = *f.search_ceiling;
   if (f.search_floor || f.search_ceiling) o.scale_search_to_body = false;
+  if (f.hip_segment_weight) o.hip_segment_weight = *f.hip_segment_weight;
+  if (f.hip_child_weight) o.hip_child_weight = *f.hip_child_weight;
   if (f.root == "per-frame") o.per_frame_root_scale = true;
   else if (f.root == "constant") o.per_frame_root_scale = false;
   else if (!f.root.empty())
@@ -299,6 +302,8 @@ void RunTrack(const TrackFlags& f) {
   meta.extra["tracking"]["search_floor_px"] = options.search_floor_px;
   meta.extra["tracking"]["search_ceiling_px"] = options.search_ceiling_px;
   meta.extra["tracking"]["exhaustive"] = f.exhaustive;
+  meta.extra["tracking"]["hip_segment_weight"] = options.hip_segment_weight;
+  meta.extra["tracking"]["hip_child_weight"] = options.hip_child_weight;
   meta.extra["tracking"]["background"] = options.online_background;
   meta.extra["tracking"]["per_frame_root_scale"] = options.per_frame_root_scale;
   meta.extra["tracking"]["summary"] = {
@@ -371,6 +376,12 @@ void RegisterTrackCommand(CLI::App& app) {
   cmd->add_option("--search-ceiling", f->search_ceiling,
                   "Largest search radius h, pixels (default 24 for a person 400 px tall, "
                   "scaled with the person)");
+  cmd->add_option("--hip-segment-weight", f->hip_segment_weight,
+                  "Weight of the hip segments' own match terms (combined matcher; default 1; "
+                  "0 with --hip-child-weight 1 finds each hip through its thigh)");
+  cmd->add_option("--hip-child-weight", f->hip_child_weight,
+                  "Weight of the thigh's term when a hip joint is searched (combined matcher; "
+                  "default 0.5, the other segments' child weight)");
   cmd->add_option("--max-frames", f->max_frames, "Stop after this many frames (0: all)")
       ->capture_default_str();
   cmd->add_option("--skeleton", f->skeleton_file,

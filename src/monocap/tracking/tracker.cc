@@ -5,6 +5,8 @@
 #include <limits>
 #include <numbers>
 #include <sstream>
+#include <string>
+#include <utility>
 
 #include <nlohmann/json.hpp>
 #include <opencv2/imgproc.hpp>
@@ -57,9 +59,14 @@ std::string TrackerOptions::Check() const {
     for (double q : root_scale_steps)
       if (!(q > 0.5 && q < 2)) return "root_scale_steps must lie in (0.5, 2)";
   }
-  for (double w : {histogram_weight, pixel_weight, child_weight, depth_weight, motion_weight,
-                   contrast_weight, hip_segment_weight, hip_child_weight})
-    if (!nonneg(w)) return "matcher weights must be non-negative";
+  const std::pair<const char*, double> weights[] = {
+      {"histogram_weight", histogram_weight},     {"pixel_weight", pixel_weight},
+      {"child_weight", child_weight},             {"depth_weight", depth_weight},
+      {"motion_weight", motion_weight},           {"contrast_weight", contrast_weight},
+      {"hip_segment_weight", hip_segment_weight}, {"hip_child_weight", hip_child_weight}};
+  for (const auto& [name, w] : weights)
+    if (!nonneg(w))
+      return std::string(name) + " must be non-negative and finite, got " + std::to_string(w);
   if (matcher == MatcherKind::kCombined && histogram_weight + pixel_weight == 0)
     return "combined matcher: histogram_weight and pixel_weight are both 0";
   if (!(angle_velocity_prediction >= 0 && angle_velocity_prediction <= 1.5))
@@ -715,7 +722,8 @@ void Tracker::TrackJoint(const internal::MatchFrame& v, int joint, TrackedFrame*
   // Child segments, placed with last frame's relative angles.
   auto children_of = [&](int j, int* list) {
     int n = 0;
-    if (combined && options_.child_weight > 0)
+    const bool hip_joint = j == ChildJoint(kRightHipSegment) || j == ChildJoint(kLeftHipSegment);
+    if (combined && (hip_joint ? options_.hip_child_weight : options_.child_weight) > 0)
       for (int s = 0; s < kNumSegments; ++s)
         if (ParentJointOfSegment(s) == j) list[n++] = s;
     return n;
