@@ -510,6 +510,128 @@ TEST_F(FaultsTest, EvalOfPosesWithNullCamera) {
   EXPECT_THAT(output_, HasSubstr("left_knee"));
 }
 
+// --- session 9: inputs found by a black-box audit ---
+
+TEST_F(FaultsTest, DeeplyNestedJsonIsRefusedNotACrash) {
+  // 100 000 levels overflowed the stack of the code that copies a json
+  // value (exit 139); every JSON reader now stops at 1000.
+  const int depth = 100000;
+  const std::string deep = std::string(depth, '[') + std::string(depth, ']');
+  const fs::path k = Write("keys.json", "{\"image_size\": [640, 480], \"frames\": "
+                                        "[{\"joints\": {\"pelvis\": " + deep + "}}]}");
+  ExpectInputError(Lift(k), {"keys.json", "frames[0].joints.pelvis", "nested at most 1000"});
+  const fs::path sk = Write("body.json", "{\"units\": \"m\", \"lengths\": " + deep + "}");
+  ExpectInputError(Lift(WriteJson("good.json", good_), "--skeleton '" + sk.string() + "'"),
+                   {"body.json", "nested at most 1000"});
+}
+
+TEST_F(FaultsTest, SkeletonLengthsThatAreNotOneBody) {
+  json s = SkeletonToJson(projected_.skeleton);
+  s["lengths"]["neck"] = 1e300;
+  const fs::path k = WriteJson("keys.json", good_);
+  const fs::path sk = WriteJson("body.json", s);
+  ExpectInputError(Lift(k, "--skeleton '" + sk.string() + "'"),
+                   {"body.json", "lengths.neck", "within a factor of 1000"});
+}
+
+TEST_F(FaultsTest, LiftFlagsOutOfRange) {
+  const fs::path k = WriteJson("keys.json", good_);
+  ExpectInputError(Lift(k, "--noise-px -1"), {"noise_px"});
+  ExpectInputError(Lift(k, "--height-m 170"), {"--height-m", "0.2 to 3"});
+  ExpectInputError(Lift(k, "--min-confidence 2"), {"--min-confidence", "[0, 1]"});
+  ExpectInputError(Lift(k, "--root first-frame-reference --nearer tail"),
+                   {"unknown segment 'tail'", "expected one of", "lower_torso"});
+  ExpectInputError(Lift(k, "--root first-frame-reference --nearer left_thigh --farther left_thigh"),
+                   {"left_thigh", "both nearer and farther"});
+  // The paper's hints and rule belong to the frame-by-frame pipeline; the
+  // default sequence lifter would have ignored them silently.
+  ExpectInputError(Lift(k, "--nearer left_thigh"), {"--nearer", "first-frame-reference"});
+  ExpectInputError(Lift(k, "--signs paper"), {"--signs paper", "first-frame-reference"});
+}
+
+TEST_F(FaultsTest, ImageSizeThatContradictsTheFile) {
+  const fs::path k = WriteJson("keys.json", good_);
+  ExpectInputError(Lift(k, "--image-size 320x240"), {"keys.json", "640x480", "320x240"});
+}
+
+// eval and report: poses without a shape, coordinates beyond any body, an
+// unknown joint; an incomplete run is scored but says so.
+TEST_F(FaultsTest, EvalAndReportOfPosesThatCannotBeScored) {
+  const fs::path k = WriteJson("keys.json", good_);
+  ASSERT_EQ(Lift(k), 0) << output_;
+  const fs::path good = dir_ / "good_poses.json";
+  fs::rename(Out() / "poses.json", good);
+  std::ifstream in(good);
+  const json poses = json::parse(in);
+  const std::string truth = " --truth '" + good.string() + "'";
+
+  json same = poses;
+  for (auto& [name, joint] : same["frames"][2]["joints"].items()) joint["camera"] = {0, 0, 0};
+  EXPECT_EQ(Run("eval '" + WriteJson("same.json", same).string() + "'" + truth), kInput);
+  EXPECT_THAT(output_, HasSubstr("frame 2 of the estimate has every joint at one point"));
+
+  json far = poses;
+  far["frames"][1]["joints"]["pelvis"]["camera"] = {1e308, 1e308, 1e308};
+  EXPECT_EQ(Run("report '" + WriteJson("far.json", far).string() + "' -o '" +
+                (dir_ / "report").string() + "'"),
+            kInput);
+  EXPECT_THAT(output_, HasSubstr("far.json: frames[1].joints.pelvis.camera: expected [X, Y, Z] within"));
+
+  EXPECT_EQ(Run("report '" + good.string() + "' -o '" + (dir_ / "report").string() +
+                "' --joint toe"),
+            kInput);
+  EXPECT_THAT(output_, HasSubstr("--joint: unknown joint 'toe'"));
+  EXPECT_FALSE(fs::exists(dir_ / "report" / "report.html")) << "checked before any output";
+
+  json partial = poses;
+  partial["metadata"]["complete"] = false;
+  const fs::path p = WriteJson("partial.json", partial);
+  ASSERT_EQ(Run("eval '" + p.string() + "'" + truth), 0) << output_;
+  EXPECT_THAT(output_, HasSubstr("Incomplete run"));
+  ASSERT_EQ(Run("report '" + p.string() + "' -o '" + (dir_ / "report").string() + "'"), 0)
+      << output_;
+  EXPECT_THAT(output_, HasSubstr("incomplete run"));
+  std::ifstream html(dir_ / "report" / "report.html");
+  const std::string page((std::istreambuf_iterator<char>(html)), std::istreambuf_iterator<char>());
+  EXPECT_THAT(page, HasSubstr("INCOMPLETE RUN"));
+}
+
+TEST_F(FaultsTest, ExperimentOnAFolderWithoutMotions) {
+  fs::create_directories(dir_ / "nothing");
+  EXPECT_EQ(Run("experiment lifting --mocap '" + (dir_ / "nothing").string() + "'"), kInput)
+      << output_;
+  EXPECT_THAT(output_, HasSubstr("no motion files"));
+  EXPECT_THAT(output_, Not(HasSubstr("0.0 / 0.0")));
+}
+
+TEST_F(BvhFaultsTest, ProjectFlagsOutOfRangeAndZeroOffsets) {
+  const fs::path bvh = Write("good.bvh", GoodBvh());
+  const std::string o = " -o '" + Out().string() + "'";
+  EXPECT_EQ(Run("project '" + bvh.string() + "'" + o + " --fps 0"), kInput);
+  EXPECT_THAT(output_, HasSubstr("--fps: 0; expected a positive frame rate"));
+  EXPECT_EQ(Run("project '" + bvh.string() + "'" + o + " --first -1"), kInput);
+  EXPECT_THAT(output_, HasSubstr("--first: -1"));
+  EXPECT_EQ(Run("project '" + bvh.string() + "'" + o + " --first 100000"), kInput);
+  EXPECT_THAT(output_, HasSubstr("expected a frame number below"));
+  EXPECT_EQ(Run("project '" + bvh.string() + "'" + o + " --azimuth-deg 1e308"), kInput);
+  EXPECT_THAT(output_, HasSubstr("azimuth must be within [-360, 360]"));
+  EXPECT_FALSE(fs::exists(Out() / "truth.json"));
+  std::string text = GoodBvh();
+  for (size_t at = text.find("OFFSET"); at != std::string::npos; at = text.find("OFFSET", at + 1))
+    text.replace(at, text.find('\n', at) - at, "OFFSET 0 0 0");
+  EXPECT_EQ(Project(Write("flat.bvh", text)), kInput) << output_;
+  EXPECT_THAT(output_, HasSubstr("flat.bvh: segment"));
+  EXPECT_THAT(output_, HasSubstr("has length 0"));
+}
+
+TEST_F(FaultsTest, SynthImageTooLarge) {
+  EXPECT_EQ(Run("synth --spiral --frames 3 --lead-in-frames 1 --width 100000 --height 100000 -o '" +
+                Out().string() + "'"),
+            kInput);
+  EXPECT_THAT(output_, HasSubstr("expected at most 8192 pixels a side"));
+  EXPECT_THAT(output_, Not(HasSubstr("internal error")));
+}
+
 // --- monocap track: videos and image folders ---
 
 // One short rendered video with its init.json (monocap synth), shared by the tests.
@@ -572,6 +694,11 @@ TEST_F(TrackFaultsTest, GoodVideoTracks) {
   ASSERT_EQ(Track(Video(), Init()), 0) << output_;
   std::ifstream in(Out() / "poses.json");
   EXPECT_TRUE(json::parse(in)["metadata"]["complete"].get<bool>());
+}
+
+TEST_F(TrackFaultsTest, NegativeMaxFrames) {
+  ExpectInputError(Track(Video(), Init(), "--max-frames -1"), {"--max-frames: -1"});
+  EXPECT_FALSE(fs::exists(Out())) << "checked before the output folder is made";
 }
 
 TEST_F(TrackFaultsTest, MissingVideo) {

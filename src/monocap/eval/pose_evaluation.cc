@@ -1,5 +1,6 @@
 #include "monocap/eval/pose_evaluation.h"
 
+#include <algorithm>
 #include <iomanip>
 #include <map>
 #include <sstream>
@@ -20,7 +21,15 @@ PoseEvaluation EvaluatePoses(const PosesFile& est, const PosesFile& truth) {
     bool all_valid = true;
     for (int j = 0; j < kNumJoints; ++j) all_valid &= f.joints[j].valid && t.joints[j].valid;
     if (!all_valid) continue;
-    e3.push_back(f.Positions());
+    // A pose with every joint at one point has no scale or orientation to
+    // align (PA-MPJPE, the unit scaling below): an input error, not a NaN.
+    const JointPositions pe = f.Positions();
+    double spread = 0;
+    for (int j = 1; j < kNumJoints; ++j) spread = std::max(spread, (pe[j] - pe[0]).norm());
+    if (!(spread > 0))
+      ThrowInputError("evaluation: frame ", f.index, " of the estimate has every joint at one "
+                      "point; expected a pose with nonzero segment lengths");
+    e3.push_back(pe);
     t3.push_back(t.Positions());
     ImagePoints ei, ti;
     for (int j = 0; j < kNumJoints; ++j) {

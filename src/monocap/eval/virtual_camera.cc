@@ -15,6 +15,7 @@ std::string VirtualCameraOptions::Check() const {
   if (width <= 0 || height <= 0) return "image size must be positive";
   if (!(focal_px > 0 && std::isfinite(focal_px))) return "focal length must be positive";
   if (!(distance_m > 0 && std::isfinite(distance_m))) return "distance must be positive";
+  if (!(std::abs(azimuth_deg) <= 360)) return "azimuth must be within [-360, 360] degrees";
   if (!std::isfinite(azimuth_deg) || !std::isfinite(elevation_deg) ||
       std::abs(elevation_deg) >= 90)
     return "azimuth must be finite and elevation within (-90, 90) degrees";
@@ -23,14 +24,16 @@ std::string VirtualCameraOptions::Check() const {
   return {};
 }
 
-Skeleton MeanSegmentLengths(const std::vector<JointPositions>& frames) {
-  if (frames.empty()) ThrowInputError("cannot measure segment lengths of an empty motion");
+Skeleton MeanSegmentLengths(const std::vector<JointPositions>& frames, const std::string& source) {
+  if (frames.empty()) ThrowInputError(source, ": cannot measure segment lengths of an empty motion");
   std::array<double, kNumSegments> lengths{};
   for (const auto& f : frames)
     for (int s = 0; s < kNumSegments; ++s)
       lengths[s] += (f[ChildJoint(s)] - f[ParentJointOfSegment(s)]).norm() / frames.size();
   Skeleton sk(lengths, true);
-  if (const std::string e = sk.Validate(); !e.empty()) ThrowInputError("motion: ", e);
+  if (const std::string e = sk.Validate(); !e.empty())
+    ThrowInputError(source, ": ", e, " (the mean over its ", frames.size(),
+                    " frames: joints that coincide, e.g. BVH offsets of 0 0 0)");
   return sk;
 }
 
@@ -77,7 +80,7 @@ ProjectedMotion ProjectMotion(const GroundTruthMotion& motion, const VirtualCame
   if (motion.world.empty()) ThrowInputError(motion.source, ": motion has no frames");
   ProjectedMotion out;
   out.camera = Camera::FromFocalPx(o.width, o.height, o.focal_px);
-  out.skeleton = MeanSegmentLengths(motion.world);
+  out.skeleton = MeanSegmentLengths(motion.world, motion.source);
 
   const JointPositions& first = motion.world.front();
   const Eigen::Vector3d up = Eigen::Vector3d::UnitY();

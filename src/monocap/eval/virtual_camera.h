@@ -69,7 +69,10 @@ struct ProjectedMotion {
 
 // Mean length of every segment over the frames (mocap segments stretch a
 // little from frame to frame).
-Skeleton MeanSegmentLengths(const std::vector<JointPositions>& frames);
+// Mean length of each segment over the frames; an InputError naming
+// `source` when a segment has no positive length.
+Skeleton MeanSegmentLengths(const std::vector<JointPositions>& frames,
+                            const std::string& source = "motion");
 
 ProjectedMotion ProjectMotion(const GroundTruthMotion& motion, const VirtualCameraOptions& options);
 

@@ -4,6 +4,7 @@
 // Runs the per-joint baseline trackers, writes OUTDIR/<method>/poses.json,
 // and the comparison table OUTDIR/baselines.md / baselines.json (with any
 // existing runs given by --add as extra columns). docs/baselines.md.
+#include <cmath>
 #include <iostream>
 #include <memory>
 
@@ -59,6 +60,9 @@ void RunBaselinesCommand(const BaselinesFlags& f) {
   if (truth.empty()) ThrowInputError(f.truth, ": no frames");
 
   // Person height: the truth at the init frame (else its first frame).
+  if (!(std::isfinite(f.height_px) && f.height_px >= 0))
+    ThrowInputError("--height-px: ", f.height_px,
+                    "; expected the person's height in pixels (0: from the truth)");
   double height = f.height_px;
   if (height <= 0) {
     size_t at = 0;

@@ -17,10 +17,19 @@ struct EvalFlags {
 };
 
 void RunEval(const EvalFlags& f) {
-  const PoseEvaluation ev = EvaluatePoses(ReadPosesJson(f.poses), ReadPosesJson(f.truth));
-  const std::string md = ev.ToMarkdown();
+  const PosesFile poses = ReadPosesJson(f.poses);
+  const PoseEvaluation ev = EvaluatePoses(poses, ReadPosesJson(f.truth));
+  std::string md = ev.ToMarkdown();
+  // A run stopped early (Ctrl-C) is scored on what it has, and says so.
+  if (!poses.complete)
+    md = "**Incomplete run:** " + f.poses + " is marked `metadata.complete = false` (stopped "
+         "early); these figures cover its " + std::to_string(poses.frames.size()) +
+         " frames only.\n\n" + md;
+  if (!poses.complete) std::cerr << "monocap eval: warning: " << f.poses << " is an incomplete run\n";
   std::cout << md;
-  if (!f.json_out.empty()) WriteFileAtomically(f.json_out, ev.ToJson().dump(2) + "\n");
+  nlohmann::json js = ev.ToJson();
+  js["estimate_complete"] = poses.complete;
+  if (!f.json_out.empty()) WriteFileAtomically(f.json_out, js.dump(2) + "\n");
   if (!f.markdown_out.empty()) WriteFileAtomically(f.markdown_out, md);
 }
 
@@ -50,12 +59,18 @@ void RunExperiment(const ExperimentFlags& f) {
         if (!c.reference) o.configs.push_back(c);
     } else if (f.configs != "paper")
       ThrowInputError("--configs: expected paper, sequence or all, got '", f.configs, "'");
-    const auto r = RunLiftingExperiment(FindBvhFiles(f.mocap), o);
+    const auto files = FindBvhFiles(f.mocap);
+    if (files.empty())
+      ThrowInputError(f.mocap, ": no motion files; expected a folder with BVH (or ASF/AMC) "
+                      "motions, such as ../shared/data/mocap");
+    const auto r = RunLiftingExperiment(files, o);
     md = r.ToMarkdown();
     js = r.ToJson();
   } else if (f.which == "calibration") {
     const auto files = FindBvhFiles(f.mocap);
-    if (files.empty()) ThrowInputError(f.mocap, ": no BVH files");
+    if (files.empty())
+      ThrowInputError(f.mocap, ": no motion files; expected a folder with BVH (or ASF/AMC) "
+                      "motions, such as ../shared/data/mocap");
     GroundTruthMotion m = LoadMocapMotion(files.front());
     m = Subsample(m, std::max(1, static_cast<int>(std::lround(m.fps / 30.0))));
     CalibrationExperimentOptions o;

@@ -40,7 +40,11 @@ std::array<std::optional<int>, kNumSegments> SignHints(const LiftFlags& f) {
   auto add = [&](const std::vector<std::string>& names, int sign) {
     for (const auto& n : names) {
       const int s = SegmentFromName(n);
-      if (s < 0) ThrowInputError("--nearer/--farther: unknown segment '", n, "'");
+      if (s < 0)
+        ThrowInputError("--nearer/--farther: unknown segment '", n, "'; expected one of ",
+                        SegmentNameList());
+      if (hints[s] && *hints[s] != sign)
+        ThrowInputError("--nearer/--farther: segment '", n, "' is given as both nearer and farther");
       hints[s] = sign;
     }
   };
@@ -50,6 +54,16 @@ std::array<std::optional<int>, kNumSegments> SignHints(const LiftFlags& f) {
 }
 
 void RunLift(const LiftFlags& f) {
+  const bool frame_by_frame = f.root == "first-frame-reference" || f.root == "first-frame-all";
+  // The flags are checked before any file is read.
+  const auto hints = SignHints(f);
+  if (!frame_by_frame && (!f.nearer.empty() || !f.farther.empty()))
+    ThrowInputError("--nearer/--farther: the paper's hints for frame 0 apply with --root "
+                    "first-frame-reference or first-frame-all; with --root ", f.root,
+                    " the depth signs are chosen over the whole sequence");
+  if (!frame_by_frame && f.signs == "paper")
+    ThrowInputError("--signs paper: the paper's rule needs --root first-frame-reference or "
+                    "first-frame-all, got --root ", f.root);
   KeypointSequence seq = f.keypoints.Read();
   std::string camera_how, skeleton_how;
   const Camera cam = f.camera.Make(seq.width, seq.height, &camera_how);
@@ -67,7 +81,6 @@ void RunLift(const LiftFlags& f) {
   std::optional<LiftedFrameSpill> spill;
   std::string policy_name, root_name;
   nlohmann::json method;
-  const bool frame_by_frame = f.root == "first-frame-reference" || f.root == "first-frame-all";
   if (frame_by_frame) {
     // The paper's pipeline (the core lifter): a constant root scale from
     // frame 0 and a per-frame sign rule.
@@ -76,7 +89,7 @@ void RunLift(const LiftFlags& f) {
     lo.root_scale = f.root == "first-frame-reference" ? RootScaleMode::kFirstFrameReference
                                                       : RootScaleMode::kFirstFrameAllSegments;
     std::unique_ptr<DepthSignPolicy> policy;
-    const PaperSignPolicy paper(SignHints(f));
+    const PaperSignPolicy paper(hints);
     if (f.signs == "paper") policy = std::make_unique<PaperSignPolicy>(paper);
     else if (f.signs == "continuity") policy = std::make_unique<ContinuitySignPolicy>(paper);
     else

@@ -6,6 +6,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "monocap/io/atomic_file.h"
+#include "monocap/io/keypoints_io.h"
 #include "monocap/io/skeleton_io.h"
 #include "monocap/util/error.h"
 
@@ -31,13 +32,9 @@ Camera CameraFlags::Make(int width, int height, std::string* how) const {
     cam = Camera::FromFovDeg(width, height, *fov_deg);
     *how = "field of view given";
   } else if (!calibration.empty()) {
-    const std::string text = ReadTextFile(calibration);
-    nlohmann::json j;
-    try {
-      j = nlohmann::json::parse(text);
-    } catch (const nlohmann::json::exception& e) {
-      ThrowInputError(calibration, ": not valid JSON: ", e.what());
-    }
+    // ReadJsonFile: malformed or too deeply nested JSON is an input error
+    // naming the file and the place.
+    const nlohmann::json j = ReadJsonFile(calibration);
     if (!j.contains("k") || !j["k"].is_number())
       ThrowInputError(calibration, ": expected a number \"k\" (from `monocap calibrate`)");
     cam = Camera::FromK(width, height, j["k"].get<double>());
@@ -80,6 +77,11 @@ Skeleton SkeletonFlags::Make(const KeypointSequence& keypoints, std::string* how
     *how = "estimated from frame " + std::to_string(*lengths_from_frame);
   }
   if (height_m) {
+    // A person's standing height: anything outside 0.2-3 m is a typo or a
+    // unit mix-up (centimetres, millimetres).
+    if (!(*height_m >= 0.2 && *height_m <= 3.0))
+      ThrowInputError("--height-m: ", *height_m,
+                      "; expected the performer's standing height in metres, 0.2 to 3");
     sk = sk.WithHeightMetres(*height_m);
     *how += ", scaled to a height of " + std::to_string(*height_m) + " m";
   }
@@ -104,6 +106,8 @@ void KeypointFlags::Add(CLI::App& app, const std::string& help) {
 KeypointSequence KeypointFlags::Read() const {
   KeypointReadOptions o;
   o.format = KeypointFormatFromName(format);
+  if (!(min_confidence >= 0 && min_confidence <= 1))
+    ThrowInputError("--min-confidence: ", min_confidence, "; expected a confidence in [0, 1]");
   o.min_confidence = min_confidence;
   o.fps = fps;
   o.outside_tolerance_px = outside_tolerance_px;
@@ -116,7 +120,15 @@ KeypointSequence KeypointFlags::Read() const {
     o.image_width = w;
     o.image_height = h;
   }
-  return ReadKeypoints(path, o);
+  KeypointSequence seq = ReadKeypoints(path, o);
+  // A file that gives its own image size keeps it: a different --image-size
+  // is a contradiction, not an override.
+  if (o.image_width > 0 && (seq.width != o.image_width || seq.height != o.image_height))
+    ThrowInputError(path, ": the file gives the image size ", seq.width, "x", seq.height,
+                    ", --image-size gives ", o.image_width, "x", o.image_height,
+                    "; expected them to agree (--image-size is for files without a size, such "
+                    "as OpenPose's)");
+  return seq;
 }
 
 void MakeOutputDir(const std::string& dir) {

@@ -1,4 +1,5 @@
 // monocap project MOTION.bvh -o OUTDIR [camera options]
+#include <cmath>
 #include <iostream>
 #include <memory>
 
@@ -24,10 +25,18 @@ struct ProjectFlags {
 };
 
 void RunProject(const ProjectFlags& f) {
+  if (!(std::isfinite(f.fps) && f.fps > 0))
+    ThrowInputError("--fps: ", f.fps, "; expected a positive frame rate");
+  if (f.first < 0) ThrowInputError("--first: ", f.first, "; expected a frame number >= 0");
+  if (f.count < -1 || f.count == 0)
+    ThrowInputError("--count: ", f.count, "; expected a number of frames >= 1");
   GroundTruthMotion m = LoadMocapMotion(f.bvh);
   const int stride = std::max(1, static_cast<int>(std::lround(m.fps / f.fps)));
   m = Subsample(m, stride);
   if (f.first > 0 || f.count >= 0) {
+    if (static_cast<size_t>(f.first) >= m.world.size())
+      ThrowInputError("--first: ", f.first, "; the motion has ", m.world.size(),
+                      " frames at ", m.fps, " fps (", f.bvh, "); expected a frame number below ", m.world.size());
     const size_t begin = std::min<size_t>(f.first, m.world.size());
     const size_t end = f.count < 0 ? m.world.size() : std::min(m.world.size(), begin + f.count);
     m.world = std::vector<JointPositions>(m.world.begin() + begin, m.world.begin() + end);

@@ -21,8 +21,13 @@ struct ReportFlags {
 void RunReport(const ReportFlags& f) {
   if (f.views < 1) ThrowInputError("--views: ", f.views, "; expected at least 1 frame");
   const int joint = JointFromName(f.joint);
+  if (joint < 0)
+    ThrowInputError("--joint: unknown joint '", f.joint, "'; expected one of ", JointNameList());
   const PosesFile poses = ReadPosesJson(f.poses);
   if (poses.frames.empty()) ThrowInputError(f.poses, ": no frames to report");
+  if (!poses.complete)
+    std::cerr << "monocap report: warning: " << f.poses
+              << " is an incomplete run (metadata.complete = false); the report says so\n";
   std::unique_ptr<PosesFile> truth;
   if (!f.truth.empty()) truth = std::make_unique<PosesFile>(ReadPosesJson(f.truth));
   ReportOptions o = f.options;

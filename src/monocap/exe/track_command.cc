@@ -182,6 +182,8 @@ TrackerOptions MakeOptions(const TrackFlags& f) {
 }
 
 void RunTrack(const TrackFlags& f) {
+  if (f.max_frames < 0)
+    ThrowInputError("--max-frames: ", f.max_frames, "; expected a number of frames (0: all)");
   const TrackerOptions options = MakeOptions(f);
   const InitFile init = ReadInitFile(f.init);
   std::unique_ptr<VideoSource> source = VideoSource::Open(f.video);

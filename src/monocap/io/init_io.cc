@@ -39,16 +39,6 @@ using json = nlohmann::json;
 
 
 
-std::string ValidNames(bool joints) {
-  std::string names;
-  const int n = joints ? kNumJoints : kNumSegments;
-  for (int i = 0; i < n; ++i) {
-    if (i > 0) names += ", ";
-    names += joints ? JointName(i) : SegmentName(i);
-  }
-  return names;
-}
-
 std::string Pixels(const Eigen::Vector2d& p) {
   return internal::StrCat("(", p.x(), ", ", p.y(), ")");
 }
@@ -99,7 +89,7 @@ InitFile InitFromJson(const json& root, const std::string& source) {
   for (const auto& [name, value] : joints->items()) {
     const std::string place = "joints." + name;
     const int j = JointFromName(name);
-    if (j < 0) Fail(source, place, "unknown joint name; expected one of ", ValidNames(true));
+    if (j < 0) Fail(source, place, "unknown joint name; expected one of ", JointNameList());
     if (!value.is_array() || value.size() != 2 ||
         !std::all_of(value.begin(), value.end(), IsFiniteNumber))
       Fail(source, place, "expected [x, y] of finite numbers (pixels), got ", Describe(value));
@@ -122,7 +112,7 @@ InitFile InitFromJson(const json& root, const std::string& source) {
     for (const auto& [name, value] : widths->items()) {
       const std::string place = "widths." + name;
       const int s = SegmentFromName(name);
-      if (s < 0) Fail(source, place, "unknown segment name; expected one of ", ValidNames(false));
+      if (s < 0) Fail(source, place, "unknown segment name; expected one of ", SegmentNameList());
       if (value.is_null()) continue;  // default proportions
       if (!IsFiniteNumber(value) || !(value.get<double>() > 0))
         Fail(source, place, "expected a positive width in pixels, got ", Describe(value));

@@ -47,6 +47,9 @@ class FrameSink {
   virtual void FrameParsed(const json& root, json& frames, size_t position) = 0;
 };
 
+// The deepest nesting of arrays and objects a JSON input may have.
+constexpr size_t kMaxJsonDepth = 1000;
+
 class PathTrackingSax {
  public:
   using number_integer_t = json::number_integer_t;
@@ -73,6 +76,7 @@ class PathTrackingSax {
   bool binary(binary_t& value) { return Value() && dom_.binary(value) && Done(); }
   bool start_object(std::size_t size) {
     Value();
+    if (TooDeep()) return false;
     stack_.push_back({false, -1, {}});
     return dom_.start_object(size);
   }
@@ -87,6 +91,7 @@ class PathTrackingSax {
   }
   bool start_array(std::size_t size) {
     Value();
+    if (TooDeep()) return false;
     stack_.push_back({true, -1, {}});
     return dom_.start_array(size);
   }
@@ -111,6 +116,9 @@ class PathTrackingSax {
   }
 
   bool failed() const { return failed_; }
+  // Set when the document nests deeper than kMaxJsonDepth (no byte position:
+  // the SAX interface does not give one outside parse errors).
+  bool too_deep() const { return too_deep_; }
   std::size_t error_position() const { return error_position_; }
   int error_id() const { return error_id_; }
   const std::string& error_text() const { return error_text_; }
@@ -125,6 +133,17 @@ class PathTrackingSax {
 
   bool Value() {
     if (!stack_.empty() && stack_.back().is_array) ++stack_.back().index;
+    return true;
+  }
+
+  // Every monocap file nests a few levels; a document nested thousands deep
+  // would overflow the stack of the recursive code that copies, compares or
+  // prints a json value, so it is refused here.
+  bool TooDeep() {
+    if (stack_.size() < kMaxJsonDepth) return false;
+    failed_ = too_deep_ = true;
+    error_path_ = Path();
+    if (error_path_.size() > 80) error_path_ = error_path_.substr(0, 80) + "...";
     return true;
   }
 
@@ -161,6 +180,7 @@ class PathTrackingSax {
   FrameSink* sink_;
   std::vector<Level> stack_;
   bool failed_ = false;
+  bool too_deep_ = false;
   std::size_t error_position_ = 0;
   int error_id_ = 0;
   std::string error_text_;
@@ -810,6 +830,9 @@ class StreamedFrames : public FrameSink {
 // error (for its line and column).
 [[noreturn]] void ThrowJsonError(const PathTrackingSax& sax, std::string_view prefix,
                                  const std::string& source) {
+  if (sax.too_deep())
+    ThrowInputError(source, ": ", sax.error_path(), ": expected JSON nested at most ",
+                    kMaxJsonDepth, " levels deep, got deeper");
   const size_t byte = sax.error_position();
   // Line and column of the byte (1-based), counting the bytes read so far.
   size_t line = 1, column = 1;
@@ -849,6 +872,7 @@ json ParseJsonFileWith(const fs::path& path, const std::string& source, FrameSin
     if (in.bad()) ThrowInputError("cannot read ", path.string(), ": read error");
   }
   if (ok && !sax.failed()) return root;
+  if (sax.too_deep()) ThrowJsonError(sax, {}, source);
   // Only a malformed file is read again, up to the error, for its line.
   std::string prefix(sax.error_position(), '\0');
   std::ifstream again = OpenFileForReading(path);

@@ -94,6 +94,16 @@ JointEstimate ParseJoint(const json& value, const std::string& source,
                                 place + ".image", "[x, y]");
   joint.camera = FiniteVector<3>(Required(value, "camera", source, place, "[X, Y, Z]"), source,
                                  place + ".camera", "[X, Y, Z]");
+  // Far beyond any filmed body in metres or the skeleton's relative units,
+  // and small enough that differences, norms and plot ranges of these
+  // values stay finite downstream (eval, report).
+  constexpr double kMaxCoordinate = 1e6, kMaxPixel = 1e7;
+  if (joint.camera.cwiseAbs().maxCoeff() > kMaxCoordinate)
+    Fail(source, place + ".camera", "expected [X, Y, Z] within +-", kMaxCoordinate,
+         " (the camera frame's units), got ", Describe(value["camera"]));
+  if (joint.image.cwiseAbs().maxCoeff() > kMaxPixel)
+    Fail(source, place + ".image", "expected [x, y] within +-", kMaxPixel, " pixels, got ",
+         Describe(value["image"]));
   joint.scale = FiniteNumber(Required(value, "scale", source, place, "a number"), source,
                              place + ".scale");
   joint.dz = FiniteNumber(Required(value, "dz", source, place, "a number"), source,
@@ -114,16 +124,6 @@ JointEstimate ParseJoint(const json& value, const std::string& source,
       confidence != value.end() && !confidence->is_null())
     joint.confidence = FiniteNumber(*confidence, source, place + ".confidence");
   return joint;
-}
-
-std::string ValidNames(bool joints) {
-  std::string names;
-  const int n = joints ? kNumJoints : kNumSegments;
-  for (int i = 0; i < n; ++i) {
-    if (i > 0) names += ", ";
-    names += joints ? JointName(i) : SegmentName(i);
-  }
-  return names;
 }
 
 LiftedFrame ParseFrame(const json& value, const std::string& source, const std::string& place) {
@@ -150,7 +150,7 @@ LiftedFrame ParseFrame(const json& value, const std::string& source, const std::
     const int joint = JointFromName(name);
     if (joint < 0)
       Fail(source, joint_place, "unknown joint name \"", name, "\"; valid names: ",
-           ValidNames(true));
+           JointNameList());
     frame.joints[joint] = ParseJoint(joint_json, source, joint_place);
   }
 
@@ -164,7 +164,7 @@ LiftedFrame ParseFrame(const json& value, const std::string& source, const std::
       const int segment = SegmentFromName(name);
       if (segment < 0)
         Fail(source, segment_place, "unknown segment name \"", name, "\"; valid names: ",
-             ValidNames(false));
+             SegmentNameList());
       if (!segment_json.is_object())
         Fail(source, segment_place, "expected {\"euler_zyx_deg\": [alpha, beta, gamma]}, got ",
              Describe(segment_json));
@@ -450,6 +450,9 @@ PosesFile PosesFromJson(const json& root, const std::string& source) {
              Describe(*units));
       file.metric = *units == "m";
     }
+    if (const auto complete = metadata->find("complete");
+        complete != metadata->end() && !complete->is_null())
+      file.complete = Boolean(*complete, source, "metadata.complete");
   }
   const auto frames = root.find("frames");
   if (frames == root.end()) Fail(source, "frames", "missing; expected an array of frames");

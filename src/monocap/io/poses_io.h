@@ -92,6 +92,7 @@ struct PosesFile {
   std::vector<LiftedFrame> frames;
   nlohmann::json metadata_json;
   bool metric = false;
+  bool complete = true;  // metadata.complete: false for a run stopped early
 };
 // Frames come out sorted by index; InputError "<source>: <place>: <what>"
 // (e.g. "poses.json: frames[2].joints.left_knee.camera: expected [X, Y, Z] of

@@ -1,5 +1,6 @@
 #include "monocap/io/skeleton_io.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <string>
@@ -64,7 +65,7 @@ Skeleton SkeletonFromJson(const json& root, const std::string& source) {
     const int segment = SegmentFromName(name);
     if (segment < 0)
       Fail(source, place, "unknown segment name \"", name, "\"; valid names: ",
-           ValidSegmentNames());
+           SegmentNameList());
     lengths[segment] = PositiveNumber(value, source, place, unit_text);
     given[segment] = true;
   }
@@ -77,7 +78,7 @@ Skeleton SkeletonFromJson(const json& root, const std::string& source) {
     }
     if (!missing.empty())
       Fail(source, "lengths", "missing segment(s) ", missing,
-           "; a skeleton in metres needs all 15 segments (", ValidSegmentNames(),
+           "; a skeleton in metres needs all 15 segments (", SegmentNameList(),
            "), or use \"units\": \"relative\" with \"height_m\" or \"scale\"");
   }
 
@@ -104,6 +105,17 @@ Skeleton SkeletonFromJson(const json& root, const std::string& source) {
     }
     return sk;
   };
+  // The segments of one body: a length a thousand times another's is a typo
+  // or a unit mix-up, and would lift to non-finite depths.
+  {
+    const auto [lo, hi] = std::minmax_element(lengths.begin(), lengths.end());
+    constexpr double kMaxRatio = 1000;
+    if (*hi > kMaxRatio * *lo)
+      Fail(source, std::string("lengths.") + std::string(SegmentName(int(hi - lengths.begin()))),
+           "is ", *hi, ", ", *hi / *lo, " times lengths.", SegmentName(int(lo - lengths.begin())),
+           " (", *lo, "); expected the segments of one body, within a factor of ", kMaxRatio,
+           " of each other");
+  }
   const Skeleton skeleton = checked(Skeleton(lengths, metric), "");
   if (has_height) {
     return checked(skeleton.WithHeightMetres(PositiveNumber(*height, source, "height_m",
@@ -123,7 +135,7 @@ Skeleton SkeletonFromJson(const json& root, const std::string& source) {
     const int segment = SegmentFromName(segment_json->get<std::string>());
     if (segment < 0)
       Fail(source, "scale.segment", "unknown segment name ", Describe(*segment_json),
-           "; valid names: ", ValidSegmentNames());
+           "; valid names: ", SegmentNameList());
     const auto length_m = scale->find("length_m");
     if (length_m == scale->end())
       Fail(source, "scale.length_m", "missing; expected the segment's length in metres");

@@ -235,19 +235,30 @@ namespace {
 // Found by fuzz_skeleton_json (fuzz/regressions/fuzz_skeleton_json/
 // roundtrip-height-underflow): lengths 1e-319 and 1e100 scaled to a height
 // underflowed to 0, so the file written back could not be read.
-TEST(SkeletonIo, ScalingThatUnderflowsALengthIsRejected) {
-  const nlohmann::json j = nlohmann::json::parse(
-      R"({"units": "relative", "height_m": 2.5,
-          "lengths": {"right_thigh": 1e-300, "upper_torso": 3e100}})");
-  try {
-    SkeletonFromJson(j, "s.json");
-    FAIL() << "accepted a skeleton whose scaled thigh is 0";
-  } catch (const InputError& e) {
-    const std::string m = e.what();
-    EXPECT_NE(m.find("s.json"), std::string::npos) << m;
-    EXPECT_NE(m.find("right_thigh"), std::string::npos) << m;
-    EXPECT_NE(m.find("after scaling to height_m"), std::string::npos) << m;
+// Lengths hundreds of orders of magnitude apart (which scaling to height_m
+// would underflow) and, since session 9, any two segments more than a factor
+// of 1000 apart (a neck of 1e300 m lifted to non-finite depths) are not one
+// body: rejected, naming both segments.
+TEST(SkeletonIo, LengthsThatAreNotOneBodyAreRejected) {
+  for (const char* text :
+       {R"({"units": "relative", "height_m": 2.5,
+            "lengths": {"right_thigh": 1e-300, "upper_torso": 3e100}})",
+        R"({"units": "relative", "lengths": {"right_thigh": 0.01, "upper_torso": 300}})"}) {
+    try {
+      SkeletonFromJson(nlohmann::json::parse(text), "s.json");
+      FAIL() << "accepted " << text;
+    } catch (const InputError& e) {
+      const std::string m = e.what();
+      EXPECT_NE(m.find("s.json"), std::string::npos) << m;
+      EXPECT_NE(m.find("lengths.upper_torso"), std::string::npos) << m;
+      EXPECT_NE(m.find("right_thigh"), std::string::npos) << m;
+      EXPECT_NE(m.find("within a factor of 1000"), std::string::npos) << m;
+    }
   }
+  // 1000 times apart is still one body (a long upper torso, a short hip).
+  EXPECT_NO_THROW(SkeletonFromJson(
+      nlohmann::json::parse(R"({"units": "relative", "lengths": {"right_hip": 0.04}})"),
+      "s.json"));
   // A subnormal length is not a length either (the fuzzer's own input).
   EXPECT_THROW(SkeletonFromJson(nlohmann::json::parse(
                                     R"({"units": "relative", "lengths": {"right_thigh": 3e-319}})"),

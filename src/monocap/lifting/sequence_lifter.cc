@@ -936,6 +936,8 @@ std::string SequenceLiftOptions::Check() const {
   if (!(velocity_weight >= 0 && anatomy_weight >= 0 && rest_prior_weight >= 0 &&
         acceleration_weight >= 0))
     return "weights must be >= 0";
+  if (!(std::isfinite(noise_px) && noise_px >= 0))
+    return "noise_px (the 2D noise the sign paths assume, pixels) must be finite and >= 0";
   if (!(torso_lean_weight >= 0)) return "torso lean weight must be >= 0";
   if (torso_lean_half_window < 0) return "torso lean half window must be >= 0 frames";
   if (!(spine_tolerance_deg > 0 && spine_tolerance_deg < 90))

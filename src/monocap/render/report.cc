@@ -322,6 +322,8 @@ std::string MakeHtmlReport(const PosesFile& input, const PosesFile* truth, const
   }
   if (truth) d["truth"] = tr;
   std::ostringstream summary;
+  if (!poses.complete)
+    summary << "INCOMPLETE RUN (metadata.complete = false: stopped early), ";
   summary << n << " frames" << (step > 1 ? " (every " + std::to_string(step) + "th shown)" : "")
           << " at " << Fixed(fps, 1) << " fps, " << (poses.metric ? "metres" : "skeleton units")
           << "; " << clamped << " clamped and " << missing << " missing joint estimates";

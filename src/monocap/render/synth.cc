@@ -41,6 +41,12 @@ std::string SynthOptions::Check() const {
   if (spiral == !motion_path.empty())
     return "give either a motion file or the spiral (exactly one)";
   if (const std::string e = camera.Check(); !e.empty()) return "camera: " + e;
+  // Each frame is drawn in memory, supersampled: 8192 x 8192 is 200 MB a
+  // frame before supersampling.
+  constexpr int kMaxSide = 8192;
+  if (camera.width > kMaxSide || camera.height > kMaxSide)
+    return "image size " + std::to_string(camera.width) + "x" + std::to_string(camera.height) +
+           ": expected at most " + std::to_string(kMaxSide) + " pixels a side";
   if (!(std::isfinite(fps) && fps > 0)) return "fps must be positive";
   if (frames == 0 || frames < -1) return "frames must be positive";
   if (lead_in_frames < 0) return "lead-in frames must be >= 0";
@@ -55,7 +61,7 @@ GroundTruthMotion PrependRestLeadIn(const GroundTruthMotion& motion, int frames)
   if (motion.world.empty()) ThrowInputError(motion.source, ": motion has no frames");
   if (frames <= 0) return motion;
   const JointPositions& first = motion.world.front();
-  const Skeleton mean = MeanSegmentLengths(motion.world);
+  const Skeleton mean = MeanSegmentLengths(motion.world, motion.source);
 
   // The body frame of the first frame: X its left (from the hips), Y up, Z forward.
   const Vector3d up = Vector3d::UnitY();

@@ -60,6 +60,17 @@ int JointFromName(std::string_view name) {
     if (kJointNames[j] == name) return j;
   return -1;
 }
+std::string JointNameList() {
+  std::string names;
+  for (int j = 0; j < kNumJoints; ++j) names += (j > 0 ? ", " : "") + std::string(JointName(j));
+  return names;
+}
+std::string SegmentNameList() {
+  std::string names;
+  for (int s = 0; s < kNumSegments; ++s)
+    names += (s > 0 ? ", " : "") + std::string(SegmentName(s));
+  return names;
+}
 int SegmentFromName(std::string_view name) {
   for (int s = 0; s < kNumSegments; ++s)
     if (kSegmentNames[s] == name) return s;

@@ -73,6 +73,9 @@ int JointSide(int joint);
 // -1 when the name is unknown.
 int JointFromName(std::string_view name);
 int SegmentFromName(std::string_view name);
+// Every joint's (segment's) name, comma-separated, for error messages.
+std::string JointNameList();
+std::string SegmentNameList();
 
 // Parent joint of `joint`; -1 for the pelvis.
 int ParentJoint(int joint);
