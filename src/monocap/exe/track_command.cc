@@ -208,7 +208,15 @@ void RunTrack(const TrackFlags& f) {
   if (!found)
     ThrowInputError(f.init, ": frame ", init.frame, " (the marked frame) is not in ", f.video);
 
-  Tracker tracker(frame.image, init, camera, options, body_options);
+  // The appearance model is built from the marked frame and the init
+  // file's joints and widths: its faults are the init file's.
+  std::optional<Tracker> made;
+  try {
+    made.emplace(frame.image, init, camera, options, body_options);
+  } catch (const InputError& e) {
+    ThrowInputError(f.init, ": ", e.what());
+  }
+  Tracker& tracker = *made;
   MakeOutputDir(f.out_dir);
   const std::filesystem::path dir(f.out_dir);
   const double fps = source->fps() > 0 ? source->fps() : 30.0;

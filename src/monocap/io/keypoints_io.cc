@@ -339,6 +339,31 @@ std::pair<double, int> BoundingBoxSize(const SourcePoints& points) {
   return {(hi - lo).prod(), count};
 }
 
+// CheckFramesInsideImage for a frame mapped from `layout`'s points: when a
+// joint lies outside the image and an input point does too, the message
+// names the input point (a derived joint such as the chest, the shoulders'
+// midpoint, is not in the file).
+void CheckMappedFrameInsideImage(const KeypointFrame& frame, const BodyLayout& layout,
+                                 const SourcePoints& points, int width, int height,
+                                 double tolerance, const std::string& source,
+                                 const std::string& place) {
+  auto outside = [&](const Keypoint& k) {
+    return k.px.x() < -tolerance || k.px.x() > width + tolerance || k.px.y() < -tolerance ||
+           k.px.y() > height + tolerance;
+  };
+  for (int j = 0; j < kNumJoints; ++j) {
+    if (!frame.joints[j] || !outside(*frame.joints[j])) continue;
+    for (int p = 0; p < layout.num_points; ++p)
+      if (points[p] && outside(*points[p]))
+        Fail(source, place, "frame ", frame.index, ", ", layout.name, " keypoint ",
+             layout.point_names[p], " (used for joint ", JointName(j), "): point (",
+             points[p]->px.x(), ", ", points[p]->px.y(), ") lies outside the ", width, "x",
+             height, " image by more than ", tolerance, " px (allowed: x in [0, ", width,
+             "], y in [0, ", height, "])");
+  }
+  CheckFramesInsideImage(frame, width, height, tolerance, source, place);
+}
+
 std::optional<Keypoint> Midpoint(const std::optional<Keypoint>& a,
                                  const std::optional<Keypoint>& b) {
   if (!a || !b) return std::nullopt;
@@ -423,7 +448,7 @@ std::vector<int> FrameIndicesForImages(const std::vector<json>& ordered_ids,
     const long long id = *AsInteger(ordered_ids[i]);
     if (id < 0 || id > INT_MAX)
       Fail(source, places[i], "image id ", id,
-           " cannot be a frame index; expected a non-negative integer");
+           " cannot be a frame index; expected an integer from 0 to ", INT_MAX);
     indices[i] = static_cast<int>(id);
   }
   return indices;
@@ -540,8 +565,9 @@ KeypointSequence CocoDatasetFromJson(const json& root, const std::string& source
     frame.index = indices[i];
     if (!choices[i].points.empty()) {
       frame.joints = MapToOurJoints(kCoco17, choices[i].points);
-      CheckFramesInsideImage(frame, sequence.width, sequence.height,
-                             options.outside_tolerance_px, source, choices[i].place);
+      CheckMappedFrameInsideImage(frame, kCoco17, choices[i].points, sequence.width,
+                                  sequence.height, options.outside_tolerance_px, source,
+                                  choices[i].place);
     }
     sequence.frames.push_back(std::move(frame));
     places.push_back(id_places[i]);
@@ -607,8 +633,9 @@ KeypointSequence CocoResultsFromJson(const json& root, const std::string& source
     KeypointFrame frame;
     frame.index = indices[i];
     frame.joints = MapToOurJoints(kCoco17, choices[i].points);
-    CheckFramesInsideImage(frame, sequence.width, sequence.height, options.outside_tolerance_px,
-                           source, choices[i].place);
+    CheckMappedFrameInsideImage(frame, kCoco17, choices[i].points, sequence.width,
+                                sequence.height, options.outside_tolerance_px, source,
+                                choices[i].place);
     sequence.frames.push_back(std::move(frame));
     places.push_back(id_places[i]);
   }
@@ -662,7 +689,8 @@ KeypointSequence ReadOpenPoseFolder(const fs::path& folder, const KeypointReadOp
     const auto number = OpenPoseFrameNumber(name);
     if (!number) continue;  // not an OpenPose file: ignored
     if (*number > INT_MAX)
-      Fail(entry.path().string(), "", "the frame number in the file name is too large");
+      Fail(entry.path().string(), "", "the frame number in the file name is ", *number,
+           "; expected at most ", INT_MAX);
     entries.push_back({*number, entry.path()});
   }
   if (entries.empty())
@@ -1039,8 +1067,8 @@ Keypoints2D OpenPoseFrameFromJson(const json& root, const std::string& source, i
   frame.index = index;
   if (best_layout != nullptr) {
     frame.joints = MapToOurJoints(*best_layout, best);
-    CheckFramesInsideImage(frame, width, height, options.outside_tolerance_px, source,
-                           best_place);
+    CheckMappedFrameInsideImage(frame, *best_layout, best, width, height,
+                                options.outside_tolerance_px, source, best_place);
   }
   return frame.joints;
 }
