@@ -448,7 +448,7 @@ std::vector<int> FrameIndicesForImages(const std::vector<json>& ordered_ids,
     const long long id = *AsInteger(ordered_ids[i]);
     if (id < 0 || id > INT_MAX)
       Fail(source, places[i], "image id ", id,
-           " cannot be a frame index; expected an integer from 0 to ", INT_MAX);
+           " cannot be a frame index; expected a non-negative integer up to ", INT_MAX);
     indices[i] = static_cast<int>(id);
   }
   return indices;
