@@ -12,6 +12,8 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "monocap/camera/camera.h"
+#include "monocap/eval/synthetic_motion.h"
+#include "monocap/eval/virtual_camera.h"
 #include "monocap/io/atomic_file.h"
 #include "monocap/io/bvh.h"
 #include "monocap/io/init_io.h"
@@ -178,6 +180,38 @@ TEST(Cli, TrackHipWeightsReachTheTracker) {
       << log;
   EXPECT_NE(log.find("hip_segment_weight must be non-negative"), std::string::npos) << log;
   EXPECT_FALSE(fs::exists(dir / "bad" / "poses.json"));
+  fs::remove_all(dir);
+}
+
+// `lift --lengths-from-video`: the lengths estimated from the 2D (not the
+// defaults), the root refined by likelihood and the anatomy terms at the
+// estimated-lengths weight (SequenceLiftOptions::UseEstimatedLengths), all
+// in metadata.method / metadata.skeleton.
+TEST(Cli, LiftWithLengthsFromTheVideo) {
+  const fs::path dir = testing::MakeTempDir("monocap-cli-lengths");
+  ArmSpiralOptions a;
+  a.frames = 60;
+  a.lead_in_frames = 10;
+  const ProjectedMotion pm = ProjectMotion(MakeArmSpiralMotion(a), VirtualCameraOptions{});
+  WriteKeypointsJson(dir / "keys.json", pm.keypoints);
+  std::string log;
+  ASSERT_EQ(testing::RunCli("lift " + (dir / "keys.json").string() +
+                                " --lengths-from-video --height-m 1.75 --focal-px 850 -o " +
+                                (dir / "out").string(),
+                            &log),
+            0)
+      << log;
+  const nlohmann::json written = nlohmann::json::parse(ReadTextFile(dir / "out" / "poses.json"));
+  const nlohmann::json& method = written["metadata"]["method"];
+  SequenceLiftOptions expected;
+  expected.UseEstimatedLengths();
+  EXPECT_EQ(method["anatomy_weight"], expected.anatomy_weight);
+  EXPECT_NE(expected.anatomy_weight, SequenceLiftOptions{}.anatomy_weight);
+  EXPECT_EQ(method["root_noise_px"], expected.root_estimate.noise_px);
+  const Skeleton table2 = Skeleton().WithHeightMetres(1.75);
+  const nlohmann::json lengths = written["metadata"]["skeleton"]["lengths"];
+  EXPECT_NE(lengths["right_lower_arm"].get<double>(), table2.Length(kRightLowerArm))
+      << "the lengths come from the video, not Table 2";
   fs::remove_all(dir);
 }
 

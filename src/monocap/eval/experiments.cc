@@ -186,7 +186,7 @@ LiftResult LiftWithConfig(const LiftingConfig& config, const ProjectedMotion& pm
   Skeleton sk = pm.skeleton;
   if (config.lengths == "estimated") {
     sk = EstimateLengthsFromSequence(pm.keypoints, pm.skeleton);  // height known, metric
-    so.root_estimate.UseEstimatedLengths();
+    so.UseEstimatedLengths();
   }
   return LiftSequenceRobust(pm.keypoints, sk, pm.camera, so);
 }

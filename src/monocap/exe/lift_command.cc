@@ -125,7 +125,7 @@ void RunLift(const LiftFlags& f) {
     Skeleton used = sk;
     if (f.lengths_from_video) {
       used = EstimateLengthsFromSequence(seq, sk);
-      so.root_estimate.UseEstimatedLengths();
+      so.UseEstimatedLengths();
       skeleton_how += "; proportions estimated from the video";
     }
     SequenceLiftReport report;

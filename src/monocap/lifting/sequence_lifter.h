@@ -204,6 +204,18 @@ struct SequenceLiftOptions {
   // in every parallel loop), so it is not part of ToJson.
   int num_threads = -1;
 
+  // For lengths estimated from the video (EstimateLengthsFromSequence): the
+  // root refined by likelihood (RootScaleOptions::UseEstimatedLengths) and
+  // the anatomy terms at half weight, 2: they assume the true geometry (a
+  // knee that bends in its plane, a spine bent little), which lengths a few
+  // percent off break. Over 16 draws of the lifting table at 1 px, median
+  // MPJPE 59.2 -> 56.7 mm at 0 deg, 75.1 -> 74.8 at 45 deg; weights 1.5-2.5
+  // within 0.8 mm of each other, 1 and 3 worse (docs/lifting.md, session 9).
+  void UseEstimatedLengths() {
+    root_estimate.UseEstimatedLengths();
+    anatomy_weight = 2.0;
+  }
+
   std::string Check() const;
   nlohmann::json ToJson() const;
   // Frames after t that the result of frame t depends on (0 = causal; -1 =
