@@ -632,6 +632,47 @@ TEST_F(FaultsTest, SynthImageTooLarge) {
   EXPECT_THAT(output_, Not(HasSubstr("internal error")));
 }
 
+TEST_F(FaultsTest, DevicesAndPipesAreNotInputFiles) {
+  // /dev/zero never ends: the readers grew without bound until session 9.
+  const fs::path k = WriteJson("keys.json", good_);
+  ExpectInputError(Lift(k, "--skeleton /dev/zero"), {"/dev/zero", "not a regular file"});
+  ExpectInputError(Lift(k, "--calibration /dev/zero"), {"/dev/zero", "not a regular file"});
+  EXPECT_EQ(Run("eval /dev/zero --truth '" + k.string() + "'"), kInput) << output_;
+  EXPECT_THAT(output_, HasSubstr("/dev/zero: not a regular file"));
+}
+
+TEST_F(FaultsTest, CameraNoLensHas) {
+  const fs::path k = WriteJson("keys.json", good_);
+  ExpectInputError(Lift(k, "--focal-px 1e300"), {"focal length", "a field of view between"});
+  ExpectInputError(Lift(k, "--fov-deg 0.00001"), {"focal length", "a field of view between"});
+  ExpectInputError(Lift(k, "--focal-px 850 --cx 1e9"), {"principal point", "within one image size"});
+}
+
+TEST_F(FaultsTest, CalibrateFrameGivenTwice) {
+  const fs::path k = WriteJson("keys.json", good_);
+  EXPECT_EQ(Run("calibrate '" + k.string() + "' --frame 3 --frame 3 -o '" +
+                (dir_ / "c.json").string() + "'"),
+            kInput)
+      << output_;
+  EXPECT_THAT(output_, HasSubstr("--frame 3: given more than once"));
+}
+
+TEST_F(FaultsTest, SynthPersonTooSmall) {
+  EXPECT_EQ(Run("synth --spiral --frames 3 --lead-in-frames 1 --distance-m 1000 -o '" +
+                Out().string() + "'"),
+            kInput);
+  EXPECT_THAT(output_, HasSubstr("is 1.445 px tall; expected at least 16 px"));
+}
+
+TEST_F(FaultsTest, ReportTooManyViews) {
+  const fs::path k = WriteJson("keys.json", good_);
+  ASSERT_EQ(Lift(k), 0) << output_;
+  EXPECT_EQ(Run("report '" + (Out() / "poses.json").string() + "' -o '" +
+                (dir_ / "report").string() + "' --views 3000"),
+            kInput);
+  EXPECT_THAT(output_, HasSubstr("--views: 3000; expected 1 to 24 frames"));
+}
+
 // --- monocap track: videos and image folders ---
 
 // One short rendered video with its init.json (monocap synth), shared by the tests.
@@ -699,6 +740,30 @@ TEST_F(TrackFaultsTest, GoodVideoTracks) {
 TEST_F(TrackFaultsTest, NegativeMaxFrames) {
   ExpectInputError(Track(Video(), Init(), "--max-frames -1"), {"--max-frames: -1"});
   EXPECT_FALSE(fs::exists(Out())) << "checked before the output folder is made";
+}
+
+TEST_F(TrackFaultsTest, InitWidthWiderThanTheImage) {
+  json init = InitJson();
+  init["widths"] = {{"lower_torso", 1e8}};
+  const fs::path i = WriteJson("wide.json", init);
+  ExpectInputError(Track(Video(), i), {"wide.json", "widths.lower_torso", "from 1 to 640"});
+}
+
+TEST_F(TrackFaultsTest, BaselinesScaleAndAddedRunsChecked) {
+  const std::string base = "baselines '" + Video().string() + "' --init '" + Init().string() +
+                           "' --truth '" + (*synth_ / "truth.json").string() + "' -o '" +
+                           Out().string() + "' --methods still";
+  EXPECT_EQ(Run(base + " --scale 0.001"), kInput) << output_;
+  EXPECT_THAT(output_, HasSubstr("expected at least 32 px a side"));
+  EXPECT_EQ(Run(base + " --add 'a|b=" + (*synth_ / "truth.json").string() + "'"), kInput);
+  EXPECT_THAT(output_, HasSubstr("may not contain |"));
+  const std::string truth = (*synth_ / "truth.json").string();
+  EXPECT_EQ(Run(base + " --add x=" + truth + " --add x=" + truth), kInput);
+  EXPECT_THAT(output_, HasSubstr("is given twice"));
+  EXPECT_EQ(Run(base + " --add still=" + truth), kInput);
+  EXPECT_THAT(output_, HasSubstr("is a baseline's name"));
+  EXPECT_EQ(Run(base + " --height-px 1e300"), kInput);
+  EXPECT_THAT(output_, HasSubstr("--height-px"));
 }
 
 TEST_F(TrackFaultsTest, MissingVideo) {

@@ -404,7 +404,15 @@ Pose2simTruth MakePose2simTruth(const fs::path& data_dir, const Pose2simTruthOpt
     ThrowInputError(out.trc_path.string(), ": frame numbers must start at 1 (got ",
                     trc.frames.front().number, ")");
   out.height_px_first = PersonHeightPx(out.image_points.front());
-  out.skeleton = MeanSegmentLengths(out.camera_points);
+  // A person a few pixels tall (a camera far away, markers in millimetres
+  // read as metres) cannot be marked or tracked.
+  constexpr double kMinPersonPx = 16;
+  if (!(out.height_px_first >= kMinPersonPx))
+    ThrowInputError(out.trc_path.string(), ": the person is ", out.height_px_first,
+                    " px tall in the first frame through camera ", out.calibration.name,
+                    "; expected at least ", kMinPersonPx,
+                    " px (check the calibration's translation and the markers' units)");
+  out.skeleton = MeanSegmentLengths(out.camera_points, out.trc_path.string());
   return out;
 }
 

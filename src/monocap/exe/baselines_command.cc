@@ -4,6 +4,7 @@
 // Runs the per-joint baseline trackers, writes OUTDIR/<method>/poses.json,
 // and the comparison table OUTDIR/baselines.md / baselines.json (with any
 // existing runs given by --add as extra columns). docs/baselines.md.
+#include <algorithm>
 #include <cmath>
 #include <iostream>
 #include <memory>
@@ -60,9 +61,18 @@ void RunBaselinesCommand(const BaselinesFlags& f) {
   if (truth.empty()) ThrowInputError(f.truth, ": no frames");
 
   // Person height: the truth at the init frame (else its first frame).
-  if (!(std::isfinite(f.height_px) && f.height_px >= 0))
-    ThrowInputError("--height-px: ", f.height_px,
-                    "; expected the person's height in pixels (0: from the truth)");
+  if (!(std::isfinite(f.height_px) && f.height_px >= 0 &&
+        f.height_px <= 10.0 * std::max(init.width, init.height)))
+    ThrowInputError("--height-px: ", f.height_px, "; expected the person's height in pixels, "
+                    "at most 10 times the image's larger side (0: from the truth)");
+  // The trackers work on the frames resized by --scale: too small a frame has
+  // no room for their boxes.
+  constexpr int kMinScaledSide = 32;
+  if (std::min(init.width, init.height) * f.scale < kMinScaledSide)
+    ThrowInputError("--scale ", f.scale, ": the ", init.width, "x", init.height,
+                    " frames would be ", std::lround(init.width * f.scale), "x",
+                    std::lround(init.height * f.scale), "; expected at least ", kMinScaledSide,
+                    " px a side");
   double height = f.height_px;
   if (height <= 0) {
     size_t at = 0;
@@ -78,7 +88,25 @@ void RunBaselinesCommand(const BaselinesFlags& f) {
     if (eq == std::string::npos || eq == 0 || eq + 1 == item.size())
       ThrowInputError("--add: expected NAME=PATH/poses.json, got \"", item, "\"");
     const std::string name = item.substr(0, eq), path = item.substr(eq + 1);
-    extra.push_back(RunFromPoses(name, ReadPosesJson(path), path));
+    // The name heads a column of the markdown tables and keys the JSON.
+    if (name.find_first_of("|`\n\r") != std::string::npos)
+      ThrowInputError("--add ", item, ": the name may not contain |, ` or a line break");
+    for (const std::string& m : {"csrt", "kcf", "lk", "dis", "still"})
+      if (name == m) ThrowInputError("--add ", item, ": '", name, "' is a baseline's name");
+    for (const NamedRun& r : extra)
+      if (r.name == name) ThrowInputError("--add ", item, ": the name '", name, "' is given twice");
+    const PosesFile poses = ReadPosesJson(path);
+    // A run of another video: its image size is not the truth's.
+    if (const auto size = poses.metadata_json.find("camera");
+        size != poses.metadata_json.end() && size->is_object() && size->contains("image_size")) {
+      const auto& wh = (*size)["image_size"];
+      if (wh.is_array() && wh.size() == 2 && wh[0].is_number() && wh[1].is_number() &&
+          wh[0].get<double>() > 0 && wh[1].get<double>() > 0 &&
+          (wh[0].get<double>() != init.width || wh[1].get<double>() != init.height))
+        ThrowInputError(path, ": metadata.camera.image_size is ", wh.dump(), "; expected the "
+                        "video's ", init.width, "x", init.height, " (a run of another video?)");
+    }
+    extra.push_back(RunFromPoses(name, poses, path));
   }
 
   BaselineRunOptions options;

@@ -37,7 +37,12 @@ void RunCalibrate(const CalibrateFlags& f) {
   if (f.frames.empty()) {
     frames = seq.frames;
   } else {
-    for (int index : f.frames) {
+    for (size_t i = 0; i < f.frames.size(); ++i) {
+      const int index = f.frames[i];
+      // A frame given twice would count its observations twice.
+      for (size_t k = 0; k < i; ++k)
+        if (f.frames[k] == index)
+          ThrowInputError("--frame ", index, ": given more than once; each frame counts once");
       bool found = false;
       for (const auto& fr : seq.frames)
         if (fr.index == index) {

@@ -19,7 +19,10 @@ struct ReportFlags {
 };
 
 void RunReport(const ReportFlags& f) {
-  if (f.views < 1) ThrowInputError("--views: ", f.views, "; expected at least 1 frame");
+  // views.png puts the frames side by side: 24 already makes it 6,000 px wide.
+  constexpr int kMaxViews = 24;
+  if (f.views < 1 || f.views > kMaxViews)
+    ThrowInputError("--views: ", f.views, "; expected 1 to ", kMaxViews, " frames");
   const int joint = JointFromName(f.joint);
   if (joint < 0)
     ThrowInputError("--joint: unknown joint '", f.joint, "'; expected one of ", JointNameList());

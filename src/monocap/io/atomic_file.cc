@@ -179,6 +179,11 @@ std::ifstream OpenFileForReading(const fs::path& path) {
     ThrowInputError("cannot read ", path.string(), ": no such file");
   if (fs::is_directory(status))
     ThrowInputError("cannot read ", path.string(), ": it is a folder, expected a file");
+  // A device or a pipe (/dev/zero, a FIFO) never ends or blocks: inputs are
+  // files on disk.
+  if (!fs::is_regular_file(status))
+    ThrowInputError("cannot read ", path.string(),
+                    ": not a regular file (a device, pipe or socket); expected a file on disk");
   std::ifstream in(path, std::ios::binary);
   if (!in) ThrowInputError("cannot read ", path.string(), ": ", ErrnoText(errno));
   return in;

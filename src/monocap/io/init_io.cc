@@ -116,6 +116,11 @@ InitFile InitFromJson(const json& root, const std::string& source) {
       if (value.is_null()) continue;  // default proportions
       if (!IsFiniteNumber(value) || !(value.get<double>() > 0))
         Fail(source, place, "expected a positive width in pixels, got ", Describe(value));
+      // A rectangle at least a pixel wide and no wider than the image.
+      const double max_width = std::max(init.width, init.height);
+      if (!(value.get<double>() >= 1 && value.get<double>() <= max_width))
+        Fail(source, place, "expected a width from 1 to ", max_width,
+             " pixels (the image's larger side), got ", Describe(value));
       init.widths[s] = value.get<double>();
     }
   }

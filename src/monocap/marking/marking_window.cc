@@ -1,7 +1,14 @@
 #include "monocap/marking/marking_window.h"
 
 #include <algorithm>
+#include <cstddef>
 #include <cstdlib>
+#include <cstring>
+
+#include <netdb.h>
+#include <sys/socket.h>
+#include <sys/un.h>
+#include <unistd.h>
 
 #include <opencv2/highgui.hpp>
 
@@ -47,6 +54,47 @@ std::string MarkingWindowOptions::Check() const {
   return {};
 }
 
+// Empty when the X server that `display` ("[host]:N[.screen]") names
+// accepts a connection on its socket (local: /tmp/.X11-unix/XN, or the
+// abstract socket of that name; remote: TCP port 6000 + N); else why not.
+static std::string XDisplayUnreachable(const std::string& display) {
+  const size_t colon = display.rfind(':');
+  if (colon == std::string::npos) return "not of the form [host]:N";
+  const std::string host = display.substr(0, colon);
+  const int number = std::atoi(display.c_str() + colon + 1);
+  if (host.empty() || host == "unix") {
+    const std::string path = "/tmp/.X11-unix/X" + std::to_string(number);
+    for (bool abstract : {false, true}) {
+      const int fd = ::socket(AF_UNIX, SOCK_STREAM, 0);
+      if (fd < 0) return "no socket";
+      sockaddr_un addr{};
+      addr.sun_family = AF_UNIX;
+      std::strncpy(addr.sun_path + (abstract ? 1 : 0), path.c_str(), sizeof(addr.sun_path) - 2);
+      const socklen_t len = static_cast<socklen_t>(offsetof(sockaddr_un, sun_path) +
+                                                   (abstract ? 1 : 0) + path.size() + (abstract ? 0 : 1));
+      const bool ok = ::connect(fd, reinterpret_cast<const sockaddr*>(&addr), len) == 0;
+      ::close(fd);
+      if (ok) return {};
+    }
+    return "nothing listens on " + path;
+  }
+  addrinfo hints{};
+  hints.ai_socktype = SOCK_STREAM;
+  addrinfo* found = nullptr;
+  const std::string port = std::to_string(6000 + number);
+  if (::getaddrinfo(host.c_str(), port.c_str(), &hints, &found) != 0 || !found)
+    return "unknown host " + host;
+  bool ok = false;
+  for (addrinfo* a = found; a && !ok; a = a->ai_next) {
+    const int fd = ::socket(a->ai_family, a->ai_socktype, a->ai_protocol);
+    if (fd < 0) continue;
+    ok = ::connect(fd, a->ai_addr, a->ai_addrlen) == 0;
+    ::close(fd);
+  }
+  ::freeaddrinfo(found);
+  return ok ? std::string() : "nothing listens on " + host + ":" + port;
+}
+
 double DisplayScale(int width, int height, const MarkingWindowOptions& o) {
   return std::min({1.0, static_cast<double>(o.max_display_width) / width,
                    static_cast<double>(o.max_display_height - MarkingSession::kBannerHeight) /
@@ -62,6 +110,13 @@ MarkingOutcome RunMarkingWindow(const cv::Mat& frame, MarkingSession* session,
   if ((!display || !*display) && (!wayland || !*wayland))
     ThrowInputError("marking window: no display (DISPLAY is not set); run it on a desktop, "
                     "under xvfb-run, or write the initialisation file by hand (docs/formats.md)");
+  // Qt aborts the process when it cannot reach the X server DISPLAY names:
+  // try its socket first and say so as an input error.
+  if (display && *display && (!wayland || !*wayland))
+    if (const std::string e = XDisplayUnreachable(display); !e.empty())
+      ThrowInputError("marking window: cannot reach the display DISPLAY=", display, " (", e,
+                      "); run it on a desktop, under xvfb-run, or write the initialisation "
+                      "file by hand (docs/formats.md)");
   MouseState mouse;
   mouse.session = session;
   mouse.scale = DisplayScale(frame.cols, frame.rows, o);

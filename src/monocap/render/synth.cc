@@ -48,6 +48,15 @@ std::string SynthOptions::Check() const {
     return "image size " + std::to_string(camera.width) + "x" + std::to_string(camera.height) +
            ": expected at most " + std::to_string(kMaxSide) + " pixels a side";
   if (!(std::isfinite(fps) && fps > 0)) return "fps must be positive";
+  // A person about 1.7 m tall must be big enough in the image to be drawn
+  // and tracked.
+  constexpr double kMinPersonPx = 16;
+  if (camera.focal_px * 1.7 / camera.distance_m < kMinPersonPx)
+    return internal::StrCat("a person 1.7 m tall at ", camera.distance_m,
+                            " m with a focal length of ", camera.focal_px, " px is ",
+                            camera.focal_px * 1.7 / camera.distance_m, " px tall; expected at "
+                            "least ", kMinPersonPx, " px (a nearer camera or a longer focal "
+                            "length)");
   if (frames == 0 || frames < -1) return "frames must be positive";
   if (lead_in_frames < 0) return "lead-in frames must be >= 0";
   if (frames > 0 && lead_in_frames >= frames)
