@@ -641,6 +641,14 @@ TEST_F(FaultsTest, DevicesAndPipesAreNotInputFiles) {
   EXPECT_THAT(output_, HasSubstr("/dev/zero: not a regular file"));
 }
 
+TEST_F(FaultsTest, SymlinkLoopIsNotAMissingFile) {
+  fs::create_symlink(dir_ / "loop_b", dir_ / "loop_a");
+  fs::create_symlink(dir_ / "loop_a", dir_ / "loop_b");
+  ExpectInputError(Lift(dir_ / "loop_a"), {"loop_a", "symbolic links"});
+  ExpectInputError(Lift(WriteJson("keys.json", good_), "--skeleton '" + (dir_ / "loop_a").string() + "'"),
+                   {"loop_a", "symbolic links"});
+}
+
 TEST_F(FaultsTest, CameraNoLensHas) {
   const fs::path k = WriteJson("keys.json", good_);
   ExpectInputError(Lift(k, "--focal-px 1e300"), {"focal length", "a field of view between"});

@@ -107,6 +107,11 @@ void RunBaselinesCommand(const BaselinesFlags& f) {
                         "video's ", init.width, "x", init.height, " (a run of another video?)");
     }
     extra.push_back(RunFromPoses(name, poses, path));
+    // Scored on the frames it has: say so when that is fewer than the truth's.
+    if (extra.back().frame_indices.size() < truth_frames.size())
+      std::cerr << "monocap baselines: note: --add " << name << " has "
+                << extra.back().frame_indices.size() << " frames, the truth "
+                << truth_frames.size() << "; it is scored on its frames only\n";
   }
 
   BaselineRunOptions options;

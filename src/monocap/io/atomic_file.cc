@@ -175,6 +175,9 @@ fs::path TemporaryPathBeside(const fs::path& path) { return TemporaryPathFor(pat
 std::ifstream OpenFileForReading(const fs::path& path) {
   std::error_code ec;
   const fs::file_status status = fs::status(path, ec);
+  // A symlink loop or a folder without permission is not "no such file".
+  if (ec && ec != std::errc::no_such_file_or_directory)
+    ThrowInputError("cannot read ", path.string(), ": ", ec.message());
   if (!fs::exists(status))
     ThrowInputError("cannot read ", path.string(), ": no such file");
   if (fs::is_directory(status))

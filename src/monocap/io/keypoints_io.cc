@@ -1079,6 +1079,7 @@ KeypointSequence ReadKeypoints(const fs::path& path, const KeypointReadOptions& 
   const std::string source = path.string();
   std::error_code ec;
   const fs::file_status status = fs::status(path, ec);
+  if (ec && ec != std::errc::no_such_file_or_directory) Fail(source, "", ec.message());
   if (!fs::exists(status)) Fail(source, "", "no such file or folder");
   if (fs::is_directory(status)) {
     if (options.format != KeypointFormat::kAuto && options.format != KeypointFormat::kOpenPose)

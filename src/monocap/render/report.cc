@@ -290,7 +290,10 @@ std::string MakeHtmlReport(const PosesFile& input, const PosesFile* truth, const
   d["title"] = o.title;
   d["units"] = (truth ? truth->metric : poses.metric) ? "m" : "units";
   double fps = 30;
-  if (poses.metadata_json.contains("fps") && poses.metadata_json["fps"].is_number())
+  // A missing, zero, negative or non-numeric frame rate plays at 30 fps.
+  if (poses.metadata_json.contains("fps") && poses.metadata_json["fps"].is_number() &&
+      poses.metadata_json["fps"].get<double>() > 0 &&
+      std::isfinite(poses.metadata_json["fps"].get<double>()))
     fps = poses.metadata_json["fps"].get<double>();
   d["fps"] = fps / step;
   for (int j = 0; j < kNumJoints; ++j) {

@@ -372,6 +372,9 @@ std::unique_ptr<VideoSource> VideoSource::Open(const fs::path& path,
   if (const std::string e = options.Check(); !e.empty()) ThrowInputError("video options: ", e);
   std::error_code ec;
   const fs::file_status status = fs::status(path, ec);
+  if (ec && ec != std::errc::no_such_file_or_directory)
+    ThrowInputError(path.string(), ": ", ec.message(),
+                    "; expected a video file or a folder of numbered images");
   if (ec || !fs::exists(status))
     ThrowInputError(path.string(),
                     ": no such file or folder; expected a video file or a folder of numbered "
