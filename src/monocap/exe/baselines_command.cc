@@ -91,8 +91,9 @@ void RunBaselinesCommand(const BaselinesFlags& f) {
     // The name heads a column of the markdown tables and keys the JSON.
     if (name.find_first_of("|`\n\r") != std::string::npos)
       ThrowInputError("--add ", item, ": the name may not contain |, ` or a line break");
-    for (const std::string& m : {"csrt", "kcf", "lk", "dis", "still"})
-      if (name == m) ThrowInputError("--add ", item, ": '", name, "' is a baseline's name");
+    for (BaselineMethod m : AllBaselines())
+      if (name == BaselineName(m))
+        ThrowInputError("--add ", item, ": '", name, "' is a baseline's name");
     for (const NamedRun& r : extra)
       if (r.name == name) ThrowInputError("--add ", item, ": the name '", name, "' is given twice");
     const PosesFile poses = ReadPosesJson(path);

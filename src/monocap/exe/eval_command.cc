@@ -21,11 +21,12 @@ void RunEval(const EvalFlags& f) {
   const PoseEvaluation ev = EvaluatePoses(poses, ReadPosesJson(f.truth));
   std::string md = ev.ToMarkdown();
   // A run stopped early (Ctrl-C) is scored on what it has, and says so.
-  if (!poses.complete)
+  if (!poses.complete) {
     md = "**Incomplete run:** " + f.poses + " is marked `metadata.complete = false` (stopped "
          "early); these figures cover its " + std::to_string(poses.frames.size()) +
          " frames only.\n\n" + md;
-  if (!poses.complete) std::cerr << "monocap eval: warning: " << f.poses << " is an incomplete run\n";
+    std::cerr << "monocap eval: warning: " << f.poses << " is an incomplete run\n";
+  }
   std::cout << md;
   nlohmann::json js = ev.ToJson();
   js["estimate_complete"] = poses.complete;
@@ -44,6 +45,15 @@ struct ExperimentFlags {
   unsigned seed = 1000;
 };
 
+// The motions of --mocap; none is an input error.
+std::vector<std::filesystem::path> MotionFilesIn(const std::string& folder) {
+  auto files = FindBvhFiles(folder);
+  if (files.empty())
+    ThrowInputError(folder, ": no motion files; expected a folder with BVH (or ASF/AMC) "
+                    "motions, such as ../shared/data/mocap");
+  return files;
+}
+
 void RunExperiment(const ExperimentFlags& f) {
   std::string md;
   nlohmann::json js;
@@ -59,18 +69,12 @@ void RunExperiment(const ExperimentFlags& f) {
         if (!c.reference) o.configs.push_back(c);
     } else if (f.configs != "paper")
       ThrowInputError("--configs: expected paper, sequence or all, got '", f.configs, "'");
-    const auto files = FindBvhFiles(f.mocap);
-    if (files.empty())
-      ThrowInputError(f.mocap, ": no motion files; expected a folder with BVH (or ASF/AMC) "
-                      "motions, such as ../shared/data/mocap");
+    const auto files = MotionFilesIn(f.mocap);
     const auto r = RunLiftingExperiment(files, o);
     md = r.ToMarkdown();
     js = r.ToJson();
   } else if (f.which == "calibration") {
-    const auto files = FindBvhFiles(f.mocap);
-    if (files.empty())
-      ThrowInputError(f.mocap, ": no motion files; expected a folder with BVH (or ASF/AMC) "
-                      "motions, such as ../shared/data/mocap");
+    const auto files = MotionFilesIn(f.mocap);
     GroundTruthMotion m = LoadMocapMotion(files.front());
     m = Subsample(m, std::max(1, static_cast<int>(std::lround(m.fps / 30.0))));
     CalibrationExperimentOptions o;

@@ -209,12 +209,17 @@ void ParseImageSize(const json& value, const std::string& source, const std::str
 
 // Throws when `point` lies outside the width x height image by more than the
 // tolerance.
+bool OutsideImage(const Keypoint& point, int width, int height, double tolerance) {
+  const double x = point.px.x(), y = point.px.y();
+  return x < -tolerance || x > width + tolerance || y < -tolerance || y > height + tolerance;
+}
+
 void CheckInsideImage(const Keypoint& point, int width, int height, double tolerance,
                       const std::string& source, const std::string& place, int frame_index,
                       std::string_view joint) {
   const double x = point.px.x();
   const double y = point.px.y();
-  if (x < -tolerance || x > width + tolerance || y < -tolerance || y > height + tolerance)
+  if (OutsideImage(point, width, height, tolerance))
     Fail(source, place, "frame ", frame_index, ", joint ", joint, ": point (", x, ", ", y,
          ") lies outside the ", width, "x", height, " image by more than ", tolerance,
          " px (allowed: x in [0, ", width, "], y in [0, ", height, "])");
@@ -347,10 +352,7 @@ void CheckMappedFrameInsideImage(const KeypointFrame& frame, const BodyLayout& l
                                  const SourcePoints& points, int width, int height,
                                  double tolerance, const std::string& source,
                                  const std::string& place) {
-  auto outside = [&](const Keypoint& k) {
-    return k.px.x() < -tolerance || k.px.x() > width + tolerance || k.px.y() < -tolerance ||
-           k.px.y() > height + tolerance;
-  };
+  auto outside = [&](const Keypoint& k) { return OutsideImage(k, width, height, tolerance); };
   for (int j = 0; j < kNumJoints; ++j) {
     if (!frame.joints[j] || !outside(*frame.joints[j])) continue;
     for (int p = 0; p < layout.num_points; ++p)
