@@ -208,6 +208,8 @@ TEST(Cli, LiftWithLengthsFromTheVideo) {
   EXPECT_EQ(method["anatomy_weight"], expected.anatomy_weight);
   EXPECT_NE(expected.anatomy_weight, SequenceLiftOptions{}.anatomy_weight);
   EXPECT_EQ(method["root_noise_px"], expected.root_estimate.noise_px);
+  EXPECT_EQ(method["root_length_sd"], expected.root_estimate.length_sd);
+  EXPECT_NE(expected.root_estimate.length_sd, RootScaleOptions{}.length_sd);
   const Skeleton table2 = Skeleton().WithHeightMetres(1.75);
   const nlohmann::json lengths = written["metadata"]["skeleton"]["lengths"];
   EXPECT_NE(lengths["right_lower_arm"].get<double>(), table2.Length(kRightLowerArm))

@@ -185,7 +185,7 @@ LiftResult LiftWithConfig(const LiftingConfig& config, const ProjectedMotion& pm
   else MONOCAP_CHECK(false, "signs ", config.signs);
   Skeleton sk = pm.skeleton;
   if (config.lengths == "estimated") {
-    sk = EstimateLengthsFromSequence(pm.keypoints, pm.skeleton);  // height known, metric
+    sk = EstimateLengthsByLifting(pm.keypoints, pm.skeleton, pm.camera, so);  // height known
     so.UseEstimatedLengths();
   }
   return LiftSequenceRobust(pm.keypoints, sk, pm.camera, so);

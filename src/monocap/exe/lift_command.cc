@@ -124,9 +124,9 @@ void RunLift(const LiftFlags& f) {
     so.smoothing_2d.gaussian_sigma_frames = f.smooth_sigma;
     Skeleton used = sk;
     if (f.lengths_from_video) {
-      used = EstimateLengthsFromSequence(seq, sk);
+      used = EstimateLengthsByLifting(seq, sk, cam, so);
       so.UseEstimatedLengths();
-      skeleton_how += "; proportions estimated from the video";
+      skeleton_how += "; proportions estimated from the video and refined by a lifting";
     }
     SequenceLiftReport report;
     spill.emplace(f.out_dir);
@@ -222,7 +222,7 @@ void RegisterLiftCommand(CLI::App& app) {
                   "--signs online's look-ahead)")
       ->capture_default_str();
   cmd->add_flag("--lengths-from-video", flags->lengths_from_video,
-                "Estimate the performer's proportions from the whole video");
+                "Estimate the performer's proportions from the whole video (refined by one lifting)");
   cmd->callback([flags] { RunLift(*flags); });
 }
 

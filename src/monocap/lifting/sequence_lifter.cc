@@ -1002,6 +1002,7 @@ nlohmann::json SequenceLiftOptions::ToJson() const {
           {"root_refine_window", root_estimate.refine_window},
           {"root_bias", root_estimate.bias},
           {"root_noise_px", root_estimate.noise_px},
+          {"root_length_sd", root_estimate.length_sd},
           {"root_refinements", root_estimate.refinements},
           {"smoothing_2d", smoothing_2d.Describe()},
           {"direction_smoothing_frames", direction_smoothing_frames},
@@ -1388,6 +1389,34 @@ std::vector<double> EstimateRootScales(const KeypointSequence& kp, const Skeleto
   return out;
 }
 
+namespace {
+
+// Lengths from per-segment samples: the quantile of each, mirrored
+// segments averaged, rescaled to the reference's standing height.
+Skeleton LengthsFromSamples(const std::array<std::vector<double>, kNumSegments>& seen,
+                            const Skeleton& reference, double quantile, const std::string& source) {
+  std::array<double, kNumSegments> lengths{};
+  for (int s = 0; s < kNumSegments; ++s) {
+    if (seen[s].empty())
+      ThrowInputError(source, ": cannot estimate the length of segment ", SegmentName(s),
+                      ": its joints are never marked together");
+    lengths[s] = Quantile(seen[s], quantile);
+  }
+  for (int s = 0; s < kNumSegments; ++s) {
+    const int m = MirrorSegment(s);
+    if (m > s) lengths[s] = lengths[m] = 0.5 * (lengths[s] + lengths[m]);
+  }
+  for (int s = 0; s < kNumSegments; ++s)
+    if (!(lengths[s] > 0))
+      ThrowInputError(source, ": segment ", SegmentName(s), " has zero length in every frame");
+  Skeleton next(lengths, reference.IsMetric());
+  const double h = reference.StandingHeight() / next.StandingHeight();
+  for (int s = 0; s < kNumSegments; ++s) next.SetLength(s, lengths[s] * h);
+  return next;
+}
+
+}  // namespace
+
 Skeleton EstimateLengthsFromSequence(const KeypointSequence& kp, const Skeleton& reference,
                                      double quantile) {
   // Start from the anthropometric proportions (Table 2) at the reference's
@@ -1418,26 +1447,40 @@ Skeleton EstimateLengthsFromSequence(const KeypointSequence& kp, const Skeleton&
         if (a && b) lengths_seen[s].push_back((a->px - b->px).norm() * scale[t]);
       }
     }
-    std::array<double, kNumSegments> lengths{};
-    for (int s = 0; s < kNumSegments; ++s) {
-      if (lengths_seen[s].empty())
-        ThrowInputError(kp.source, ": cannot estimate the length of segment ", SegmentName(s),
-                        ": its joints are never marked together");
-      lengths[s] = Quantile(lengths_seen[s], quantile);
-    }
-    for (int s = 0; s < kNumSegments; ++s) {
-      const int m = MirrorSegment(s);
-      if (m > s) lengths[s] = lengths[m] = 0.5 * (lengths[s] + lengths[m]);
-    }
-    for (int s = 0; s < kNumSegments; ++s)
-      if (!(lengths[s] > 0))
-        ThrowInputError(kp.source, ": segment ", SegmentName(s), " has zero length in every frame");
-    Skeleton next(lengths, reference.IsMetric());
-    const double h = reference.StandingHeight() / next.StandingHeight();
-    for (int s = 0; s < kNumSegments; ++s) next.SetLength(s, lengths[s] * h);
-    est = next;
+    est = LengthsFromSamples(lengths_seen, reference, quantile, kp.source);
   }
   return est;
+}
+
+Skeleton RefineLengthsByLifting(const KeypointSequence& kp, const Skeleton& estimate,
+                                const Skeleton& reference, const Camera& camera,
+                                const SequenceLiftOptions& options, double quantile) {
+  std::array<std::vector<double>, kNumSegments> seen;
+  size_t t = 0;
+  LiftSequenceInChunks(kp, estimate, camera, options, [&](LiftedFrame&& l) {
+    MONOCAP_CHECK(t < kp.frames.size(), "lifted frame ", t, " of ", kp.frames.size());
+    const KeypointFrame& f = kp.frames[t++];
+    for (int s = 0; s < kNumSegments; ++s) {
+      const int pj = ParentJointOfSegment(s), cj = ChildJoint(s);
+      const auto& a = f.joints[pj];
+      const auto& b = f.joints[cj];
+      if (!a || !b || !l.joints[pj].valid || !l.joints[cj].valid) continue;
+      // Each joint on its own image ray at its lifted depth (scale factor):
+      // the segment's extent across the image plane.
+      const Eigen::Vector3d pa = camera.Backproject(a->px, l.joints[pj].scale);
+      const Eigen::Vector3d pb = camera.Backproject(b->px, l.joints[cj].scale);
+      seen[s].push_back((pa - pb).head<2>().norm());
+    }
+  });
+  return LengthsFromSamples(seen, reference, quantile, kp.source);
+}
+
+Skeleton EstimateLengthsByLifting(const KeypointSequence& kp, const Skeleton& reference,
+                                  const Camera& camera, const SequenceLiftOptions& options) {
+  const Skeleton first = EstimateLengthsFromSequence(kp, reference);
+  SequenceLiftOptions o = options;
+  o.UseEstimatedLengths();
+  return RefineLengthsByLifting(kp, first, reference, camera, o);
 }
 
 LiftResult LiftSequenceRobust(const KeypointSequence& input, const Skeleton& skeleton,

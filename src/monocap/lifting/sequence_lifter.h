@@ -100,10 +100,13 @@ struct RootScaleOptions {
   // For lengths estimated from the video (EstimateLengthsFromSequence): the
   // envelope trusts every length and follows the one most under-estimated;
   // the likelihood (noise_px 1.5) pools them (docs/lifting.md: 90 against
-  // 75-78 mm on the lifting table).
+  // 75-78 mm on the lifting table), and allows them 5% (length_sd 0.05;
+  // 16 draws, with the lengths refined by a lifting: 53.9 / 71.1 -> 52.2 /
+  // 67.9 mm at 0 / 45 deg; 0.04: 53.3 / 69.5, 0.06: 53.6 / 66.3).
   void UseEstimatedLengths() {
     refinement = RootRefinement::kLikelihood;
     noise_px = 1.5;
+    length_sd = 0.05;
   }
   std::string Check() const {
     if (window < 1 || refine_window < 1) return "root windows must be >= 1 frame";
@@ -262,6 +265,26 @@ std::vector<double> EstimateRootScales(const KeypointSequence& keypoints, const 
 Skeleton EstimateLengthsFromSequence(const KeypointSequence& keypoints,
                                      const Skeleton& reference = Skeleton(),
                                      double quantile = 0.97);
+
+// The lengths of EstimateLengthsFromSequence, corrected by lifting the
+// sequence with them (LiftSequenceInChunks with `options`): each joint put
+// on its own image ray at its lifted depth, each length the `quantile` over
+// the frames of the segment's extent across the image plane, mirrored
+// segments averaged, rescaled to the reference's standing height. The root's
+// scale factor counts a forearm reaching toward the camera as longer than
+// it is (its wrist is nearer than the root); the lifted depths do not.
+// Over sixteen draws of the lifting table at 1 px, median MPJPE with lengths
+// from the video 56.6 -> 53.9 mm at 0 deg, 74.8 -> 71.1 at 45 deg; a second
+// refinement, or quantiles 0.90-0.99, no better (docs/lifting.md, session 10).
+Skeleton RefineLengthsByLifting(const KeypointSequence& keypoints, const Skeleton& estimate,
+                                const Skeleton& reference, const Camera& camera,
+                                const SequenceLiftOptions& options, double quantile = 0.97);
+
+// Lengths from the video, as `monocap lift --lengths-from-video` estimates
+// them: EstimateLengthsFromSequence, then RefineLengthsByLifting with
+// `options` after UseEstimatedLengths().
+Skeleton EstimateLengthsByLifting(const KeypointSequence& keypoints, const Skeleton& reference,
+                                  const Camera& camera, const SequenceLiftOptions& options);
 
 LiftResult LiftSequenceRobust(const KeypointSequence& keypoints, const Skeleton& skeleton,
                               const Camera& camera, const SequenceLiftOptions& options,

@@ -1,5 +1,6 @@
 #include "monocap/lifting/sequence_lifter.h"
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 
@@ -194,6 +195,54 @@ TEST(SequenceLifter, LengthsFromTheVideoNeverShorterThanSeen) {
   const double ratio = est.Length(kRightThigh) / (est.Length(kLowerTorso) + est.Length(kUpperTorso));
   EXPECT_NEAR(ratio, 34.0 / 54.0, 0.02);
   EXPECT_NEAR(est.StandingHeight(), Skeleton().StandingHeight(), 1e-9);
+}
+
+// Forearms held in front of the body (the upper arms raised toward the
+// camera) and swinging through the image-parallel plane: the root's scale factor sees it magnified by its
+// nearness; lifting the sequence puts its joints at their own depths.
+TEST(SequenceLifter, LengthsRefinedByLiftingUndoPerspective) {
+  const Skeleton performer;
+  const Camera cam = Camera::FromFocalPx(640, 480, 850);
+  const int n = 120;
+  const Synthetic s = Make(
+      performer, cam, n,
+      [&](int t) {
+        SegmentAngles a = Stance();
+        // Arms at the sides for 30 frames (every length seen at the root's
+        // depth), then the upper arms raised toward the camera over 15.
+        const double raise = std::clamp((t - 30) / 15.0, 0.0, 1.0);
+        for (int seg : {kLeftUpperArm, kRightUpperArm})
+          a[seg].gamma = -raise * std::numbers::pi / 2;
+        // The forearms hang from the elbows and swing through the plane
+        // parallel to the image, in front of the body.
+        for (int seg : {kLeftLowerArm, kRightLowerArm})
+          a[seg].gamma = raise * (std::numbers::pi / 2 + 0.6 * std::sin(0.11 * t));
+        return a;
+      },
+      [](int) { return Eigen::Vector3d(0, 0, 300); });
+  const Skeleton first = EstimateLengthsFromSequence(s.keypoints, performer);
+  SequenceLiftOptions o;
+  o.UseEstimatedLengths();
+  EXPECT_NEAR(EstimateLengthsByLifting(s.keypoints, performer, cam, SequenceLiftOptions{})
+                  .Length(kLeftLowerArm),
+              RefineLengthsByLifting(s.keypoints, first, performer, cam, o).Length(kLeftLowerArm),
+              1e-9);
+  // Arms straight at the camera leave which way the body faces to the
+  // image alone; with the true depth signs the lifted depths are right.
+  o.signs = SequenceSignMode::kGiven;
+  for (const JointPositions& p : s.truth) {
+    std::array<int, kNumSegments> signs{};
+    for (int seg = 0; seg < kNumSegments; ++seg)
+      signs[seg] = p[ChildJoint(seg)].z() < p[ParentJointOfSegment(seg)].z() ? -1 : 1;
+    o.given_signs.push_back(signs);
+  }
+  const Skeleton refined = RefineLengthsByLifting(s.keypoints, first, performer, cam, o);
+  const double truth = performer.Length(kLeftLowerArm);
+  const double before = first.Length(kLeftLowerArm) / truth - 1;
+  const double after = refined.Length(kLeftLowerArm) / truth - 1;
+  EXPECT_GT(before, 0.05) << "the forearm, nearer than the root, looks longer";
+  EXPECT_LT(std::abs(after), 0.4 * before) << "after " << after;
+  EXPECT_NEAR(refined.StandingHeight(), performer.StandingHeight(), 1e-9);
 }
 
 TEST(SequenceLifter, OnlineResultDependsOnlyOnItsLookahead) {
