@@ -16,12 +16,14 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "monocap/eval/experiments.h"
 #include "monocap/eval/synthetic_motion.h"
 #include "monocap/eval/virtual_camera.h"
 #include "monocap/io/bvh.h"
 #include "monocap/io/keypoints_io.h"
 #include "monocap/io/skeleton_io.h"
 #include "monocap/video/video_source.h"
+#include "monocap/video/video_writer.h"
 #include "test_support.h"
 
 namespace monocap {
@@ -174,13 +176,48 @@ TEST_F(FaultsTest, TruncatedKeypointJson) {
 TEST_F(FaultsTest, CorruptedKeypointJson) {
   std::string text = good_.dump(1);
   for (size_t i = text.size() / 3; i < text.size() / 3 + 16; ++i) text[i] = '\x07';
-  ExpectInputError(Lift(Write("corrupt.json", text)), {"corrupt.json", "malformed JSON"});
+  ExpectInputError(Lift(Write("corrupt.json", text)),
+                   {"corrupt.json: not a JSON text file (byte ", " is 0x07; line ", ", near frames["});
 }
 
 TEST_F(FaultsTest, BinaryFileAsKeypoints) {
   std::string bytes;
   for (int i = 0; i < 512; ++i) bytes += static_cast<char>((i * 131 + 7) & 0xff);
-  ExpectInputError(Lift(Write("binary.json", bytes)), {"binary.json"});
+  ExpectInputError(Lift(Write("binary.json", bytes)),
+                   {"binary.json: not a JSON text file (byte 1 is 0x07"});
+}
+
+// A NUL byte was read by nlohmann as the end of the input ("unexpected end
+// of input") before the audit fixes; a binary file is now named as such,
+// with its first offending byte, by every JSON reader.
+TEST_F(FaultsTest, NulFirstByteIsNotJsonText) {
+  ExpectInputError(Lift(Write("nul.json", std::string("\0\x01\x02\x03binary", 10))),
+                   {"nul.json: not a JSON text file (byte 1 is 0x00; line 1, column 1",
+                    "expected UTF-8 JSON text"});
+  EXPECT_THAT(output_, Not(HasSubstr("unexpected end of input")));
+}
+
+TEST_F(FaultsTest, BinaryFilesAreNotJsonText) {
+  // A UTF-8 character where JSON has none is a syntax error, not binary.
+  ExpectInputError(Lift(Write("utf8.json", "{\"image_size\": [640, 480], \xc3\xa9}")),
+                   {"utf8.json: malformed JSON at byte"});
+  EXPECT_THAT(output_, Not(HasSubstr("not a JSON text file")));
+  ExpectInputError(Lift(Write("image.json", std::string("\x89PNG\r\n\x1a\n\0\0\0\rIHDR", 16))),
+                   {"image.json: not a JSON text file (byte 1 is 0x89", "UTF-8"});
+  // A NUL after the first bytes of a document.
+  const std::string text = good_.dump(1);
+  ExpectInputError(Lift(Write("cut.json", text.substr(0, 40) + std::string(8, '\0'))),
+                   {"cut.json: not a JSON text file (byte 41 is 0x00", "line "});
+  // The same reader behind the other JSON inputs (skeleton, calibration, init, poses).
+  const fs::path k = WriteJson("keys.json", good_);
+  ExpectInputError(Lift(k, "--skeleton '" + Write("body.json", std::string("\0{}", 3)).string() + "'"),
+                   {"body.json: not a JSON text file (byte 1 is 0x00"});
+  // A whole document followed by a NUL and more bytes (accepted before the
+  // audit fixes: the parse stopped at the NUL).
+  ExpectInputError(Lift(Write("tail.json", text + std::string("\0\xff\xfe", 3))),
+                   {"tail.json: not a JSON text file (byte " + std::to_string(text.size() + 1) +
+                        " is 0x00",
+                    "near the end of the document"});
 }
 
 TEST_F(FaultsTest, MalformedJsonNamesLineAndColumn) {
@@ -602,6 +639,171 @@ TEST_F(FaultsTest, ExperimentOnAFolderWithoutMotions) {
       << output_;
   EXPECT_THAT(output_, HasSubstr("no motion files"));
   EXPECT_THAT(output_, Not(HasSubstr("0.0 / 0.0")));
+}
+
+// --- ASF/AMC motions (experiment lifting --mocap) ---
+
+// A CMU-like skeleton with the 16 bones the joint mapping needs (root
+// translation and rotation the only degrees of freedom).
+std::string CmuLikeAsf() {
+  struct Bone { const char* name; const char* direction; double length; };
+  const std::vector<Bone> bones = {
+      {"lhipjoint", "1 -1 0", 1},   {"lfemur", "0 -1 0", 7},  {"ltibia", "0 -1 0", 7},
+      {"rhipjoint", "-1 -1 0", 1},  {"rfemur", "0 -1 0", 7},  {"rtibia", "0 -1 0", 7},
+      {"lowerback", "0 1 0", 4},    {"thorax", "0 1 0", 4},   {"upperneck", "0 1 0", 3},
+      {"lclavicle", "1 0.2 0", 3},  {"lhumerus", "1 0 0", 5}, {"lradius", "1 0 0", 4},
+      {"rclavicle", "-1 0.2 0", 3}, {"rhumerus", "-1 0 0", 5}, {"rradius", "-1 0 0", 4}};
+  std::string t = ":version 1.10\n:name cmu_like\n:units\n  mass 1.0\n  length 0.45\n  angle deg\n"
+                  ":root\n   order TX TY TZ RX RY RZ\n   axis XYZ\n   position 0 0 0\n"
+                  "   orientation 0 0 0\n:bonedata\n";
+  for (size_t i = 0; i < bones.size(); ++i)
+    t += "  begin\n    id " + std::to_string(i + 1) + "\n    name " + bones[i].name +
+         "\n    direction " + bones[i].direction + "\n    length " +
+         std::to_string(bones[i].length) + "\n    axis 0 0 0 XYZ\n  end\n";
+  t += ":hierarchy\n  begin\n    root lhipjoint rhipjoint lowerback\n    lhipjoint lfemur\n"
+       "    lfemur ltibia\n    rhipjoint rfemur\n    rfemur rtibia\n    lowerback thorax\n"
+       "    thorax upperneck lclavicle rclavicle\n    lclavicle lhumerus\n    lhumerus lradius\n"
+       "    rclavicle rhumerus\n    rhumerus rradius\n  end\n";
+  return t;
+}
+
+// An AMC with these frame numbers (the root walking along X).
+std::string AmcWithFrames(const std::vector<int>& numbers) {
+  std::string t = ":FULLY-SPECIFIED\n:DEGREES\n";
+  for (const int n : numbers)
+    t += std::to_string(n) + "\nroot " + std::to_string(0.5 * n) + " 17 0 0 0 0\n";
+  return t;
+}
+
+// A missing AMC frame (1, 2, 4) or frames numbered again (1, 2, 3, 1, 2)
+// were taken as consecutive before the audit fixes, shifting the motion in time.
+TEST_F(FaultsTest, AmcWithAMissingFrame) {
+  Write("good/11.asf", CmuLikeAsf());
+  const fs::path good = Write("good/11_01.amc", AmcWithFrames({1, 2, 3, 4}));
+  EXPECT_EQ(LoadMocapMotion(good).world.size(), 4u);  // the skeleton maps; the frames load
+  Write("gap/11.asf", CmuLikeAsf());
+  Write("gap/11_01.amc", AmcWithFrames({1, 2, 4, 5}));
+  ExpectInputError(Run("experiment lifting --mocap '" + (dir_ / "gap").string() + "'"),
+                   {"gap/11_01.amc:7: frame number 4 follows frame 2; expected frame 3 "
+                            "(frames numbered one by one from the first, 1)"});
+}
+
+TEST_F(FaultsTest, AmcWithRenumberedFrames) {
+  Write("again/11.asf", CmuLikeAsf());
+  Write("again/11_01.amc", AmcWithFrames({7, 8, 9, 1, 2}));
+  ExpectInputError(Run("experiment lifting --mocap '" + (dir_ / "again").string() + "'"),
+                   {"again/11_01.amc:9: frame number 1 follows frame 9; expected frame 10 "
+                            "(frames numbered one by one from the first, 7)"});
+}
+
+// --- pose2sim-truth: calibration, TRC and video of one camera ---
+
+class Pose2simFaultsTest : public FaultsTest {
+ protected:
+  // dir_/<name>: calibration/Calib_qualisys.toml (cam_01 calibrated at
+  // calib_w x calib_h, f = 500 px, the principal point at the centre, 3 m
+  // in front of the person),
+  // pose-3d/take.trc with trc_frames frames, videos/cam01.mp4 with
+  // video_frames frames of video_w x video_h.
+  fs::path MakeFolder(const std::string& name, int calib_w, int calib_h, int trc_frames,
+                      int video_w, int video_h, int video_frames) {
+    const fs::path data = dir_ / name;
+    Write(name + "/calibration/Calib_qualisys.toml",
+          "[cam_01]\nname = \"cam_01\"\nsize = [ " + std::to_string(calib_w) + ".0, " +
+              std::to_string(calib_h) + ".0]\n"
+              "matrix = [ [ 500.0, 0.0, " + std::to_string(calib_w / 2) + ".0], [ 0.0, 500.0, " +
+              std::to_string(calib_h / 2) + ".0], [ 0.0, 0.0, 1.0]]\n"
+              "distortions = [ 0.0, 0.0, 0.0, 0.0]\nrotation = [ 0.0, 0.0, 0.0]\n"
+              "translation = [ 0.0, 0.0, 3.0]\nfisheye = false\n\n[metadata]\nadjusted = false\n");
+    Write(name + "/pose-3d/take.trc", Trc(trc_frames));
+    fs::create_directories(data / "videos");
+    VideoWriter video(data / "videos" / "cam01.mp4", video_w, video_h, 60);
+    for (int f = 0; f < video_frames; ++f)
+      video.Write(cv::Mat(video_h, video_w, CV_8UC3, cv::Scalar(40 + 10 * f, 90, 140)));
+    video.Close();
+    return data;
+  }
+  int Pose2sim(const fs::path& data) {
+    return Run("pose2sim-truth --data '" + data.string() + "' --camera cam01 -o '" +
+               Out().string() + "'");
+  }
+  void ExpectNoTruth() const {
+    EXPECT_FALSE(fs::exists(Out() / "truth.json")) << "a failed run left truth.json";
+    EXPECT_FALSE(fs::exists(Out() / "init.json")) << "a failed run left init.json";
+  }
+
+ private:
+  // A person standing 3 m in front of the camera (camera X right, Y down):
+  // TRC axes are (camera Y, camera Z - 3, camera X) for this calibration.
+  static std::string Trc(int frames) {
+    struct Marker { const char* name; double x, y, dz; };
+    const std::vector<Marker> markers = {
+        {"RHip", -0.1, 0, 0},       {"RKnee", -0.1, 0.4, 0},    {"RAnkle", -0.1, 0.8, 0},
+        {"RBigToe", -0.1, 0.85, -0.1}, {"RSmallToe", -0.15, 0.85, -0.1}, {"RHeel", -0.1, 0.85, 0.05},
+        {"LHip", 0.1, 0, 0},        {"LKnee", 0.1, 0.4, 0},     {"LAnkle", 0.1, 0.8, 0},
+        {"LBigToe", 0.1, 0.85, -0.1}, {"LSmallToe", 0.15, 0.85, -0.1}, {"LHeel", 0.1, 0.85, 0.05},
+        {"Neck", 0, -0.5, 0},       {"Head", 0, -0.75, 0},      {"Nose", 0, -0.7, -0.1},
+        {"RShoulder", -0.2, -0.5, 0}, {"RElbow", -0.25, -0.25, 0}, {"RWrist", -0.3, 0, 0},
+        {"LShoulder", 0.2, -0.5, 0},  {"LElbow", 0.25, -0.25, 0},  {"LWrist", 0.3, 0, 0}};
+    std::string t = "PathFileType\t4\t(X/Y/Z)\ttake.trc\n"
+                    "DataRate\tCameraRate\tNumFrames\tNumMarkers\tUnits\n60\t60\t" +
+                    std::to_string(frames) + "\t" + std::to_string(markers.size()) + "\tm\n"
+                    "Frame#\tTime";
+    for (const auto& m : markers) t += std::string("\t") + m.name + "\t\t";
+    t += "\n\t";
+    for (size_t m = 1; m <= markers.size(); ++m)
+      t += "\tX" + std::to_string(m) + "\tY" + std::to_string(m) + "\tZ" + std::to_string(m);
+    t += "\n\n";
+    for (int f = 0; f < frames; ++f) {
+      t += std::to_string(f + 1) + "\t" + std::to_string((f + 1) / 60.0);
+      for (const auto& m : markers)
+        for (const double v : {m.y, m.dz, m.x + 0.01 * f}) t += "\t" + std::to_string(v);
+      t += "\n";
+    }
+    return t;
+  }
+};
+
+TEST_F(Pose2simFaultsTest, MatchingFolderWritesTheTruth) {
+  ASSERT_EQ(Pose2sim(MakeFolder("ok", 640, 480, 5, 640, 480, 5)), 0) << output_;
+  std::ifstream in(Out() / "truth.json");
+  const json j = json::parse(in);
+  EXPECT_TRUE(j["metadata"]["complete"].get<bool>());
+  EXPECT_EQ(j["frames"].size(), 5u);
+}
+
+// Another number of video frames than TRC frames was accepted before the
+// audit fixes (the truth then ran past the video, or stopped short of it).
+TEST_F(Pose2simFaultsTest, VideoAndTrcFrameCountsDiffer) {
+  const fs::path longer = MakeFolder("long", 640, 480, 5, 640, 480, 7);
+  ExpectInputError(Pose2sim(longer), {"cam01.mp4: the video has 7 frames but ", "take.trc has 5"});
+  ExpectNoTruth();
+  const fs::path shorter = MakeFolder("short", 640, 480, 5, 640, 480, 4);
+  ExpectInputError(Pose2sim(shorter), {(shorter / "videos" / "cam01.mp4").string() +
+                                           ": the video has 4 frames but " +
+                                           (shorter / "pose-3d" / "take.trc").string() +
+                                           " has 5; expected the same number of frames"});
+  ExpectNoTruth();
+  EXPECT_FALSE(fs::exists(Out())) << "checked before the output folder is made";
+}
+
+// A video of another size than the camera's calibration was blamed on
+// writing init.json before the audit fixes ("cannot write out/init.json:
+// initialisation: ... outside the image").
+TEST_F(Pose2simFaultsTest, VideoSizeDiffersFromTheCalibration) {
+  // An encoder's padding (the demo's cam01: 1080 wide, calibrated 1088) is not a mismatch.
+  ASSERT_EQ(Pose2sim(MakeFolder("padded", 648, 480, 5, 640, 480, 5)), 0) << output_;
+  EXPECT_THAT(output_, HasSubstr("calibrated size 648x480 differs from the video's 640x480"));
+  fs::remove_all(Out());
+  const fs::path data = MakeFolder("size", 1280, 960, 5, 640, 480, 5);
+  ExpectInputError(Pose2sim(data), {(data / "videos" / "cam01.mp4").string() +
+                                        ": the video's size 640x480 does not match the size "
+                                        "1280x960 that " +
+                                        (data / "calibration" / "Calib_qualisys.toml").string() +
+                                        " gives camera cam_01; expected the calibrated size"});
+  EXPECT_THAT(output_, Not(HasSubstr("cannot write")));
+  ExpectNoTruth();
+  EXPECT_FALSE(fs::exists(Out())) << "checked before the output folder is made";
 }
 
 TEST_F(BvhFaultsTest, ProjectFlagsOutOfRangeAndZeroOffsets) {

@@ -144,6 +144,18 @@ fs::path DefaultTrc(const fs::path& data_dir) {
   return found.front();
 }
 
+// Frames of the video up to its last decodable one (an undecodable frame
+// before it keeps its number, so it counts): the last frame number + 1.
+int CountPose2simVideoFrames(VideoSource& video) {
+  VideoFrame frame;
+  int count = 0;
+  while (video.Next(&frame)) count = frame.index + 1;
+  return count;
+}
+
+// A calibrated side may exceed the video's by less than this (codec padding).
+constexpr int kPose2simMaxPaddingPx = 16;
+
 }  // namespace
 
 // ---------------------------------------------------------------------------
@@ -360,6 +372,7 @@ Pose2simTruth MakePose2simTruth(const fs::path& data_dir, const Pose2simTruthOpt
   // The video: its size (and that it exists).
   // videos/cam01.mp4 for the calibration's cam_01 (whatever spelling was asked for).
   out.video_path = data_dir / "videos" / (Normalised(out.calibration.name) + ".mp4");
+  int video_frames = -1;  // as decoded; -1: the video is not read (size given)
   if (options.image_width > 0) {
     out.image_width = options.image_width;
     out.image_height = options.image_height;
@@ -367,12 +380,34 @@ Pose2simTruth MakePose2simTruth(const fs::path& data_dir, const Pose2simTruthOpt
     const auto video = VideoSource::Open(out.video_path);
     out.image_width = video->width();
     out.image_height = video->height();
+    video_frames = CountPose2simVideoFrames(*video);
   }
   const CalibratedCamera& cam = out.calibration;
+  const std::string video_name =
+      video_frames < 0 ? std::string("pose2sim truth (image size given)") : out.video_path.string();
+  // The calibration was made at the video's size; an encoder may pad each side
+  // to a multiple of 16 (cam01 of the demo: 1080 wide, 1088 calibrated), which
+  // leaves K's pixels where they are. Any other difference is another camera
+  // or a resized video, whose reprojection would be wrong.
+  auto padded = [](int calibrated, int video) {
+    return calibrated >= video && calibrated - video < kPose2simMaxPaddingPx;
+  };
+  if (!padded(cam.width, out.image_width) || !padded(cam.height, out.image_height))
+    ThrowInputError(video_name, ": the video's size ", out.image_width, "x", out.image_height,
+                    " does not match the size ", cam.width, "x", cam.height, " that ",
+                    calib_path.string(), " gives camera ", cam.name,
+                    "; expected the calibrated size (or up to ", kPose2simMaxPaddingPx - 1,
+                    " px less a side: an encoder's padding to 16-pixel blocks)");
   if (cam.width != out.image_width || cam.height != out.image_height)
     out.notes.push_back(StrCat("calibrated size ", cam.width, "x", cam.height, " differs from the video's ",
                                out.image_width, "x", out.image_height,
                                "; K is used as given (principal point in pixels)"));
+  // TRC frame n is video frame n - 1: one truth frame per video frame.
+  if (video_frames >= 0 && video_frames != static_cast<int>(trc.frames.size()))
+    ThrowInputError(out.video_path.string(), ": the video has ", video_frames, " frame",
+                    video_frames == 1 ? "" : "s", " but ", out.trc_path.string(), " has ",
+                    trc.frames.size(), "; expected the same number of frames (TRC frame n is ",
+                    "video frame n - 1)");
 
   const Eigen::Matrix3d R = cam.RotationMatrix();
   for (size_t f = 0; f < trc.frames.size(); ++f) {

@@ -29,7 +29,14 @@
 //   K is used as given even when the video's size differs from the
 //   calibration's `size` (cam01: 1080 x 1920 video, 1088 x 1920 calibrated:
 //   the encoder's padding column block, the principal point stays in
-//   pixels). The mismatch is reported in Pose2simTruth::notes.
+//   pixels). The mismatch is reported in Pose2simTruth::notes. Only such
+//   padding is accepted: each calibrated side equal to the video's or up to
+//   15 px larger; any other size is an InputError naming the video, the
+//   calibration file, the camera and both sizes.
+// - The video must have one frame per TRC frame (frames as decoded, up to
+//   the last decodable one); another count is an InputError naming both
+//   files and both counts. Neither check applies when the image size is
+//   given (Pose2simTruthOptions::image_width/height: the video is not read).
 // - Person height in pixels (PersonHeightPx): the largest image distance
 //   from the head to either ankle.
 #pragma once

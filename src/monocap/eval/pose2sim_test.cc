@@ -241,6 +241,38 @@ TEST(Pose2simTest, SyntheticFolderEndToEnd) {
   fs::remove_all(dir);
 }
 
+// The video's size must be the calibrated one, or up to 15 px less a side
+// (an encoder's padding, as cam01's 1080 for a calibrated 1088).
+TEST(Pose2simTest, ImageSizeOtherThanTheCalibrationsIsAnError) {
+  const fs::path dir = testing::MakeTempDir("monocap-pose2sim-size");
+  fs::create_directories(dir / "calibration");
+  fs::create_directories(dir / "pose-3d");
+  std::ofstream(dir / "calibration" / "Calib_qualisys.toml") << kToml;
+  std::ofstream(dir / "pose-3d" / "a.trc") << MakeTrc(2);
+  auto error = [&](int width, int height) {
+    Pose2simTruthOptions o;
+    o.image_width = width;
+    o.image_height = height;
+    try {
+      MakePose2simTruth(dir, o);
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string("accepted");
+  };
+  EXPECT_EQ(error(1073, 1920), "accepted");
+  EXPECT_EQ(error(1088, 1905), "accepted");
+  const std::string calib = (dir / "calibration" / "Calib_qualisys.toml").string();
+  EXPECT_EQ(error(1072, 1920),
+            "pose2sim truth (image size given): the video's size 1072x1920 does not match the "
+            "size 1088x1920 that " + calib + " gives camera cam_01; expected the calibrated size "
+            "(or up to 15 px less a side: an encoder's padding to 16-pixel blocks)");
+  EXPECT_NE(error(1920, 1088).find("size 1920x1088 does not match the size 1088x1920"),
+            std::string::npos);
+  EXPECT_NE(error(1096, 1920).find("1096x1920 does not match"), std::string::npos);
+  fs::remove_all(dir);
+}
+
 // The real recording: frame 0 of cam01 reprojects inside the image and the
 // person is about 743 px tall (the tracking issue's figure).
 TEST(Pose2simTest, RealCam01FrameZero) {

@@ -316,6 +316,16 @@ AmcMotion ParseAmc(const std::string& text, const std::string& source, const Asf
       if (ec != std::errc() || end != t[0].data() + t[0].size())
         ThrowInputError(source, ":", n, ": frame number ", t[0],
                         " is too large; expected at most ", std::numeric_limits<int>::max());
+      // Frames are numbered one by one from the first number: a gap (1, 2,
+      // 4) or a renumbering would shift every later frame in time.
+      if (!m.frame_numbers.empty()) {
+        const long long expected = static_cast<long long>(m.frame_numbers.back()) + 1;
+        if (number != expected)
+          ThrowInputError(source, ":", n, ": frame number ", number, " follows frame ",
+                          m.frame_numbers.back(), "; expected frame ", expected,
+                          " (frames numbered one by one from the first, ",
+                          m.frame_numbers.front(), ")");
+      }
       m.frames.emplace_back(asf.bones.size());
       m.frame_numbers.push_back(number);
       continue;

@@ -61,7 +61,8 @@ struct AmcMotion {
 // Parse; InputError naming the source and line on malformed input (unknown
 // section or keyword, bad number, unknown dof or axis order, a bone missing
 // its direction/length, unknown bone in the hierarchy or motion, wrong value
-// count, a bone with two parents, bones not reached from the root).
+// count, a bone with two parents, bones not reached from the root, AMC frame
+// numbers that are not consecutive from the first one: 1, 2, 4 or 1, 2, 2).
 AsfSkeleton ParseAsf(const std::string& text, const std::string& source);
 AsfSkeleton ReadAsf(const std::filesystem::path& path);
 AmcMotion ParseAmc(const std::string& text, const std::string& source, const AsfSkeleton& asf);

@@ -92,6 +92,31 @@ TEST(AsfAmcTest, FrameNumberTooLargeIsAnInputError) {
             2147483647);
 }
 
+// Frame numbers go one by one from the first: a gap or a renumbering is
+// named with the line, the number found and the one expected.
+TEST(AsfAmcTest, FrameNumbersMustBeConsecutive) {
+  const AsfSkeleton asf = ParseAsf(kTinyAsf, "tiny.asf");
+  const std::string frame = "root 0 0 0 0 0 0\na 0\nb 0\n";
+  EXPECT_EQ(ParseAmc("5\n" + frame + "6\n" + frame, "ok.amc", asf).frame_numbers,
+            (std::vector<int>{5, 6}));
+  auto error = [&](const std::string& text) {
+    try {
+      ParseAmc(text, "gap.amc", asf);
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string("accepted");
+  };
+  EXPECT_NE(error("1\n" + frame + "2\n" + frame + "4\n" + frame)
+                .find("gap.amc:9: frame number 4 follows frame 2; expected frame 3 (frames "
+                      "numbered one by one from the first, 1)"),
+            std::string::npos);
+  EXPECT_NE(error("1\n" + frame + "1\n" + frame).find("gap.amc:5: frame number 1 follows frame 1"),
+            std::string::npos);
+  EXPECT_NE(error("2147483647\n" + frame + "0\n" + frame).find("expected frame 2147483648"),
+            std::string::npos);
+}
+
 // 01.asf + 01_01.amc against the BVH conversion of the same take
 // (01_01.bvh: frame 0 is an added T-pose, so AMC frame i is BVH frame i+1).
 TEST(AsfAmcTest, CmuAmcMatchesBvhConversion) {

@@ -10,6 +10,7 @@
 #include <optional>
 #include <string_view>
 #include <system_error>
+#include <utility>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -856,15 +857,9 @@ class StreamedFrames : public FrameSink {
   int width_ = 0, height_ = 0;
 };
 
-// The InputError of a failed parse; `prefix` holds the bytes before the
-// error (for its line and column).
-[[noreturn]] void ThrowJsonError(const PathTrackingSax& sax, std::string_view prefix,
-                                 const std::string& source) {
-  if (sax.too_deep())
-    ThrowInputError(source, ": ", sax.error_path(), ": expected JSON nested at most ",
-                    kMaxJsonDepth, " levels deep, got deeper");
-  const size_t byte = sax.error_position();
-  // Line and column of the byte (1-based), counting the bytes read so far.
+// Line and column (1-based) of byte `byte` (1-based), counting the bytes of
+// `prefix` before it.
+std::pair<size_t, size_t> JsonLineAndColumn(std::string_view prefix, size_t byte) {
   size_t line = 1, column = 1;
   for (size_t i = 0; i + 1 < byte && i < prefix.size(); ++i) {
     if (prefix[i] == '\n') {
@@ -874,6 +869,76 @@ class StreamedFrames : public FrameSink {
       ++column;
     }
   }
+  return {line, column};
+}
+
+// Whether the byte at `index` of `data` cannot be in a JSON text: a control
+// character other than tab, line feed and carriage return (nlohmann takes a
+// NUL for the end of the input), DEL, or a byte that does not start a valid
+// UTF-8 sequence (JSON text is UTF-8, RFC 8259). Bytes missing from `data`
+// past its end are taken as absent (a sequence cut short is not valid).
+bool IsNonJsonTextByte(std::string_view data, size_t index) {
+  if (index >= data.size()) return false;
+  const auto at = [&](size_t i) {
+    return i < data.size() ? static_cast<unsigned char>(data[i]) : 0u;
+  };
+  const unsigned b = at(index);
+  if (b == '\t' || b == '\n' || b == '\r') return false;
+  if (b < 0x20 || b == 0x7f) return true;
+  if (b < 0x80) return false;
+  // The continuation bytes a lead byte needs, and the range of the first.
+  size_t count = 0;
+  unsigned low = 0x80, high = 0xbf;
+  if (b >= 0xc2 && b <= 0xdf) count = 1;
+  else if (b == 0xe0) count = 2, low = 0xa0;
+  else if (b >= 0xe1 && b <= 0xec) count = 2;
+  else if (b == 0xed) count = 2, high = 0x9f;
+  else if (b >= 0xee && b <= 0xef) count = 2;
+  else if (b == 0xf0) count = 3, low = 0x90;
+  else if (b >= 0xf1 && b <= 0xf3) count = 3;
+  else if (b == 0xf4) count = 3, high = 0x8f;
+  else return true;  // a continuation byte or a byte UTF-8 never uses
+  for (size_t k = 1; k <= count; ++k) {
+    const unsigned c = at(index + k);
+    if (index + k >= data.size() || c < (k == 1 ? low : 0x80u) || c > (k == 1 ? high : 0xbfu))
+      return true;
+  }
+  return false;
+}
+
+// "<source>: not a JSON text file (byte N is 0xHH; line L, column C, near P)".
+[[noreturn]] void ThrowNotJsonText(std::string_view data, size_t byte, const std::string& path,
+                                   const std::string& source) {
+  const auto [line, column] = JsonLineAndColumn(data, byte);
+  static constexpr char kHex[] = "0123456789abcdef";
+  const unsigned b = static_cast<unsigned char>(data[byte - 1]);
+  const std::string hex = {'0', 'x', kHex[b >> 4], kHex[b & 15]};
+  ThrowInputError(source, ": not a JSON text file (byte ", byte, " is ", hex, "; line ", line,
+                  ", column ", column, ", near ", path, "); expected UTF-8 JSON text");
+}
+
+// After a successful parse: nlohmann ends the input at a NUL byte, so a
+// document followed by a NUL (and whatever comes after it) parses. `nul`
+// is the NUL's index in the input, or npos.
+void CheckNoNulAfterJson(std::string_view data, size_t nul, const std::string& source) {
+  if (nul == std::string_view::npos) return;
+  ThrowNotJsonText(data, nul + 1, "the end of the document", source);
+}
+
+// The InputError of a failed parse; `prefix` holds the bytes before the
+// error (for its line and column), the byte of the error and, when the file
+// has them, up to 3 bytes after it (to tell a UTF-8 character from binary).
+[[noreturn]] void ThrowJsonError(const PathTrackingSax& sax, std::string_view prefix,
+                                 const std::string& source) {
+  if (sax.too_deep())
+    ThrowInputError(source, ": ", sax.error_path(), ": expected JSON nested at most ",
+                    kMaxJsonDepth, " levels deep, got deeper");
+  const size_t byte = sax.error_position();
+  // A binary file (a NUL, other control bytes, bytes that are not UTF-8),
+  // whatever nlohmann made of the byte ("unexpected end of input" for a NUL).
+  if (byte >= 1 && IsNonJsonTextByte(prefix, byte - 1))
+    ThrowNotJsonText(prefix, byte, sax.error_path(), source);
+  const auto [line, column] = JsonLineAndColumn(prefix, byte);
   if (sax.error_id() == 406)  // number overflow: not a finite double
     Fail(source, sax.error_path(), "expected a finite number, got a number too large for a "
          "double (byte ", byte, ", line ", line, ", column ", column, "): ", sax.error_text());
@@ -886,7 +951,11 @@ json ParseJsonTextWith(const std::string& text, const std::string& source, Frame
   json root;
   PathTrackingSax sax(root, sink);
   const bool ok = json::sax_parse(text, &sax);
-  if (ok && !sax.failed()) return root;
+  if (ok && !sax.failed()) {
+    // A NUL inside a string is a parse error: any NUL left ended the input.
+    CheckNoNulAfterJson(text, text.find('\0'), source);
+    return root;
+  }
   ThrowJsonError(sax, text, source);
 }
 
@@ -896,15 +965,37 @@ json ParseJsonFileWith(const fs::path& path, const std::string& source, FrameSin
   json root;
   PathTrackingSax sax(root, sink);
   bool ok = false;
+  std::streamoff consumed = -1;  // bytes the parser took (after a success)
   {
     std::ifstream in = OpenFileForReading(path);
     ok = json::sax_parse(in, &sax);
     if (in.bad()) ThrowInputError("cannot read ", path.string(), ": read error");
+    if (ok && !sax.failed()) {
+      in.clear();
+      consumed = static_cast<std::streamoff>(in.tellg());
+    }
   }
-  if (ok && !sax.failed()) return root;
+  if (ok && !sax.failed()) {
+    // The parse ends at the end of the file or at a NUL byte (nlohmann's end
+    // of input): the last byte it took tells which (after a NUL, the file is
+    // read again up to it, for its line and column).
+    if (consumed > 0) {
+      std::ifstream again = OpenFileForReading(path);
+      again.seekg(consumed - 1);
+      char last = 0;
+      if (again.get(last) && last == '\0') {
+        std::string taken(static_cast<size_t>(consumed), '\0');
+        again.seekg(0);
+        again.read(taken.data(), consumed);
+        CheckNoNulAfterJson(taken, static_cast<size_t>(consumed - 1), source);
+      }
+    }
+    return root;
+  }
   if (sax.too_deep()) ThrowJsonError(sax, {}, source);
-  // Only a malformed file is read again, up to the error, for its line.
-  std::string prefix(sax.error_position(), '\0');
+  // Only a malformed file is read again, up to the error (and 3 bytes past
+  // it, for a UTF-8 character), for its line.
+  std::string prefix(sax.error_position() + 3, '\0');
   std::ifstream again = OpenFileForReading(path);
   again.read(prefix.data(), static_cast<std::streamsize>(prefix.size()));
   prefix.resize(static_cast<size_t>(std::max<std::streamsize>(again.gcount(), 0)));

@@ -887,5 +887,31 @@ TEST(JsonParseTest, MessagesNameSourceBytePathAndLine) {
               AllOf(HasSubstr("big.json: k[1]"), HasSubstr("finite")));
 }
 
+// nlohmann reads a NUL byte as the end of the input: a binary file is named
+// as not JSON text, with its first offending byte, wherever the NUL is.
+TEST(JsonParseTest, BinaryIsNotJsonText) {
+  auto error = [](const std::string& text) {
+    return ErrorOf([&] { ParseJsonText(text, "b.json"); });
+  };
+  EXPECT_THAT(error(std::string("\0{}", 3)),
+              HasSubstr("b.json: not a JSON text file (byte 1 is 0x00; line 1, column 1, near "
+                        "the top level); expected UTF-8 JSON text"));
+  EXPECT_THAT(error(std::string("{\"a\":\n [1, \0]}", 14)),
+              HasSubstr("b.json: not a JSON text file (byte 12 is 0x00; line 2, column 6, near a"));
+  EXPECT_THAT(error(std::string("{\"a\": \"x\0\"}", 11)), HasSubstr("(byte 9 is 0x00"));
+  EXPECT_THAT(error(std::string("[1]\0garbage", 11)),
+              HasSubstr("(byte 4 is 0x00; line 1, column 4, near the end of the document)"));
+  EXPECT_THAT(error(std::string("[1]\0", 4)), HasSubstr("(byte 4 is 0x00"));
+  EXPECT_THAT(error("\x89PNG\r\n"), HasSubstr("(byte 1 is 0x89"));
+  EXPECT_THAT(error("[\x7f]"), HasSubstr("(byte 2 is 0x7f"));
+  EXPECT_THAT(error("[\xe9]"), HasSubstr("(byte 2 is 0xe9"));  // Latin-1, not UTF-8
+  EXPECT_THAT(error("[\xc3]"), HasSubstr("(byte 2 is 0xc3"));  // a UTF-8 character cut short
+  // Text with a syntax error stays a syntax error: a UTF-8 character, a tab.
+  EXPECT_THAT(error("[\xc3\xa9]"), HasSubstr("b.json: malformed JSON at byte 2"));
+  EXPECT_THAT(error("[\xf0\x9f\x98\x80]"), HasSubstr("b.json: malformed JSON at byte 2"));
+  EXPECT_THAT(error("{\"a\": \"\t\"}"), HasSubstr("b.json: malformed JSON at byte"));
+  EXPECT_EQ(ParseJsonText("\xef\xbb\xbf[\"\xc3\xa9\"]", "bom.json")[0], "\xc3\xa9");
+}
+
 }  // namespace
 }  // namespace monocap
