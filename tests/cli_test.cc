@@ -152,6 +152,57 @@ TEST(Cli, TrackLiftsTheTrackedPointsWithTheSequenceLifter) {
   fs::remove_all(dir);
 }
 
+// `--lift sequence --lengths-from-video`: the 3D with the proportions
+// estimated from the tracked 2D (EstimateLengthsByLifting at the marked
+// frame's standing height, then UseEstimatedLengths), recorded in
+// metadata.skeleton and used by motion.bvh; without --lift sequence the
+// flag is an input error naming it, and no output folder is made.
+TEST(Cli, TrackLiftsWithLengthsFromTheTrackedVideo) {
+  const int n = 10;
+  const fs::path dir = testing::MakeTempDir("monocap-cli-track-lengths");
+  const StickFigureSequence seq = WriteTrackInput(dir, n);
+  Tracker* tracker = nullptr;
+  std::unique_ptr<Tracker> holder;
+  const TrackResult expected = TrackBothWays(dir, seq, n, " --lift sequence --lengths-from-video",
+                                             &tracker, &holder);
+  const nlohmann::json written = nlohmann::json::parse(ReadTextFile(dir / "out" / "poses.json"));
+  KeypointSequence kp;
+  kp.width = 640;
+  kp.height = 480;
+  kp.fps = written["metadata"]["fps"].get<double>();
+  kp.source = "tracked";
+  for (const TrackedFrame& t : expected.frames) kp.frames.push_back(t.Keypoints());
+  const Skeleton lengths =
+      EstimateLengthsByLifting(kp, tracker->skeleton(), tracker->camera(), SequenceLiftOptions{});
+  SequenceLiftOptions so;
+  so.UseEstimatedLengths();
+  LiftResult lifted;
+  lifted.summary = LiftSequenceInChunks(kp, lengths, tracker->camera(), so,
+                                        [&](LiftedFrame&& f) { lifted.frames.push_back(f); });
+  PosesMetadata meta;
+  meta.camera = tracker->camera();
+  meta.skeleton = lengths;
+  EXPECT_EQ(written["frames"], PosesToJson(lifted, meta)["frames"]);
+  EXPECT_EQ(written["metadata"]["skeleton"], PosesToJson(lifted, meta)["metadata"]["skeleton"]);
+  EXPECT_NE(written["metadata"]["skeleton"]["lengths"]["right_thigh"].get<double>(),
+            tracker->skeleton().Length(kRightThigh))
+      << "the lengths are the video's, not the marked frame's";
+  EXPECT_EQ(written["metadata"]["method"]["anatomy_weight"], so.anatomy_weight);
+  const double fps = written["metadata"]["fps"].get<double>();
+  EXPECT_EQ(ReadTextFile(dir / "out" / "motion.bvh"),
+            FormatBvh(BvhFromLifted(lifted.frames, lengths, fps)));
+  std::string log;
+  EXPECT_EQ(testing::RunCli("track " + (dir / "frames").string() + " --init " +
+                                (dir / "init.json").string() + " --focal-px 850 --no-overlay" +
+                                " --lengths-from-video -o " + (dir / "bad").string(),
+                            &log),
+            3)
+      << log;
+  EXPECT_NE(log.find("--lengths-from-video: expected --lift sequence"), std::string::npos) << log;
+  EXPECT_FALSE(fs::exists(dir / "bad"));
+  fs::remove_all(dir);
+}
+
 // --hip-segment-weight and --hip-child-weight reach the tracker (the hips
 // found through their thighs, docs/tracking.md §4.1) and are recorded;
 // a negative weight is an input error naming the option.

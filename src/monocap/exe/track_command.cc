@@ -59,6 +59,7 @@ struct TrackFlags {
   bool background = false;
   bool no_overlay = false;
   std::string lift = "tracker";  // tracker | sequence
+  bool lengths_from_video = false;  // --lift sequence only
 };
 
 std::string Clock(double seconds) {
@@ -184,6 +185,11 @@ TrackerOptions MakeOptions(const TrackFlags& f) {
 void RunTrack(const TrackFlags& f) {
   if (f.max_frames < 0)
     ThrowInputError("--max-frames: ", f.max_frames, "; expected a number of frames (0: all)");
+  if (f.lift != "sequence" && f.lift != "tracker")
+    ThrowInputError("--lift: expected sequence or tracker, got '", f.lift, "'");
+  if (f.lengths_from_video && f.lift != "sequence")
+    ThrowInputError("--lengths-from-video: expected --lift sequence with it (the tracker "
+                    "itself hangs every segment at the marked frame's length)");
   const TrackerOptions options = MakeOptions(f);
   const InitFile init = ReadInitFile(f.init);
   std::unique_ptr<VideoSource> source = VideoSource::Open(f.video);
@@ -237,9 +243,7 @@ void RunTrack(const TrackFlags& f) {
   TrackingArrays tracking;
   // --lift sequence: the tracked 2D, lifted again once tracking ends (a few
   // hundred bytes per frame).
-  const bool relift = f.lift == "sequence";
-  if (!relift && f.lift != "tracker")
-    ThrowInputError("--lift: expected sequence or tracker, got '", f.lift, "'");
+  const bool relift = f.lift == "sequence";  // f.lift checked above
   KeypointSequence tracked_2d;
   tracked_2d.width = camera.width;
   tracked_2d.height = camera.height;
@@ -333,10 +337,19 @@ void RunTrack(const TrackFlags& f) {
   if (relift) {
     SequenceLiftOptions so;
     so.model = options.model;
-
+    Skeleton lengths = tracker.skeleton();
+    if (f.lengths_from_video) {
+      // From the tracked 2D, at the marked frame's standing height.
+      lengths = EstimateLengthsByLifting(tracked_2d, tracker.skeleton(), camera, so);
+      so.UseEstimatedLengths();
+      meta.skeleton = lengths;
+      meta.extra["skeleton_source"] =
+          meta.extra["skeleton_source"].get<std::string>() +
+          "; for the 3D, proportions estimated from the tracked video and refined by a lifting";
+    }
     SequenceLiftReport report;
     lifted.emplace(dir);
-    lift_summary = LiftSequenceInChunks(tracked_2d, tracker.skeleton(), camera, so,
+    lift_summary = LiftSequenceInChunks(tracked_2d, lengths, camera, so,
                                         [&](LiftedFrame&& fr) { lifted->Add(fr); }, &report);
     std::vector<KeypointFrame>().swap(tracked_2d.frames);
     meta.sign_policy = SequenceSignModeName(so.signs) + " (sequence lifter, on the tracked 2D)";
@@ -415,6 +428,10 @@ void RegisterTrackCommand(CLI::App& app) {
                   "(the tracked 2D lifted again by the sequence lifter: depth signs over the "
                   "whole video, the root's depth per frame; docs/tracking.md 4.2)")
       ->capture_default_str();
+  cmd->add_flag("--lengths-from-video", f->lengths_from_video,
+                "With --lift sequence: the 3D with the performer's proportions estimated from "
+                "the tracked 2D of the whole video (as lift --lengths-from-video), not the "
+                "marked frame's");
   cmd->callback([f] { RunTrack(*f); });
 }
 
