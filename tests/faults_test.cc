@@ -591,6 +591,50 @@ TEST_F(FaultsTest, ImageSizeThatContradictsTheFile) {
   ExpectInputError(Lift(k, "--image-size 320x240"), {"keys.json", "640x480", "320x240"});
 }
 
+// --lengths-from-video on degenerate 2D (audit of 18 Dec): a segment whose
+// joints are never marked together, or coincide in every frame, is an input
+// error naming the segment and its joints, and leaves no output folder (the
+// estimate used to run after the folder was made). A zero-length forearm was
+// accepted with exit 0 until then: averaged with its mirror, it halved the
+// other forearm.
+TEST_F(FaultsTest, LengthsFromVideoOfDegenerateKeypoints) {
+  json j = good_;
+  for (auto& f : j["frames"]) f["joints"].erase("left_wrist");
+  ExpectInputError(Lift(WriteJson("nowrist.json", j), "--lengths-from-video"),
+                   {"nowrist.json", "left_lower_arm", "left_elbow, left_wrist",
+                    "never marked together"});
+  EXPECT_FALSE(fs::exists(Out())) << "the estimate comes before the output folder is made";
+  j = good_;
+  for (auto& f : j["frames"]) f["joints"]["left_wrist"] = f["joints"]["left_elbow"];
+  ExpectInputError(Lift(WriteJson("samewrist.json", j), "--lengths-from-video"),
+                   {"samewrist.json", "segment left_lower_arm has zero length in every frame",
+                    "left_elbow and left_wrist"});
+  EXPECT_FALSE(fs::exists(Out()));
+  // 1, 2 and 3 frames: estimated and lifted, every coordinate a number.
+  for (int n : {1, 2, 3}) {
+    j = good_;
+    j["frames"].erase(j["frames"].begin() + n, j["frames"].end());
+    ASSERT_EQ(Lift(WriteJson("short.json", j), "--lengths-from-video"), 0) << n << ": " << output_;
+    std::ifstream in(Out() / "poses.json");
+    const json poses = json::parse(in);
+    EXPECT_EQ(poses["frames"].size(), static_cast<size_t>(n));
+    EXPECT_EQ(poses.dump().find("null"), std::string::npos) << n << " frames";
+    fs::remove_all(Out());
+  }
+}
+
+// --lengths-from-video with the frame-by-frame lifter (--root
+// first-frame-reference or first-frame-all): ignored, with exit 0 and the
+// default lengths, until the audit of 18 Dec.
+TEST_F(FaultsTest, LengthsFromVideoWithTheFrameByFrameLifter) {
+  const fs::path k = WriteJson("keys.json", good_);
+  ExpectInputError(Lift(k, "--lengths-from-video --root first-frame-reference"),
+                   {"--lengths-from-video", "--root first-frame-reference", "--skeleton"});
+  ExpectInputError(Lift(k, "--lengths-from-video --root first-frame-all --signs continuity"),
+                   {"--lengths-from-video", "--root first-frame-all"});
+  EXPECT_FALSE(fs::exists(Out())) << "checked before the output folder is made";
+}
+
 // eval and report: poses without a shape, coordinates beyond any body, an
 // unknown joint; an incomplete run is scored but says so.
 TEST_F(FaultsTest, EvalAndReportOfPosesThatCannotBeScored) {

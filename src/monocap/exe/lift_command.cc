@@ -64,6 +64,10 @@ void RunLift(const LiftFlags& f) {
   if (!frame_by_frame && f.signs == "paper")
     ThrowInputError("--signs paper: the paper's rule needs --root first-frame-reference or "
                     "first-frame-all, got --root ", f.root);
+  if (frame_by_frame && f.lengths_from_video)
+    ThrowInputError("--lengths-from-video: the lengths are estimated by the sequence lifter "
+                    "(--root per-frame or first-frame); with --root ", f.root,
+                    " give the lengths with --skeleton");
   KeypointSequence seq = f.keypoints.Read();
   std::string camera_how, skeleton_how;
   const Camera cam = f.camera.Make(seq.width, seq.height, &camera_how);
@@ -74,9 +78,6 @@ void RunLift(const LiftFlags& f) {
                                                             : ProjectionModel(-1);
   if (static_cast<int>(model) < 0)
     ThrowInputError("--model: expected perspective or orthographic, got '", f.model, "'");
-  // The output folder first: the sequence lifter hands its frames to a
-  // spill file there (memory bounded by its chunk, not the sequence).
-  MakeOutputDir(f.out_dir);
   LiftResult result;
   std::optional<LiftedFrameSpill> spill;
   std::string policy_name, root_name;
@@ -84,6 +85,7 @@ void RunLift(const LiftFlags& f) {
   if (frame_by_frame) {
     // The paper's pipeline (the core lifter): a constant root scale from
     // frame 0 and a per-frame sign rule.
+    MakeOutputDir(f.out_dir);
     LiftOptions lo;
     lo.model = model;
     lo.root_scale = f.root == "first-frame-reference" ? RootScaleMode::kFirstFrameReference
@@ -128,6 +130,10 @@ void RunLift(const LiftFlags& f) {
       so.UseEstimatedLengths();
       skeleton_how += "; proportions estimated from the video and refined by a lifting";
     }
+    // The output folder once the lengths are known (an estimate that fails
+    // leaves no folder): the sequence lifter hands its frames to a spill
+    // file there (memory bounded by its chunk, not the sequence).
+    MakeOutputDir(f.out_dir);
     SequenceLiftReport report;
     spill.emplace(f.out_dir);
     result.summary = LiftSequenceInChunks(seq, used, cam, so,

@@ -1399,16 +1399,21 @@ Skeleton LengthsFromSamples(const std::array<std::vector<double>, kNumSegments>&
   for (int s = 0; s < kNumSegments; ++s) {
     if (seen[s].empty())
       ThrowInputError(source, ": cannot estimate the length of segment ", SegmentName(s),
-                      ": its joints are never marked together");
+                      ": its joints (", JointName(ParentJointOfSegment(s)), ", ",
+                      JointName(ChildJoint(s)), ") are never marked together; expected both in some frame "
+                      "to estimate it from the video");
     lengths[s] = Quantile(seen[s], quantile);
+    // Checked before the mirrored segments are averaged, which would halve
+    // the other side's length instead.
+    if (!(lengths[s] > 0))
+      ThrowInputError(source, ": segment ", SegmentName(s), " has zero length in every frame "
+                      "(joints ", JointName(ParentJointOfSegment(s)), " and ",
+                      JointName(ChildJoint(s)), " at one point); expected them apart");
   }
   for (int s = 0; s < kNumSegments; ++s) {
     const int m = MirrorSegment(s);
     if (m > s) lengths[s] = lengths[m] = 0.5 * (lengths[s] + lengths[m]);
   }
-  for (int s = 0; s < kNumSegments; ++s)
-    if (!(lengths[s] > 0))
-      ThrowInputError(source, ": segment ", SegmentName(s), " has zero length in every frame");
   Skeleton next(lengths, reference.IsMetric());
   const double h = reference.StandingHeight() / next.StandingHeight();
   for (int s = 0; s < kNumSegments; ++s) next.SetLength(s, lengths[s] * h);
