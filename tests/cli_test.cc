@@ -106,6 +106,17 @@ void ExpectOutputsOf(const fs::path& out, const LiftResult& lifted, const TrackR
             FormatBvh(BvhFromLifted(lifted.frames, tracker.skeleton(), fps)));
 }
 
+// The tracked image points of a run (640x480), as `--lift sequence` lifts them.
+KeypointSequence TrackedKeypoints(const TrackResult& tracked, double fps) {
+  KeypointSequence kp;
+  kp.width = 640;
+  kp.height = 480;
+  kp.fps = fps;
+  kp.source = "tracked";
+  for (const TrackedFrame& t : tracked.frames) kp.frames.push_back(t.Keypoints());
+  return kp;
+}
+
 // `monocap track` (`--lift tracker`, the default) keeps its frames in a spill file and
 // streams its outputs; they must be what the tracker's results give when
 // kept in memory and written whole: the frames of poses.json,
@@ -135,11 +146,8 @@ TEST(Cli, TrackLiftsTheTrackedPointsWithTheSequenceLifter) {
   std::unique_ptr<Tracker> holder;
   const TrackResult expected = TrackBothWays(dir, seq, n, " --lift sequence", &tracker, &holder);
   const nlohmann::json written = nlohmann::json::parse(ReadTextFile(dir / "out" / "poses.json"));
-  KeypointSequence kp;
-  kp.width = 640;
-  kp.height = 480;
-  kp.fps = written["metadata"]["fps"].get<double>();
-  for (const TrackedFrame& t : expected.frames) kp.frames.push_back(t.Keypoints());
+  const KeypointSequence kp =
+      TrackedKeypoints(expected, written["metadata"]["fps"].get<double>());
   LiftResult lifted;
   lifted.summary = LiftSequenceInChunks(kp, tracker->skeleton(), tracker->camera(),
                                         SequenceLiftOptions{},
@@ -166,12 +174,8 @@ TEST(Cli, TrackLiftsWithLengthsFromTheTrackedVideo) {
   const TrackResult expected = TrackBothWays(dir, seq, n, " --lift sequence --lengths-from-video",
                                              &tracker, &holder);
   const nlohmann::json written = nlohmann::json::parse(ReadTextFile(dir / "out" / "poses.json"));
-  KeypointSequence kp;
-  kp.width = 640;
-  kp.height = 480;
-  kp.fps = written["metadata"]["fps"].get<double>();
-  kp.source = "tracked";
-  for (const TrackedFrame& t : expected.frames) kp.frames.push_back(t.Keypoints());
+  const KeypointSequence kp =
+      TrackedKeypoints(expected, written["metadata"]["fps"].get<double>());
   const Skeleton lengths =
       EstimateLengthsByLifting(kp, tracker->skeleton(), tracker->camera(), SequenceLiftOptions{});
   SequenceLiftOptions so;

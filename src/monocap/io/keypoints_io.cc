@@ -966,29 +966,27 @@ json ParseJsonFileWith(const fs::path& path, const std::string& source, FrameSin
   PathTrackingSax sax(root, sink);
   bool ok = false;
   std::streamoff consumed = -1;  // bytes the parser took (after a success)
+  bool ended_at_nul = false;
   {
     std::ifstream in = OpenFileForReading(path);
     ok = json::sax_parse(in, &sax);
     if (in.bad()) ThrowInputError("cannot read ", path.string(), ": read error");
     if (ok && !sax.failed()) {
+      // The parse ends at the end of the file or at a NUL byte (nlohmann's
+      // end of input): the last byte it took tells which.
       in.clear();
       consumed = static_cast<std::streamoff>(in.tellg());
+      char last = 0;
+      ended_at_nul = consumed > 0 && in.seekg(consumed - 1) && in.get(last) && last == '\0';
     }
   }
   if (ok && !sax.failed()) {
-    // The parse ends at the end of the file or at a NUL byte (nlohmann's end
-    // of input): the last byte it took tells which (after a NUL, the file is
-    // read again up to it, for its line and column).
-    if (consumed > 0) {
+    if (ended_at_nul) {
+      // Only then is the file read again, up to the NUL, for its line and column.
+      std::string taken(static_cast<size_t>(consumed), '\0');
       std::ifstream again = OpenFileForReading(path);
-      again.seekg(consumed - 1);
-      char last = 0;
-      if (again.get(last) && last == '\0') {
-        std::string taken(static_cast<size_t>(consumed), '\0');
-        again.seekg(0);
-        again.read(taken.data(), consumed);
-        CheckNoNulAfterJson(taken, static_cast<size_t>(consumed - 1), source);
-      }
+      again.read(taken.data(), consumed);
+      CheckNoNulAfterJson(taken, static_cast<size_t>(consumed - 1), source);
     }
     return root;
   }
