@@ -92,7 +92,8 @@ ProjectedMotion ProjectMotion(const GroundTruthMotion& motion, const VirtualCame
   const double az = o.azimuth_deg * std::numbers::pi / 180, el = o.elevation_deg * std::numbers::pi / 180;
   const Eigen::Vector3d dir =
       std::cos(el) * (std::cos(az) * forward + std::sin(az) * left) + std::sin(el) * up;
-  const Eigen::Vector3d target = first[kPelvis];
+  const Eigen::Vector3d target =
+      o.aim_at_hip_centre ? Eigen::Vector3d(0.5 * (first[kLeftHip] + first[kRightHip])) : first[kPelvis];
   out.camera_centre = target + o.distance_m * dir;
   const Eigen::Vector3d z = (target - out.camera_centre).normalized();
   const Eigen::Vector3d x = z.cross(up).normalized();

@@ -42,6 +42,10 @@ struct VirtualCameraOptions {
   double distance_m = 3.5;
   double azimuth_deg = 0.0;
   double elevation_deg = 10.0;
+  // Aim at the midpoint of the first frame's hip joints instead of its
+  // pelvis (monocap synth: its rest pose keeps a mocap skeleton's hip
+  // joints below the root, and is framed as a body with level hips is).
+  bool aim_at_hip_centre = false;
   double noise_px = 0.0;
   unsigned seed = 1;
   // Frames with a joint nearer than this to the camera (or behind it): an

@@ -40,7 +40,7 @@ void RegisterSynthCommand(CLI::App& app) {
   cmd->add_option("--width", o.camera.width, "Image width, pixels")->capture_default_str();
   cmd->add_option("--height", o.camera.height, "Image height, pixels")->capture_default_str();
   cmd->add_option("--focal-px", o.camera.focal_px, "Focal length, pixels")->capture_default_str();
-  cmd->add_option("--distance-m", o.camera.distance_m, "Camera to the first frame's pelvis")
+  cmd->add_option("--distance-m", o.camera.distance_m, "Camera to the first frame's hip centre")
       ->capture_default_str();
   cmd->add_option("--azimuth-deg", o.camera.azimuth_deg,
                   "0 = in front of the subject, positive toward the subject's left")

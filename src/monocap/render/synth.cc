@@ -97,9 +97,26 @@ GroundTruthMotion PrependRestLeadIn(const GroundTruthMotion& motion, int frames)
   for (int s = 0; s < kNumSegments; ++s)
     target_lengths[s] = (target[ChildJoint(s)] - target[ParentJointOfSegment(s)]).norm();
 
-  // The rest pose stands on the first frame's lower ankle.
-  const double rest_leg = 0.5 * (mean.Length(kRightThigh) + mean.Length(kRightLeg) +
-                                 mean.Length(kLeftThigh) + mean.Length(kLeftLeg));
+  // The rest pose's segment directions in their parents' frames. The
+  // girdles (hip segments, clavicles) are bone, rigid with the pelvis and
+  // the chest: they keep the first frame's angle in the image plane (a
+  // mocap skeleton's hip joints lie well below its root) and only lose
+  // their turn toward the camera, so that the lead-in does not swing them
+  // through 50-65 degrees, which no body does.
+  std::array<Vector3d, kNumSegments> rest_dirs;
+  SegmentAngles rest_angles{};
+  for (int s = 0; s < kNumSegments; ++s)
+    if (!IsVerticalSegment(s)) rest_angles[s].alpha = target_angles[s].alpha;
+  // Their children (thighs, upper arms) still hang straight down.
+  for (int s = 0; s < kNumSegments; ++s) {
+    const int parent = ParentSegment(s);
+    if (parent >= 0 && !IsVerticalSegment(parent)) rest_angles[s].alpha = -rest_angles[parent].alpha;
+  }
+  for (int s = 0; s < kNumSegments; ++s)
+    rest_dirs[s] = RotationFromEulerZYX(rest_angles[s]) * RestDirection(s);
+  // The rest pose stands on the first frame's lower ankle (IK Y is down).
+  const JointPositions rest_at_origin = ForwardKinematics(Vector3d::Zero(), rest_angles, mean);
+  const double rest_leg = std::max(rest_at_origin[kRightAnkle].y(), rest_at_origin[kLeftAnkle].y());
   const double ankle_y = std::min(first[kRightAnkle].y(), first[kLeftAnkle].y());
   Vector3d rest_pelvis_world = first[kPelvis];
   rest_pelvis_world.y() = ankle_y + rest_leg;
@@ -114,8 +131,8 @@ GroundTruthMotion PrependRestLeadIn(const GroundTruthMotion& motion, int frames)
     SegmentAngles angles{};
     std::array<double, kNumSegments> lengths{};
     for (int s = 0; s < kNumSegments; ++s) {
-      const Vector3d rest_dir = RestDirection(s);
-      const Vector3d target_dir = RotationFromEulerZYX(target_angles[s]) * rest_dir;
+      const Vector3d& rest_dir = rest_dirs[s];
+      const Vector3d target_dir = RotationFromEulerZYX(target_angles[s]) * RestDirection(s);
       angles[s] = SegmentAnglesFromDirection(s, Slerp(rest_dir, target_dir, w));
       lengths[s] = (1 - w) * mean.Length(s) + w * target_lengths[s];
     }
@@ -169,6 +186,7 @@ SynthResult Synthesize(const SynthOptions& o, const std::filesystem::path& out_d
   VirtualCameraOptions vc = o.camera;
   vc.noise_px = 0.0;
   vc.drop_near_frames = false;
+  vc.aim_at_hip_centre = true;  // the rest pose framed as with level hips
   const ProjectedMotion pm = ProjectMotion(motion, vc);
   const Camera& camera = pm.camera;
 

@@ -6,13 +6,17 @@
 //
 // Conventions:
 // - World: the motion's axes, Y up, metres; camera placement, pixels and
-//   camera axes exactly as ProjectMotion (azimuth 0 in front of the subject
-//   as it stands in the first frame, aimed at the first frame's pelvis).
+//   camera axes as ProjectMotion (azimuth 0 in front of the subject as it
+//   stands in the first frame), aimed at the first frame's hip centre.
 // - The sequence starts in the paper's initialisation pose (§4: standing,
 //   facing the camera, arms straight at the sides): the rest pose of the
 //   motion's mean skeleton, facing where the motion's first frame faces
-//   (from its hips), its pelvis above the first frame's pelvis with the feet
-//   at the first frame's lowest ankle height. Over `lead_in_frames` frames
+//   (from its hips), its pelvis above the first frame's pelvis with the lower
+//   foot at the first frame's lowest ankle height. The girdles (hip segments,
+//   clavicles) keep the first frame's angle in the image plane (alpha in
+//   their parent's frame): they are bone, rigid with the pelvis and chest.
+//   Aiming at frame 0's hip centre (aim_at_hip_centre) frames the rest pose
+//   as a body with level hips is framed. Over `lead_in_frames` frames
 //   it blends into the motion's first frame (each segment's direction in its
 //   parent's frame slerped, the pelvis and the segment lengths interpolated,
 //   cosine ease), then the motion follows. The spiral has this lead-in built

@@ -1,5 +1,6 @@
 #include "monocap/render/synth.h"
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <numbers>
@@ -10,6 +11,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "monocap/eval/synthetic_motion.h"
+#include "monocap/eval/virtual_camera.h"
 #include "monocap/io/init_io.h"
 #include "monocap/io/keypoints_io.h"
 #include "monocap/io/poses_io.h"
@@ -133,6 +135,84 @@ TEST(SynthTest, LeadInStartsFacingAtRestAndEndsInTheFirstFrame) {
     for (int j = 0; j < kNumJoints; ++j)
       max_step = std::max(max_step, (out.world[i + 1][j] - out.world[i][j]).norm());
   EXPECT_LT(max_step, 0.12);
+}
+
+TEST(SynthTest, LeadInKeepsTheGirdlesRigid) {
+  // A motion capture skeleton's hip joints lie below its root and its
+  // shoulders above its neck base: the spiral with its legs lowered 8 cm
+  // and its arms raised 4 cm.
+  ArmSpiralOptions so;
+  so.frames = 60;
+  so.lead_in_frames = 10;
+  GroundTruthMotion spiral = MakeArmSpiralMotion(so);
+  GroundTruthMotion m;
+  m.fps = spiral.fps;
+  m.source = "mocap-like spiral";
+  for (size_t i = 20; i < spiral.world.size(); ++i) {
+    JointPositions f = spiral.world[i];
+    for (int j : {kRightHip, kRightKnee, kRightAnkle, kLeftHip, kLeftKnee, kLeftAnkle})
+      f[j].y() -= 0.08;
+    for (int j : {kRightShoulder, kRightElbow, kRightWrist, kLeftShoulder, kLeftElbow, kLeftWrist})
+      f[j].y() += 0.04;
+    m.world.push_back(f);
+  }
+  const int lead = 12;
+  const GroundTruthMotion out = PrependRestLeadIn(m, lead);
+  const JointPositions& first = m.world[0];
+  // Angle of a girdle half to the vertical, in the body's frontal plane
+  // (the spiral faces +Z: the plane is X-Y).
+  auto frontal_angle = [](const Eigen::Vector3d& from, const Eigen::Vector3d& to) {
+    const Eigen::Vector3d d = to - from;
+    return std::atan2(std::abs(d.x()), d.y());
+  };
+  const double hip0 = frontal_angle(first[kPelvis], first[kRightHip]);
+  // A clavicle's angle to the spine above it (its parent segment, which
+  // straightens during the lead-in).
+  auto clavicle_angle = [](const JointPositions& f, int shoulder) {
+    const Eigen::Vector3d a = (f[shoulder] - f[kNeckBase]).normalized();
+    const Eigen::Vector3d b = (f[kNeckBase] - f[kChest]).normalized();
+    return std::acos(std::clamp(a.dot(b), -1.0, 1.0));
+  };
+  const double shoulder0 = clavicle_angle(first, kLeftShoulder);
+  EXPECT_GT(hip0, 0.55 * std::numbers::pi);      // hips well below the pelvis
+  EXPECT_LT(shoulder0, 0.5 * std::numbers::pi);  // shoulders above the neck base
+  for (int i = 0; i < lead; ++i) {
+    const JointPositions& f = out.world[i];
+    EXPECT_NEAR(frontal_angle(f[kPelvis], f[kRightHip]), hip0, 1e-9) << "frame " << i;
+    EXPECT_NEAR(frontal_angle(f[kPelvis], f[kLeftHip]), frontal_angle(first[kPelvis], first[kLeftHip]), 1e-9)
+        << "frame " << i;
+    EXPECT_NEAR(clavicle_angle(f, kLeftShoulder), shoulder0, 1e-9) << "frame " << i;
+    EXPECT_NEAR(clavicle_angle(f, kRightShoulder), clavicle_angle(first, kRightShoulder), 1e-9)
+        << "frame " << i;
+  }
+  // The rest pose: girdles in the image plane, thighs and arms hanging
+  // straight down, the lower ankle on the first frame's lower ankle.
+  const JointPositions& rest = out.world[0];
+  EXPECT_NEAR(rest[kRightShoulder].z(), rest[kNeckBase].z(), 1e-9);
+  for (auto [top, bottom] : {std::pair{kRightHip, kRightAnkle}, {kLeftHip, kLeftAnkle},
+                             {kRightShoulder, kRightWrist}, {kLeftShoulder, kLeftWrist}}) {
+    const Eigen::Vector3d d = rest[bottom] - rest[top];
+    EXPECT_NEAR(std::hypot(d.x(), d.z()), 0.0, 1e-9) << JointName(top);
+    EXPECT_LT(d.y(), 0);
+  }
+  EXPECT_NEAR(std::min(rest[kLeftAnkle].y(), rest[kRightAnkle].y()),
+              std::min(first[kLeftAnkle].y(), first[kRightAnkle].y()), 1e-9);
+  for (int j = 0; j < kNumJoints; ++j) EXPECT_EQ(out.world[lead][j], first[j]);
+
+  // The camera aims at frame 0's hip centre with aim_at_hip_centre (synth),
+  // at its pelvis without (monocap project, the lifting experiments).
+  VirtualCameraOptions vc;
+  const ProjectedMotion at_pelvis = ProjectMotion(out, vc);
+  vc.aim_at_hip_centre = true;
+  const ProjectedMotion at_hips = ProjectMotion(out, vc);
+  const Eigen::Vector2d centre(0.5 * vc.width, 0.5 * vc.height);
+  EXPECT_LT((at_pelvis.image_truth[0][kPelvis] - centre).norm(), 1e-6);
+  const auto& h = at_hips.image_truth[0];
+  const Eigen::Vector3d hip_centre =
+      0.5 * (at_hips.camera_truth[0][kLeftHip] + at_hips.camera_truth[0][kRightHip]);
+  EXPECT_LT((at_hips.camera.Project(hip_centre) - centre).norm(), 1e-6);
+  EXPECT_LT(h[kPelvis].y(), centre.y() - 10);  // the pelvis above the image centre
+  EXPECT_NEAR(hip_centre.norm(), vc.distance_m, 1e-9);
 }
 
 TEST(SynthTest, OptionsAreChecked) {
