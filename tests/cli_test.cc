@@ -21,6 +21,7 @@
 #include "monocap/io/poses_io.h"
 #include "monocap/kinematics/kinematics.h"
 #include "monocap/lifting/sequence_lifter.h"
+#include "monocap/tracking/ensemble_tracker.h"
 #include "monocap/tracking/stick_figure.h"
 #include "monocap/tracking/tracker.h"
 #include "test_support.h"
@@ -235,6 +236,64 @@ TEST(Cli, TrackHipWeightsReachTheTracker) {
       << log;
   EXPECT_NE(log.find("hip_segment_weight must be non-negative"), std::string::npos) << log;
   EXPECT_FALSE(fs::exists(dir / "bad" / "poses.json"));
+  fs::remove_all(dir);
+}
+
+// --ensemble K: the frames are the in-memory EnsembleTracker's (each one
+// member's, the one nearest the members' median), and metadata.tracking.
+// ensemble records the members, their budgets, the choice and the spread
+// per frame; a bad count or an ensemble without the fast search is an
+// input error before any output.
+TEST(Cli, TrackWithAnEnsembleOfTrackers) {
+  const int n = 10;
+  const fs::path dir = testing::MakeTempDir("monocap-cli-track-ensemble");
+  const StickFigureSequence seq = WriteTrackInput(dir, n);
+  std::string log;
+  const std::string common = "track " + (dir / "frames").string() + " --init " +
+                             (dir / "init.json").string() + " --focal-px 850 --no-overlay";
+  ASSERT_EQ(testing::RunCli(common + " --ensemble 3 -o " + (dir / "out").string(), &log), 0)
+      << log;
+  const Camera camera = Camera::FromFocalPx(640, 480, 850);
+  EnsembleOptions eo;
+  eo.members = 3;
+  EnsembleTracker ensemble(seq.frames[0], seq.init, camera, TrackerOptions(), {}, eo);
+  TrackResult expected;
+  expected.frames.push_back(ensemble.InitialFrame());
+  nlohmann::json chosen = nlohmann::json::array({0}), spread = nlohmann::json::array();
+  spread.push_back(std::vector<double>(kNumJoints, 0.0));
+  for (int f = 1; f < n; ++f) {
+    EnsembleChoice c;
+    expected.frames.push_back(ensemble.Track(seq.frames[f], f, &c));
+    chosen.push_back(c.chosen);
+    spread.push_back(std::vector<double>(c.spread_px.begin(), c.spread_px.end()));
+  }
+  const nlohmann::json written = nlohmann::json::parse(ReadTextFile(dir / "out" / "poses.json"));
+  PosesMetadata meta;
+  meta.camera = camera;
+  meta.skeleton = ensemble.skeleton();
+  EXPECT_EQ(written["frames"], PosesToJson(expected.ToLiftResult(), meta)["frames"]);
+  const nlohmann::json& e = written["metadata"]["tracking"]["ensemble"];
+  EXPECT_EQ(e["members"], 3);
+  EXPECT_EQ(e["pixel_budgets"], nlohmann::json::array({64, 96, 128}));
+  EXPECT_EQ(e["chosen"], chosen);
+  EXPECT_EQ(e["spread_px"], spread);
+  EXPECT_EQ(written["metadata"]["tracking"]["poor"].size(), static_cast<size_t>(n));
+  // One member (the default) writes no ensemble record.
+  ASSERT_EQ(testing::RunCli(common + " --max-frames 3 -o " + (dir / "one").string(), &log), 0)
+      << log;
+  EXPECT_FALSE(nlohmann::json::parse(ReadTextFile(dir / "one" / "poses.json"))["metadata"]
+                   ["tracking"]
+                       .contains("ensemble"));
+  EXPECT_EQ(testing::RunCli(common + " --ensemble 0 -o " + (dir / "bad").string(), &log), 3)
+      << log;
+  EXPECT_NE(log.find("--ensemble: ensemble members: 0; expected 1 or more"), std::string::npos)
+      << log;
+  EXPECT_EQ(testing::RunCli(common + " --ensemble 2 --exhaustive -o " + (dir / "bad").string(),
+                            &log),
+            3)
+      << log;
+  EXPECT_NE(log.find("need the fast search"), std::string::npos) << log;
+  EXPECT_FALSE(fs::exists(dir / "bad"));
   fs::remove_all(dir);
 }
 

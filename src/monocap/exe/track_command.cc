@@ -30,6 +30,7 @@
 #include "monocap/io/skeleton_io.h"
 #include "monocap/lifting/sequence_lifter.h"
 #include "monocap/render/overlay.h"
+#include "monocap/tracking/ensemble_tracker.h"
 #include "monocap/tracking/tracker.h"
 #include "monocap/util/error.h"
 #include "monocap/video/video_source.h"
@@ -60,6 +61,7 @@ struct TrackFlags {
   bool no_overlay = false;
   std::string lift = "tracker";  // tracker | sequence
   bool lengths_from_video = false;  // --lift sequence only
+  int ensemble = 1;  // trackers combined frame by frame (EnsembleTracker)
 };
 
 std::string Clock(double seconds) {
@@ -191,6 +193,13 @@ void RunTrack(const TrackFlags& f) {
     ThrowInputError("--lengths-from-video: expected --lift sequence with it (the tracker "
                     "itself hangs every segment at the marked frame's length)");
   const TrackerOptions options = MakeOptions(f);
+  EnsembleOptions ensemble;
+  ensemble.members = f.ensemble;
+  if (const std::string e = ensemble.Check(); !e.empty()) ThrowInputError("--ensemble: ", e);
+  if (f.ensemble > 1 && options.pixel_budget == 0)
+    ThrowInputError("--ensemble ", f.ensemble, ": the members differ in the fast search's pixel "
+                    "budget, so they need the fast search (not --exhaustive or the paper "
+                    "matcher's exhaustive default; add --fast)");
   const InitFile init = ReadInitFile(f.init);
   std::unique_ptr<VideoSource> source = VideoSource::Open(f.video);
   std::string camera_how;
@@ -216,13 +225,13 @@ void RunTrack(const TrackFlags& f) {
 
   // The appearance model is built from the marked frame and the init
   // file's joints and widths: its faults are the init file's.
-  std::optional<Tracker> made;
+  std::optional<EnsembleTracker> made;
   try {
-    made.emplace(frame.image, init, camera, options, body_options);
+    made.emplace(frame.image, init, camera, options, body_options, ensemble);
   } catch (const InputError& e) {
     ThrowInputError(f.init, ": ", e.what());
   }
-  Tracker& tracker = *made;
+  EnsembleTracker& tracker = *made;
   MakeOutputDir(f.out_dir);
   const std::filesystem::path dir(f.out_dir);
   const double fps = source->fps() > 0 ? source->fps() : 30.0;
@@ -262,7 +271,17 @@ void RunTrack(const TrackFlags& f) {
     spill.Add(t.lifted);
   };
   auto count = [&] { return static_cast<int>(spill.size()); };
+  // --ensemble: which member gave each frame and how far apart they were.
+  nlohmann::json chosen = nlohmann::json::array(), spread = nlohmann::json::array();
+  auto note_choice = [&](const EnsembleChoice& c) {
+    if (tracker.size() == 1) return;
+    chosen.push_back(c.chosen);
+    nlohmann::json row = nlohmann::json::array();
+    for (double d : c.spread_px) row.push_back(d);
+    spread.push_back(std::move(row));
+  };
   keep(frame.image, tracker.InitialFrame());
+  note_choice(EnsembleChoice{});  // the marks
 
   g_interrupted = 0;
   auto previous = std::signal(SIGINT, OnSigint);
@@ -278,9 +297,11 @@ void RunTrack(const TrackFlags& f) {
       }
       if (!source->Next(&frame)) break;
       const auto a = std::chrono::steady_clock::now();
-      TrackedFrame tracked = tracker.Track(frame.image, frame.index);
+      EnsembleChoice choice;
+      TrackedFrame tracked = tracker.Track(frame.image, frame.index, &choice);
       tracking_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - a).count();
       keep(frame.image, tracked);
+      note_choice(choice);
       bar.Update(count());
     }
   } catch (...) {
@@ -320,6 +341,11 @@ void RunTrack(const TrackFlags& f) {
   meta.extra["tracking"]["hip_child_weight"] = options.hip_child_weight;
   meta.extra["tracking"]["background"] = options.online_background;
   meta.extra["tracking"]["per_frame_root_scale"] = options.per_frame_root_scale;
+  if (tracker.size() > 1)
+    meta.extra["tracking"]["ensemble"] = {{"members", tracker.size()},
+                                          {"pixel_budgets", tracker.PixelBudgets()},
+                                          {"chosen", std::move(chosen)},
+                                          {"spread_px", std::move(spread)}};
   meta.extra["tracking"]["summary"] = {
       {"frames", static_cast<int>(num_frames)},
       {"poor_joints", summary.poor_joints},
@@ -432,6 +458,11 @@ void RegisterTrackCommand(CLI::App& app) {
                 "With --lift sequence: the 3D with the performer's proportions estimated from "
                 "the tracked 2D of the whole video (as lift --lengths-from-video), not the "
                 "marked frame's");
+  cmd->add_option("--ensemble", f->ensemble,
+                  "Track with this many trackers, differing only in the fast search's pixel "
+                  "budget, and keep per frame the one nearest their per-joint median (slower by "
+                  "about that factor over the cores; docs/tracking.md 3.3)")
+      ->capture_default_str();
   cmd->callback([f] { RunTrack(*f); });
 }
 

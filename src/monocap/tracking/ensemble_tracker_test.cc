@@ -1,0 +1,147 @@
+#include "monocap/tracking/ensemble_tracker.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numbers>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "monocap/tracking/stick_figure.h"
+#include "monocap/util/error.h"
+
+namespace monocap {
+namespace {
+
+constexpr double kDeg = std::numbers::pi / 180.0;
+
+// A stick figure whose right forearm turns 2 degrees per frame in the image
+// plane while the body drifts sideways.
+StickFigureSequence TurningForearm(int n) {
+  std::vector<Eigen::Vector3d> pelvis;
+  std::vector<SegmentAngles> angles;
+  for (int f = 0; f < n; ++f) {
+    pelvis.push_back(Eigen::Vector3d(0.003 * f, 0.04, 3.5));
+    SegmentAngles a{};
+    a[kRightUpperArm].alpha = -25 * kDeg;
+    a[kLeftUpperArm].alpha = 25 * kDeg;
+    a[kRightThigh].alpha = -6 * kDeg;
+    a[kLeftThigh].alpha = 6 * kDeg;
+    a[kRightLowerArm].alpha = -2.0 * f * kDeg;
+    angles.push_back(a);
+  }
+  return MakeStickFigureSequence(pelvis, angles, Skeleton().WithHeightMetres(1.75),
+                                 Camera::FromFocalPx(640, 480, 850));
+}
+
+bool SameFrame(const TrackedFrame& a, const TrackedFrame& b) {
+  for (int j = 0; j < kNumJoints; ++j) {
+    if (a.lifted.joints[j].image != b.lifted.joints[j].image) return false;
+    if (a.lifted.joints[j].camera != b.lifted.joints[j].camera) return false;
+    if (a.tracks[j].match_distance != b.tracks[j].match_distance) return false;
+  }
+  return true;
+}
+
+TEST(EnsembleTrackerTest, OptionsAreChecked) {
+  EnsembleOptions o;
+  EXPECT_EQ(o.Check(), "");
+  o.members = 0;
+  EXPECT_NE(o.Check().find("expected 1 or more"), std::string::npos) << o.Check();
+  o.members = 10;
+  EXPECT_NE(o.Check().find("at most 9"), std::string::npos) << o.Check();
+  o.members = 2;
+  o.pixel_budgets = {64, 0};
+  EXPECT_NE(o.Check().find("pixel budget 0"), std::string::npos) << o.Check();
+  o = EnsembleOptions();
+  o.num_threads = 0;
+  EXPECT_FALSE(o.Check().empty());
+  const StickFigureSequence seq = TurningForearm(2);
+  EnsembleOptions bad;
+  bad.members = 0;
+  EXPECT_THROW(EnsembleTracker(seq.frames[0], seq.init, seq.camera, {}, {}, bad), InputError);
+}
+
+TEST(EnsembleTrackerTest, OneMemberIsTheTracker) {
+  const int n = 12;
+  const StickFigureSequence seq = TurningForearm(n);
+  Tracker single(seq.frames[0], seq.init, seq.camera);
+  EnsembleTracker ensemble(seq.frames[0], seq.init, seq.camera);
+  ASSERT_EQ(ensemble.size(), 1);
+  EXPECT_TRUE(SameFrame(ensemble.InitialFrame(), single.InitialFrame()));
+  for (int f = 1; f < n; ++f) {
+    EnsembleChoice c;
+    const TrackedFrame a = ensemble.Track(seq.frames[f], f, &c);
+    const TrackedFrame b = single.Track(seq.frames[f], f);
+    EXPECT_TRUE(SameFrame(a, b)) << "frame " << f;
+    EXPECT_EQ(c.chosen, 0);
+    for (double s : c.spread_px) EXPECT_EQ(s, 0.0);
+  }
+  EXPECT_EQ(ensemble.summary().frames, single.summary().frames);
+  EXPECT_EQ(ensemble.summary().poor_joints, single.summary().poor_joints);
+  EXPECT_NEAR(ensemble.summary().mean_match_distance, single.summary().mean_match_distance, 1e-12);
+  EXPECT_EQ(ensemble.summary().candidates, single.summary().candidates);
+}
+
+// Each returned frame is the frame of the member nearest the members'
+// per-joint median: checked against standalone trackers with the members'
+// budgets, combined here by the rule written out again.
+TEST(EnsembleTrackerTest, ReturnsTheMemberNearestTheMedian) {
+  const int n = 16;
+  const StickFigureSequence seq = TurningForearm(n);
+  EnsembleOptions eo;
+  eo.members = 3;
+  eo.pixel_budgets = {64, 24, 400};  // widely apart, so that the members differ
+  TrackerOptions base;
+  EnsembleTracker ensemble(seq.frames[0], seq.init, seq.camera, base, {}, eo);
+  EXPECT_EQ(ensemble.PixelBudgets(), (std::vector<int>{base.pixel_budget, 24, 400}));
+  std::vector<Tracker> alone;
+  for (int k = 0; k < 3; ++k) {
+    TrackerOptions o = base;
+    if (k > 0) o.pixel_budget = eo.pixel_budgets[k];
+    alone.emplace_back(seq.frames[0], seq.init, seq.camera, o);
+  }
+  int differing = 0, not_first = 0;
+  double worst = 0;
+  for (int f = 1; f < n; ++f) {
+    std::vector<TrackedFrame> mine;
+    for (Tracker& t : alone) mine.push_back(t.Track(seq.frames[f], f));
+    EnsembleChoice c;
+    const TrackedFrame got = ensemble.Track(seq.frames[f], f, &c);
+    double best = std::numeric_limits<double>::infinity();
+    int expect = -1;
+    std::array<double, kNumJoints> spread{};
+    for (int m = 0; m < 3; ++m) {
+      double sum = 0;
+      for (int j = 0; j < kNumJoints; ++j) {
+        std::vector<double> xs, ys;
+        for (const TrackedFrame& t : mine) {
+          xs.push_back(t.lifted.joints[j].image.x());
+          ys.push_back(t.lifted.joints[j].image.y());
+        }
+        std::sort(xs.begin(), xs.end());
+        std::sort(ys.begin(), ys.end());
+        const double d = (mine[m].lifted.joints[j].image - Eigen::Vector2d(xs[1], ys[1])).norm();
+        sum += d;
+        spread[j] += d / 3;
+      }
+      if (sum < best) best = sum, expect = m;
+    }
+    EXPECT_EQ(c.chosen, expect) << "frame " << f;
+    not_first += expect != 0;
+    EXPECT_TRUE(SameFrame(got, mine[expect])) << "frame " << f;
+    for (int j = 0; j < kNumJoints; ++j) EXPECT_NEAR(c.spread_px[j], spread[j], 1e-9);
+    differing += *std::max_element(spread.begin(), spread.end()) > 0;
+    for (int j = 0; j < kNumJoints; ++j)
+      worst = std::max(worst, (got.lifted.joints[j].image - seq.truth[f][j]).norm());
+  }
+  EXPECT_GT(differing, 0) << "the members never differed: the test shows nothing";
+  EXPECT_GT(not_first, 0) << "member 0 always chosen: the choice is not tested";
+  // And it tracks: the turning forearm and the drifting body followed.
+  EXPECT_LE(worst, 5.0);
+  EXPECT_EQ(ensemble.summary().frames, n - 1);
+}
+
+}  // namespace
+}  // namespace monocap
