@@ -996,6 +996,17 @@ TEST_F(TrackFaultsTest, NegativeMaxFrames) {
   EXPECT_FALSE(fs::exists(Out())) << "checked before the output folder is made";
 }
 
+TEST_F(TrackFaultsTest, EnsembleCountAndSearchChecked) {
+  ExpectInputError(Track(Video(), Init(), "--ensemble 0"),
+                   {"--ensemble: ensemble members: 0; expected 1 or more"});
+  EXPECT_FALSE(fs::exists(Out())) << "checked before the output folder is made";
+  ExpectInputError(Track(Video(), Init(), "--ensemble 10"),
+                   {"--ensemble: ensemble members: 10; at most 9"});
+  ExpectInputError(Track(Video(), Init(), "--ensemble 2 --exhaustive"),
+                   {"--ensemble 2", "need the fast search"});
+  EXPECT_FALSE(fs::exists(Out()));
+}
+
 TEST_F(TrackFaultsTest, InitWidthWiderThanTheImage) {
   json init = InitJson();
   init["widths"] = {{"lower_torso", 1e8}};
