@@ -288,7 +288,7 @@ TEST(Cli, TrackWithAnEnsembleOfTrackers) {
       << log;
   EXPECT_NE(log.find("--ensemble: ensemble members: 0; expected 1 or more"), std::string::npos)
       << log;
-  EXPECT_EQ(testing::RunCli(common + " --ensemble 2 --exhaustive -o " + (dir / "bad").string(),
+  EXPECT_EQ(testing::RunCli(common + " --ensemble 3 --exhaustive -o " + (dir / "bad").string(),
                             &log),
             3)
       << log;

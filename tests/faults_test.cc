@@ -1002,8 +1002,10 @@ TEST_F(TrackFaultsTest, EnsembleCountAndSearchChecked) {
   EXPECT_FALSE(fs::exists(Out())) << "checked before the output folder is made";
   ExpectInputError(Track(Video(), Init(), "--ensemble 10"),
                    {"--ensemble: ensemble members: 10; at most 9"});
-  ExpectInputError(Track(Video(), Init(), "--ensemble 2 --exhaustive"),
-                   {"--ensemble 2", "need the fast search"});
+  ExpectInputError(Track(Video(), Init(), "--ensemble 2"),
+                   {"--ensemble: ensemble members: 2; two members are always equally far"});
+  ExpectInputError(Track(Video(), Init(), "--ensemble 3 --exhaustive"),
+                   {"--ensemble 3", "need the fast search"});
   EXPECT_FALSE(fs::exists(Out()));
 }
 

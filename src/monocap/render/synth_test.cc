@@ -139,8 +139,9 @@ TEST(SynthTest, LeadInStartsFacingAtRestAndEndsInTheFirstFrame) {
 
 TEST(SynthTest, LeadInKeepsTheGirdlesRigid) {
   // A motion capture skeleton's hip joints lie below its root and its
-  // shoulders above its neck base: the spiral with its legs lowered 8 cm
-  // and its arms raised 4 cm.
+  // shoulders above its neck base: the spiral with its left leg lowered
+  // 10 cm, its right leg 6 cm (one foot lower than the other) and its arms
+  // raised 4 cm.
   ArmSpiralOptions so;
   so.frames = 60;
   so.lead_in_frames = 10;
@@ -150,8 +151,8 @@ TEST(SynthTest, LeadInKeepsTheGirdlesRigid) {
   m.source = "mocap-like spiral";
   for (size_t i = 20; i < spiral.world.size(); ++i) {
     JointPositions f = spiral.world[i];
-    for (int j : {kRightHip, kRightKnee, kRightAnkle, kLeftHip, kLeftKnee, kLeftAnkle})
-      f[j].y() -= 0.08;
+    for (int j : {kRightHip, kRightKnee, kRightAnkle}) f[j].y() -= 0.06;
+    for (int j : {kLeftHip, kLeftKnee, kLeftAnkle}) f[j].y() -= 0.10;
     for (int j : {kRightShoulder, kRightElbow, kRightWrist, kLeftShoulder, kLeftElbow, kLeftWrist})
       f[j].y() += 0.04;
     m.world.push_back(f);
@@ -195,6 +196,8 @@ TEST(SynthTest, LeadInKeepsTheGirdlesRigid) {
     EXPECT_NEAR(std::hypot(d.x(), d.z()), 0.0, 1e-9) << JointName(top);
     EXPECT_LT(d.y(), 0);
   }
+  // (The feet are at different heights: the lower one stands on the floor.)
+  EXPECT_GT(std::abs(rest[kLeftAnkle].y() - rest[kRightAnkle].y()), 0.01);
   EXPECT_NEAR(std::min(rest[kLeftAnkle].y(), rest[kRightAnkle].y()),
               std::min(first[kLeftAnkle].y(), first[kRightAnkle].y()), 1e-9);
   for (int j = 0; j < kNumJoints; ++j) EXPECT_EQ(out.world[lead][j], first[j]);

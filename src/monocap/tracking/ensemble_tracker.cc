@@ -10,6 +10,9 @@ namespace monocap {
 
 std::string EnsembleOptions::Check() const {
   if (members < 1) return internal::StrCat("ensemble members: ", members, "; expected 1 or more");
+  if (members == 2)
+    return "ensemble members: 2; two members are always equally far from their median, so the "
+           "median cannot choose between them: expected 1, or 3 or more";
   if (static_cast<int>(pixel_budgets.size()) < members)
     return internal::StrCat("ensemble members: ", members, "; at most ", pixel_budgets.size(),
                             " (one coarse pixel budget each)");
@@ -25,10 +28,23 @@ EnsembleTracker::EnsembleTracker(const cv::Mat& first_frame, const InitFile& ini
                                  const EnsembleOptions& ensemble)
     : ensemble_(ensemble) {
   if (const std::string e = ensemble.Check(); !e.empty()) ThrowInputError(e);
+  if (ensemble.members > 1 && options.pixel_budget <= 0)
+    ThrowInputError("ensemble of ", ensemble.members, ": the members differ in the fast search's "
+                    "pixel budget, so they need the fast search (pixel budget > 0)");
+  // Member 0 keeps the options' budget; the others take the listed budgets
+  // in order, each budget once (a repeat would only duplicate a member).
+  std::vector<int> budgets = {options.pixel_budget};
+  for (int b : ensemble.pixel_budgets) {
+    if (static_cast<int>(budgets.size()) == ensemble.members) break;
+    if (std::find(budgets.begin(), budgets.end(), b) == budgets.end()) budgets.push_back(b);
+  }
+  if (static_cast<int>(budgets.size()) < ensemble.members)
+    ThrowInputError("ensemble of ", ensemble.members, ": only ", budgets.size(),
+                    " different pixel budgets with the tracker's own (", options.pixel_budget, ")");
   members_.reserve(ensemble.members);
   for (int k = 0; k < ensemble.members; ++k) {
     TrackerOptions o = options;
-    if (k > 0) o.pixel_budget = ensemble.pixel_budgets[k];
+    o.pixel_budget = budgets[k];
     members_.emplace_back(first_frame, init, camera, o, body_options);
   }
 }

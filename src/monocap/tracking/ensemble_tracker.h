@@ -3,8 +3,9 @@
 //
 // Conventions: image points in pixels (as Tracker). The members are Trackers
 // with the same options but for the fast search's coarse pixel budget
-// (EnsembleOptions::pixel_budgets[k] for member k; member 0 keeps the given
-// options), each run on its own from the marked frame (no member sees
+// (member 0 keeps the given options; the others take
+// EnsembleOptions::pixel_budgets in order, skipping a budget already used),
+// each run on its own from the marked frame (no member sees
 // another's result). Per frame the members' image points are combined by
 // the per-joint median, and the member whose 16 points lie nearest it (the
 // smallest sum of distances; ties to the lower index) gives the frame: its
@@ -27,10 +28,10 @@
 namespace monocap {
 
 struct EnsembleOptions {
-  int members = 1;  // 1: the single tracker, unchanged
-  // Coarse pixel budget per segment of each member (TrackerOptions::
-  // pixel_budget); member 0 keeps the tracker options' own. At least
-  // `members` entries.
+  int members = 1;  // 1: the single tracker, unchanged; not 2 (see Check)
+  // Coarse pixel budgets per segment (TrackerOptions::pixel_budget) for
+  // members 1, 2, ...: taken in order, a budget already used skipped;
+  // member 0 keeps the tracker options' own. At least `members` entries.
   std::vector<int> pixel_budgets = {64, 96, 128, 160, 256, 48, 80, 112, 192};
   int num_threads = -1;  // members tracked in parallel (-1: every core)
   std::string Check() const;
@@ -54,6 +55,8 @@ class EnsembleTracker {
 
   const TrackedFrame& InitialFrame() const { return members_.front().InitialFrame(); }
   // Tracks the next frame with every member and returns the combined one.
+  // After an exception (e.g. a frame of another size) the members may be
+  // out of step: do not track further with this object.
   TrackedFrame Track(const cv::Mat& frame, int index, EnsembleChoice* choice = nullptr);
 
   int size() const { return static_cast<int>(members_.size()); }

@@ -52,7 +52,9 @@ TEST(EnsembleTrackerTest, OptionsAreChecked) {
   o.members = 10;
   EXPECT_NE(o.Check().find("at most 9"), std::string::npos) << o.Check();
   o.members = 2;
-  o.pixel_budgets = {64, 0};
+  EXPECT_NE(o.Check().find("equally far from their median"), std::string::npos) << o.Check();
+  o.members = 3;
+  o.pixel_budgets = {64, 96, 0};
   EXPECT_NE(o.Check().find("pixel budget 0"), std::string::npos) << o.Check();
   o = EnsembleOptions();
   o.num_threads = 0;
@@ -61,6 +63,21 @@ TEST(EnsembleTrackerTest, OptionsAreChecked) {
   EnsembleOptions bad;
   bad.members = 0;
   EXPECT_THROW(EnsembleTracker(seq.frames[0], seq.init, seq.camera, {}, {}, bad), InputError);
+  // Budgets are used once each: a list that repeats the tracker's own has
+  // too few for three members; the exhaustive search (budget 0) has none.
+  EnsembleOptions repeats;
+  repeats.members = 3;
+  repeats.pixel_budgets = {96, 64, 96};
+  EXPECT_THROW(EnsembleTracker(seq.frames[0], seq.init, seq.camera, {}, {}, repeats), InputError);
+  repeats.pixel_budgets = {96, 64, 96, 128};
+  EXPECT_EQ(EnsembleTracker(seq.frames[0], seq.init, seq.camera, {}, {}, repeats).PixelBudgets(),
+            (std::vector<int>{64, 96, 128}));
+  TrackerOptions exhaustive;
+  exhaustive.pixel_budget = 0;
+  EnsembleOptions three;
+  three.members = 3;
+  EXPECT_THROW(EnsembleTracker(seq.frames[0], seq.init, seq.camera, exhaustive, {}, three),
+               InputError);
 }
 
 TEST(EnsembleTrackerTest, OneMemberIsTheTracker) {
@@ -87,19 +104,23 @@ TEST(EnsembleTrackerTest, OneMemberIsTheTracker) {
 // Each returned frame is the frame of the member nearest the members'
 // per-joint median: checked against standalone trackers with the members'
 // budgets, combined here by the rule written out again.
-TEST(EnsembleTrackerTest, ReturnsTheMemberNearestTheMedian) {
+class EnsembleMedianTest : public ::testing::TestWithParam<int> {};
+
+TEST_P(EnsembleMedianTest, ReturnsTheMemberNearestTheMedian) {
   const int n = 16;
+  const int K = GetParam();
   const StickFigureSequence seq = TurningForearm(n);
   EnsembleOptions eo;
-  eo.members = 3;
-  eo.pixel_budgets = {64, 24, 400};  // widely apart, so that the members differ
+  eo.members = K;
+  eo.pixel_budgets = {64, 24, 400, 40};  // widely apart, so that the members differ
   TrackerOptions base;
   EnsembleTracker ensemble(seq.frames[0], seq.init, seq.camera, base, {}, eo);
-  EXPECT_EQ(ensemble.PixelBudgets(), (std::vector<int>{base.pixel_budget, 24, 400}));
+  const std::vector<int> budgets(eo.pixel_budgets.begin(), eo.pixel_budgets.begin() + K);
+  EXPECT_EQ(ensemble.PixelBudgets(), budgets);
   std::vector<Tracker> alone;
-  for (int k = 0; k < 3; ++k) {
+  for (int k = 0; k < K; ++k) {
     TrackerOptions o = base;
-    if (k > 0) o.pixel_budget = eo.pixel_budgets[k];
+    o.pixel_budget = budgets[k];
     alone.emplace_back(seq.frames[0], seq.init, seq.camera, o);
   }
   int differing = 0, not_first = 0;
@@ -112,7 +133,7 @@ TEST(EnsembleTrackerTest, ReturnsTheMemberNearestTheMedian) {
     double best = std::numeric_limits<double>::infinity();
     int expect = -1;
     std::array<double, kNumJoints> spread{};
-    for (int m = 0; m < 3; ++m) {
+    for (int m = 0; m < K; ++m) {
       double sum = 0;
       for (int j = 0; j < kNumJoints; ++j) {
         std::vector<double> xs, ys;
@@ -122,9 +143,13 @@ TEST(EnsembleTrackerTest, ReturnsTheMemberNearestTheMedian) {
         }
         std::sort(xs.begin(), xs.end());
         std::sort(ys.begin(), ys.end());
-        const double d = (mine[m].lifted.joints[j].image - Eigen::Vector2d(xs[1], ys[1])).norm();
+        // Odd: the middle value; even: the mean of the middle two.
+        const Eigen::Vector2d median =
+            K % 2 ? Eigen::Vector2d(xs[K / 2], ys[K / 2])
+                  : Eigen::Vector2d(0.5 * (xs[K / 2 - 1] + xs[K / 2]), 0.5 * (ys[K / 2 - 1] + ys[K / 2]));
+        const double d = (mine[m].lifted.joints[j].image - median).norm();
         sum += d;
-        spread[j] += d / 3;
+        spread[j] += d / K;
       }
       if (sum < best) best = sum, expect = m;
     }
@@ -142,6 +167,8 @@ TEST(EnsembleTrackerTest, ReturnsTheMemberNearestTheMedian) {
   EXPECT_LE(worst, 5.0);
   EXPECT_EQ(ensemble.summary().frames, n - 1);
 }
+
+INSTANTIATE_TEST_SUITE_P(OddAndEven, EnsembleMedianTest, ::testing::Values(3, 4));
 
 }  // namespace
 }  // namespace monocap
