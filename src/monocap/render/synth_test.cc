@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <functional>
 #include <numbers>
 #include <string>
 
@@ -92,23 +93,31 @@ TEST(SynthTest, SpiralVideoInitAndTruthAgree) {
   fs::remove_all(dir);
 }
 
+// The spiral (`frames` frames, a 10-frame lead-in of its own) from frame
+// `from` on, each frame changed by `change`: a motion already under way.
+GroundTruthMotion SpiralFrom(int frames, size_t from, const std::string& source,
+                             const std::function<JointPositions(const JointPositions&)>& change) {
+  ArmSpiralOptions so;
+  so.frames = frames;
+  so.lead_in_frames = 10;
+  const GroundTruthMotion spiral = MakeArmSpiralMotion(so);
+  GroundTruthMotion m;
+  m.fps = spiral.fps;
+  m.source = source;
+  for (size_t i = from; i < spiral.world.size(); ++i) m.world.push_back(change(spiral.world[i]));
+  return m;
+}
+
 TEST(SynthTest, LeadInStartsFacingAtRestAndEndsInTheFirstFrame) {
   // A motion already under way: the spiral's arm raised, turned 40 degrees
   // about the vertical and moved.
-  ArmSpiralOptions so;
-  so.frames = 80;
-  so.lead_in_frames = 10;
-  GroundTruthMotion spiral = MakeArmSpiralMotion(so);
-  GroundTruthMotion m;
-  m.fps = spiral.fps;
-  m.source = "turned spiral";
   const Eigen::Matrix3d turn =
       Eigen::AngleAxisd(40 * std::numbers::pi / 180, Eigen::Vector3d::UnitY()).toRotationMatrix();
-  for (size_t i = 40; i < spiral.world.size(); ++i) {
+  const GroundTruthMotion m = SpiralFrom(80, 40, "turned spiral", [&](const JointPositions& in) {
     JointPositions f;
-    for (int j = 0; j < kNumJoints; ++j) f[j] = turn * spiral.world[i][j] + Eigen::Vector3d(1, 0, -2);
-    m.world.push_back(f);
-  }
+    for (int j = 0; j < kNumJoints; ++j) f[j] = turn * in[j] + Eigen::Vector3d(1, 0, -2);
+    return f;
+  });
   const int lead = 12;
   const GroundTruthMotion out = PrependRestLeadIn(m, lead);
   ASSERT_EQ(out.world.size(), m.world.size() + lead);
@@ -142,21 +151,13 @@ TEST(SynthTest, LeadInKeepsTheGirdlesRigid) {
   // shoulders above its neck base: the spiral with its left leg lowered
   // 10 cm, its right leg 6 cm (one foot lower than the other) and its arms
   // raised 4 cm.
-  ArmSpiralOptions so;
-  so.frames = 60;
-  so.lead_in_frames = 10;
-  GroundTruthMotion spiral = MakeArmSpiralMotion(so);
-  GroundTruthMotion m;
-  m.fps = spiral.fps;
-  m.source = "mocap-like spiral";
-  for (size_t i = 20; i < spiral.world.size(); ++i) {
-    JointPositions f = spiral.world[i];
+  const GroundTruthMotion m = SpiralFrom(60, 20, "mocap-like spiral", [](JointPositions f) {
     for (int j : {kRightHip, kRightKnee, kRightAnkle}) f[j].y() -= 0.06;
     for (int j : {kLeftHip, kLeftKnee, kLeftAnkle}) f[j].y() -= 0.10;
     for (int j : {kRightShoulder, kRightElbow, kRightWrist, kLeftShoulder, kLeftElbow, kLeftWrist})
       f[j].y() += 0.04;
-    m.world.push_back(f);
-  }
+    return f;
+  });
   const int lead = 12;
   const GroundTruthMotion out = PrependRestLeadIn(m, lead);
   const JointPositions& first = m.world[0];

@@ -23,11 +23,7 @@ StickFigureSequence TurningForearm(int n) {
   std::vector<SegmentAngles> angles;
   for (int f = 0; f < n; ++f) {
     pelvis.push_back(Eigen::Vector3d(0.003 * f, 0.04, 3.5));
-    SegmentAngles a{};
-    a[kRightUpperArm].alpha = -25 * kDeg;
-    a[kLeftUpperArm].alpha = 25 * kDeg;
-    a[kRightThigh].alpha = -6 * kDeg;
-    a[kLeftThigh].alpha = 6 * kDeg;
+    SegmentAngles a = StickFigureBasePose();
     a[kRightLowerArm].alpha = -2.0 * f * kDeg;
     angles.push_back(a);
   }

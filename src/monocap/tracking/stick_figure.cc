@@ -156,4 +156,14 @@ StickFigureSequence MakeStickFigureSequence(const std::vector<Eigen::Vector3d>& 
   return seq;
 }
 
+SegmentAngles StickFigureBasePose() {
+  constexpr double kDeg = std::numbers::pi / 180.0;
+  SegmentAngles a{};
+  a[kRightUpperArm].alpha = -25 * kDeg;
+  a[kLeftUpperArm].alpha = 25 * kDeg;
+  a[kRightThigh].alpha = -6 * kDeg;
+  a[kLeftThigh].alpha = 6 * kDeg;
+  return a;
+}
+
 }  // namespace monocap

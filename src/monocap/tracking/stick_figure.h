@@ -52,6 +52,11 @@ struct StickFigureSequence {
   InitFile init;  // frame 0's joints and the rectangles' widths
 };
 
+// The pose the tracker's tests start from: standing, the upper arms 25
+// degrees and the thighs 6 degrees out from the body in the image plane
+// (so no two segments overlap), every other angle zero.
+SegmentAngles StickFigureBasePose();
+
 // Renders pelvis positions (camera axes) and angles per frame. The widths
 // are width_fraction x each segment's image length in frame 0 (the style's
 // widths are overwritten).

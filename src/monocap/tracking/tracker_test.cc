@@ -22,14 +22,7 @@ namespace {
 
 constexpr double kDeg = std::numbers::pi / 180.0;
 
-SegmentAngles BasePose() {
-  SegmentAngles a{};
-  a[kRightUpperArm].alpha = -25 * kDeg;
-  a[kLeftUpperArm].alpha = 25 * kDeg;
-  a[kRightThigh].alpha = -6 * kDeg;
-  a[kLeftThigh].alpha = 6 * kDeg;
-  return a;
-}
+SegmentAngles BasePose() { return StickFigureBasePose(); }
 
 StickFigureSequence Render(const std::vector<Eigen::Vector3d>& pelvis,
                            const std::vector<SegmentAngles>& angles) {
