@@ -534,6 +534,22 @@ Tracker::Tracker(const cv::Mat& first_frame, const InitFile& init, const Camera&
   history_.push_back(initial_);
 }
 
+namespace {
+
+// The region `r` of `frame`, its part outside the image filled by
+// replicating the nearest edge pixel (r must overlap the image).
+cv::Mat PaddedWindow(const cv::Mat& frame, const cv::Rect& r) {
+  const cv::Rect in = r & cv::Rect(0, 0, frame.cols, frame.rows);
+  MONOCAP_CHECK(in.area() > 0, "window outside the image");
+  if (in == r) return frame(r);
+  cv::Mat out;
+  cv::copyMakeBorder(frame(in), out, in.y - r.y, r.y + r.height - in.y - in.height, in.x - r.x,
+                     r.x + r.width - in.x - in.width, cv::BORDER_REPLICATE);
+  return out;
+}
+
+}  // namespace
+
 void Tracker::TrackRoot(const cv::Mat& frame, TrackedFrame* out) {
   const TrackedFrame& last = history_.back();
   const Eigen::Vector2d p_last = last.lifted.joints[kPelvis].image;
@@ -579,14 +595,18 @@ void Tracker::TrackRoot(const cv::Mat& frame, TrackedFrame* out) {
                                  root_template_offset_.y() * t0.rows / root_template_.rows);
     const Eigen::Vector2d tl = pred - offset;
     const int tx = static_cast<int>(std::lround(tl.x())), ty = static_cast<int>(std::lround(tl.y()));
-    cv::Rect roi(tx - R, ty - R, t0.cols + 2 * R, t0.rows + 2 * R);
-    roi &= cv::Rect(0, 0, frame.cols, frame.rows);
-    if (roi.width < t0.cols || roi.height < t0.rows) continue;
+    // Near the border the window is padded by replicating the edge; a
+    // template less than half inside the image at its predicted place
+    // cannot be matched (the root then stays where it was).
+    const cv::Rect roi(tx - R, ty - R, t0.cols + 2 * R, t0.rows + 2 * R);
+    const cv::Rect at(tx, ty, t0.cols, t0.rows);
+    if (2 * (at & cv::Rect(0, 0, frame.cols, frame.rows)).area() < at.area()) continue;
+    const cv::Mat window = PaddedWindow(frame, roi);
     cv::Mat res;
-    cv::matchTemplate(frame(roi), t0, res, cv::TM_CCOEFF_NORMED);
+    cv::matchTemplate(window, t0, res, cv::TM_CCOEFF_NORMED);
     if (u > 0) {
       cv::Mat res_last;
-      cv::matchTemplate(frame(roi), resized(root_last_, size), res_last, cv::TM_CCOEFF_NORMED);
+      cv::matchTemplate(window, resized(root_last_, size), res_last, cv::TM_CCOEFF_NORMED);
       cv::addWeighted(res, 1.0 - u, res_last, u, 0.0, res);
     }
     double mx;
@@ -609,7 +629,9 @@ void Tracker::TrackRoot(const cv::Mat& frame, TrackedFrame* out) {
   int best = -1;
   for (size_t k = 0; k < matches.size(); ++k)
     if (matches[k].ok && (best < 0 || matches[k].score > matches[best].score)) best = static_cast<int>(k);
-  Eigen::Vector2d px = pred;
+  // No match: the last position (extrapolating an unmatched root would
+  // carry it, and the body with it, away at constant velocity).
+  Eigen::Vector2d px = p_last;
   double score = -1;
   if (best >= 0) {
     px = matches[best].px;
@@ -637,8 +659,8 @@ void Tracker::TrackRoot(const cv::Mat& frame, TrackedFrame* out) {
     const Eigen::Vector2d corner = px - root_template_offset_ * size;
     cv::Rect r(static_cast<int>(std::lround(corner.x())), static_cast<int>(std::lround(corner.y())),
                tw, th);
-    if ((r & cv::Rect(0, 0, frame.cols, frame.rows)) == r)
-      cv::resize(frame(r), root_last_, root_template_.size(), 0, 0,
+    if (2 * (r & cv::Rect(0, 0, frame.cols, frame.rows)).area() >= r.area())
+      cv::resize(PaddedWindow(frame, r), root_last_, root_template_.size(), 0, 0,
                  size > 1 ? cv::INTER_AREA : cv::INTER_LINEAR);
   }
   JointEstimate& e = out->lifted.joints[kPelvis];

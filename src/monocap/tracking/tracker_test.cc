@@ -147,6 +147,25 @@ TEST(TrackerTest, RootFollowsATranslation) {
   EXPECT_NEAR(frames.back().lifted.root_scale, frames.front().lifted.root_scale, 1e-12);
 }
 
+// The figure walks to the right edge and stops with its pelvis 16 px from
+// it, the root's template partly outside the image: the template is still
+// matched (the window padded at the border), and the root does not carry
+// on at its last velocity once it stops.
+TEST(TrackerTest, RootAtTheImageBorderIsMatchedAndStops) {
+  std::vector<Eigen::Vector3d> pelvis;
+  for (int f = 0; f <= 16; ++f) pelvis.push_back(Eigen::Vector3d(0.85 + 0.025 * f, 0.04, 3.5));
+  for (int f = 0; f < 12; ++f) pelvis.push_back(pelvis.back());
+  std::vector<SegmentAngles> angles(pelvis.size(), BasePose());
+  const StickFigureSequence seq = Render(pelvis, angles);
+  ASSERT_GT(seq.truth.back()[kPelvis].x(), 620);
+  ASSERT_LT(seq.truth.back()[kPelvis].x(), 630);
+  std::vector<TrackedFrame> frames;
+  RunTracker(seq, TrackerOptions{}, &frames);
+  for (size_t f = 0; f < frames.size(); ++f)
+    EXPECT_LE((frames[f].lifted.joints[kPelvis].image - seq.truth[f + 1][kPelvis]).norm(), 2.0)
+        << "frame " << f + 1;
+}
+
 TEST(TrackerTest, ExhaustiveAndFastAgree) {
   const int n = 16;
   std::vector<Eigen::Vector3d> pelvis;
