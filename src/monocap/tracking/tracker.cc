@@ -63,12 +63,14 @@ std::string TrackerOptions::Check() const {
       {"histogram_weight", histogram_weight},     {"pixel_weight", pixel_weight},
       {"child_weight", child_weight},             {"depth_weight", depth_weight},
       {"motion_weight", motion_weight},           {"contrast_weight", contrast_weight},
-      {"hip_segment_weight", hip_segment_weight}, {"hip_child_weight", hip_child_weight}};
+      {"hip_segment_weight", hip_segment_weight}, {"hip_child_weight", hip_child_weight},
+      {"temporal_weight", temporal_weight},
+      {"temporal_static_threshold", temporal_static_threshold}};
   for (const auto& [name, w] : weights)
     if (!nonneg(w))
       return std::string(name) + " must be non-negative and finite, got " + std::to_string(w);
-  if (matcher == MatcherKind::kCombined && histogram_weight + pixel_weight == 0)
-    return "combined matcher: histogram_weight and pixel_weight are both 0";
+  if (matcher == MatcherKind::kCombined && histogram_weight + pixel_weight + temporal_weight == 0)
+    return "combined matcher: histogram_weight, pixel_weight and temporal_weight are all 0";
   if (!(angle_velocity_prediction >= 0 && angle_velocity_prediction <= 1.5))
     return "angle_velocity_prediction must be in [0, 1.5]";
   if (!(angle_velocity_limit_deg >= 0 && angle_velocity_limit_deg <= 90))
@@ -219,6 +221,7 @@ struct SegmentScore {
   float distance = 1.0f;    // Eq. 16
   float pixel = 1.0f;       // (1 - ZNCC) / 2 of grey levels
   float background = 0.0f;  // fraction of samples on background(-like) pixels
+  float temporal = 1.0f;    // (1 - ZNCC) / 2 against the last frame's grey levels
 };
 
 }  // namespace
@@ -278,16 +281,25 @@ void ProjectNearest(const float* xs, const float* ys, int n, const Eigen::Matrix
   }
 }
 
+// The grey level of a BGR pixel, as the model's (mean of the channels).
+inline float PixelGrey(const uint8_t* p) {
+  return static_cast<float>(p[0] + p[1] + p[2]) * (1.0f / 3.0f);
+}
+
+// A segment's samples scored in the frame: the histogram distance, and
+// with want_pixel the pixel-wise terms against the model's grey levels and
+// (last_greys not null) against those of the last tracked frame.
 template <bool kBilinear>
 SegmentScore ScoreSamples(const std::vector<float>& xs, const std::vector<float>& ys,
-                          const std::vector<float>& greys, const std::array<float, 256>& sqrt_h1,
-                          int n, const Eigen::Matrix3d& R, const Eigen::Vector3d& P,
+                          const std::vector<float>& greys, const float* last_greys,
+                          const std::array<float, 256>& sqrt_h1, int n, const Eigen::Matrix3d& R, const Eigen::Vector3d& P,
                           const uint8_t* data, size_t step, int W, int H, const uint8_t* lut,
                           int outside_bin, int num_bins, float k, float cx, float cy, bool ortho,
                           float root_scale, bool want_pixel, const uint8_t* bgmap) {
   uint16_t counts[256];
   std::fill_n(counts, num_bins, uint16_t{0});
   float sf = 0, sff = 0, sfm = 0, sm = 0, smm = 0;
+  float sfq = 0, sq_ = 0, sqq = 0;  // against the last frame's greys
   float s_background = 0.0f;
   int inside = 0;
   if constexpr (!kBilinear) {
@@ -315,13 +327,19 @@ SegmentScore ScoreSamples(const std::vector<float>& xs, const std::vector<float>
         }
         const uint8_t* p = data + o;
         ++counts[lut[((p[0] >> 3) << 10) | ((p[1] >> 3) << 5) | (p[2] >> 3)]];
-        const float g = static_cast<float>(p[0] + p[1] + p[2]) * (1.0f / 3.0f);
+        const float g = PixelGrey(p);
         const float m = greys[i];
         sf += g;
         sff += g * g;
         sfm += g * m;
         sm += m;
         smm += m * m;
+        if (last_greys) {
+          const float q = last_greys[i];
+          sfq += g * q;
+          sq_ += q;
+          sqq += q * q;
+        }
         ++inside;
       }
     } else {
@@ -369,6 +387,12 @@ SegmentScore ScoreSamples(const std::vector<float>& xs, const std::vector<float>
         sfm += g * m;
         sm += m;
         smm += m * m;
+        if (last_greys) {
+          const float q = last_greys[i];
+          sfq += g * q;
+          sq_ += q;
+          sqq += q * q;
+        }
         ++inside;
       }
     }
@@ -395,6 +419,11 @@ SegmentScore ScoreSamples(const std::vector<float>& xs, const std::vector<float>
       // Samples outside the image count as uncorrelated.
       const float z = zncc * ni / static_cast<float>(n);
       s.pixel = 0.5f * (1.0f - z);
+      if (last_greys) {
+        const float vq = sqq - sq_ * sq_ / ni, cfq = sfq - sf * sq_ / ni;
+        const float zq = cfq / std::sqrt((vf + reg) * (vq + reg)) * ni / static_cast<float>(n);
+        s.temporal = 0.5f * (1.0f - zq);
+      }
     }
   }
   return s;
@@ -464,6 +493,7 @@ Tracker::Tracker(const cv::Mat& first_frame, const InitFile& init, const Camera&
         s.y.push_back(sm.pixels[i].y);
         s.grey.push_back(sm.pixels[i].grey);
       }
+      s.last_grey = s.grey;
       s.n = static_cast<int>(s.x.size());
       for (const Eigen::Vector2f& q : sm.surround) {
         s.sx.push_back(q.x());
@@ -763,14 +793,17 @@ void Tracker::TrackJoint(const internal::MatchFrame& v, int joint, TrackedFrame*
   const Eigen::Vector2d puv = camera_.Centre(pe.image);
   const uint8_t* data = v.data;
   const std::vector<Samples>* set = &coarse_samples_;
+  const bool want_temporal = combined && options_.temporal_weight > 0;
   auto score = [&](int s, const Eigen::Matrix3d& R, const Eigen::Vector3d& P, bool want_pixel,
                    const std::vector<Samples>* which) {
     const Samples& S = (*which)[s];
     if (v.bilinear)
-      return ScoreSamples<true>(S.x, S.y, S.grey, S.sqrt_h1, S.n, R, P, data, v.step, v.width,
+      return ScoreSamples<true>(S.x, S.y, S.grey, want_temporal ? S.last_grey.data() : nullptr, S.sqrt_h1, S.n, R,
+                              P, data, v.step, v.width,
                                 v.height, v.lut, v.outside_bin, v.num_bins, v.k, v.cx, v.cy,
                                 v.orthographic, v.root_scale, want_pixel, nullptr);
-    return ScoreSamples<false>(S.x, S.y, S.grey, S.sqrt_h1, S.n, R, P, data, v.step, v.width,
+    return ScoreSamples<false>(S.x, S.y, S.grey, want_temporal ? S.last_grey.data() : nullptr, S.sqrt_h1, S.n, R,
+                              P, data, v.step, v.width,
                                v.height, v.lut, v.outside_bin, v.num_bins, v.k, v.cx, v.cy,
                                v.orthographic, v.root_scale, want_pixel, v.background);
   };
@@ -781,7 +814,7 @@ void Tracker::TrackJoint(const internal::MatchFrame& v, int joint, TrackedFrame*
                                         v.orthographic, v.root_scale);
     return std::max(0.0f, bc - S.surround0);
   };
-  const bool want_pixel = combined && options_.pixel_weight > 0;
+  const bool want_pixel = combined && (options_.pixel_weight > 0 || want_temporal);
   int evaluated = 0;
 
   // One grid point: both depth roots (only_sign 0) or one of them.
@@ -829,6 +862,7 @@ void Tracker::TrackJoint(const internal::MatchFrame& v, int joint, TrackedFrame*
           const bool hip = sg == kRightHipSegment || sg == kLeftHipSegment;
           double c = options_.histogram_weight * sc.distance + options_.pixel_weight * sc.pixel +
                      options_.background_weight * sc.background;
+          if (want_temporal) c += options_.temporal_weight * sc.temporal;
           if (options_.contrast_weight > 0) c += options_.contrast_weight * surround(sg, R, P);
           if (hip) c *= options_.hip_segment_weight;
           const double child_weight = hip ? options_.hip_child_weight : options_.child_weight;
@@ -841,6 +875,7 @@ void Tracker::TrackJoint(const internal::MatchFrame& v, int joint, TrackedFrame*
                 double t = options_.histogram_weight * ch.distance +
                            options_.pixel_weight * ch.pixel +
                            options_.background_weight * ch.background;
+                if (want_temporal) t += options_.temporal_weight * ch.temporal;
                 if (options_.contrast_weight > 0)
                   t += options_.contrast_weight * surround(cs, Rc, end);
                 return t;
@@ -1131,6 +1166,40 @@ cv::Mat MedianBackground(const std::vector<cv::Mat>& frames) {
   return out;
 }
 
+void Tracker::UpdateLastGreys(const cv::Mat& img, const TrackedFrame& out,
+                              const std::array<Eigen::Matrix3d, kNumSegments>& world) {
+  const bool ortho = options_.model == ProjectionModel::kScaledOrthographic;
+  const uint8_t* data = img.ptr<uint8_t>(0);
+  for (std::vector<Samples>* set : {&coarse_samples_, &fine_samples_}) {
+    for (int seg = 0; seg < kNumSegments; ++seg) {
+      Samples& S = (*set)[seg];
+      S.last_offset.resize(S.n);
+      ProjectNearest(S.x.data(), S.y.data(), S.n, world[seg],
+                     out.lifted.joints[ParentJointOfSegment(seg)].camera,
+                     static_cast<int>(img.step[0]), img.cols, img.rows,
+                     static_cast<float>(camera_.k), static_cast<float>(camera_.cx),
+                     static_cast<float>(camera_.cy), ortho, static_cast<float>(root_scale_),
+                     S.last_offset.data());
+      for (int i = 0; i < S.n; ++i) {
+        const int32_t o = S.last_offset[i];
+        // Outside the image: the model's own grey level.
+        S.last_grey[i] = o < 0 ? S.grey[i] : PixelGrey(data + o);
+      }
+    }
+  }
+}
+
+void Tracker::ForgetStaticGreys(const uint8_t* data) {
+  const float threshold = static_cast<float>(options_.temporal_static_threshold);
+  for (std::vector<Samples>* set : {&coarse_samples_, &fine_samples_})
+    for (Samples& S : *set)
+      for (size_t i = 0; i < S.last_offset.size(); ++i) {
+        const int32_t o = S.last_offset[i];
+        if (o >= 0 && std::abs(PixelGrey(data + o) - S.last_grey[i]) < threshold)
+          S.last_grey[i] = S.grey[i];
+      }
+}
+
 TrackedFrame Tracker::Track(const cv::Mat& frame, int index) {
   if (frame.empty() || frame.type() != CV_8UC3)
     ThrowInputError("frame ", index, ": expected an 8-bit BGR image");
@@ -1183,6 +1252,12 @@ TrackedFrame Tracker::Track(const cv::Mat& frame, int index) {
 
   std::array<Eigen::Matrix3d, kNumSegments> world;
   last_world_ = WorldRotations(history_.back().lifted.angles);
+  const bool temporal = options_.matcher == MatcherKind::kCombined && options_.temporal_weight > 0;
+  // The temporal term's reference: a pixel the same in this frame as under
+  // last frame's placement (the static background a misplaced segment
+  // covered, or a still, flat limb) says nothing about the motion; there
+  // the reference is the model's grey level.
+  if (temporal) ForgetStaticGreys(v.data);
   const bool rigid_pelvis =
       options_.matcher == MatcherKind::kCombined && options_.rigid_pelvis;
   for (int joint : DepthFirstJoints()) {
@@ -1191,6 +1266,7 @@ TrackedFrame Tracker::Track(const cv::Mat& frame, int index) {
     TrackJoint(v, joint, &out, &world);
   }
   Finish(&out, world);
+  if (temporal) UpdateLastGreys(img, out, world);
   if (options_.matcher == MatcherKind::kCombined && options_.online_background &&
       options_.background_weight > 0)
     UpdateBackground(img, out.rectangles);

@@ -23,7 +23,8 @@
 //   its 3D position), angles and scale factor, which feed its children.
 // - Matchers: kPaper is Eq. 16-17 alone — the Bhattacharyya distance of the
 //   joint's own segment. kCombined (the default) adds a pixel-wise term
-//   (ZNCC of grey levels), a contrast term against the segment's surround,
+//   (ZNCC of grey levels), the same against the last frame's grey levels at
+//   its pose (a temporal term), a contrast term against the segment's surround,
 //   the joint's child segments, a depth-continuity term and a weak motion
 //   prior, and extends the leaf rectangles over the hands and feet. Options
 //   add a rigid pelvis (both hips in one search), a search centre
@@ -159,6 +160,7 @@ struct TrackerOptions {
 
   // Combined matcher (kCombined): cost = histogram_weight d(seg)
   //   + pixel_weight (1 - ZNCC(seg)) / 2
+  //   + temporal_weight (1 - ZNCC against the last frame) / 2 (below)
   //   + child_weight mean over child segments of [d + pixel term] (children
   //     placed with last frame's angles relative to the candidate's segment)
   //   + contrast_weight max(0, BC - BC0): BC is the Bhattacharyya
@@ -171,7 +173,7 @@ struct TrackerOptions {
   //   + motion_weight (|c - c0| / h)^2.
   double contrast_weight = 0.5;
   double histogram_weight = 1.0;
-  double pixel_weight = 1.0;
+  double pixel_weight = 0.5;
   double child_weight = 0.5;
   // How a candidate's child segments are placed for the child term:
   // kRelative keeps their last angles relative to the candidate's segment
@@ -192,6 +194,16 @@ struct TrackerOptions {
   double hip_child_weight = 0.5;
   double depth_weight = 0.2;
   double motion_weight = 0.02;
+  // Temporal pixel term (combined matcher; beyond the paper): (1 - ZNCC) / 2
+  // of the grey levels against those the same model pixels had in the last
+  // tracked frame at its pose, for a segment and its children: it follows
+  // the appearance as it changes (shading, folds, a limb turning), where the
+  // first frame's model alone does not. A pixel whose grey level moved by
+  // less than temporal_static_threshold between the last frame and this one,
+  // at the last frame's placement, refers to the model instead (a segment
+  // partly on the static background would otherwise be held there).
+  double temporal_weight = 0.5;
+  double temporal_static_threshold = 2.0;
 
   // Background (combined matcher; beyond the paper, which uses none; off by
   // default — see docs/tracking.md for its measured effect). A static
@@ -300,6 +312,11 @@ class Tracker {
   // One segment's sampled model pixels in a flat layout (fast matching).
   struct Samples {
     std::vector<float> x, y, grey;
+    // The temporal term's reference: the grey levels of the last tracked
+    // frame at these samples' placement there (the model's where unknown),
+    // and those pixels' offsets into the frame (-1 outside).
+    std::vector<float> last_grey;
+    std::vector<int32_t> last_offset;
     std::array<float, 256> sqrt_h1{};  // sqrt of H1 per bin (H1 of these pixels)
     int n = 0;
     std::vector<float> sx, sy;  // surround points
@@ -312,6 +329,11 @@ class Tracker {
   void TrackJoint(const internal::MatchFrame& view, int joint, TrackedFrame* out,
                   std::array<Eigen::Matrix3d, kNumSegments>* world);
   void Finish(TrackedFrame* out, const std::array<Eigen::Matrix3d, kNumSegments>& world);
+  // The temporal term's reference from the frame just tracked, and the
+  // model's grey levels where the next frame has not changed there.
+  void UpdateLastGreys(const cv::Mat& img, const TrackedFrame& out,
+                       const std::array<Eigen::Matrix3d, kNumSegments>& world);
+  void ForgetStaticGreys(const uint8_t* data);
 
   TrackerOptions options_;
   Camera camera_;

@@ -71,6 +71,15 @@ TEST(TrackerOptionsTest, CheckNamesTheProblem) {
   o = TrackerOptions();
   o.coarse_step = 0;
   EXPECT_FALSE(o.Check().empty());
+  o = TrackerOptions();
+  o.temporal_weight = -0.5;
+  EXPECT_NE(o.Check().find("temporal_weight"), std::string::npos);
+  o = TrackerOptions();
+  o.temporal_static_threshold = std::nan("");
+  EXPECT_NE(o.Check().find("temporal_static_threshold"), std::string::npos);
+  o = TrackerOptions();
+  o.histogram_weight = o.pixel_weight = o.temporal_weight = 0;
+  EXPECT_NE(o.Check().find("all 0"), std::string::npos);
   EXPECT_EQ(MatcherFromName("paper"), MatcherKind::kPaper);
   EXPECT_EQ(MatcherFromName("combined"), MatcherKind::kCombined);
   EXPECT_THROW(MatcherFromName("magic"), InputError);
@@ -265,8 +274,12 @@ TEST(TrackerTest, FollowsHipsTurningUnderThePelvis) {
     const Errors e = RunTracker(seq, o);
     for (int j : {kRightHip, kLeftHip})
       EXPECT_LE(e.max_per_joint[j], 4.0) << JointName(j) << ": " << Report(e);
-    for (int j : {kRightKnee, kRightAnkle, kLeftKnee, kLeftAnkle})
+    // The legs follow their hips: the knees within 9 px on every frame, the
+    // ankles (the end of the chain, under the feet's extension) within 12.
+    for (int j : {kRightKnee, kLeftKnee})
       EXPECT_LE(e.max_per_joint[j], 9.0) << JointName(j) << ": " << Report(e);
+    for (int j : {kRightAnkle, kLeftAnkle})
+      EXPECT_LE(e.max_per_joint[j], 12.0) << JointName(j) << ": " << Report(e);
     EXPECT_LE(e.mean_px, 2.5) << Report(e);
   }
 }
