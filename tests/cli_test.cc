@@ -297,6 +297,40 @@ TEST(Cli, TrackWithAnEnsembleOfTrackers) {
   fs::remove_all(dir);
 }
 
+// `track --pixel-budget N`: the fast search's first-stage budget, as the
+// library's TrackerOptions::pixel_budget (the same frames), and recorded.
+TEST(Cli, TrackWithAPixelBudget) {
+  const int n = 6;
+  const fs::path dir = testing::MakeTempDir("monocap-cli-track-budget");
+  const StickFigureSequence seq = WriteTrackInput(dir, n);
+  std::string log;
+  const std::string common = "track " + (dir / "frames").string() + " --init " +
+                             (dir / "init.json").string() + " --focal-px 850 --no-overlay";
+  ASSERT_EQ(testing::RunCli(common + " --pixel-budget 96 -o " + (dir / "out").string(), &log), 0)
+      << log;
+  const Camera camera = Camera::FromFocalPx(640, 480, 850);
+  TrackerOptions o;
+  o.pixel_budget = 96;
+  Tracker tracker(seq.frames[0], seq.init, camera, o);
+  TrackResult expected;
+  expected.frames.push_back(tracker.InitialFrame());
+  for (int f = 1; f < n; ++f) expected.frames.push_back(tracker.Track(seq.frames[f], f));
+  const nlohmann::json written = nlohmann::json::parse(ReadTextFile(dir / "out" / "poses.json"));
+  PosesMetadata meta;
+  meta.camera = camera;
+  meta.skeleton = tracker.skeleton();
+  EXPECT_EQ(written["frames"], PosesToJson(expected.ToLiftResult(), meta)["frames"]);
+  EXPECT_EQ(written["metadata"]["tracking"]["pixel_budget"], 96);
+  EXPECT_EQ(written["metadata"]["tracking"]["temporal_weight"], o.temporal_weight);
+  for (const std::string bad : {" --pixel-budget 0", " --pixel-budget 96 --exhaustive"}) {
+    EXPECT_EQ(testing::RunCli(common + bad + " -o " + (dir / "bad").string(), &log), 3)
+        << bad << ": " << log;
+    EXPECT_NE(log.find("--pixel-budget"), std::string::npos) << log;
+    EXPECT_FALSE(fs::exists(dir / "bad"));
+  }
+  fs::remove_all(dir);
+}
+
 // `lift --lengths-from-video`: the lengths estimated from the 2D (not the
 // defaults), the root refined by likelihood and the anatomy terms at the
 // estimated-lengths weight (SequenceLiftOptions::UseEstimatedLengths), all

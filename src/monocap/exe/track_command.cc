@@ -62,6 +62,7 @@ struct TrackFlags {
   std::string lift = "tracker";  // tracker | sequence
   bool lengths_from_video = false;  // --lift sequence only
   int ensemble = 1;  // trackers combined frame by frame (EnsembleTracker)
+  std::optional<int> pixel_budget;  // the fast search's first stage, per segment
 };
 
 std::string Clock(double seconds) {
@@ -179,6 +180,13 @@ TrackerOptions MakeOptions(const TrackFlags& f) {
     o.pixel_budget = d.pixel_budget;
     o.refine_candidates = d.refine_candidates;
     o.refine_pixel_budget = d.refine_pixel_budget;
+  }
+  if (f.pixel_budget) {
+    if (f.exhaustive)
+      ThrowInputError("--pixel-budget: the exhaustive search scores every model pixel");
+    if (*f.pixel_budget < 1)
+      ThrowInputError("--pixel-budget: ", *f.pixel_budget, "; expected a number of pixels >= 1");
+    o.pixel_budget = *f.pixel_budget;
   }
   if (const std::string e = o.Check(); !e.empty()) ThrowInputError("track options: ", e);
   return o;
@@ -339,6 +347,9 @@ void RunTrack(const TrackFlags& f) {
   meta.extra["tracking"]["exhaustive"] = f.exhaustive;
   meta.extra["tracking"]["hip_segment_weight"] = options.hip_segment_weight;
   meta.extra["tracking"]["hip_child_weight"] = options.hip_child_weight;
+  meta.extra["tracking"]["pixel_weight"] = options.pixel_weight;
+  meta.extra["tracking"]["temporal_weight"] = options.temporal_weight;
+  meta.extra["tracking"]["pixel_budget"] = options.pixel_budget;
   meta.extra["tracking"]["background"] = options.online_background;
   meta.extra["tracking"]["per_frame_root_scale"] = options.per_frame_root_scale;
   if (tracker.size() > 1)
@@ -458,6 +469,9 @@ void RegisterTrackCommand(CLI::App& app) {
                 "With --lift sequence: the 3D with the performer's proportions estimated from "
                 "the tracked 2D of the whole video (as lift --lengths-from-video), not the "
                 "marked frame's");
+  cmd->add_option("--pixel-budget", f->pixel_budget,
+                  "Model pixels per segment scored at each grid point of the fast search's "
+                  "first stage (default 64)");
   cmd->add_option("--ensemble", f->ensemble,
                   "Track with this many trackers, differing only in the fast search's pixel "
                   "budget, and keep per frame the one nearest their per-joint median (slower by "
