@@ -18,14 +18,25 @@
 set -euo pipefail
 
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
-CLI="${1:-$ROOT/build/src/monocap/monocap}"
-WORK="${2:-/tmp/monocap_sweep}"
-shift $(( $# >= 2 ? 2 : $# ))
+# Up to two positionals, then `--` and the extra options.
+POS=()
+while (($# > 0)) && [[ "$1" != "--" ]]; do POS+=("$1"); shift; done
 [[ "${1:-}" == "--" ]] && shift
 EXTRA=("$@")
+((${#POS[@]} <= 2)) || { echo "tracking_sweep: at most MONOCAP_CLI and WORKDIR before --" >&2; exit 2; }
+CLI="${POS[0]:-$ROOT/build/src/monocap/monocap}"
+WORK="${POS[1]:-/tmp/monocap_sweep}"
 DATA="${MONOCAP_SHARED_DATA:-$ROOT/../shared/data}"
 JOBS="${JOBS:-2}"
 REPEAT="${REPEAT:-1}"
+case "$REPEAT" in 1|2|3) ;; *) echo "tracking_sweep: REPEAT must be 1, 2 or 3" >&2; exit 2 ;; esac
+if ((REPEAT > 1)); then
+  for o in "${EXTRA[@]}"; do
+    case "$o" in --pixel-budget|--exhaustive|--matcher|--matcher=*)
+      echo "tracking_sweep: REPEAT > 1 varies --pixel-budget itself; not with $o" >&2; exit 2 ;;
+    esac
+  done
+fi
 
 [[ -x "$CLI" ]] || { echo "tracking_sweep: no executable monocap CLI at $CLI" >&2; exit 2; }
 [[ -d "$DATA/mocap" ]] || { echo "tracking_sweep: no mocap data at $DATA/mocap" >&2; exit 3; }
@@ -59,8 +70,12 @@ VIDEO="$DATA/video/pose2sim"
 CAMS=()
 if [[ -d "$VIDEO/videos" ]]; then
   for c in cam01 cam02 cam03 cam04; do
-    [[ -f "$WORK/pose2sim/$c/truth.json" ]] ||
-      "$CLI" pose2sim-truth --data "$VIDEO" --camera "$c" -o "$WORK/pose2sim/$c" >/dev/null 2>&1
+    if [[ ! -f "$WORK/pose2sim/$c/truth.json" ]] &&
+       ! "$CLI" pose2sim-truth --data "$VIDEO" --camera "$c" -o "$WORK/pose2sim/$c" \
+           >/dev/null 2>"$WORK/pose2sim/$c.err"; then
+      echo "tracking_sweep: pose2sim-truth $c failed ($WORK/pose2sim/$c.err); skipped" >&2
+      continue
+    fi
     CAMS+=("$c")
   done
 else
@@ -70,6 +85,7 @@ fi
 # One run of every video with the given options into $1.
 track_all() {
   local out="$1"; shift
+  rm -rf "$out"  # no stale result is scored
   mkdir -p "$out"
   local d n c f cx cy
   {
@@ -87,22 +103,33 @@ track_all() {
 }
 
 score() {
-  python3 - "$WORK" "$@" <<'PY'
+  python3 - "$WORK" "$(IFS=,; echo "${CAMS[*]}")" "$@" <<'PY'
 import json, math, os, sys
-work, outs = sys.argv[1], sys.argv[2:]
+work, cams, outs = sys.argv[1], [c for c in sys.argv[2].split(',') if c], sys.argv[3:]
 LIMBS = ['left_elbow', 'right_elbow', 'left_wrist', 'right_wrist',
          'left_knee', 'right_knee', 'left_ankle', 'right_ankle']
+# In view: the frames before the first with a true joint outside [0, W] x [0, H]
+# (bench/table3.sh's definition). Frames are paired by their index.
 def errors(poses, truth, in_view):
     d, t = json.load(open(poses)), json.load(open(truth))
     w, h = t['metadata']['camera']['image_size']
+    est = {f['index']: f for f in d['frames']}
     out = []
-    for f, g in zip(d['frames'], t['frames']):
-        if in_view and any(not (0 <= j['image'][0] < w and 0 <= j['image'][1] < h)
+    for g in t['frames']:
+        if in_view and any(not (0 <= j['image'][0] <= w and 0 <= j['image'][1] <= h)
                            for j in g['joints'].values()):
             break
+        f = est.get(g['index'])
+        if f is None:
+            sys.exit('%s: no frame %d' % (poses, g['index']))
         out.append(sum(math.dist(f['joints'][j]['image'], g['joints'][j]['image'])
                        for j in LIMBS) / len(LIMBS))
     return sum(out) / len(out), t
+def poses_of(out, name):
+    p = os.path.join(out, name, 'poses.json')
+    if not os.path.exists(p):
+        sys.exit('no %s (the run failed: %s.err)' % (p, os.path.join(out, name)))
+    return p
 rows = []
 for out in outs:
     r, spiral, real = [], {}, {}
@@ -111,17 +138,13 @@ for out in outs:
             continue
         truth = os.path.join(work, 'renders', n, 'truth.json')
         if n.startswith('spiral'):
-            spiral[n] = errors(os.path.join(out, n, 'poses.json'), truth, False)[0]
+            spiral[n] = errors(poses_of(out, n), truth, False)[0]
         else:
-            r.append(errors(os.path.join(out, n, 'poses.json'), truth, True)[0])
-    for c in sorted(os.listdir(os.path.join(work, 'pose2sim'))):
-        p = os.path.join(out, c, 'poses.json')
-        if not os.path.exists(p):
-            continue
-        e, t = errors(p, os.path.join(work, 'pose2sim', c, 'truth.json'), False)
-        j0 = t['frames'][0]['joints']
-        height = max(j0['left_ankle']['image'][1], j0['right_ankle']['image'][1]) - j0['head']['image'][1]
-        real[c] = (e, 100 * e / height)
+            r.append(errors(poses_of(out, n), truth, True)[0])
+    for c in cams:
+        e, t = errors(poses_of(out, c), os.path.join(work, 'pose2sim', c, 'truth.json'), False)
+        # The person's height as docs/baselines.md's percentages (pose2sim-truth).
+        real[c] = (e, 100 * e / t['metadata']['pose2sim']['person_height_px_first'])
     rows.append((sum(r) / len(r), len(r), spiral, real))
 mean = lambda v: sum(v) / len(v)
 big = mean([x[0] for x in rows])
@@ -142,9 +165,13 @@ tag="$(printf '%s_' "${EXTRA[@]:-default}" | tr -c 'A-Za-z0-9._-' '_')"
 OUTS=()
 budgets=(64 60 72)
 for ((k = 0; k < REPEAT; ++k)); do
-  out="$WORK/runs/${tag}b${budgets[k]}"
-  if ((k == 0)); then track_all "$out" "${EXTRA[@]}"
-  else track_all "$out" "${EXTRA[@]}" --pixel-budget "${budgets[k]}"; fi
+  if ((k == 0)); then
+    out="$WORK/runs/${tag}run0"
+    track_all "$out" "${EXTRA[@]}"
+  else
+    out="$WORK/runs/${tag}b${budgets[k]}"
+    track_all "$out" "${EXTRA[@]}" --pixel-budget "${budgets[k]}"
+  fi
   OUTS+=("$out")
 done
 score "${OUTS[@]}"

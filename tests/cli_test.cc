@@ -320,9 +320,18 @@ TEST(Cli, TrackWithAPixelBudget) {
   meta.camera = camera;
   meta.skeleton = tracker.skeleton();
   EXPECT_EQ(written["frames"], PosesToJson(expected.ToLiftResult(), meta)["frames"]);
+  // The budget reaches the matcher: the costs (whose child terms use the
+  // first stage's samples) are the 96-pixel tracker's, not the default's.
+  Tracker default_budget(seq.frames[0], seq.init, camera, TrackerOptions());
+  std::vector<TrackedFrame> with_96(expected.frames.begin(), expected.frames.end()), with_64;
+  with_64.push_back(default_budget.InitialFrame());
+  for (int f = 1; f < n; ++f) with_64.push_back(default_budget.Track(seq.frames[f], f));
+  EXPECT_EQ(written["metadata"]["tracking"]["cost"], TrackingMetadataJson(with_96)["cost"]);
+  EXPECT_NE(TrackingMetadataJson(with_64)["cost"], TrackingMetadataJson(with_96)["cost"]);
   EXPECT_EQ(written["metadata"]["tracking"]["pixel_budget"], 96);
   EXPECT_EQ(written["metadata"]["tracking"]["temporal_weight"], o.temporal_weight);
-  for (const std::string bad : {" --pixel-budget 0", " --pixel-budget 96 --exhaustive"}) {
+  for (const std::string bad : {" --pixel-budget 0", " --pixel-budget 96 --exhaustive",
+                                " --pixel-budget 96 --matcher paper"}) {
     EXPECT_EQ(testing::RunCli(common + bad + " -o " + (dir / "bad").string(), &log), 3)
         << bad << ": " << log;
     EXPECT_NE(log.find("--pixel-budget"), std::string::npos) << log;

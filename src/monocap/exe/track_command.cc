@@ -182,8 +182,12 @@ TrackerOptions MakeOptions(const TrackFlags& f) {
     o.refine_pixel_budget = d.refine_pixel_budget;
   }
   if (f.pixel_budget) {
-    if (f.exhaustive)
-      ThrowInputError("--pixel-budget: the exhaustive search scores every model pixel");
+    // The exhaustive search (--exhaustive, or the paper matcher without
+    // --fast) scores every model pixel at every grid point.
+    if (o.pixel_budget == 0)
+      ThrowInputError("--pixel-budget: the exhaustive search scores every model pixel (",
+                      f.exhaustive ? "--exhaustive" : "the paper matcher's default; add --fast",
+                      ")");
     if (*f.pixel_budget < 1)
       ThrowInputError("--pixel-budget: ", *f.pixel_budget, "; expected a number of pixels >= 1");
     o.pixel_budget = *f.pixel_budget;
@@ -349,6 +353,7 @@ void RunTrack(const TrackFlags& f) {
   meta.extra["tracking"]["hip_child_weight"] = options.hip_child_weight;
   meta.extra["tracking"]["pixel_weight"] = options.pixel_weight;
   meta.extra["tracking"]["temporal_weight"] = options.temporal_weight;
+  meta.extra["tracking"]["temporal_static_threshold"] = options.temporal_static_threshold;
   meta.extra["tracking"]["pixel_budget"] = options.pixel_budget;
   meta.extra["tracking"]["background"] = options.online_background;
   meta.extra["tracking"]["per_frame_root_scale"] = options.per_frame_root_scale;

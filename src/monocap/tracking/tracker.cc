@@ -624,13 +624,17 @@ void Tracker::TrackRoot(const cv::Mat& frame, TrackedFrame* out) {
     const Eigen::Vector2d offset(root_template_offset_.x() * t0.cols / root_template_.cols,
                                  root_template_offset_.y() * t0.rows / root_template_.rows);
     const Eigen::Vector2d tl = pred - offset;
-    const int tx = static_cast<int>(std::lround(tl.x())), ty = static_cast<int>(std::lround(tl.y()));
-    // Near the border the window is padded by replicating the edge; a
-    // template less than half inside the image at its predicted place
-    // cannot be matched (the root then stays where it was).
+    // The template is placed only where at least half of it lies inside the
+    // image along each axis (its top-left corner in [x_lo, x_hi] x [y_lo,
+    // y_hi]); the predicted place is clamped into that range, so the root
+    // keeps searching at the border, and the window is padded there by
+    // replicating the edge pixels.
+    const int x_lo = -t0.cols / 2, x_hi = frame.cols - (t0.cols + 1) / 2;
+    const int y_lo = -t0.rows / 2, y_hi = frame.rows - (t0.rows + 1) / 2;
+    if (x_lo > x_hi || y_lo > y_hi) continue;  // a template over twice the frame
+    const int tx = std::clamp(static_cast<int>(std::lround(tl.x())), x_lo, x_hi);
+    const int ty = std::clamp(static_cast<int>(std::lround(tl.y())), y_lo, y_hi);
     const cv::Rect roi(tx - R, ty - R, t0.cols + 2 * R, t0.rows + 2 * R);
-    const cv::Rect at(tx, ty, t0.cols, t0.rows);
-    if (2 * (at & cv::Rect(0, 0, frame.cols, frame.rows)).area() < at.area()) continue;
     const cv::Mat window = PaddedWindow(frame, roi);
     cv::Mat res;
     cv::matchTemplate(window, t0, res, cv::TM_CCOEFF_NORMED);
@@ -639,6 +643,11 @@ void Tracker::TrackRoot(const cv::Mat& frame, TrackedFrame* out) {
       cv::matchTemplate(window, resized(root_last_, size), res_last, cv::TM_CCOEFF_NORMED);
       cv::addWeighted(res, 1.0 - u, res_last, u, 0.0, res);
     }
+    // Placements less than half inside score below any match.
+    for (int y = 0; y < res.rows; ++y)
+      for (int x = 0; x < res.cols; ++x)
+        if (roi.x + x < x_lo || roi.x + x > x_hi || roi.y + y < y_lo || roi.y + y > y_hi)
+          res.at<float>(y, x) = -2.0f;
     double mx;
     cv::Point loc;
     cv::minMaxLoc(res, nullptr, &mx, nullptr, &loc);
@@ -659,8 +668,8 @@ void Tracker::TrackRoot(const cv::Mat& frame, TrackedFrame* out) {
   int best = -1;
   for (size_t k = 0; k < matches.size(); ++k)
     if (matches[k].ok && (best < 0 || matches[k].score > matches[best].score)) best = static_cast<int>(k);
-  // No match: the last position (extrapolating an unmatched root would
-  // carry it, and the body with it, away at constant velocity).
+  // No match (only for a template larger than twice the frame): the last
+  // position, not the prediction, which would carry the body away.
   Eigen::Vector2d px = p_last;
   double score = -1;
   if (best >= 0) {
@@ -689,8 +698,10 @@ void Tracker::TrackRoot(const cv::Mat& frame, TrackedFrame* out) {
     const Eigen::Vector2d corner = px - root_template_offset_ * size;
     cv::Rect r(static_cast<int>(std::lround(corner.x())), static_cast<int>(std::lround(corner.y())),
                tw, th);
-    if (2 * (r & cv::Rect(0, 0, frame.cols, frame.rows)).area() >= r.area())
-      cv::resize(PaddedWindow(frame, r), root_last_, root_template_.size(), 0, 0,
+    // Only a patch wholly inside the image (a padded one would favour
+    // matches at the same distance from the border).
+    if ((r & cv::Rect(0, 0, frame.cols, frame.rows)) == r)
+      cv::resize(frame(r), root_last_, root_template_.size(), 0, 0,
                  size > 1 ? cv::INTER_AREA : cv::INTER_LINEAR);
   }
   JointEstimate& e = out->lifted.joints[kPelvis];

@@ -80,6 +80,8 @@ TEST(TrackerOptionsTest, CheckNamesTheProblem) {
   o = TrackerOptions();
   o.histogram_weight = o.pixel_weight = o.temporal_weight = 0;
   EXPECT_NE(o.Check().find("all 0"), std::string::npos);
+  o.temporal_weight = 0.5;  // the temporal term alone is a matcher
+  EXPECT_EQ(o.Check(), "");
   EXPECT_EQ(MatcherFromName("paper"), MatcherKind::kPaper);
   EXPECT_EQ(MatcherFromName("combined"), MatcherKind::kCombined);
   EXPECT_THROW(MatcherFromName("magic"), InputError);
@@ -173,6 +175,28 @@ TEST(TrackerTest, RootAtTheImageBorderIsMatchedAndStops) {
   for (size_t f = 0; f < frames.size(); ++f)
     EXPECT_LE((frames[f].lifted.joints[kPelvis].image - seq.truth[f + 1][kPelvis]).norm(), 2.0)
         << "frame " << f + 1;
+}
+
+// The figure walks out of the image on the right (its pelvis 100 px beyond
+// the edge) and back: the root waits at the border, never more than half
+// its template outside, and follows the figure again when it returns.
+TEST(TrackerTest, RootLeavingTheImageResumesWhenTheBodyReturns) {
+  std::vector<Eigen::Vector3d> pelvis;
+  for (int f = 0; f <= 36; ++f) pelvis.push_back(Eigen::Vector3d(0.85 + 0.025 * f, 0.04, 3.5));
+  for (int f = 1; f <= 36; ++f) pelvis.push_back(Eigen::Vector3d(1.75 - 0.025 * f, 0.04, 3.5));
+  std::vector<SegmentAngles> angles(pelvis.size(), BasePose());
+  const StickFigureSequence seq = Render(pelvis, angles);
+  ASSERT_GT(seq.truth[36][kPelvis].x(), 730);
+  std::vector<TrackedFrame> frames;
+  RunTracker(seq, TrackerOptions{}, &frames);
+  for (size_t f = 0; f < frames.size(); ++f) {
+    const double x = frames[f].lifted.joints[kPelvis].image.x();
+    EXPECT_LT(x, 700) << "frame " << f + 1 << ": the root left the image";
+    // Back with the whole template inside (its pelvis 80 px from the edge).
+    if (f + 1 > 36 && seq.truth[f + 1][kPelvis].x() < 560)
+      EXPECT_LE((frames[f].lifted.joints[kPelvis].image - seq.truth[f + 1][kPelvis]).norm(), 2.0)
+          << "frame " << f + 1;
+  }
 }
 
 TEST(TrackerTest, ExhaustiveAndFastAgree) {
