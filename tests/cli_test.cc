@@ -303,33 +303,26 @@ TEST(Cli, TrackWithAPixelBudget) {
   const int n = 6;
   const fs::path dir = testing::MakeTempDir("monocap-cli-track-budget");
   const StickFigureSequence seq = WriteTrackInput(dir, n);
+  TrackerOptions o;
+  o.pixel_budget = 96;
+  Tracker* tracker = nullptr;
+  std::unique_ptr<Tracker> holder;
+  const TrackResult expected = TrackBothWays(dir, seq, n, " --pixel-budget 96", &tracker, &holder, o);
+  ExpectOutputsOf(dir / "out", expected.ToLiftResult(), expected, *tracker, n);
+  const nlohmann::json written = nlohmann::json::parse(ReadTextFile(dir / "out" / "poses.json"));
+  // The budget reaches the matcher: the costs (whose child terms use the
+  // first stage's samples) are the 96-pixel tracker's, not the default's.
+  Tracker default_budget(seq.frames[0], seq.init, tracker->camera(), TrackerOptions());
+  std::vector<TrackedFrame> with_64;
+  with_64.push_back(default_budget.InitialFrame());
+  for (int f = 1; f < n; ++f) with_64.push_back(default_budget.Track(seq.frames[f], f));
+  EXPECT_EQ(written["metadata"]["tracking"]["cost"], TrackingMetadataJson(expected.frames)["cost"]);
+  EXPECT_NE(TrackingMetadataJson(with_64)["cost"], TrackingMetadataJson(expected.frames)["cost"]);
+  EXPECT_EQ(written["metadata"]["tracking"]["pixel_budget"], 96);
+  EXPECT_EQ(written["metadata"]["tracking"]["temporal_weight"], o.temporal_weight);
   std::string log;
   const std::string common = "track " + (dir / "frames").string() + " --init " +
                              (dir / "init.json").string() + " --focal-px 850 --no-overlay";
-  ASSERT_EQ(testing::RunCli(common + " --pixel-budget 96 -o " + (dir / "out").string(), &log), 0)
-      << log;
-  const Camera camera = Camera::FromFocalPx(640, 480, 850);
-  TrackerOptions o;
-  o.pixel_budget = 96;
-  Tracker tracker(seq.frames[0], seq.init, camera, o);
-  TrackResult expected;
-  expected.frames.push_back(tracker.InitialFrame());
-  for (int f = 1; f < n; ++f) expected.frames.push_back(tracker.Track(seq.frames[f], f));
-  const nlohmann::json written = nlohmann::json::parse(ReadTextFile(dir / "out" / "poses.json"));
-  PosesMetadata meta;
-  meta.camera = camera;
-  meta.skeleton = tracker.skeleton();
-  EXPECT_EQ(written["frames"], PosesToJson(expected.ToLiftResult(), meta)["frames"]);
-  // The budget reaches the matcher: the costs (whose child terms use the
-  // first stage's samples) are the 96-pixel tracker's, not the default's.
-  Tracker default_budget(seq.frames[0], seq.init, camera, TrackerOptions());
-  std::vector<TrackedFrame> with_96(expected.frames.begin(), expected.frames.end()), with_64;
-  with_64.push_back(default_budget.InitialFrame());
-  for (int f = 1; f < n; ++f) with_64.push_back(default_budget.Track(seq.frames[f], f));
-  EXPECT_EQ(written["metadata"]["tracking"]["cost"], TrackingMetadataJson(with_96)["cost"]);
-  EXPECT_NE(TrackingMetadataJson(with_64)["cost"], TrackingMetadataJson(with_96)["cost"]);
-  EXPECT_EQ(written["metadata"]["tracking"]["pixel_budget"], 96);
-  EXPECT_EQ(written["metadata"]["tracking"]["temporal_weight"], o.temporal_weight);
   for (const std::string bad : {" --pixel-budget 0", " --pixel-budget 96 --exhaustive",
                                 " --pixel-budget 96 --matcher paper"}) {
     EXPECT_EQ(testing::RunCli(common + bad + " -o " + (dir / "bad").string(), &log), 3)
