@@ -333,6 +333,37 @@ TEST(Cli, TrackWithAPixelBudget) {
   fs::remove_all(dir);
 }
 
+// `track --pelvis free`: each hip searched on its own, as the library's
+// TrackerOptions::rigid_pelvis = false (the same frames); the default is the
+// rigid pelvis; both recorded; anything else is an input error.
+TEST(Cli, TrackWithAFreePelvis) {
+  const int n = 6;
+  const fs::path dir = testing::MakeTempDir("monocap-cli-track-pelvis");
+  const StickFigureSequence seq = WriteTrackInput(dir, n);
+  TrackerOptions o;
+  o.rigid_pelvis = false;
+  Tracker* tracker = nullptr;
+  std::unique_ptr<Tracker> holder;
+  const TrackResult expected = TrackBothWays(dir, seq, n, " --pelvis free", &tracker, &holder, o);
+  ExpectOutputsOf(dir / "out", expected.ToLiftResult(), expected, *tracker, n);
+  const nlohmann::json written = nlohmann::json::parse(ReadTextFile(dir / "out" / "poses.json"));
+  EXPECT_EQ(written["metadata"]["tracking"]["pelvis"], "free");
+  EXPECT_NE(written["frames"][1]["joints"]["left_hip"]["rule"], "rigid pelvis (the marked frame's girdle)");
+  std::string log;
+  const std::string common = "track " + (dir / "frames").string() + " --init " +
+                             (dir / "init.json").string() + " --focal-px 850 --no-overlay";
+  ASSERT_EQ(testing::RunCli(common + " --max-frames 3 -o " + (dir / "rigid").string(), &log), 0)
+      << log;
+  const nlohmann::json rigid = nlohmann::json::parse(ReadTextFile(dir / "rigid" / "poses.json"));
+  EXPECT_EQ(rigid["metadata"]["tracking"]["pelvis"], "rigid");
+  EXPECT_EQ(rigid["frames"][1]["joints"]["left_hip"]["rule"], "rigid pelvis (the marked frame's girdle)");
+  EXPECT_EQ(testing::RunCli(common + " --pelvis loose -o " + (dir / "bad").string(), &log), 3)
+      << log;
+  EXPECT_NE(log.find("--pelvis: expected rigid or free, got 'loose'"), std::string::npos) << log;
+  EXPECT_FALSE(fs::exists(dir / "bad" / "poses.json"));
+  fs::remove_all(dir);
+}
+
 // `lift --lengths-from-video`: the lengths estimated from the 2D (not the
 // defaults), the root refined by likelihood and the anatomy terms at the
 // estimated-lengths weight (SequenceLiftOptions::UseEstimatedLengths), all

@@ -53,6 +53,7 @@ struct TrackFlags {
   std::string skeleton_file;
   std::optional<double> search_floor, search_ceiling;
   std::optional<double> hip_segment_weight, hip_child_weight;
+  std::string pelvis;
   int max_frames = 0;
   std::string root;  // constant | per-frame (empty: the matcher's default)
   bool exhaustive = false;
@@ -164,6 +165,10 @@ TrackerOptions MakeOptions(const TrackFlags& f) {
   if (f.search_floor || f.search_ceiling) o.scale_search_to_body = false;
   if (f.hip_segment_weight) o.hip_segment_weight = *f.hip_segment_weight;
   if (f.hip_child_weight) o.hip_child_weight = *f.hip_child_weight;
+  if (f.pelvis == "rigid") o.rigid_pelvis = true;
+  else if (f.pelvis == "free") o.rigid_pelvis = false;
+  else if (!f.pelvis.empty())
+    ThrowInputError("--pelvis: expected rigid or free, got '", f.pelvis, "'");
   if (f.root == "per-frame") o.per_frame_root_scale = true;
   else if (f.root == "constant") o.per_frame_root_scale = false;
   else if (!f.root.empty())
@@ -351,6 +356,7 @@ void RunTrack(const TrackFlags& f) {
   meta.extra["tracking"]["exhaustive"] = f.exhaustive;
   meta.extra["tracking"]["hip_segment_weight"] = options.hip_segment_weight;
   meta.extra["tracking"]["hip_child_weight"] = options.hip_child_weight;
+  meta.extra["tracking"]["pelvis"] = options.rigid_pelvis ? "rigid" : "free";
   meta.extra["tracking"]["pixel_weight"] = options.pixel_weight;
   meta.extra["tracking"]["temporal_weight"] = options.temporal_weight;
   meta.extra["tracking"]["temporal_static_threshold"] = options.temporal_static_threshold;
@@ -447,6 +453,9 @@ void RegisterTrackCommand(CLI::App& app) {
   cmd->add_option("--hip-child-weight", f->hip_child_weight,
                   "Weight of the thigh's term when a hip joint is searched (combined matcher; "
                   "default 0.5, the other segments' child weight)");
+  cmd->add_option("--pelvis", f->pelvis,
+                  "The hips: rigid (one girdle with the marked frame's shape, turned as one) or "
+                  "free (each hip searched on its own); default: the matcher's");
   cmd->add_option("--max-frames", f->max_frames, "Stop after this many frames (0: all)")
       ->capture_default_str();
   cmd->add_option("--skeleton", f->skeleton_file,
@@ -486,3 +495,4 @@ void RegisterTrackCommand(CLI::App& app) {
 }
 
 }  // namespace monocap::cli
+

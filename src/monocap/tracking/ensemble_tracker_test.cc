@@ -159,8 +159,10 @@ TEST_P(EnsembleMedianTest, ReturnsTheMemberNearestTheMedian) {
   }
   EXPECT_GT(differing, 0) << "the members never differed: the test shows nothing";
   EXPECT_GT(not_first, 0) << "member 0 always chosen: the choice is not tested";
-  // And it tracks: the turning forearm and the drifting body followed.
-  EXPECT_LE(worst, 5.0);
+  // And it tracks: the turning forearm and the drifting body followed (the
+  // worst joint on any frame: a left ankle at 5.1 px on one frame since the
+  // rigid pelvis became the default, under 5 px before).
+  EXPECT_LE(worst, 5.5);
   EXPECT_EQ(ensemble.summary().frames, n - 1);
 }
 

@@ -71,6 +71,9 @@ std::string TrackerOptions::Check() const {
       return std::string(name) + " must be non-negative and finite, got " + std::to_string(w);
   if (matcher == MatcherKind::kCombined && histogram_weight + pixel_weight + temporal_weight == 0)
     return "combined matcher: histogram_weight, pixel_weight and temporal_weight are all 0";
+  if (girdle_twists < 0 || girdle_twists > 45) return "girdle_twists must be in [0, 45]";
+  if (!(girdle_twist_step_deg > 0 && girdle_twist_step_deg <= 30))
+    return "girdle_twist_step_deg must be in (0, 30]";
   if (!(angle_velocity_prediction >= 0 && angle_velocity_prediction <= 1.5))
     return "angle_velocity_prediction must be in [0, 1.5]";
   if (!(angle_velocity_limit_deg >= 0 && angle_velocity_limit_deg <= 90))
@@ -558,6 +561,17 @@ Tracker::Tracker(const cv::Mat& first_frame, const InitFile& init, const Camera&
     initial_.tracks[ChildJoint(seg)].cost = d;
   }
   summary_.root_scale_first = root_scale_;
+  {
+    // The pelvis girdle's shape on the marked frame: the angle between the
+    // pelvis-to-hip vectors (pi when the hips and the pelvis are collinear;
+    // motion capture skeletons have their hips below the root).
+    const auto& J = initial_.lifted.joints;
+    const Eigen::Vector3d a0 = J[kRightHip].camera - J[kPelvis].camera;
+    const Eigen::Vector3d b0 = J[kLeftHip].camera - J[kPelvis].camera;
+    girdle_cos_ = a0.norm() > 0 && b0.norm() > 0
+                      ? std::clamp(a0.dot(b0) / (a0.norm() * b0.norm()), -1.0, 1.0)
+                      : -1.0;
+  }
   if (options_.matcher == MatcherKind::kCombined && options_.online_background &&
       options_.background_weight > 0)
     UpdateBackground(first_frame, initial_.rectangles);
@@ -793,13 +807,28 @@ void Tracker::TrackJoint(const internal::MatchFrame& v, int joint, TrackedFrame*
   };
   int children[3];
   const int num_children = children_of(joint, children);
-  // Rigid pelvis: the left hip mirrors the right one through the pelvis.
+  // Rigid pelvis: the left hip keeps the marked frame's angle to the right
+  // hip at the pelvis (a rigid girdle); its turn about the pelvis-to-right-
+  // hip axis is the last frame's (nearest to the last left hip) during the
+  // right hip's search, then searched over girdle_twists about it.
   const bool rigid_pelvis = combined && options_.rigid_pelvis && joint == kRightHip;
   const int partner_seg = kLeftHipSegment;
-  const double partner_ratio =
-      body_.skeleton.Length(kLeftHipSegment) / body_.skeleton.Length(kRightHipSegment);
+  const double partner_length = body_.skeleton.Length(kLeftHipSegment);
   int partner_children[3];
   const int num_partner_children = rigid_pelvis ? children_of(kLeftHip, partner_children) : 0;
+  const Eigen::Vector3d last_left =
+      last.lifted.joints[kLeftHip].camera - last.lifted.joints[kPelvis].camera;
+  const double girdle_sin = std::sqrt(std::max(0.0, 1.0 - girdle_cos_ * girdle_cos_));
+  // The left hip's camera point for the right hip at `right` (camera frame),
+  // turned by `twist` radians about the pelvis-to-right-hip axis.
+  auto left_hip_of = [&](const Eigen::Vector3d& right, double twist) {
+    const Eigen::Vector3d a = (right - pe.camera).normalized();
+    Eigen::Vector3d e = last_left - last_left.dot(a) * a;
+    if (e.norm() < 1e-9 * std::max(1.0, last_left.norm())) e = a.unitOrthogonal();
+    e.normalize();
+    if (twist != 0) e = std::cos(twist) * e + std::sin(twist) * a.cross(e);
+    return Eigen::Vector3d(pe.camera + partner_length * (girdle_cos_ * a + girdle_sin * e));
+  };
 
   const Eigen::Vector2d puv = camera_.Centre(pe.image);
   const uint8_t* data = v.data;
@@ -827,6 +856,47 @@ void Tracker::TrackJoint(const internal::MatchFrame& v, int joint, TrackedFrame*
   };
   const bool want_pixel = combined && (options_.pixel_weight > 0 || want_temporal);
   int evaluated = 0;
+
+  // A segment's terms, and its children's placed with last frame's
+  // angles (predictions: the coarse samples are enough for them).
+  auto segment_cost = [&](int sg, const SegmentScore& sc, const Eigen::Matrix3d& R,
+                          const Eigen::Vector3d& P, const Eigen::Vector3d& end,
+                          const int* kids, int num_kids) {
+    const bool hip = sg == kRightHipSegment || sg == kLeftHipSegment;
+    double c = options_.histogram_weight * sc.distance + options_.pixel_weight * sc.pixel +
+               options_.background_weight * sc.background;
+    if (want_temporal) c += options_.temporal_weight * sc.temporal;
+    if (options_.contrast_weight > 0) c += options_.contrast_weight * surround(sg, R, P);
+    if (hip) c *= options_.hip_segment_weight;
+    const double child_weight = hip ? options_.hip_child_weight : options_.child_weight;
+    if (num_kids > 0) {
+      double sum = 0;
+      for (int i = 0; i < num_kids; ++i) {
+        const int cs = kids[i];
+        auto child_term = [&](const Eigen::Matrix3d& Rc) {
+          const SegmentScore ch = score(cs, Rc, end, want_pixel, &coarse_samples_);
+          double t = options_.histogram_weight * ch.distance +
+                     options_.pixel_weight * ch.pixel +
+                     options_.background_weight * ch.background;
+          if (want_temporal) t += options_.temporal_weight * ch.temporal;
+          if (options_.contrast_weight > 0)
+            t += options_.contrast_weight * surround(cs, Rc, end);
+          return t;
+        };
+        // Relative: the child keeps its last angles relative to the
+        // candidate's segment (it swings with it); world: it keeps
+        // its last orientation in the camera frame (it stays put).
+        double t = std::numeric_limits<double>::infinity();
+        if (options_.child_placement != ChildPlacement::kWorld)
+          t = child_term(R * RotationFromEulerZYX(last.lifted.angles[cs]));
+        if (options_.child_placement != ChildPlacement::kRelative)
+          t = std::min(t, child_term(last_world[cs]));
+        sum += t;
+      }
+      c += child_weight * sum / num_kids;
+    }
+    return c;
+  };
 
   // One grid point: both depth roots (only_sign 0) or one of them.
   auto evaluate = [&](const Eigen::Vector2d& c, int only_sign) {
@@ -865,50 +935,10 @@ void Tracker::TrackJoint(const internal::MatchFrame& v, int joint, TrackedFrame*
       if (!combined) {
         cand.cost = own.distance;
       } else {
-        // A segment's terms, and its children's placed with last frame's
-        // angles (predictions: the coarse samples are enough for them).
-        auto segment_cost = [&](int sg, const SegmentScore& sc, const Eigen::Matrix3d& R,
-                                const Eigen::Vector3d& P, const Eigen::Vector3d& end,
-                                const int* kids, int num_kids) {
-          const bool hip = sg == kRightHipSegment || sg == kLeftHipSegment;
-          double c = options_.histogram_weight * sc.distance + options_.pixel_weight * sc.pixel +
-                     options_.background_weight * sc.background;
-          if (want_temporal) c += options_.temporal_weight * sc.temporal;
-          if (options_.contrast_weight > 0) c += options_.contrast_weight * surround(sg, R, P);
-          if (hip) c *= options_.hip_segment_weight;
-          const double child_weight = hip ? options_.hip_child_weight : options_.child_weight;
-          if (num_kids > 0) {
-            double sum = 0;
-            for (int i = 0; i < num_kids; ++i) {
-              const int cs = kids[i];
-              auto child_term = [&](const Eigen::Matrix3d& Rc) {
-                const SegmentScore ch = score(cs, Rc, end, want_pixel, &coarse_samples_);
-                double t = options_.histogram_weight * ch.distance +
-                           options_.pixel_weight * ch.pixel +
-                           options_.background_weight * ch.background;
-                if (want_temporal) t += options_.temporal_weight * ch.temporal;
-                if (options_.contrast_weight > 0)
-                  t += options_.contrast_weight * surround(cs, Rc, end);
-                return t;
-              };
-              // Relative: the child keeps its last angles relative to the
-              // candidate's segment (it swings with it); world: it keeps
-              // its last orientation in the camera frame (it stays put).
-              double t = std::numeric_limits<double>::infinity();
-              if (options_.child_placement != ChildPlacement::kWorld)
-                t = child_term(R * RotationFromEulerZYX(last.lifted.angles[cs]));
-              if (options_.child_placement != ChildPlacement::kRelative)
-                t = std::min(t, child_term(last_world[cs]));
-              sum += t;
-            }
-            c += child_weight * sum / num_kids;
-          }
-          return c;
-        };
         double cost = segment_cost(seg, own, cand.world, pe.camera, cand.camera, children,
                                    num_children);
         if (rigid_pelvis) {
-          const Eigen::Vector3d Xl = pe.camera - partner_ratio * (cand.camera - pe.camera);
+          const Eigen::Vector3d Xl = left_hip_of(cand.camera, 0.0);
           const EulerZYX al = SegmentAnglesFromDirection(partner_seg, Rp.transpose() * (Xl - pe.camera));
           const Eigen::Matrix3d Rl = Rp * RotationFromEulerZYX(al);
           const SegmentScore so = score(partner_seg, Rl, pe.camera, want_pixel, set);
@@ -1023,26 +1053,54 @@ void Tracker::TrackJoint(const internal::MatchFrame& v, int joint, TrackedFrame*
   t.search_radius = h;
   t.candidates = evaluated;
   if (rigid_pelvis) {
-    // The left hip, mirrored.
-    JointEstimate& l = out->lifted.joints[kLeftHip];
-    const Eigen::Vector3d Xl = pe.camera - partner_ratio * (best.camera - pe.camera);
+    // The left hip: the girdle's twist about the right hip's axis, searched
+    // around the last frame's (twist 0) with the fine samples; ties go to
+    // the smallest twist.
+    const double step_rad = options_.girdle_twist_step_deg * std::numbers::pi / 180.0;
+    double best_twist = 0, best_cost = std::numeric_limits<double>::infinity(), best_distance = 0;
+    for (int k = 0; k <= 2 * options_.girdle_twists; ++k) {
+      const int q = (k + 1) / 2 * (k % 2 ? 1 : -1);  // 0, 1, -1, 2, -2, ...
+      const double tw = q * step_rad;
+      const Eigen::Vector3d Xl = left_hip_of(best.camera, tw);
+      const EulerZYX al = SegmentAnglesFromDirection(partner_seg, Rp.transpose() * (Xl - pe.camera));
+      const Eigen::Matrix3d Rl = Rp * RotationFromEulerZYX(al);
+      const SegmentScore so = score(partner_seg, Rl, pe.camera, want_pixel, &fine_samples_);
+      const double c = segment_cost(partner_seg, so, Rl, pe.camera, Xl, partner_children,
+                                    num_partner_children);
+      ++evaluated;
+      if (c < best_cost - 1e-9) {
+        best_cost = c;
+        best_twist = tw;
+        best_distance = so.distance;
+      }
+    }
+    t.candidates = evaluated;
+    const Eigen::Vector3d Xl = left_hip_of(best.camera, best_twist);
     const EulerZYX al = SegmentAnglesFromDirection(partner_seg, Rp.transpose() * (Xl - pe.camera));
     const Eigen::Matrix3d Rl = Rp * RotationFromEulerZYX(al);
+    JointEstimate& l = out->lifted.joints[kLeftHip];
     l = JointEstimate();
     l.valid = true;
-    l.camera = pe.camera + Rl * (body_.skeleton.Length(partner_seg) * RestDirection(partner_seg));
+    l.camera = pe.camera + Rl * (partner_length * RestDirection(partner_seg));
     l.dz = l.camera.z() - pe.camera.z();
     l.scale = ortho ? root_scale_ : camera_.ScaleAtDepth(l.camera.z());
     l.image = ortho ? Eigen::Vector2d(l.camera.x() / root_scale_ + camera_.cx,
                                       l.camera.y() / root_scale_ + camera_.cy)
                     : camera_.Project(l.camera);
-    l.sign = -best.sign;
-    l.rule = "rigid pelvis (mirrors right_hip)";
+    // The root of Eq. 5 the rigid girdle's depth is nearer to.
+    const DepthRoots lr =
+        ortho ? SolveChildDepthOrthographic(puv, camera_.Centre(l.image), partner_length, root_scale_)
+              : SolveChildDepth(puv, pe.scale, camera_.Centre(l.image), partner_length, camera_.k);
+    l.clamped = lr.clamped;
+    l.sign = lr.clamped ? 0 : (std::abs(l.dz - lr.ForSign(-1)) <= std::abs(l.dz - lr.ForSign(1)) ? -1 : 1);
+    l.rule = "rigid pelvis (the marked frame's girdle)";
     out->lifted.angles[partner_seg] = al;
     (*world)[partner_seg] = Rl;
     JointTrack& tl = out->tracks[kLeftHip];
     tl = t;
-    tl.candidates = 0;
+    tl.match_distance = best_distance;
+    tl.cost = best_cost;
+    tl.candidates = 2 * options_.girdle_twists + 1;
   }
 }
 

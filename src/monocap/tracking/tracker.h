@@ -26,10 +26,11 @@
 //   (ZNCC of grey levels), the same against the last frame's grey levels at
 //   its pose (a temporal term), a contrast term against the segment's surround,
 //   the joint's child segments, a depth-continuity term and a weak motion
-//   prior, and extends the leaf rectangles over the hands and feet. Options
-//   add a rigid pelvis (both hips in one search), a search centre
-//   extrapolated with the angles' last change, and a background term
-//   (TrackerOptions documents each).
+//   prior, extends the leaf rectangles over the hands and feet, and keeps
+//   the pelvis rigid (both hips in one search, the girdle's shape that of
+//   the marked frame). Options add a search centre extrapolated with the
+//   angles' last change and a background term (TrackerOptions documents
+//   each).
 // - Search: exhaustive (every grid point, every model pixel: the paper's) or
 //   two-stage (a step-2 grid scored with a few pixels per segment, then the
 //   best points' neighbourhoods with many), see TrackerOptions.
@@ -152,11 +153,22 @@ struct TrackerOptions {
   SearchCentre search_centre = SearchCentre::kBoth;
   double angle_velocity_prediction = 0.0;
   double angle_velocity_limit_deg = 15.0;
-  // Rigid pelvis (combined matcher; off by default, measured no better on
-  // our sequences): the hips are one bone, so the left hip mirrors the right
-  // one through the pelvis (J13 = J1 - (L12/L9)(J10 - J1)) and both are
-  // found in one search scoring both hip segments and thighs.
-  bool rigid_pelvis = false;
+  // Rigid pelvis (combined matcher; on by default): the pelvis and both hips
+  // are one bone. The right hip is searched as any joint, with the left hip
+  // placed with it and both hips' segments and thighs scored together; the
+  // left hip keeps the marked frame's angle to the right hip at the pelvis
+  // (pi for hips collinear with the pelvis, as marked on real video; about
+  // 50-75 degrees for the motion capture skeletons, whose hips lie below
+  // their root), and of the positions that angle allows (a circle about
+  // the pelvis-to-right-hip axis) takes the nearest to its last one. A
+  // search over the twist about that axis, +-girdle_twists steps of
+  // girdle_twist_step_deg, scores the left hip and its thigh; the hips'
+  // image evidence is weak (the belt and crotch move with the pelvis), and
+  // it measured worse than none (docs/tracking.md 4.1, item 13), hence 0.
+  // Off (`--pelvis free`): each hip searched on its own, as every joint.
+  bool rigid_pelvis = true;
+  int girdle_twists = 0;
+  double girdle_twist_step_deg = 2.0;
 
   // Combined matcher (kCombined): cost = histogram_weight d(seg)
   //   + pixel_weight (1 - ZNCC(seg)) / 2
@@ -342,6 +354,9 @@ class Tracker {
   std::vector<Samples> coarse_samples_, fine_samples_;
   std::vector<uint8_t> visited_;  // stage-2 bookkeeping
   TrackedFrame initial_;
+  // cos of the angle between the pelvis-to-hip vectors on the marked frame
+  // (TrackerOptions::rigid_pelvis keeps it).
+  double girdle_cos_ = -1.0;
   TrackSummary summary_;
   // History: the last two frames' results (most recent last).
   std::deque<TrackedFrame> history_;

@@ -291,6 +291,9 @@ TEST(TrackerTest, FollowsHipsTurningUnderThePelvis) {
   TrackerOptions o;
   o.root_template_raise = 0.6;
   o.root_template_height = 0.7;
+  // Each hip on its own: the girdle bends here (both hips drop from level),
+  // which a rigid pelvis cannot follow.
+  o.rigid_pelvis = false;
   for (const bool through_thighs : {false, true}) {
     SCOPED_TRACE(through_thighs ? "hips through their thighs" : "default hips");
     o.hip_segment_weight = through_thighs ? 0.0 : 1.0;
@@ -331,6 +334,7 @@ TEST(TrackerTest, SearchWindowsFollowAParentTurningUnderAStillDirection) {
     TrackerOptions o;
     o.root_template_raise = 0.6;
     o.root_template_height = 0.7;
+    o.rigid_pelvis = false;  // the hips turn apart: the girdle bends here
     o.search_centre = c;
     const Errors e = RunTracker(seq, o);
     return std::max(e.max_per_joint[kRightKnee], e.max_per_joint[kLeftKnee]);
@@ -356,25 +360,80 @@ TEST(TrackerTest, RejectsAFrameOfAnotherSize) {
 namespace monocap {
 namespace {
 
-TEST(TrackerTest, RigidPelvisMirrorsTheHips) {
-  const int n = 6;
+// The rigid pelvis (the default) keeps the marked frame's girdle. Here the
+// hips lie 30 degrees below the pelvis, as a motion capture skeleton's do,
+// and the whole girdle rolls 2 degrees a frame in the image plane, the
+// thighs keeping their direction. Mirroring one hip through the pelvis (the
+// rigid pelvis before session 13) would put the other above it.
+TEST(TrackerTest, RigidPelvisKeepsTheMarkedGirdle) {
+  const int n = 12;
+  const double drop = 30 * kDeg;
   std::vector<Eigen::Vector3d> pelvis(n, Eigen::Vector3d(0, 0.04, 3.5));
-  std::vector<SegmentAngles> angles(n, BasePose());
-  for (int f = 0; f < n; ++f) angles[f][kRightThigh].alpha = (-6 - 2.0 * f) * kDeg;
+  std::vector<SegmentAngles> angles;
+  for (int f = 0; f < n; ++f) {
+    const double roll = 2.0 * f * kDeg;
+    SegmentAngles a = BasePose();
+    a[kRightHipSegment].alpha = drop + roll;
+    a[kRightThigh].alpha -= drop + roll;
+    a[kLeftHipSegment].alpha = -drop + roll;
+    a[kLeftThigh].alpha -= -drop + roll;
+    angles.push_back(a);
+  }
   const StickFigureSequence seq = Render(pelvis, angles);
-  std::vector<TrackedFrame> frames;
+  ASSERT_GT(seq.truth[0][kLeftHip].y() - seq.truth[0][kPelvis].y(), 5) << "hips below the pelvis";
   TrackerOptions o;
-  o.rigid_pelvis = true;
-  RunTracker(seq, o, &frames);
-  const Skeleton sk = Tracker(seq.frames[0], seq.init, seq.camera).skeleton();
+  o.root_template_raise = 0.6;
+  o.root_template_height = 0.7;
+  ASSERT_TRUE(o.rigid_pelvis);
+  std::vector<TrackedFrame> frames;
+  const Errors e = RunTracker(seq, o, &frames);
+  const Tracker tracker(seq.frames[0], seq.init, seq.camera, o);
+  const auto& J0 = tracker.InitialFrame().lifted.joints;
+  const Eigen::Vector3d r0 = J0[kRightHip].camera - J0[kPelvis].camera;
+  const Eigen::Vector3d l0 = J0[kLeftHip].camera - J0[kPelvis].camera;
+  const double cos0 = r0.dot(l0) / (r0.norm() * l0.norm());
+  EXPECT_LT(cos0, 0.7) << "the marked girdle is a V";
+  EXPECT_GT(cos0, -0.7) << "the marked girdle is a V";
+  const double left_length = tracker.skeleton().Length(kLeftHipSegment);
   for (const TrackedFrame& f : frames) {
     const auto& J = f.lifted.joints;
     const Eigen::Vector3d r = J[kRightHip].camera - J[kPelvis].camera;
     const Eigen::Vector3d l = J[kLeftHip].camera - J[kPelvis].camera;
-    const double ratio = sk.Length(kLeftHipSegment) / sk.Length(kRightHipSegment);
-    EXPECT_NEAR((l + ratio * r).norm(), 0, 1e-9);
-    EXPECT_NEAR(l.norm(), sk.Length(kLeftHipSegment), 1e-9);
+    EXPECT_NEAR(r.dot(l) / (r.norm() * l.norm()), cos0, 1e-9) << "frame " << (&f - frames.data() + 1);
+    EXPECT_NEAR(l.norm(), left_length, 1e-9);
+    EXPECT_EQ(J[kLeftHip].rule, "rigid pelvis (the marked frame's girdle)");
   }
+  for (int j : {kRightHip, kLeftHip})
+    EXPECT_LE(e.max_per_joint[j], 2.5) << JointName(j) << ": " << Report(e);
+  EXPECT_LE(e.mean_px, 1.5) << Report(e);
+}
+
+// With `rigid_pelvis` off each hip is searched on its own: the same rolling
+// girdle is followed too, and nothing ties the left hip to the right one.
+TEST(TrackerTest, FreePelvisSearchesEachHip) {
+  const int n = 12;
+  std::vector<Eigen::Vector3d> pelvis(n, Eigen::Vector3d(0, 0.04, 3.5));
+  std::vector<SegmentAngles> angles;
+  for (int f = 0; f < n; ++f) {
+    const double roll = 2.0 * f * kDeg;
+    SegmentAngles a = BasePose();
+    a[kRightHipSegment].alpha = roll;
+    a[kRightThigh].alpha -= roll;
+    a[kLeftHipSegment].alpha = roll;
+    a[kLeftThigh].alpha -= roll;
+    angles.push_back(a);
+  }
+  const StickFigureSequence seq = Render(pelvis, angles);
+  TrackerOptions o;
+  o.rigid_pelvis = false;
+  std::vector<TrackedFrame> frames;
+  const Errors e = RunTracker(seq, o, &frames);
+  for (const TrackedFrame& f : frames) {
+    EXPECT_NE(f.lifted.joints[kLeftHip].rule, "rigid pelvis (the marked frame's girdle)");
+    EXPECT_GT(f.tracks[kLeftHip].candidates, 0);
+  }
+  for (int j : {kRightHip, kLeftHip})
+    EXPECT_LE(e.max_per_joint[j], 2.5) << JointName(j) << ": " << Report(e);
 }
 
 TEST(TrackerTest, BackgroundModelIsTheFirstFrameOutsideTheBody) {
