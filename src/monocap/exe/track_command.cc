@@ -357,6 +357,8 @@ void RunTrack(const TrackFlags& f) {
   meta.extra["tracking"]["hip_segment_weight"] = options.hip_segment_weight;
   meta.extra["tracking"]["hip_child_weight"] = options.hip_child_weight;
   meta.extra["tracking"]["pelvis"] = options.rigid_pelvis ? "rigid" : "free";
+  meta.extra["tracking"]["root_body_radius_px"] = options.root_body_radius_px;
+  meta.extra["tracking"]["root_template_weight"] = options.root_template_weight;
   meta.extra["tracking"]["pixel_weight"] = options.pixel_weight;
   meta.extra["tracking"]["temporal_weight"] = options.temporal_weight;
   meta.extra["tracking"]["temporal_static_threshold"] = options.temporal_static_threshold;
@@ -495,4 +497,3 @@ void RegisterTrackCommand(CLI::App& app) {
 }
 
 }  // namespace monocap::cli
-

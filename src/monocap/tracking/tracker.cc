@@ -71,6 +71,10 @@ std::string TrackerOptions::Check() const {
       return std::string(name) + " must be non-negative and finite, got " + std::to_string(w);
   if (matcher == MatcherKind::kCombined && histogram_weight + pixel_weight + temporal_weight == 0)
     return "combined matcher: histogram_weight, pixel_weight and temporal_weight are all 0";
+  if (!(std::isfinite(root_body_radius_px) && root_body_radius_px >= 0 && root_body_radius_px <= 40))
+    return "root_body_radius_px must be in [0, 40]";
+  if (!nonneg(root_body_motion_weight) || !nonneg(root_template_weight))
+    return "root_body_motion_weight and root_template_weight must be non-negative";
   if (girdle_twists < 0 || girdle_twists > 45) return "girdle_twists must be in [0, 45]";
   if (!(girdle_twist_step_deg > 0 && girdle_twist_step_deg <= 30))
     return "girdle_twist_step_deg must be in (0, 30]";
@@ -622,6 +626,9 @@ void Tracker::TrackRoot(const cv::Mat& frame, TrackedFrame* out) {
     bool ok = false;
     double score = -2;
     Eigen::Vector2d px = Eigen::Vector2d::Zero();
+    cv::Mat res;                 // the response over the window
+    cv::Point loc;               // its peak
+    Eigen::Vector2d origin;      // the root's pixel for res(0, 0)
   };
   std::vector<Match> matches(sizes.size());
   auto resized = [](const cv::Mat& t, double size) {
@@ -677,7 +684,8 @@ void Tracker::TrackRoot(const cv::Mat& frame, TrackedFrame* out) {
     if (loc.y > 0 && loc.y + 1 < res.rows)
       sy = peak(res.at<float>(loc.y - 1, loc.x), res.at<float>(loc.y, loc.x),
                 res.at<float>(loc.y + 1, loc.x));
-    matches[k] = {true, mx, Eigen::Vector2d(roi.x + loc.x + sx, roi.y + loc.y + sy) + offset};
+    matches[k] = {true, mx, Eigen::Vector2d(roi.x + loc.x + sx, roi.y + loc.y + sy) + offset, res,
+                  loc, Eigen::Vector2d(roi.x, roi.y) + offset};
   }
   int best = -1;
   for (size_t k = 0; k < matches.size(); ++k)
@@ -704,19 +712,21 @@ void Tracker::TrackRoot(const cv::Mat& frame, TrackedFrame* out) {
     }
     root_scale_ = body_.root_scale / size;
   }
-  // The patch found, at the first frame's size, for the next frame.
-  if (u > 0 && best >= 0) {
-    const double size = body_.root_scale / root_scale_;
-    const int tw = std::max(5, static_cast<int>(std::lround(root_template_.cols * size)));
-    const int th = std::max(5, static_cast<int>(std::lround(root_template_.rows * size)));
+  root_matched_ = best >= 0;
+  if (best >= 0) {
+    root_response_ = matches[best].res;
+    root_peak_ = matches[best].loc;
+    root_response_origin_ = matches[best].origin;
+  }
+  // The template's rectangle at the match wholly inside the image (the
+  // body refinement is not used at the border, where the segments leave it).
+  root_inside_ = false;
+  if (best >= 0) {
+    const double size = sizes[best];
     const Eigen::Vector2d corner = px - root_template_offset_ * size;
-    cv::Rect r(static_cast<int>(std::lround(corner.x())), static_cast<int>(std::lround(corner.y())),
-               tw, th);
-    // Only a patch wholly inside the image (a padded one would favour
-    // matches at the same distance from the border).
-    if ((r & cv::Rect(0, 0, frame.cols, frame.rows)) == r)
-      cv::resize(frame(r), root_last_, root_template_.size(), 0, 0,
-                 size > 1 ? cv::INTER_AREA : cv::INTER_LINEAR);
+    root_inside_ = corner.x() >= 0 && corner.y() >= 0 &&
+                   corner.x() + root_template_.cols * size <= frame.cols &&
+                   corner.y() + root_template_.rows * size <= frame.rows;
   }
   JointEstimate& e = out->lifted.joints[kPelvis];
   e.valid = true;
@@ -730,6 +740,105 @@ void Tracker::TrackRoot(const cv::Mat& frame, TrackedFrame* out) {
   t.cost = t.match_distance;
   t.search_radius = h;
   t.candidates = static_cast<int>(sizes.size()) * (2 * R + 1) * (2 * R + 1);
+}
+
+// The patch at the root found, at the first frame's size, for the next frame.
+void Tracker::UpdateRootPatch(const cv::Mat& frame, const Eigen::Vector2d& px) {
+  if (options_.root_template_update > 0 && root_matched_) {
+    const double size = body_.root_scale / root_scale_;
+    const int tw = std::max(5, static_cast<int>(std::lround(root_template_.cols * size)));
+    const int th = std::max(5, static_cast<int>(std::lround(root_template_.rows * size)));
+    const Eigen::Vector2d corner = px - root_template_offset_ * size;
+    cv::Rect r(static_cast<int>(std::lround(corner.x())), static_cast<int>(std::lround(corner.y())),
+               tw, th);
+    // Only a patch wholly inside the image (a padded one would favour
+    // matches at the same distance from the border).
+    if ((r & cv::Rect(0, 0, frame.cols, frame.rows)) == r)
+      cv::resize(frame(r), root_last_, root_template_.size(), 0, 0,
+                 size > 1 ? cv::INTER_AREA : cv::INTER_LINEAR);
+  }
+}
+
+void Tracker::RefineRootByBody(const internal::MatchFrame& v, TrackedFrame* out) {
+  JointEstimate& e = out->lifted.joints[kPelvis];
+  const int Rb = static_cast<int>(std::lround(search_factor_ * options_.root_body_radius_px));
+  if (Rb < 1) return;
+  int segs[kNumSegments];
+  int ns = 0;
+  for (int s = 0; s < kNumSegments; ++s)
+    if (ParentJointOfSegment(s) == kPelvis) segs[ns++] = s;
+  const bool want_temporal = options_.temporal_weight > 0;
+  const bool want_pixel = options_.pixel_weight > 0 || want_temporal;
+  auto cost_at = [&](const Eigen::Vector2d& c) {
+    const Eigen::Vector3d P = camera_.Backproject(c, root_scale_);
+    double sum = 0;
+    for (int i = 0; i < ns; ++i) {
+      const int sg = segs[i];
+      const Samples& S = fine_samples_[sg];
+      const Eigen::Matrix3d& R = last_world_[sg];
+      const SegmentScore sc =
+          v.bilinear
+              ? ScoreSamples<true>(S.x, S.y, S.grey, want_temporal ? S.last_grey.data() : nullptr,
+                                   S.sqrt_h1, S.n, R, P, v.data, v.step, v.width, v.height, v.lut,
+                                   v.outside_bin, v.num_bins, v.k, v.cx, v.cy, v.orthographic,
+                                   v.root_scale, want_pixel, nullptr)
+              : ScoreSamples<false>(S.x, S.y, S.grey, want_temporal ? S.last_grey.data() : nullptr,
+                                    S.sqrt_h1, S.n, R, P, v.data, v.step, v.width, v.height, v.lut,
+                                    v.outside_bin, v.num_bins, v.k, v.cx, v.cy, v.orthographic,
+                                    v.root_scale, want_pixel, v.background);
+      double c1 = options_.histogram_weight * sc.distance + options_.pixel_weight * sc.pixel +
+                  options_.background_weight * sc.background;
+      if (want_temporal) c1 += options_.temporal_weight * sc.temporal;
+      if (options_.contrast_weight > 0) {
+        const Samples& C = coarse_samples_[sg];
+        const float bc = SurroundSimilarity(C.sx, C.sy, S.sqrt_h1, R, P, v.data, v.step, v.width,
+                                            v.height, v.lut, v.num_bins, v.k, v.cx, v.cy,
+                                            v.orthographic, v.root_scale);
+        c1 += options_.contrast_weight * std::max(0.0f, bc - C.surround0);
+      }
+      const bool hip = sg == kRightHipSegment || sg == kLeftHipSegment;
+      sum += hip ? options_.hip_segment_weight * c1 : c1;
+    }
+    return sum / ns;
+  };
+  // The grid of the template's placements around its peak, scored by the
+  // body plus the template's own response.
+  const Eigen::Vector2d p0 =
+      root_response_origin_ + Eigen::Vector2d(root_peak_.x, root_peak_.y);
+  const int side = 2 * Rb + 1;
+  std::vector<double> costs(static_cast<size_t>(side * side));
+  int bx = 0, by = 0;
+  double best_cost = std::numeric_limits<double>::infinity();
+  for (int dy = -Rb; dy <= Rb; ++dy)
+    for (int dx = -Rb; dx <= Rb; ++dx) {
+      const int rx = root_peak_.x + dx, ry = root_peak_.y + dy;
+      double c = std::numeric_limits<double>::infinity();
+      if (rx >= 0 && ry >= 0 && rx < root_response_.cols && ry < root_response_.rows &&
+          root_response_.at<float>(ry, rx) > -1.5f) {
+        const double m = std::hypot(dx, dy) / Rb;
+        c = cost_at(p0 + Eigen::Vector2d(dx, dy)) + options_.root_body_motion_weight * m * m +
+            options_.root_template_weight * 0.5 * (1.0 - root_response_.at<float>(ry, rx));
+      }
+      costs[static_cast<size_t>((dy + Rb) * side + dx + Rb)] = c;
+      // Ties go to the offset nearest the template's match.
+      if (c < best_cost - 1e-9 ||
+          (std::abs(c - best_cost) <= 1e-9 && dx * dx + dy * dy < bx * bx + by * by)) {
+        best_cost = c;
+        bx = dx;
+        by = dy;
+      }
+    }
+  // Sub-pixel: a parabola through the neighbours on each axis.
+  auto at = [&](int dx, int dy) { return costs[static_cast<size_t>((dy + Rb) * side + dx + Rb)]; };
+  auto vertex = [](double a, double b, double c) {
+    const double den = a - 2 * b + c;
+    return den > 1e-12 && std::isfinite(den) ? std::clamp(0.5 * (a - c) / den, -0.5, 0.5) : 0.0;
+  };
+  const double sx = std::abs(bx) < Rb ? vertex(at(bx - 1, by), at(bx, by), at(bx + 1, by)) : 0.0;
+  const double sy = std::abs(by) < Rb ? vertex(at(bx, by - 1), at(bx, by), at(bx, by + 1)) : 0.0;
+  const Eigen::Vector2d best = p0 + Eigen::Vector2d(bx + sx, by + sy);
+  e.image = best;
+  e.camera = camera_.Backproject(best, root_scale_);
 }
 
 void Tracker::TrackJoint(const internal::MatchFrame& v, int joint, TrackedFrame* out,
@@ -1327,6 +1436,10 @@ TrackedFrame Tracker::Track(const cv::Mat& frame, int index) {
   // covered, or a still, flat limb) says nothing about the motion; there
   // the reference is the model's grey level.
   if (temporal) ForgetStaticGreys(v.data);
+  if (options_.matcher == MatcherKind::kCombined && options_.rigid_pelvis &&
+      options_.root_body_radius_px > 0 && root_inside_)
+    RefineRootByBody(v, &out);
+  UpdateRootPatch(img, out.lifted.joints[kPelvis].image);
   const bool rigid_pelvis =
       options_.matcher == MatcherKind::kCombined && options_.rigid_pelvis;
   for (int joint : DepthFirstJoints()) {

@@ -134,6 +134,21 @@ struct TrackerOptions {
   double root_search_ceiling_px = 40.0;
   // Predict the root with its last velocity (else at its last position).
   bool root_velocity_prediction = true;
+  // Combined matcher with rigid_pelvis (beyond the paper): the root is
+  // chosen among the template's placements within root_body_radius_px of
+  // its peak (for a person 400 px tall, scaled as the search radii; 0: off)
+  // by the body as well: the segments that start at the pelvis (the torso
+  // and both hips), translated there with last frame's orientations and
+  // scored as any segment (histogram, pixel, temporal and contrast terms;
+  // the hips' weighted by hip_segment_weight; their mean), plus
+  // root_template_weight (1 - the template's response) / 2 and
+  // root_body_motion_weight (|offset| / radius)^2; sub-pixel by a parabola
+  // on each axis. Not where the template's rectangle reaches past the image
+  // border. The template's adaptive half drifts as the body turns; the
+  // model's pixels on the torso hold it (docs/tracking.md 4.1, item 14).
+  double root_body_radius_px = 6.0;
+  double root_body_motion_weight = 0.02;
+  double root_template_weight = 0.25;
   // Re-estimate the root's scale factor each frame by matching the template
   // at these sizes relative to the last frame's (a parabola through the
   // best and its neighbours refines the size); beyond the paper, whose root
@@ -338,6 +353,8 @@ class Tracker {
   struct Candidate;
 
   void TrackRoot(const cv::Mat& frame, TrackedFrame* out);
+  void RefineRootByBody(const internal::MatchFrame& view, TrackedFrame* out);
+  void UpdateRootPatch(const cv::Mat& frame, const Eigen::Vector2d& px);
   void TrackJoint(const internal::MatchFrame& view, int joint, TrackedFrame* out,
                   std::array<Eigen::Matrix3d, kNumSegments>* world);
   void Finish(TrackedFrame* out, const std::array<Eigen::Matrix3d, kNumSegments>& world);
@@ -366,6 +383,11 @@ class Tracker {
   cv::Mat root_last_;       // the last frame's patch, resampled to the first's size
   Eigen::Vector2d root_template_offset_ = Eigen::Vector2d::Zero();  // pelvis - template corner
   double root_scale_ = 0.0;
+  bool root_matched_ = false;  // this frame's template found a match
+  bool root_inside_ = false;   // ... with its rectangle wholly inside the image
+  cv::Mat root_response_;      // its response (CV_32F) over the search window
+  cv::Point root_peak_;        // the response's peak
+  Eigen::Vector2d root_response_origin_ = Eigen::Vector2d::Zero();  // root pixel at response (0, 0)
   double search_factor_ = 1.0;  // scale_search_to_body
   void UpdateBackground(const cv::Mat& frame, const std::vector<SegmentQuad>& rectangles);
   cv::Mat BodyMask(const std::vector<SegmentQuad>& rectangles) const;

@@ -177,6 +177,51 @@ TEST(TrackerTest, RootAtTheImageBorderIsMatchedAndStops) {
         << "frame " << f + 1;
 }
 
+// The root refined by the body (root_body_radius_px): on frames 5-8 the
+// belt and belly (the root template's region, from 40 px above the pelvis
+// to 10 px below it) are covered by noise while the figure moves 2 px a
+// frame. The template's match there is anywhere in its window and its
+// adaptive half takes in the noise: alone, the root stays off after the
+// noise has gone. Refined by the torso and hips (the model's pixels, not
+// the last patch), it is back on the body on the first clean frame.
+TEST(TrackerTest, RootIsRefinedByTheTorsoAndHips) {
+  const int n = 12;
+  std::vector<Eigen::Vector3d> pelvis;
+  for (int f = 0; f < n; ++f) pelvis.push_back(Eigen::Vector3d(0.0082 * f, 0.04, 3.5));
+  std::vector<SegmentAngles> angles(n, BasePose());
+  StickFigureSequence seq = Render(pelvis, angles);
+  ASSERT_NEAR(seq.truth[1][kPelvis].x() - seq.truth[0][kPelvis].x(), 2.0, 0.1);
+  cv::RNG rng(5);
+  for (int f = 5; f <= 8; ++f) {
+    const Eigen::Vector2d p = seq.truth[f][kPelvis];
+    const double half = 0.6 * (seq.truth[f][kLeftHip] - seq.truth[f][kRightHip]).norm();
+    const cv::Rect r(static_cast<int>(p.x() - half), static_cast<int>(p.y() - 40),
+                     static_cast<int>(2 * half), 50);
+    cv::Mat noise(r.size(), CV_8UC3);
+    rng.fill(noise, cv::RNG::UNIFORM, cv::Scalar::all(0), cv::Scalar::all(256));
+    noise.copyTo(seq.frames[f](r));
+  }
+  TrackerOptions o;
+  ASSERT_EQ(o.root_body_radius_px, 6.0);
+  auto root_errors = [&](const TrackerOptions& options) {
+    std::vector<TrackedFrame> frames;
+    RunTracker(seq, options, &frames);
+    std::vector<double> e;
+    for (size_t f = 0; f < frames.size(); ++f)
+      e.push_back((frames[f].lifted.joints[kPelvis].image - seq.truth[f + 1][kPelvis]).norm());
+    return e;  // e[f - 1] for frame f
+  };
+  const std::vector<double> refined = root_errors(o);
+  TrackerOptions template_only = o;
+  template_only.root_body_radius_px = 0;
+  const std::vector<double> alone = root_errors(template_only);
+  for (int f = 1; f < n; ++f) {
+    const bool noisy = f >= 5 && f <= 8;
+    EXPECT_LE(refined[f - 1], noisy ? 10.0 : 1.0) << "frame " << f;
+    if (f > 8) EXPECT_GE(alone[f - 1], 5.0) << "frame " << f << ": the template alone recovers";
+  }
+}
+
 // The figure walks out of the image on the right (its pelvis 100 px beyond
 // the edge) and back: the root waits at the border, never more than half
 // its template outside, and follows the figure again when it returns.
