@@ -361,6 +361,23 @@ TEST(Cli, TrackWithAFreePelvis) {
       << log;
   EXPECT_NE(log.find("--pelvis: expected rigid or free, got 'loose'"), std::string::npos) << log;
   EXPECT_FALSE(fs::exists(dir / "bad" / "poses.json"));
+  // The paper's matcher searches each hip: it reports "free" and refuses "rigid".
+  ASSERT_EQ(testing::RunCli(common + " --matcher paper --fast --max-frames 2 -o " +
+                                (dir / "paper").string(),
+                            &log),
+            0)
+      << log;
+  const nlohmann::json paper = nlohmann::json::parse(ReadTextFile(dir / "paper" / "poses.json"));
+  EXPECT_EQ(paper["metadata"]["tracking"]["pelvis"], "free");
+  EXPECT_EQ(paper["metadata"]["tracking"]["root_body_radius_px"], 0.0);
+  EXPECT_EQ(testing::RunCli(common + " --matcher paper --pelvis rigid -o " + (dir / "bad").string(),
+                            &log),
+            3)
+      << log;
+  EXPECT_NE(log.find("--pelvis rigid: the rigid pelvis is the combined matcher's"),
+            std::string::npos)
+      << log;
+  EXPECT_FALSE(fs::exists(dir / "bad" / "poses.json"));
   fs::remove_all(dir);
 }
 

@@ -165,6 +165,9 @@ TrackerOptions MakeOptions(const TrackFlags& f) {
   if (f.search_floor || f.search_ceiling) o.scale_search_to_body = false;
   if (f.hip_segment_weight) o.hip_segment_weight = *f.hip_segment_weight;
   if (f.hip_child_weight) o.hip_child_weight = *f.hip_child_weight;
+  if (f.pelvis == "rigid" && o.matcher != MatcherKind::kCombined)
+    ThrowInputError("--pelvis rigid: the rigid pelvis is the combined matcher's; --matcher paper "
+                    "searches each hip on its own");
   if (f.pelvis == "rigid") o.rigid_pelvis = true;
   else if (f.pelvis == "free") o.rigid_pelvis = false;
   else if (!f.pelvis.empty())

@@ -108,6 +108,10 @@ TrackerOptions TrackerOptions::Paper() {
   o.angle_velocity_prediction = 0.0;
   o.search_centre = SearchCentre::kRelative;
   o.scale_search_to_body = false;
+  // Each hip searched on its own, the root by its template alone (both
+  // are the combined matcher's; set here so that they are reported so).
+  o.rigid_pelvis = false;
+  o.root_body_radius_px = 0.0;
   return o;
 }
 

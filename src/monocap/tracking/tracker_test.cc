@@ -82,6 +82,20 @@ TEST(TrackerOptionsTest, CheckNamesTheProblem) {
   EXPECT_NE(o.Check().find("all 0"), std::string::npos);
   o.temporal_weight = 0.5;  // the temporal term alone is a matcher
   EXPECT_EQ(o.Check(), "");
+  o = TrackerOptions();
+  o.girdle_twists = -1;
+  EXPECT_NE(o.Check().find("girdle_twists"), std::string::npos);
+  o = TrackerOptions();
+  o.girdle_twist_step_deg = 0;
+  EXPECT_NE(o.Check().find("girdle_twist_step_deg"), std::string::npos);
+  o = TrackerOptions();
+  o.root_body_radius_px = 41;
+  EXPECT_NE(o.Check().find("root_body_radius_px"), std::string::npos);
+  o = TrackerOptions();
+  o.root_template_weight = -1;
+  EXPECT_NE(o.Check().find("root_template_weight"), std::string::npos);
+  EXPECT_FALSE(TrackerOptions::Paper().rigid_pelvis);
+  EXPECT_EQ(TrackerOptions::Paper().root_body_radius_px, 0.0);
   EXPECT_EQ(MatcherFromName("paper"), MatcherKind::kPaper);
   EXPECT_EQ(MatcherFromName("combined"), MatcherKind::kCombined);
   EXPECT_THROW(MatcherFromName("magic"), InputError);
