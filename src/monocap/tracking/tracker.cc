@@ -472,6 +472,46 @@ float SurroundSimilarity(const std::vector<float>& xs, const std::vector<float>&
   return bc / std::sqrt(static_cast<float>(inside));
 }
 
+// One segment's samples (Tracker::Samples) placed by R from P on the frame `v`;
+// the temporal term only when `want_temporal`.
+template <class SegmentSamples>
+SegmentScore ScoreSegment(const SegmentSamples& S, const internal::MatchFrame& v,
+                          const Eigen::Matrix3d& R, const Eigen::Vector3d& P, bool want_pixel,
+                          bool want_temporal) {
+  const float* last = want_temporal ? S.last_grey.data() : nullptr;
+  if (v.bilinear)
+    return ScoreSamples<true>(S.x, S.y, S.grey, last, S.sqrt_h1, S.n, R, P, v.data, v.step,
+                              v.width, v.height, v.lut, v.outside_bin, v.num_bins, v.k, v.cx, v.cy,
+                              v.orthographic, v.root_scale, want_pixel, nullptr);
+  return ScoreSamples<false>(S.x, S.y, S.grey, last, S.sqrt_h1, S.n, R, P, v.data, v.step,
+                             v.width, v.height, v.lut, v.outside_bin, v.num_bins, v.k, v.cx, v.cy,
+                             v.orthographic, v.root_scale, want_pixel, v.background);
+}
+
+// The contrast term's rise of the surround's similarity above the first
+// frame's (surround points of the coarse samples, histogram of the fine).
+template <class SegmentSamples>
+float SurroundExcess(const SegmentSamples& coarse, const SegmentSamples& fine,
+                     const internal::MatchFrame& v, const Eigen::Matrix3d& R,
+                     const Eigen::Vector3d& P) {
+  const float bc = SurroundSimilarity(coarse.sx, coarse.sy, fine.sqrt_h1, R, P, v.data, v.step,
+                                      v.width, v.height, v.lut, v.num_bins, v.k, v.cx, v.cy,
+                                      v.orthographic, v.root_scale);
+  return std::max(0.0f, bc - coarse.surround0);
+}
+
+// The combined matcher's own terms of one placed segment; `surround()` (the
+// contrast term) is computed only when it weighs.
+template <class Surround>
+double SegmentTerms(const TrackerOptions& o, const SegmentScore& sc, bool want_temporal,
+                    Surround&& surround) {
+  double c = o.histogram_weight * sc.distance + o.pixel_weight * sc.pixel +
+             o.background_weight * sc.background;
+  if (want_temporal) c += o.temporal_weight * sc.temporal;
+  if (o.contrast_weight > 0) c += o.contrast_weight * surround();
+  return c;
+}
+
 }  // namespace
 
 // ---------------------------------------------------------------------------
@@ -778,28 +818,11 @@ void Tracker::RefineRootByBody(const internal::MatchFrame& v, TrackedFrame* out)
     double sum = 0;
     for (int i = 0; i < ns; ++i) {
       const int sg = segs[i];
-      const Samples& S = fine_samples_[sg];
       const Eigen::Matrix3d& R = last_world_[sg];
-      const SegmentScore sc =
-          v.bilinear
-              ? ScoreSamples<true>(S.x, S.y, S.grey, want_temporal ? S.last_grey.data() : nullptr,
-                                   S.sqrt_h1, S.n, R, P, v.data, v.step, v.width, v.height, v.lut,
-                                   v.outside_bin, v.num_bins, v.k, v.cx, v.cy, v.orthographic,
-                                   v.root_scale, want_pixel, nullptr)
-              : ScoreSamples<false>(S.x, S.y, S.grey, want_temporal ? S.last_grey.data() : nullptr,
-                                    S.sqrt_h1, S.n, R, P, v.data, v.step, v.width, v.height, v.lut,
-                                    v.outside_bin, v.num_bins, v.k, v.cx, v.cy, v.orthographic,
-                                    v.root_scale, want_pixel, v.background);
-      double c1 = options_.histogram_weight * sc.distance + options_.pixel_weight * sc.pixel +
-                  options_.background_weight * sc.background;
-      if (want_temporal) c1 += options_.temporal_weight * sc.temporal;
-      if (options_.contrast_weight > 0) {
-        const Samples& C = coarse_samples_[sg];
-        const float bc = SurroundSimilarity(C.sx, C.sy, S.sqrt_h1, R, P, v.data, v.step, v.width,
-                                            v.height, v.lut, v.num_bins, v.k, v.cx, v.cy,
-                                            v.orthographic, v.root_scale);
-        c1 += options_.contrast_weight * std::max(0.0f, bc - C.surround0);
-      }
+      const SegmentScore sc = ScoreSegment(fine_samples_[sg], v, R, P, want_pixel, want_temporal);
+      const double c1 = SegmentTerms(options_, sc, want_temporal, [&] {
+        return SurroundExcess(coarse_samples_[sg], fine_samples_[sg], v, R, P);
+      });
       const bool hip = sg == kRightHipSegment || sg == kLeftHipSegment;
       sum += hip ? options_.hip_segment_weight * c1 : c1;
     }
@@ -944,28 +967,14 @@ void Tracker::TrackJoint(const internal::MatchFrame& v, int joint, TrackedFrame*
   };
 
   const Eigen::Vector2d puv = camera_.Centre(pe.image);
-  const uint8_t* data = v.data;
   const std::vector<Samples>* set = &coarse_samples_;
   const bool want_temporal = combined && options_.temporal_weight > 0;
   auto score = [&](int s, const Eigen::Matrix3d& R, const Eigen::Vector3d& P, bool want_pixel,
                    const std::vector<Samples>* which) {
-    const Samples& S = (*which)[s];
-    if (v.bilinear)
-      return ScoreSamples<true>(S.x, S.y, S.grey, want_temporal ? S.last_grey.data() : nullptr, S.sqrt_h1, S.n, R,
-                              P, data, v.step, v.width,
-                                v.height, v.lut, v.outside_bin, v.num_bins, v.k, v.cx, v.cy,
-                                v.orthographic, v.root_scale, want_pixel, nullptr);
-    return ScoreSamples<false>(S.x, S.y, S.grey, want_temporal ? S.last_grey.data() : nullptr, S.sqrt_h1, S.n, R,
-                              P, data, v.step, v.width,
-                               v.height, v.lut, v.outside_bin, v.num_bins, v.k, v.cx, v.cy,
-                               v.orthographic, v.root_scale, want_pixel, v.background);
+    return ScoreSegment((*which)[s], v, R, P, want_pixel, want_temporal);
   };
   auto surround = [&](int s, const Eigen::Matrix3d& R, const Eigen::Vector3d& P) {
-    const Samples& S = coarse_samples_[s];
-    const float bc = SurroundSimilarity(S.sx, S.sy, fine_samples_[s].sqrt_h1, R, P, data, v.step,
-                                        v.width, v.height, v.lut, v.num_bins, v.k, v.cx, v.cy,
-                                        v.orthographic, v.root_scale);
-    return std::max(0.0f, bc - S.surround0);
+    return SurroundExcess(coarse_samples_[s], fine_samples_[s], v, R, P);
   };
   const bool want_pixel = combined && (options_.pixel_weight > 0 || want_temporal);
   int evaluated = 0;
@@ -976,10 +985,7 @@ void Tracker::TrackJoint(const internal::MatchFrame& v, int joint, TrackedFrame*
                           const Eigen::Vector3d& P, const Eigen::Vector3d& end,
                           const int* kids, int num_kids) {
     const bool hip = sg == kRightHipSegment || sg == kLeftHipSegment;
-    double c = options_.histogram_weight * sc.distance + options_.pixel_weight * sc.pixel +
-               options_.background_weight * sc.background;
-    if (want_temporal) c += options_.temporal_weight * sc.temporal;
-    if (options_.contrast_weight > 0) c += options_.contrast_weight * surround(sg, R, P);
+    double c = SegmentTerms(options_, sc, want_temporal, [&] { return surround(sg, R, P); });
     if (hip) c *= options_.hip_segment_weight;
     const double child_weight = hip ? options_.hip_child_weight : options_.child_weight;
     if (num_kids > 0) {
@@ -988,13 +994,7 @@ void Tracker::TrackJoint(const internal::MatchFrame& v, int joint, TrackedFrame*
         const int cs = kids[i];
         auto child_term = [&](const Eigen::Matrix3d& Rc) {
           const SegmentScore ch = score(cs, Rc, end, want_pixel, &coarse_samples_);
-          double t = options_.histogram_weight * ch.distance +
-                     options_.pixel_weight * ch.pixel +
-                     options_.background_weight * ch.background;
-          if (want_temporal) t += options_.temporal_weight * ch.temporal;
-          if (options_.contrast_weight > 0)
-            t += options_.contrast_weight * surround(cs, Rc, end);
-          return t;
+          return SegmentTerms(options_, ch, want_temporal, [&] { return surround(cs, Rc, end); });
         };
         // Relative: the child keeps its last angles relative to the
         // candidate's segment (it swings with it); world: it keeps

@@ -419,14 +419,10 @@ TEST(TrackerTest, RejectsAFrameOfAnotherSize) {
 namespace monocap {
 namespace {
 
-// The rigid pelvis (the default) keeps the marked frame's girdle. Here the
-// hips lie 30 degrees below the pelvis, as a motion capture skeleton's do,
-// and the whole girdle rolls 2 degrees a frame in the image plane, the
-// thighs keeping their direction. Mirroring one hip through the pelvis (the
-// rigid pelvis before session 13) would put the other above it.
-TEST(TrackerTest, RigidPelvisKeepsTheMarkedGirdle) {
-  const int n = 12;
-  const double drop = 30 * kDeg;
+// n frames of a still figure whose girdle rolls 2 degrees a frame in the
+// image plane, its hips `drop` radians below the line through the pelvis
+// and its thighs keeping their direction.
+StickFigureSequence RollingGirdle(int n, double drop) {
   std::vector<Eigen::Vector3d> pelvis(n, Eigen::Vector3d(0, 0.04, 3.5));
   std::vector<SegmentAngles> angles;
   for (int f = 0; f < n; ++f) {
@@ -438,7 +434,16 @@ TEST(TrackerTest, RigidPelvisKeepsTheMarkedGirdle) {
     a[kLeftThigh].alpha -= -drop + roll;
     angles.push_back(a);
   }
-  const StickFigureSequence seq = Render(pelvis, angles);
+  return Render(pelvis, angles);
+}
+
+// The rigid pelvis (the default) keeps the marked frame's girdle. Here the
+// hips lie 30 degrees below the pelvis, as a motion capture skeleton's do,
+// and the whole girdle rolls 2 degrees a frame in the image plane, the
+// thighs keeping their direction. Mirroring one hip through the pelvis (the
+// rigid pelvis before session 13) would put the other above it.
+TEST(TrackerTest, RigidPelvisKeepsTheMarkedGirdle) {
+  const StickFigureSequence seq = RollingGirdle(12, 30 * kDeg);
   ASSERT_GT(seq.truth[0][kLeftHip].y() - seq.truth[0][kPelvis].y(), 5) << "hips below the pelvis";
   TrackerOptions o;
   o.root_template_raise = 0.6;
@@ -470,19 +475,7 @@ TEST(TrackerTest, RigidPelvisKeepsTheMarkedGirdle) {
 // With `rigid_pelvis` off each hip is searched on its own: the same rolling
 // girdle is followed too, and nothing ties the left hip to the right one.
 TEST(TrackerTest, FreePelvisSearchesEachHip) {
-  const int n = 12;
-  std::vector<Eigen::Vector3d> pelvis(n, Eigen::Vector3d(0, 0.04, 3.5));
-  std::vector<SegmentAngles> angles;
-  for (int f = 0; f < n; ++f) {
-    const double roll = 2.0 * f * kDeg;
-    SegmentAngles a = BasePose();
-    a[kRightHipSegment].alpha = roll;
-    a[kRightThigh].alpha -= roll;
-    a[kLeftHipSegment].alpha = roll;
-    a[kLeftThigh].alpha -= roll;
-    angles.push_back(a);
-  }
-  const StickFigureSequence seq = Render(pelvis, angles);
+  const StickFigureSequence seq = RollingGirdle(12, 0.0);
   TrackerOptions o;
   o.rigid_pelvis = false;
   std::vector<TrackedFrame> frames;
