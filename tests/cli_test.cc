@@ -381,6 +381,48 @@ TEST(Cli, TrackWithAFreePelvis) {
   fs::remove_all(dir);
 }
 
+// `track --foreshortening-weight W`: the prior against segments pointing at
+// the camera, as the library's TrackerOptions::foreshortening_weight (the
+// same frames); the default and the paper matcher's 0 recorded; a negative
+// weight, or one given to the paper matcher, is an input error.
+TEST(Cli, TrackWithAForeshorteningWeight) {
+  const int n = 6;
+  const fs::path dir = testing::MakeTempDir("monocap-cli-track-foreshortening");
+  const StickFigureSequence seq = WriteTrackInput(dir, n);
+  TrackerOptions o;
+  o.foreshortening_weight = 0;
+  Tracker* tracker = nullptr;
+  std::unique_ptr<Tracker> holder;
+  const TrackResult expected =
+      TrackBothWays(dir, seq, n, " --foreshortening-weight 0", &tracker, &holder, o);
+  ExpectOutputsOf(dir / "out", expected.ToLiftResult(), expected, *tracker, n);
+  const nlohmann::json written = nlohmann::json::parse(ReadTextFile(dir / "out" / "poses.json"));
+  EXPECT_EQ(written["metadata"]["tracking"]["foreshortening_weight"], 0.0);
+  EXPECT_EQ(written["metadata"]["tracking"]["foreshortening_free"], o.foreshortening_free);
+  std::string log;
+  const std::string common = "track " + (dir / "frames").string() + " --init " +
+                             (dir / "init.json").string() + " --focal-px 850 --no-overlay";
+  ASSERT_EQ(testing::RunCli(common + " --max-frames 2 -o " + (dir / "default").string(), &log), 0)
+      << log;
+  const nlohmann::json def = nlohmann::json::parse(ReadTextFile(dir / "default" / "poses.json"));
+  EXPECT_EQ(def["metadata"]["tracking"]["foreshortening_weight"], TrackerOptions().foreshortening_weight);
+  EXPECT_GT(TrackerOptions().foreshortening_weight, 0);
+  ASSERT_EQ(testing::RunCli(common + " --matcher paper --fast --max-frames 2 -o " +
+                                (dir / "paper").string(),
+                            &log),
+            0)
+      << log;
+  const nlohmann::json paper = nlohmann::json::parse(ReadTextFile(dir / "paper" / "poses.json"));
+  EXPECT_EQ(paper["metadata"]["tracking"]["foreshortening_weight"], 0.0);
+  for (const std::string bad : {" --foreshortening-weight -1", " --matcher paper --foreshortening-weight 4"}) {
+    EXPECT_EQ(testing::RunCli(common + bad + " -o " + (dir / "bad").string(), &log), 3)
+        << bad << ": " << log;
+    EXPECT_NE(log.find("foreshortening"), std::string::npos) << log;
+    EXPECT_FALSE(fs::exists(dir / "bad" / "poses.json"));
+  }
+  fs::remove_all(dir);
+}
+
 // `lift --lengths-from-video`: the lengths estimated from the 2D (not the
 // defaults), the root refined by likelihood and the anatomy terms at the
 // estimated-lengths weight (SequenceLiftOptions::UseEstimatedLengths), all

@@ -53,6 +53,7 @@ struct TrackFlags {
   std::string skeleton_file;
   std::optional<double> search_floor, search_ceiling;
   std::optional<double> hip_segment_weight, hip_child_weight;
+  std::optional<double> foreshortening_weight;
   std::string pelvis;
   int max_frames = 0;
   std::string root;  // constant | per-frame (empty: the matcher's default)
@@ -165,6 +166,12 @@ TrackerOptions MakeOptions(const TrackFlags& f) {
   if (f.search_floor || f.search_ceiling) o.scale_search_to_body = false;
   if (f.hip_segment_weight) o.hip_segment_weight = *f.hip_segment_weight;
   if (f.hip_child_weight) o.hip_child_weight = *f.hip_child_weight;
+  if (f.foreshortening_weight) {
+    if (o.matcher != MatcherKind::kCombined)
+      ThrowInputError("--foreshortening-weight: a term of the combined matcher's cost; --matcher "
+                      "paper scores the histogram distance alone");
+    o.foreshortening_weight = *f.foreshortening_weight;
+  }
   if (f.pelvis == "rigid" && o.matcher != MatcherKind::kCombined)
     ThrowInputError("--pelvis rigid: the rigid pelvis is the combined matcher's; --matcher paper "
                     "searches each hip on its own");
@@ -359,6 +366,8 @@ void RunTrack(const TrackFlags& f) {
   meta.extra["tracking"]["exhaustive"] = f.exhaustive;
   meta.extra["tracking"]["hip_segment_weight"] = options.hip_segment_weight;
   meta.extra["tracking"]["hip_child_weight"] = options.hip_child_weight;
+  meta.extra["tracking"]["foreshortening_weight"] = options.foreshortening_weight;
+  meta.extra["tracking"]["foreshortening_free"] = options.foreshortening_free;
   meta.extra["tracking"]["pelvis"] = options.rigid_pelvis ? "rigid" : "free";
   meta.extra["tracking"]["root_body_radius_px"] = options.root_body_radius_px;
   meta.extra["tracking"]["root_template_weight"] = options.root_template_weight;
@@ -458,6 +467,10 @@ void RegisterTrackCommand(CLI::App& app) {
   cmd->add_option("--hip-child-weight", f->hip_child_weight,
                   "Weight of the thigh's term when a hip joint is searched (combined matcher; "
                   "default 0.5, the other segments' child weight)");
+  cmd->add_option("--foreshortening-weight", f->foreshortening_weight,
+                  "Weight of the prior against segments pointing at the camera (combined "
+                  "matcher; default 4, 0 turns it off): a candidate more than 30 degrees out of "
+                  "the image plane pays it times the square of |dz| / L - 0.5");
   cmd->add_option("--pelvis", f->pelvis,
                   "The hips: rigid (one girdle with the marked frame's shape, turned as one) or "
                   "free (each hip searched on its own); default: the matcher's");

@@ -62,6 +62,7 @@ std::string TrackerOptions::Check() const {
   const std::pair<const char*, double> weights[] = {
       {"histogram_weight", histogram_weight},     {"pixel_weight", pixel_weight},
       {"child_weight", child_weight},             {"depth_weight", depth_weight},
+      {"foreshortening_weight", foreshortening_weight},
       {"motion_weight", motion_weight},           {"contrast_weight", contrast_weight},
       {"hip_segment_weight", hip_segment_weight}, {"hip_child_weight", hip_child_weight},
       {"temporal_weight", temporal_weight},
@@ -75,6 +76,8 @@ std::string TrackerOptions::Check() const {
     return "root_body_radius_px must be in [0, 40]";
   if (!nonneg(root_body_motion_weight) || !nonneg(root_template_weight))
     return "root_body_motion_weight and root_template_weight must be non-negative";
+  if (!(foreshortening_free >= 0 && foreshortening_free < 1))
+    return "foreshortening_free must be in [0, 1), got " + std::to_string(foreshortening_free);
   if (girdle_twists < 0 || girdle_twists > 45) return "girdle_twists must be in [0, 45]";
   if (!(girdle_twist_step_deg > 0 && girdle_twist_step_deg <= 30))
     return "girdle_twist_step_deg must be in (0, 30]";
@@ -112,6 +115,7 @@ TrackerOptions TrackerOptions::Paper() {
   // are the combined matcher's; set here so that they are reported so).
   o.rigid_pelvis = false;
   o.root_body_radius_px = 0.0;
+  o.foreshortening_weight = 0.0;
   return o;
 }
 
@@ -1061,6 +1065,8 @@ void Tracker::TrackJoint(const internal::MatchFrame& v, int joint, TrackedFrame*
         }
         const double ddz = (cand.dz - dz_pred) / L;
         cost += options_.depth_weight * ddz * ddz;
+        const double fold = std::abs(cand.dz) / L - options_.foreshortening_free;
+        if (fold > 0) cost += options_.foreshortening_weight * fold * fold;
         const double dm =
             (two_windows ? std::min((c - c0).norm(), (c - c_world).norm()) : (c - c0).norm()) /
             std::max(1.0, h);

@@ -197,6 +197,7 @@ struct TrackerOptions {
   //     surround looks more like the segment than it did (a limb collapsed
   //     onto itself, a rectangle slid along a uniform limb) is penalised
   //   + depth_weight ((dz - dz_pred) / L)^2, dz_pred = last dz + velocity
+  //   + foreshortening_weight max(0, |dz| / L - foreshortening_free)^2
   //   + motion_weight (|c - c0| / h)^2.
   double contrast_weight = 0.5;
   double histogram_weight = 1.0;
@@ -220,6 +221,14 @@ struct TrackerOptions {
   double hip_segment_weight = 1.0;
   double hip_child_weight = 0.5;
   double depth_weight = 0.2;
+  // A segment seldom points at the camera: beyond |dz| / L =
+  // foreshortening_free (0.5: 30 degrees out of the image plane) its
+  // candidates pay foreshortening_weight times the square of the excess.
+  // Without it a limb or torso whose rectangle matches as well short as
+  // long (jeans on jeans) folds toward the camera, and the depth term's
+  // velocity prediction lets it keep folding (docs/tracking.md 4.1, item 15).
+  double foreshortening_weight = 4.0;
+  double foreshortening_free = 0.5;
   double motion_weight = 0.02;
   // Temporal pixel term (combined matcher; beyond the paper): (1 - ZNCC) / 2
   // of the grey levels against those the same model pixels had in the last

@@ -94,8 +94,15 @@ TEST(TrackerOptionsTest, CheckNamesTheProblem) {
   o = TrackerOptions();
   o.root_template_weight = -1;
   EXPECT_NE(o.Check().find("root_template_weight"), std::string::npos);
+  o = TrackerOptions();
+  o.foreshortening_weight = -1;
+  EXPECT_NE(o.Check().find("foreshortening_weight"), std::string::npos);
+  o = TrackerOptions();
+  o.foreshortening_free = 1;
+  EXPECT_NE(o.Check().find("foreshortening_free"), std::string::npos);
   EXPECT_FALSE(TrackerOptions::Paper().rigid_pelvis);
   EXPECT_EQ(TrackerOptions::Paper().root_body_radius_px, 0.0);
+  EXPECT_EQ(TrackerOptions::Paper().foreshortening_weight, 0.0);
   EXPECT_EQ(MatcherFromName("paper"), MatcherKind::kPaper);
   EXPECT_EQ(MatcherFromName("combined"), MatcherKind::kCombined);
   EXPECT_THROW(MatcherFromName("magic"), InputError);
@@ -139,6 +146,66 @@ TEST(TrackerTest, FollowsAnInPlaneForearmRotation) {
   // in-plane rotation; the depth roots are mirror images, gamma stays small).
   EXPECT_NEAR(frames.back().lifted.angles[kRightLowerArm].alpha / kDeg, -60, 5);
   EXPECT_NEAR(frames.back().lifted.angles[kRightLowerArm].gamma / kDeg, 0, 20);
+}
+
+// The prior against segments pointing at the camera (foreshortening_weight,
+// on by default). A uniform sleeve whose hand is the sleeve's colour matches
+// as well folded toward the camera as at its length: turning in the image
+// plane 3 degrees a frame, it folds (|dz| / L up to 0.68, the wrist 20 px
+// off) without the prior and much less with it.
+TEST(TrackerTest, ForeshorteningPriorKeepsAUniformSleeveAtLength) {
+  const int n = 31;
+  std::vector<Eigen::Vector3d> pelvis(n, Eigen::Vector3d(0, 0.04, 3.5));
+  std::vector<SegmentAngles> angles(n, BasePose());
+  for (int f = 0; f < n; ++f) angles[f][kRightLowerArm].alpha = -3.0 * f * kDeg;
+  StickFigureStyle style = StickFigureStyle::Default();
+  style.texture_contrast = 0;
+  style.hand_colour = style.colour[kRightLowerArm];
+  const StickFigureSequence seq =
+      MakeStickFigureSequence(pelvis, angles, Skeleton().WithHeightMetres(1.75),
+                              Camera::FromFocalPx(640, 480, 850), style);
+  const Skeleton skeleton = Tracker(seq.frames[0], seq.init, seq.camera).skeleton();
+  auto worst_fold = [&](const std::vector<TrackedFrame>& frames) {
+    double m = 0;
+    for (const TrackedFrame& f : frames)
+      m = std::max(m, std::abs(f.lifted.joints[kRightWrist].dz) / skeleton.Length(kRightLowerArm));
+    return m;
+  };
+  TrackerOptions off;
+  off.foreshortening_weight = 0;
+  std::vector<TrackedFrame> free_frames, prior_frames;
+  const Errors e_off = RunTracker(seq, off, &free_frames);
+  const Errors e_on = RunTracker(seq, TrackerOptions(), &prior_frames);
+  EXPECT_GT(worst_fold(free_frames), 0.6);
+  EXPECT_GT(e_off.max_per_joint[kRightWrist], 14.0) << Report(e_off);
+  EXPECT_LT(worst_fold(prior_frames), worst_fold(free_frames) - 0.08);
+  EXPECT_LT(e_on.max_per_joint[kRightWrist], 0.5 * e_off.max_per_joint[kRightWrist]) << Report(e_on);
+}
+
+// Where the image shows a segment turning toward the camera, the prior does
+// not hold it back: the right forearm, textured, turns out of the image
+// plane 3 degrees a frame to 60 (|dz| / L = 0.87) and is followed with the
+// prior as without it.
+TEST(TrackerTest, ForeshorteningPriorFollowsASegmentSeenTurningToTheCamera) {
+  const int n = 21;
+  std::vector<Eigen::Vector3d> pelvis(n, Eigen::Vector3d(0, 0.04, 3.5));
+  std::vector<SegmentAngles> angles(n, BasePose());
+  for (int f = 0; f < n; ++f) angles[f][kRightLowerArm].gamma = 3.0 * f * kDeg;
+  const StickFigureSequence seq = Render(pelvis, angles);
+  const double l0 = (seq.truth[0][kRightWrist] - seq.truth[0][kRightElbow]).norm();
+  const double l1 = (seq.truth[n - 1][kRightWrist] - seq.truth[n - 1][kRightElbow]).norm();
+  ASSERT_NEAR(l1 / l0, std::cos(60 * kDeg), 0.03) << "the forearm turns out of the image plane";
+  const Skeleton skeleton = Tracker(seq.frames[0], seq.init, seq.camera).skeleton();
+  TrackerOptions off;
+  off.foreshortening_weight = 0;
+  for (const TrackerOptions& o : {off, TrackerOptions()}) {
+    std::vector<TrackedFrame> frames;
+    const Errors e = RunTracker(seq, o, &frames);
+    EXPECT_LE(e.max_per_joint[kRightWrist], 6.0) << o.foreshortening_weight << ": " << Report(e);
+    EXPECT_GT(std::abs(frames.back().lifted.joints[kRightWrist].dz) / skeleton.Length(kRightLowerArm),
+              0.75)
+        << o.foreshortening_weight;
+  }
 }
 
 TEST(TrackerTest, PaperMatcherRunsOnTheRotation) {
