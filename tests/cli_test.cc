@@ -417,7 +417,7 @@ TEST(Cli, TrackWithAForeshorteningWeight) {
   for (const std::string bad : {" --foreshortening-weight -1", " --matcher paper --foreshortening-weight 4"}) {
     EXPECT_EQ(testing::RunCli(common + bad + " -o " + (dir / "bad").string(), &log), 3)
         << bad << ": " << log;
-    EXPECT_NE(log.find("foreshortening"), std::string::npos) << log;
+    EXPECT_NE(log.find("--foreshortening-weight"), std::string::npos) << log;
     EXPECT_FALSE(fs::exists(dir / "bad" / "poses.json"));
   }
   fs::remove_all(dir);

@@ -10,6 +10,7 @@
 #include <unistd.h>
 
 #include <array>
+#include <cmath>
 #include <atomic>
 #include <chrono>
 #include <csignal>
@@ -167,6 +168,9 @@ TrackerOptions MakeOptions(const TrackFlags& f) {
   if (f.hip_segment_weight) o.hip_segment_weight = *f.hip_segment_weight;
   if (f.hip_child_weight) o.hip_child_weight = *f.hip_child_weight;
   if (f.foreshortening_weight) {
+    if (!(std::isfinite(*f.foreshortening_weight) && *f.foreshortening_weight >= 0))
+      ThrowInputError("--foreshortening-weight: ", *f.foreshortening_weight,
+                      "; expected a non-negative weight (0 turns the prior off)");
     if (o.matcher != MatcherKind::kCombined)
       ThrowInputError("--foreshortening-weight: a term of the combined matcher's cost; --matcher "
                       "paper scores the histogram distance alone");

@@ -222,11 +222,14 @@ struct TrackerOptions {
   double hip_child_weight = 0.5;
   double depth_weight = 0.2;
   // A segment seldom points at the camera: beyond |dz| / L =
-  // foreshortening_free (0.5: 30 degrees out of the image plane) its
-  // candidates pay foreshortening_weight times the square of the excess.
-  // Without it a limb or torso whose rectangle matches as well short as
-  // long (jeans on jeans) folds toward the camera, and the depth term's
-  // velocity prediction lets it keep folding (docs/tracking.md 4.1, item 15).
+  // foreshortening_free (a ratio in [0, 1); 0.5: 30 degrees out of the
+  // image plane) a searched joint's candidates pay foreshortening_weight
+  // times the square of the excess (0 turns it off; combined matcher only,
+  // Paper() sets 0). Without it a limb or torso whose rectangle matches as
+  // well short as long (jeans on jeans) folds toward the camera, and the
+  // depth term's velocity prediction lets it keep folding. The girdles
+  // (hips, clavicles) pay it too, though a body turned 45 degrees holds
+  // them near 0.7 (docs/tracking.md 4.1, item 15, measured that trade).
   double foreshortening_weight = 4.0;
   double foreshortening_free = 0.5;
   double motion_weight = 0.02;

@@ -98,8 +98,10 @@ TEST(TrackerOptionsTest, CheckNamesTheProblem) {
   o.foreshortening_weight = -1;
   EXPECT_NE(o.Check().find("foreshortening_weight"), std::string::npos);
   o = TrackerOptions();
-  o.foreshortening_free = 1;
-  EXPECT_NE(o.Check().find("foreshortening_free"), std::string::npos);
+  for (double bad : {1.0, -0.1, std::nan("")}) {
+    o.foreshortening_free = bad;
+    EXPECT_NE(o.Check().find("foreshortening_free"), std::string::npos) << bad;
+  }
   EXPECT_FALSE(TrackerOptions::Paper().rigid_pelvis);
   EXPECT_EQ(TrackerOptions::Paper().root_body_radius_px, 0.0);
   EXPECT_EQ(TrackerOptions::Paper().foreshortening_weight, 0.0);
