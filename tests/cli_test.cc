@@ -423,6 +423,40 @@ TEST(Cli, TrackWithAForeshorteningWeight) {
   fs::remove_all(dir);
 }
 
+// `track --overlay-frames 0,3`: those frames of the overlay as PNG images
+// in the output folder, with --no-overlay too; a frame beyond the video is
+// a warning, a negative one an input error.
+TEST(Cli, TrackWritesOverlayFramesAsImages) {
+  const int n = 5;
+  const fs::path dir = testing::MakeTempDir("monocap-cli-track-overlay-png");
+  WriteTrackInput(dir, n);
+  std::string log;
+  const std::string common = "track " + (dir / "frames").string() + " --init " +
+                             (dir / "init.json").string() + " --focal-px 850 --no-overlay";
+  ASSERT_EQ(testing::RunCli(common + " --overlay-frames 0,3,99 -o " + (dir / "out").string(), &log),
+            0)
+      << log;
+  for (const char* name : {"overlay_00000.png", "overlay_00003.png"}) {
+    const cv::Mat img = cv::imread((dir / "out" / name).string());
+    ASSERT_FALSE(img.empty()) << name;
+    EXPECT_EQ(img.cols, 640);
+    EXPECT_EQ(img.rows, 480);
+  }
+  EXPECT_FALSE(fs::exists(dir / "out" / "overlay_00001.png"));
+  EXPECT_FALSE(fs::exists(dir / "out" / "overlay.mp4"));
+  EXPECT_NE(log.find("--overlay-frames: frame 99 is not among the 5 tracked frames"), std::string::npos)
+      << log;
+  // The image is the frame with the overlay drawn on it, not the frame alone.
+  const cv::Mat drawn = cv::imread((dir / "out" / "overlay_00003.png").string());
+  const cv::Mat plain = cv::imread((dir / "frames" / "frame_0003.png").string());
+  ASSERT_FALSE(plain.empty());
+  EXPECT_GT(cv::norm(drawn, plain, cv::NORM_L1), 1000.0);
+  EXPECT_EQ(testing::RunCli(common + " --overlay-frames -1 -o " + (dir / "bad").string(), &log), 3)
+      << log;
+  EXPECT_NE(log.find("--overlay-frames: -1"), std::string::npos) << log;
+  fs::remove_all(dir);
+}
+
 // `lift --lengths-from-video`: the lengths estimated from the 2D (not the
 // defaults), the root refined by likelihood and the anatomy terms at the
 // estimated-lengths weight (SequenceLiftOptions::UseEstimatedLengths), all

@@ -10,9 +10,9 @@
 #include <unistd.h>
 
 #include <array>
-#include <cmath>
 #include <atomic>
 #include <chrono>
+#include <cmath>
 #include <csignal>
 #include <cstdio>
 #include <filesystem>
@@ -20,9 +20,11 @@
 #include <iostream>
 #include <memory>
 #include <optional>
+#include <set>
 #include <vector>
 
 #include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
 
 #include "commands.h"
 #include "monocap/io/frame_spill.h"
@@ -62,6 +64,7 @@ struct TrackFlags {
   bool fast = false;
   bool background = false;
   bool no_overlay = false;
+  std::vector<int> overlay_frames;  // frames also written as overlay_NNNNN.png
   std::string lift = "tracker";  // tracker | sequence
   bool lengths_from_video = false;  // --lift sequence only
   int ensemble = 1;  // trackers combined frame by frame (EnsembleTracker)
@@ -218,6 +221,8 @@ TrackerOptions MakeOptions(const TrackFlags& f) {
 void RunTrack(const TrackFlags& f) {
   if (f.max_frames < 0)
     ThrowInputError("--max-frames: ", f.max_frames, "; expected a number of frames (0: all)");
+  for (int i : f.overlay_frames)
+    if (i < 0) ThrowInputError("--overlay-frames: ", i, "; expected video frame numbers >= 0");
   if (f.lift != "sequence" && f.lift != "tracker")
     ThrowInputError("--lift: expected sequence or tracker, got '", f.lift, "'");
   if (f.lengths_from_video && f.lift != "sequence")
@@ -289,12 +294,23 @@ void RunTrack(const TrackFlags& f) {
   tracked_2d.height = camera.height;
   tracked_2d.fps = fps;
   tracked_2d.source = f.video + " (tracked)";
+  const std::set<int> overlay_pngs(f.overlay_frames.begin(), f.overlay_frames.end());
+  std::set<int> pngs_written;
   auto keep = [&](const cv::Mat& image, const TrackedFrame& t) {
     if (relift) tracked_2d.frames.push_back(t.Keypoints());
-    if (overlay) {
+    const bool png = overlay_pngs.count(t.lifted.index) > 0;
+    if (overlay || png) {
       cv::Mat canvas = image.clone();
       DrawOverlay(canvas, t.ImagePoints(), t.rectangles, t.PoorFlags());
-      overlay->Write(canvas);
+      if (overlay) overlay->Write(canvas);
+      if (png) {
+        char name[32];
+        std::snprintf(name, sizeof(name), "overlay_%05d.png", t.lifted.index);
+        const std::filesystem::path file = dir / name;
+        if (!cv::imwrite(file.string(), canvas))
+          ThrowInputError(file.string(), ": cannot write the image");
+        pngs_written.insert(t.lifted.index);
+      }
     }
     tracking.Add(t);
     lift_summary.clamped_joints += t.lifted.NumClamped();
@@ -436,7 +452,14 @@ void RunTrack(const TrackFlags& f) {
             << " frames/s, excluding decoding; " << wall << " s in all)\n"
             << "wrote " << files.poses_json.string() << ", " << files.poses_csv.string() << ", "
             << files.motion_bvh.string() << (overlay ? ", " + (dir / "overlay.mp4").string() : "")
+            << (pngs_written.empty() ? "" : " and " + std::to_string(pngs_written.size()) +
+                                                " overlay_NNNNN.png")
             << "\n";
+  for (int i : overlay_pngs)
+    if (!pngs_written.count(i))
+      std::cerr << "monocap: warning: --overlay-frames: frame " << i << " is not among the "
+                << num_frames << " tracked frames (from the marked frame " << init.frame
+                << " on); no image written for it\n";
   if (interrupted)
     throw Interrupted("stopped after " + std::to_string(num_frames) +
                       " frames; partial results written (complete = false)");
@@ -496,6 +519,10 @@ void RegisterTrackCommand(CLI::App& app) {
                 "Static camera: learn the background from the first frame and penalise "
                 "segments placed on it (combined matcher)");
   cmd->add_flag("--no-overlay", f->no_overlay, "Do not write overlay.mp4");
+  cmd->add_option("--overlay-frames", f->overlay_frames,
+                  "Also write these frames of the overlay as OUTDIR/overlay_NNNNN.png (video "
+                  "frame numbers, comma-separated; with or without --no-overlay)")
+      ->delimiter(',');
   cmd->add_option("--lift", f->lift,
                   "3D from: tracker (the tracker's own per-frame 3D, the paper's) or sequence "
                   "(the tracked 2D lifted again by the sequence lifter: depth signs over the "
