@@ -423,6 +423,54 @@ TEST(Cli, TrackWithAForeshorteningWeight) {
   fs::remove_all(dir);
 }
 
+// `track --root constant|per-frame|body`: the library's frames for the
+// paper's constant root, each mode in the metadata (body, the default with
+// the combined matcher; constant with the paper's); body with the paper's
+// matcher or an unknown mode exits 3 naming --root.
+TEST(Cli, TrackRootScaleModes) {
+  const int n = 6;
+  const fs::path dir = testing::MakeTempDir("monocap-cli-track-root");
+  const StickFigureSequence seq = WriteTrackInput(dir, n);
+  TrackerOptions o;
+  o.root_scale_tracking = RootScaleTracking::kConstant;
+  Tracker* tracker = nullptr;
+  std::unique_ptr<Tracker> holder;
+  const TrackResult expected = TrackBothWays(dir, seq, n, " --root constant", &tracker, &holder, o);
+  ExpectOutputsOf(dir / "out", expected.ToLiftResult(), expected, *tracker, n);
+  const nlohmann::json constant =
+      nlohmann::json::parse(ReadTextFile(dir / "out" / "poses.json"));
+  EXPECT_EQ(constant["metadata"]["tracking"]["root_scale"], "constant");
+  EXPECT_EQ(constant["metadata"]["root_scale_mode"], "first-frame-reference");
+  EXPECT_FALSE(constant["metadata"]["tracking"].contains("root_body_scale_step"));
+  std::string log;
+  const std::string common = "track " + (dir / "frames").string() + " --init " +
+                             (dir / "init.json").string() + " --focal-px 850 --no-overlay";
+  const std::pair<const char*, const char*> modes[] = {
+      {"", "body"}, {" --root per-frame", "per-frame"}, {" --matcher paper --fast", "constant"}};
+  for (const auto& [flags, mode] : modes) {
+    const fs::path out = dir / (std::string("mode_") + mode);
+    ASSERT_EQ(testing::RunCli(common + flags + " --max-frames 2 -o " + out.string(), &log), 0)
+        << flags << ": " << log;
+    const nlohmann::json j = nlohmann::json::parse(ReadTextFile(out / "poses.json"));
+    EXPECT_EQ(j["metadata"]["tracking"]["root_scale"], mode) << flags;
+    EXPECT_EQ(j["metadata"]["tracking"]["per_frame_root_scale"], std::string(mode) != "constant");
+  }
+  const nlohmann::json body =
+      nlohmann::json::parse(ReadTextFile(dir / "mode_body" / "poses.json"));
+  EXPECT_EQ(body["metadata"]["root_scale_mode"], "per-frame (template and torso agree)");
+  EXPECT_EQ(body["metadata"]["tracking"]["root_body_scale_step"],
+            TrackerOptions().root_body_scale_step);
+  EXPECT_EQ(body["metadata"]["tracking"]["root_body_scale_dead_zone"],
+            TrackerOptions().root_body_scale_dead_zone);
+  for (const std::string bad : {" --root body --matcher paper", " --root sideways"}) {
+    EXPECT_EQ(testing::RunCli(common + bad + " -o " + (dir / "bad").string(), &log), 3)
+        << bad << ": " << log;
+    EXPECT_NE(log.find("--root"), std::string::npos) << log;
+    EXPECT_FALSE(fs::exists(dir / "bad" / "poses.json"));
+  }
+  fs::remove_all(dir);
+}
+
 // `track --overlay-frames 0,3`: those frames of the overlay as PNG images
 // in the output folder, with --no-overlay too; a frame beyond the video is
 // a warning, a negative one an input error.

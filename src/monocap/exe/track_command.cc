@@ -59,7 +59,7 @@ struct TrackFlags {
   std::optional<double> foreshortening_weight;
   std::string pelvis;
   int max_frames = 0;
-  std::string root;  // constant | per-frame (empty: the matcher's default)
+  std::string root;  // constant | per-frame | body (empty: the matcher's default)
   bool exhaustive = false;
   bool fast = false;
   bool background = false;
@@ -186,10 +186,13 @@ TrackerOptions MakeOptions(const TrackFlags& f) {
   else if (f.pelvis == "free") o.rigid_pelvis = false;
   else if (!f.pelvis.empty())
     ThrowInputError("--pelvis: expected rigid or free, got '", f.pelvis, "'");
-  if (f.root == "per-frame") o.per_frame_root_scale = true;
-  else if (f.root == "constant") o.per_frame_root_scale = false;
-  else if (!f.root.empty())
-    ThrowInputError("--root: expected constant or per-frame, got '", f.root, "'");
+  if (!f.root.empty()) {
+    o.root_scale_tracking = RootScaleTrackingFromName(f.root);
+    if (o.root_scale_tracking == RootScaleTracking::kTemplateAndBody &&
+        o.matcher != MatcherKind::kCombined)
+      ThrowInputError("--root body: the torso's fit uses the combined matcher's terms; with "
+                      "--matcher paper use --root constant or per-frame");
+  }
   if (f.background) o.online_background = true;
   if (f.exhaustive) {
     o.coarse_step = 1;
@@ -371,8 +374,13 @@ void RunTrack(const TrackFlags& f) {
   meta.skeleton = tracker.skeleton();
   meta.projection_model = ProjectionModelName(options.model);
   meta.sign_policy = "tracking: " + MatcherName(options.matcher);
-  meta.root_scale_mode = options.per_frame_root_scale ? "per-frame (template scale)"
-                                                      : "first-frame-reference";
+  switch (options.root_scale_tracking) {
+    case RootScaleTracking::kConstant: meta.root_scale_mode = "first-frame-reference"; break;
+    case RootScaleTracking::kTemplate: meta.root_scale_mode = "per-frame (template scale)"; break;
+    case RootScaleTracking::kTemplateAndBody:
+      meta.root_scale_mode = "per-frame (template and torso agree)";
+      break;
+  }
   meta.fps = fps;
   meta.complete = !interrupted;
   meta.extra["camera_source"] = camera_how;
@@ -396,7 +404,13 @@ void RunTrack(const TrackFlags& f) {
   meta.extra["tracking"]["temporal_static_threshold"] = options.temporal_static_threshold;
   meta.extra["tracking"]["pixel_budget"] = options.pixel_budget;
   meta.extra["tracking"]["background"] = options.online_background;
-  meta.extra["tracking"]["per_frame_root_scale"] = options.per_frame_root_scale;
+  meta.extra["tracking"]["per_frame_root_scale"] =
+      options.root_scale_tracking != RootScaleTracking::kConstant;
+  meta.extra["tracking"]["root_scale"] = RootScaleTrackingName(options.root_scale_tracking);
+  if (options.root_scale_tracking == RootScaleTracking::kTemplateAndBody) {
+    meta.extra["tracking"]["root_body_scale_step"] = options.root_body_scale_step;
+    meta.extra["tracking"]["root_body_scale_dead_zone"] = options.root_body_scale_dead_zone;
+  }
   if (tracker.size() > 1)
     meta.extra["tracking"]["ensemble"] = {{"members", tracker.size()},
                                           {"pixel_budgets", tracker.PixelBudgets()},
@@ -507,8 +521,10 @@ void RegisterTrackCommand(CLI::App& app) {
                   "Skeleton file with the performer's lengths (default: from the marked frame, "
                   "paper 4.1)");
   cmd->add_option("--root", f->root,
-                  "Root scale factor: constant (the first frame's, paper 5) or per-frame "
-                  "(template scale search); default: the matcher's");
+                  "Root scale factor: constant (the first frame's, paper 5), per-frame "
+                  "(template scale search) or body (per frame where the template's scale and "
+                  "the torso's fit agree: a person walking toward or away from the camera); "
+                  "default: body with the combined matcher, constant with --matcher paper");
   auto* ex = cmd->add_flag("--exhaustive", f->exhaustive,
                            "Exhaustive search: every grid point, every model pixel (the paper's "
                            "search; slow)");

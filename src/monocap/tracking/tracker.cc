@@ -28,6 +28,22 @@ MatcherKind MatcherFromName(const std::string& name) {
 
 std::vector<std::string> MatcherNames() { return {"paper", "combined"}; }
 
+std::string RootScaleTrackingName(RootScaleTracking r) {
+  switch (r) {
+    case RootScaleTracking::kConstant: return "constant";
+    case RootScaleTracking::kTemplate: return "per-frame";
+    case RootScaleTracking::kTemplateAndBody: return "body";
+  }
+  return "?";
+}
+
+RootScaleTracking RootScaleTrackingFromName(const std::string& name) {
+  for (RootScaleTracking r : {RootScaleTracking::kConstant, RootScaleTracking::kTemplate,
+                              RootScaleTracking::kTemplateAndBody})
+    if (name == RootScaleTrackingName(r)) return r;
+  ThrowInputError("--root: expected constant, per-frame or body, got '", name, "'");
+}
+
 std::string TrackerOptions::Check() const {
   auto nonneg = [](double v) { return std::isfinite(v) && v >= 0; };
   if (!(std::isfinite(search_gain) && search_gain > 0)) return "search_gain must be positive";
@@ -54,7 +70,16 @@ std::string TrackerOptions::Check() const {
   if (!(nonneg(root_search_floor_px) && nonneg(root_search_ceiling_px) &&
         root_search_floor_px <= root_search_ceiling_px))
     return "root search floor and ceiling must be non-negative, floor <= ceiling";
-  if (per_frame_root_scale) {
+  if (root_scale_tracking == RootScaleTracking::kTemplateAndBody) {
+    if (matcher != MatcherKind::kCombined)
+      return "root scale tracking 'body' needs the combined matcher (the torso's fit uses its "
+             "terms)";
+    if (!(root_body_scale_step > 0 && root_body_scale_step <= 0.1))
+      return "root_body_scale_step must be in (0, 0.1]";
+    if (!(root_body_scale_dead_zone >= 0 && root_body_scale_dead_zone < root_body_scale_step))
+      return "root_body_scale_dead_zone must be in [0, root_body_scale_step)";
+  }
+  if (root_scale_tracking != RootScaleTracking::kConstant) {
     if (root_scale_steps.empty()) return "per-frame root scale needs root_scale_steps";
     for (double q : root_scale_steps)
       if (!(q > 0.5 && q < 2)) return "root_scale_steps must lie in (0.5, 2)";
@@ -107,7 +132,7 @@ TrackerOptions TrackerOptions::Paper() {
   o.root_template_raise = 0.0;
   o.root_template_update = 0.0;
   o.root_velocity_prediction = false;
-  o.per_frame_root_scale = false;
+  o.root_scale_tracking = RootScaleTracking::kConstant;  // the first frame's s (§5)
   o.angle_velocity_prediction = 0.0;
   o.search_centre = SearchCentre::kRelative;
   o.scale_search_to_body = false;
@@ -647,6 +672,7 @@ cv::Mat PaddedWindow(const cv::Mat& frame, const cv::Rect& r) {
 }  // namespace
 
 void Tracker::TrackRoot(const cv::Mat& frame, TrackedFrame* out) {
+  template_scale_step_ = 0;
   const TrackedFrame& last = history_.back();
   const Eigen::Vector2d p_last = last.lifted.joints[kPelvis].image;
   Eigen::Vector2d pred = p_last;
@@ -665,7 +691,7 @@ void Tracker::TrackRoot(const cv::Mat& frame, TrackedFrame* out) {
   // Template size relative to the first frame's (1 / relative scale factor).
   const double current = body_.root_scale / root_scale_;
   std::vector<double> sizes = {current};
-  if (options_.per_frame_root_scale) {
+  if (options_.root_scale_tracking != RootScaleTracking::kConstant) {
     sizes.clear();
     for (double q : options_.root_scale_steps) sizes.push_back(current * q);
     std::sort(sizes.begin(), sizes.end());
@@ -758,6 +784,18 @@ void Tracker::TrackRoot(const cv::Mat& frame, TrackedFrame* out) {
         size += t * step;
       }
     }
+    if (options_.root_scale_tracking == RootScaleTracking::kTemplateAndBody) {
+      // The template's change is one cue of two (FitRootScaleToBody); the
+      // root's position is the match at the last size.
+      template_scale_step_ = std::log(current / size);
+      size = current;
+      for (size_t k = 0; k < sizes.size(); ++k)
+        if (sizes[k] == current && matches[k].ok) {
+          best = static_cast<int>(k);
+          px = matches[k].px;
+          score = matches[k].score;
+        }
+    }
     root_scale_ = body_.root_scale / size;
   }
   root_matched_ = best >= 0;
@@ -805,6 +843,76 @@ void Tracker::UpdateRootPatch(const cv::Mat& frame, const Eigen::Vector2d& px) {
       cv::resize(frame(r), root_last_, root_template_.size(), 0, 0,
                  size > 1 ? cv::INTER_AREA : cv::INTER_LINEAR);
   }
+}
+
+void Tracker::FitRootScaleToBody(const internal::MatchFrame& v, TrackedFrame* out) {
+  JointEstimate& e = out->lifted.joints[kPelvis];
+  const double cue_template = template_scale_step_;
+  template_scale_step_ = 0;
+  const bool want_temporal = options_.temporal_weight > 0;
+  const bool want_pixel = options_.pixel_weight > 0 || want_temporal;
+  auto end_of = [&](int sg, const Eigen::Vector3d& P) {
+    return Eigen::Vector3d(P + last_world_[sg] * (body_.skeleton.Length(sg) * RestDirection(sg)));
+  };
+  // The torso chain's mean cost with the root at this frame's image position
+  // and scale factor s (the scaled-orthographic samples take s as well).
+  auto cost_at = [&](double s) {
+    internal::MatchFrame w = v;
+    w.root_scale = static_cast<float>(s);
+    auto seg_cost = [&](int sg, const Eigen::Vector3d& P) {
+      const Eigen::Matrix3d& R = last_world_[sg];
+      const SegmentScore sc = ScoreSegment(fine_samples_[sg], w, R, P, want_pixel, want_temporal);
+      return SegmentTerms(options_, sc, want_temporal, [&] {
+        return SurroundExcess(coarse_samples_[sg], fine_samples_[sg], w, R, P);
+      });
+    };
+    const Eigen::Vector3d P = camera_.Backproject(e.image, s);
+    const Eigen::Vector3d chest = end_of(kLowerTorso, P);
+    const Eigen::Vector3d neck = end_of(kUpperTorso, chest);
+    const double sum = seg_cost(kLowerTorso, P) + seg_cost(kUpperTorso, chest) +
+                       seg_cost(kNeck, neck) + seg_cost(kRightClavicle, neck) +
+                       seg_cost(kLeftClavicle, neck) + seg_cost(kRightHipSegment, P) +
+                       seg_cost(kLeftHipSegment, P) +
+                       seg_cost(kRightThigh, end_of(kRightHipSegment, P)) +
+                       seg_cost(kLeftThigh, end_of(kLeftHipSegment, P));
+    return sum / 9;
+  };
+  const double s0 = root_scale_, q = options_.root_body_scale_step;
+  // The fit's change in steps of q: from the three points around s0, walk
+  // downhill up to kMaxSteps steps, then a parabola through the last three.
+  constexpr int kMaxSteps = 3;
+  auto cost_of = [&](int k) { return cost_at(s0 * (1 + k * q)); };
+  double lo = cost_of(-1), mid = cost_of(0), hi = cost_of(1);
+  int centre = 0;
+  if (lo < mid && lo <= hi) {
+    while (centre > 1 - kMaxSteps && lo < mid) {
+      --centre;
+      hi = mid;
+      mid = lo;
+      lo = cost_of(centre - 1);
+    }
+  } else if (hi < mid && hi < lo) {
+    while (centre < kMaxSteps - 1 && hi < mid) {
+      ++centre;
+      lo = mid;
+      mid = hi;
+      hi = cost_of(centre + 1);
+    }
+  }
+  double t = centre;
+  const double den = lo - 2 * mid + hi;
+  if (den > 1e-12) t += std::clamp(0.5 * (lo - hi) / den, -0.5, 0.5);
+  t = std::clamp(t, -static_cast<double>(kMaxSteps), static_cast<double>(kMaxSteps));
+  const double cue_body = std::log1p(t * q);
+  const double dead = options_.root_body_scale_dead_zone;
+  double step = 0;
+  if (cue_body > dead && cue_template > dead) step = std::min(cue_body, cue_template);
+  if (cue_body < -dead && cue_template < -dead) step = std::max(cue_body, cue_template);
+  if (step == 0) return;
+  root_scale_ = s0 * std::exp(step);
+  e.scale = root_scale_;
+  e.camera = camera_.Backproject(e.image, root_scale_);
+  out->lifted.root_scale = root_scale_;
 }
 
 void Tracker::RefineRootByBody(const internal::MatchFrame& v, TrackedFrame* out) {
@@ -1449,6 +1557,11 @@ TrackedFrame Tracker::Track(const cv::Mat& frame, int index) {
   if (options_.matcher == MatcherKind::kCombined && options_.rigid_pelvis &&
       options_.root_body_radius_px > 0 && root_inside_)
     RefineRootByBody(v, &out);
+  // The template's rectangle wholly inside the image, as for the refinement.
+  if (options_.root_scale_tracking == RootScaleTracking::kTemplateAndBody && root_inside_) {
+    FitRootScaleToBody(v, &out);
+    v.root_scale = static_cast<float>(root_scale_);
+  }
   UpdateRootPatch(img, out.lifted.joints[kPelvis].image);
   const bool rigid_pelvis =
       options_.matcher == MatcherKind::kCombined && options_.rigid_pelvis;

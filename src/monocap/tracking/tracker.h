@@ -34,8 +34,9 @@
 // - Search: exhaustive (every grid point, every model pixel: the paper's) or
 //   two-stage (a step-2 grid scored with a few pixels per segment, then the
 //   best points' neighbourhoods with many), see TrackerOptions.
-// - The root keeps the first frame's scale factor (the paper, §5) unless
-//   per_frame_root_scale, which searches the template over a few scales.
+// - The root's scale factor moves with the body in depth where the root
+//   template's scale search and the torso's fit agree (root_scale_tracking);
+//   the paper's root keeps the first frame's (§5; RootScaleTracking::kConstant).
 // - A joint is flagged poor when its match distance (Eq. 16 of its segment)
 //   exceeds poor_distance, or poor_median_factor times its running median.
 #pragma once
@@ -75,6 +76,13 @@ std::vector<std::string> MatcherNames();
 
 enum class ChildPlacement { kRelative, kWorld, kBest };
 enum class SearchCentre { kRelative, kWorld, kBoth };
+
+// How the tracker's root scale factor follows the body in depth
+// (TrackerOptions::root_scale_tracking).
+enum class RootScaleTracking { kConstant, kTemplate, kTemplateAndBody };
+// "constant", "per-frame", "body" (the CLI's --root values).
+std::string RootScaleTrackingName(RootScaleTracking r);
+RootScaleTracking RootScaleTrackingFromName(const std::string& name);  // InputError if unknown
 
 struct TrackerOptions {
   ProjectionModel model = ProjectionModel::kPerspective;
@@ -149,12 +157,26 @@ struct TrackerOptions {
   double root_body_radius_px = 6.0;
   double root_body_motion_weight = 0.02;
   double root_template_weight = 0.25;
-  // Re-estimate the root's scale factor each frame by matching the template
-  // at these sizes relative to the last frame's (a parabola through the
-  // best and its neighbours refines the size); beyond the paper, whose root
-  // keeps the first frame's s. Scale = first frame's s / size.
-  bool per_frame_root_scale = false;
+  // The root's scale factor (the root moving in depth):
+  // - kConstant: the first frame's s (the paper, §5; TrackerOptions::Paper()).
+  // - kTemplate (`--root per-frame`): the template matched at
+  //   root_scale_steps of the last frame's size, a parabola through the best
+  //   and its neighbours; s = first frame's s / size.
+  // - kTemplateAndBody (the default; `--root body`; combined matcher): two
+  //   cues, the template's change as kTemplate (its position kept from the
+  //   last size) and the torso's fit — the torso, neck, clavicles, hips and
+  //   thighs with last frame's orientations, scored as in the root's
+  //   refinement at s (1 + k root_body_scale_step), k = -1, 0, 1, walking
+  //   downhill up to 3 steps, a parabola through the last three. s moves, by
+  //   the smaller change, only when both move the same way by more than
+  //   root_body_scale_dead_zone (a still body keeps its s exactly). Each cue
+  //   alone is biased: the template shrinks as the body turns or bends, the
+  //   fit grows the figure (a segment tilted out of the image looks short);
+  //   docs/tracking.md 4.1, item 16.
+  RootScaleTracking root_scale_tracking = RootScaleTracking::kTemplateAndBody;
   std::vector<double> root_scale_steps = {0.98, 1.0, 1.02};
+  double root_body_scale_step = 0.01;
+  double root_body_scale_dead_zone = 0.005;
 
   // Search centre: extrapolate last frame's angles by this fraction of their
   // last change, each change limited to angle_velocity_limit_deg (0, the
@@ -366,6 +388,9 @@ class Tracker {
 
   void TrackRoot(const cv::Mat& frame, TrackedFrame* out);
   void RefineRootByBody(const internal::MatchFrame& view, TrackedFrame* out);
+  // kTemplateAndBody: this frame's root scale factor from the template's
+  // change (template_scale_step_) and the torso's fit, where they agree.
+  void FitRootScaleToBody(const internal::MatchFrame& view, TrackedFrame* out);
   void UpdateRootPatch(const cv::Mat& frame, const Eigen::Vector2d& px);
   void TrackJoint(const internal::MatchFrame& view, int joint, TrackedFrame* out,
                   std::array<Eigen::Matrix3d, kNumSegments>* world);
@@ -395,6 +420,8 @@ class Tracker {
   cv::Mat root_last_;       // the last frame's patch, resampled to the first's size
   Eigen::Vector2d root_template_offset_ = Eigen::Vector2d::Zero();  // pelvis - template corner
   double root_scale_ = 0.0;
+  // The root template's change of log scale factor this frame (kTemplateAndBody).
+  double template_scale_step_ = 0.0;
   bool root_matched_ = false;  // this frame's template found a match
   bool root_inside_ = false;   // ... with its rectangle wholly inside the image
   cv::Mat root_response_;      // its response (CV_32F) over the search window

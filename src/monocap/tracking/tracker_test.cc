@@ -102,6 +102,24 @@ TEST(TrackerOptionsTest, CheckNamesTheProblem) {
     o.foreshortening_free = bad;
     EXPECT_NE(o.Check().find("foreshortening_free"), std::string::npos) << bad;
   }
+  o = TrackerOptions();
+  EXPECT_EQ(o.root_scale_tracking, RootScaleTracking::kTemplateAndBody);
+  o.root_body_scale_dead_zone = o.root_body_scale_step;
+  EXPECT_NE(o.Check().find("root_body_scale_dead_zone"), std::string::npos);
+  o = TrackerOptions();
+  o.root_body_scale_step = 0;
+  EXPECT_NE(o.Check().find("root_body_scale_step"), std::string::npos);
+  o = TrackerOptions();
+  o.root_scale_steps.clear();
+  EXPECT_NE(o.Check().find("root_scale_steps"), std::string::npos);
+  o = TrackerOptions::Paper();
+  EXPECT_EQ(o.root_scale_tracking, RootScaleTracking::kConstant);
+  EXPECT_EQ(o.Check(), "");
+  o.root_scale_tracking = RootScaleTracking::kTemplateAndBody;
+  EXPECT_NE(o.Check().find("combined matcher"), std::string::npos);
+  EXPECT_EQ(RootScaleTrackingFromName("body"), RootScaleTracking::kTemplateAndBody);
+  EXPECT_EQ(RootScaleTrackingName(RootScaleTracking::kTemplate), "per-frame");
+  EXPECT_THROW(RootScaleTrackingFromName("sideways"), InputError);
   EXPECT_FALSE(TrackerOptions::Paper().rigid_pelvis);
   EXPECT_EQ(TrackerOptions::Paper().root_body_radius_px, 0.0);
   EXPECT_EQ(TrackerOptions::Paper().foreshortening_weight, 0.0);
@@ -370,12 +388,50 @@ TEST(TrackerTest, PerFrameRootScaleFollowsDepth) {
   std::vector<SegmentAngles> angles(n, BasePose());
   const StickFigureSequence seq = Render(pelvis, angles);
   TrackerOptions o;
-  o.per_frame_root_scale = true;
+  o.root_scale_tracking = RootScaleTracking::kTemplate;
   std::vector<TrackedFrame> frames;
   RunTracker(seq, o, &frames);
   // Walking 0.3 m toward the camera from 3.5 m: the scale drops ~8.6%.
   const double ratio = frames.back().lifted.root_scale / frames.front().lifted.root_scale;
   EXPECT_NEAR(ratio, 3.2 / 3.48, 0.02);
+}
+
+// A person walking toward the camera, 4 cm a frame from 3.5 m (the scale
+// factor falls 1.1-1.3% a frame): the root's scale follows where both cues
+// agree; the paper's constant root does not.
+TEST(TrackerTest, RootScaleFromBodyFollowsAWalkTowardTheCamera) {
+  const int n = 16;
+  std::vector<Eigen::Vector3d> pelvis;
+  for (int f = 0; f < n; ++f) pelvis.push_back(Eigen::Vector3d(0, 0.04, 3.5 - 0.04 * f));
+  std::vector<SegmentAngles> angles(n, BasePose());
+  const StickFigureSequence seq = Render(pelvis, angles);
+  const double truth = pelvis.back().z() / pelvis[1].z();  // frames[0] is frame 1
+  const TrackerOptions o;  // the default: kTemplateAndBody
+  std::vector<TrackedFrame> frames;
+  const Errors body = RunTracker(seq, o, &frames);
+  const double ratio = frames.back().lifted.root_scale / frames.front().lifted.root_scale;
+  EXPECT_NEAR(ratio, truth, 0.03);
+  TrackerOptions paper_root;
+  paper_root.root_scale_tracking = RootScaleTracking::kConstant;
+  std::vector<TrackedFrame> constant_frames;
+  const Errors constant = RunTracker(seq, paper_root, &constant_frames);
+  EXPECT_EQ(constant_frames.back().lifted.root_scale, constant_frames.front().lifted.root_scale);
+  // The figure grows 20%: with the scale followed, the joints stay closer.
+  EXPECT_LT(body.mean_px, constant.mean_px) << "body " << Report(body) << "\nconstant "
+                                            << Report(constant);
+}
+
+// A still body: neither cue moves past the dead zone, so the scale factor
+// stays the first frame's exactly and the joints stay put.
+TEST(TrackerTest, RootScaleFromBodyKeepsAStillBodysScale) {
+  std::vector<Eigen::Vector3d> pelvis(21, Eigen::Vector3d(0, 0.04, 3.5));
+  std::vector<SegmentAngles> angles(21, BasePose());
+  const StickFigureSequence seq = Render(pelvis, angles);
+  std::vector<TrackedFrame> frames;
+  const Errors e = RunTracker(seq, TrackerOptions(), &frames);
+  EXPECT_LE(e.max_px, 1.0) << Report(e);
+  for (const TrackedFrame& f : frames)
+    EXPECT_EQ(f.lifted.root_scale, frames.front().lifted.root_scale);
 }
 
 TEST(TrackerTest, MetadataJsonHasArraysPerFrame) {
