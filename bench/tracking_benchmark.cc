@@ -76,6 +76,13 @@ void BM_Track(benchmark::State& state, TrackerOptions options) {
 }
 
 TrackerOptions Fast() { return TrackerOptions(); }
+// The paper's root (its first frame's scale factor): what the root's
+// tracking in depth costs.
+TrackerOptions FastConstantRoot() {
+  TrackerOptions o;
+  o.root_scale_tracking = RootScaleTracking::kConstant;
+  return o;
+}
 TrackerOptions Exhaustive() {
   TrackerOptions o;
   o.coarse_step = 1;
@@ -94,6 +101,8 @@ TrackerOptions PaperFast() {
 }
 
 BENCHMARK_CAPTURE(BM_Track, combined_fast, Fast())->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_Track, combined_fast_constant_root, FastConstantRoot())
+    ->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_Track, combined_exhaustive, Exhaustive())
     ->Unit(benchmark::kMillisecond)
     ->Iterations(1);

@@ -669,6 +669,34 @@ cv::Mat PaddedWindow(const cv::Mat& frame, const cv::Rect& r) {
   return out;
 }
 
+// cv::TM_CCOEFF_NORMED of 8-bit template `t` placed with its top-left
+// corner at `tl` in `frame` (wholly inside; channels pooled, each with its
+// own mean), at that one placement.
+double NormedCorrelationAt(const cv::Mat& frame, cv::Point tl, const cv::Mat& t) {
+  MONOCAP_CHECK(frame.type() == t.type() && frame.depth() == CV_8U && t.channels() <= 4,
+                "template type");
+  const int c = t.channels();
+  // Per channel: sums of a, b, a^2, b^2, ab (exact in 64-bit integers).
+  int64_t sa[4] = {}, sb[4] = {}, saa[4] = {}, sbb[4] = {}, sab[4] = {};
+  for (int y = 0; y < t.rows; ++y) {
+    const uint8_t* a = t.ptr<uint8_t>(y);
+    const uint8_t* b = frame.ptr<uint8_t>(tl.y + y) + tl.x * c;
+    for (int x = 0; x < t.cols; ++x, a += c, b += c)
+      for (int k = 0; k < c; ++k) {
+        const int64_t p = a[k], q = b[k];
+        sa[k] += p, sb[k] += q, saa[k] += p * p, sbb[k] += q * q, sab[k] += p * q;
+      }
+  }
+  const double n = static_cast<double>(t.rows) * t.cols;
+  double tt = 0, ii = 0, ti = 0;
+  for (int k = 0; k < c; ++k) {
+    tt += saa[k] - static_cast<double>(sa[k]) * sa[k] / n;
+    ii += sbb[k] - static_cast<double>(sb[k]) * sb[k] / n;
+    ti += sab[k] - static_cast<double>(sa[k]) * sb[k] / n;
+  }
+  return tt > 0 && ii > 0 ? ti / std::sqrt(tt * ii) : 0.0;
+}
+
 }  // namespace
 
 void Tracker::TrackRoot(const cv::Mat& frame, TrackedFrame* out) {
@@ -691,7 +719,7 @@ void Tracker::TrackRoot(const cv::Mat& frame, TrackedFrame* out) {
   // Template size relative to the first frame's (1 / relative scale factor).
   const double current = body_.root_scale / root_scale_;
   std::vector<double> sizes = {current};
-  if (options_.root_scale_tracking != RootScaleTracking::kConstant) {
+  if (options_.root_scale_tracking == RootScaleTracking::kTemplate) {
     sizes.clear();
     for (double q : options_.root_scale_steps) sizes.push_back(current * q);
     std::sort(sizes.begin(), sizes.end());
@@ -784,21 +812,42 @@ void Tracker::TrackRoot(const cv::Mat& frame, TrackedFrame* out) {
         size += t * step;
       }
     }
-    if (options_.root_scale_tracking == RootScaleTracking::kTemplateAndBody) {
-      // The template's change is one cue of two (FitRootScaleToBody); the
-      // root's position is the match at the last size.
-      template_scale_step_ = std::log(current / size);
-      size = current;
-      for (size_t k = 0; k < sizes.size(); ++k)
-        if (sizes[k] == current && matches[k].ok) {
-          best = static_cast<int>(k);
-          px = matches[k].px;
-          score = matches[k].score;
-        }
-    }
     root_scale_ = body_.root_scale / size;
   }
   root_matched_ = best >= 0;
+  if (options_.root_scale_tracking == RootScaleTracking::kTemplateAndBody && best >= 0) {
+    // The template's change of size, one cue of two (FitRootScaleToBody):
+    // its response at root_scale_steps of the size, each placed on the
+    // match (a size changes about the root's pixel), a parabola through the
+    // best and its neighbours.
+    std::vector<double> steps = options_.root_scale_steps;
+    std::sort(steps.begin(), steps.end());
+    std::vector<double> scores;
+    for (double q : steps) {
+      const double size = current * q;
+      const cv::Mat t0 = resized(root_template_, size);
+      const cv::Point tl(
+          static_cast<int>(std::lround(px.x() - root_template_offset_.x() * t0.cols / root_template_.cols)),
+          static_cast<int>(std::lround(px.y() - root_template_offset_.y() * t0.rows / root_template_.rows)));
+      if ((cv::Rect(tl, t0.size()) & cv::Rect(0, 0, frame.cols, frame.rows)) != cv::Rect(tl, t0.size()))
+        break;  // at the border: no cue
+      double r = NormedCorrelationAt(frame, tl, t0);
+      if (u > 0) r = (1.0 - u) * r + u * NormedCorrelationAt(frame, tl, resized(root_last_, size));
+      scores.push_back(r);
+    }
+    if (scores.size() == steps.size()) {
+      const int k = static_cast<int>(std::max_element(scores.begin(), scores.end()) - scores.begin());
+      double size = current * steps[k];
+      if (k > 0 && k + 1 < static_cast<int>(steps.size())) {
+        const double den = scores[k - 1] - 2 * scores[k] + scores[k + 1];
+        if (den < -1e-12) {
+          const double t = std::clamp(0.5 * (scores[k - 1] - scores[k + 1]) / den, -0.5, 0.5);
+          size += t * current * (t < 0 ? steps[k] - steps[k - 1] : steps[k + 1] - steps[k]);
+        }
+      }
+      template_scale_step_ = std::log(current / size);
+    }
+  }
   if (best >= 0) {
     root_response_ = matches[best].res;
     root_peak_ = matches[best].loc;
@@ -849,6 +898,10 @@ void Tracker::FitRootScaleToBody(const internal::MatchFrame& v, TrackedFrame* ou
   JointEstimate& e = out->lifted.joints[kPelvis];
   const double cue_template = template_scale_step_;
   template_scale_step_ = 0;
+  const double dead = options_.root_body_scale_dead_zone;
+  // The scale moves only where both cues pass the dead zone: the fit is
+  // needed only where the template's does.
+  if (!(std::abs(cue_template) > dead)) return;
   const bool want_temporal = options_.temporal_weight > 0;
   const bool want_pixel = options_.pixel_weight > 0 || want_temporal;
   auto end_of = [&](int sg, const Eigen::Vector3d& P) {
@@ -904,7 +957,6 @@ void Tracker::FitRootScaleToBody(const internal::MatchFrame& v, TrackedFrame* ou
   if (den > 1e-12) t += std::clamp(0.5 * (lo - hi) / den, -0.5, 0.5);
   t = std::clamp(t, -static_cast<double>(kMaxSteps), static_cast<double>(kMaxSteps));
   const double cue_body = std::log1p(t * q);
-  const double dead = options_.root_body_scale_dead_zone;
   double step = 0;
   if (cue_body > dead && cue_template > dead) step = std::min(cue_body, cue_template);
   if (cue_body < -dead && cue_template < -dead) step = std::max(cue_body, cue_template);

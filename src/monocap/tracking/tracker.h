@@ -176,7 +176,7 @@ struct TrackerOptions {
   RootScaleTracking root_scale_tracking = RootScaleTracking::kTemplateAndBody;
   std::vector<double> root_scale_steps = {0.98, 1.0, 1.02};
   double root_body_scale_step = 0.01;
-  double root_body_scale_dead_zone = 0.005;
+  double root_body_scale_dead_zone = 0.008;
 
   // Search centre: extrapolate last frame's angles by this fraction of their
   // last change, each change limited to angle_velocity_limit_deg (0, the
