@@ -15,6 +15,8 @@
 # render's folder, for a clean run). Heavy steps run one at a time under `nice -n ${NICE:-5}`;
 # tracking and the baselines are pinned to one core (`taskset -c ${CORE:-0}`) so that their
 # per-frame times are one-core times (OpenCV threads 1). Needs python3 (standard library only).
+# TRACK_OPTS adds options to both `monocap track` runs (e.g. TRACK_OPTS='--root body'; use a
+# fresh WORKDIR, since existing runs are reused) and is named in the output's command line.
 set -euo pipefail
 
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -24,6 +26,7 @@ DATA="${MONOCAP_SHARED_DATA:-$ROOT/../shared/data}/mocap"
 RESULTS_DIR="${RESULTS_DIR:-$ROOT/docs/results}"
 NICE="${NICE:-5}"
 CORE="${CORE:-0}"
+read -r -a TRACK_EXTRA <<<"${TRACK_OPTS:-}"
 
 [[ -x "$CLI" ]] || { echo "table3: no executable monocap CLI at $CLI" >&2; exit 2; }
 [[ -d "$DATA" ]] || { echo "table3: no mocap data at $DATA" >&2; exit 3; }
@@ -74,8 +77,8 @@ for spec in "${RENDERS[@]}"; do
       log "$name: track --model $model"
       timed "$R/track_$model.time" \
         "${PIN[@]}" "${RUN[@]}" "$CLI" track "$R/video.mp4" --init "$R/init.json" \
-        --focal-px 850 --model "$model" --no-overlay -o "$R/track_$model" \
-        >"$R/track_$model.log" 2>&1
+        --focal-px 850 --model "$model" --no-overlay ${TRACK_EXTRA[@]+"${TRACK_EXTRA[@]}"} \
+        -o "$R/track_$model" >"$R/track_$model.log" 2>&1
     fi
     if [[ ! -f "$R/eval_$model.json" ]]; then
       "$CLI" eval "$R/track_$model/poses.json" --truth "$R/truth.json" \
@@ -121,7 +124,9 @@ T1=$(date +%s)
 log "assembling (runs took $((T1 - T0)) s)"
 
 COMMIT="$(git -C "$ROOT" rev-parse --short HEAD 2>/dev/null || echo unknown)"
-python3 - "$WORK" "$COMMIT" "$((T1 - T0))" "bench/table3.sh $*" "${RENDERS[@]}" <<'EOF'
+COMMAND="bench/table3.sh $*"
+[[ -n "${TRACK_OPTS:-}" ]] && COMMAND="TRACK_OPTS='${TRACK_OPTS}' $COMMAND"
+python3 - "$WORK" "$COMMIT" "$((T1 - T0))" "$COMMAND" "${RENDERS[@]}" <<'EOF'
 import json, math, sys, datetime, platform, os
 
 work, commit, seconds, command = sys.argv[1], sys.argv[2], int(sys.argv[3]), sys.argv[4]

@@ -76,11 +76,10 @@ void BM_Track(benchmark::State& state, TrackerOptions options) {
 }
 
 TrackerOptions Fast() { return TrackerOptions(); }
-// The paper's root (its first frame's scale factor): what the root's
-// tracking in depth costs.
-TrackerOptions FastConstantRoot() {
+// The root following the body in depth (`--root body`): what it costs.
+TrackerOptions FastRootBody() {
   TrackerOptions o;
-  o.root_scale_tracking = RootScaleTracking::kConstant;
+  o.root_scale_tracking = RootScaleTracking::kTemplateAndBody;
   return o;
 }
 TrackerOptions Exhaustive() {
@@ -101,7 +100,7 @@ TrackerOptions PaperFast() {
 }
 
 BENCHMARK_CAPTURE(BM_Track, combined_fast, Fast())->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_Track, combined_fast_constant_root, FastConstantRoot())
+BENCHMARK_CAPTURE(BM_Track, combined_fast_root_body, FastRootBody())
     ->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_Track, combined_exhaustive, Exhaustive())
     ->Unit(benchmark::kMillisecond)

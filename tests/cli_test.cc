@@ -424,29 +424,30 @@ TEST(Cli, TrackWithAForeshorteningWeight) {
 }
 
 // `track --root constant|per-frame|body`: the library's frames for the
-// paper's constant root, each mode in the metadata (body, the default with
-// the combined matcher; constant with the paper's); body with the paper's
-// matcher or an unknown mode exits 3 naming --root.
+// root following the body, each mode in the metadata (constant, the paper's,
+// the default with either matcher); body with the paper's matcher or an
+// unknown mode exits 3 naming --root.
 TEST(Cli, TrackRootScaleModes) {
   const int n = 6;
   const fs::path dir = testing::MakeTempDir("monocap-cli-track-root");
   const StickFigureSequence seq = WriteTrackInput(dir, n);
   TrackerOptions o;
-  o.root_scale_tracking = RootScaleTracking::kConstant;
+  o.root_scale_tracking = RootScaleTracking::kTemplateAndBody;
   Tracker* tracker = nullptr;
   std::unique_ptr<Tracker> holder;
-  const TrackResult expected = TrackBothWays(dir, seq, n, " --root constant", &tracker, &holder, o);
+  const TrackResult expected = TrackBothWays(dir, seq, n, " --root body", &tracker, &holder, o);
   ExpectOutputsOf(dir / "out", expected.ToLiftResult(), expected, *tracker, n);
-  const nlohmann::json constant =
-      nlohmann::json::parse(ReadTextFile(dir / "out" / "poses.json"));
-  EXPECT_EQ(constant["metadata"]["tracking"]["root_scale"], "constant");
-  EXPECT_EQ(constant["metadata"]["root_scale_mode"], "first-frame-reference");
-  EXPECT_FALSE(constant["metadata"]["tracking"].contains("root_body_scale_step"));
+  const nlohmann::json body = nlohmann::json::parse(ReadTextFile(dir / "out" / "poses.json"));
+  EXPECT_EQ(body["metadata"]["tracking"]["root_scale"], "body");
+  EXPECT_EQ(body["metadata"]["root_scale_mode"], "per-frame (template and torso agree)");
+  EXPECT_EQ(body["metadata"]["tracking"]["root_body_scale_step"], o.root_body_scale_step);
+  EXPECT_EQ(body["metadata"]["tracking"]["root_body_scale_dead_zone"],
+            o.root_body_scale_dead_zone);
   std::string log;
   const std::string common = "track " + (dir / "frames").string() + " --init " +
                              (dir / "init.json").string() + " --focal-px 850 --no-overlay";
   const std::pair<const char*, const char*> modes[] = {
-      {"", "body"}, {" --root per-frame", "per-frame"}, {" --matcher paper --fast", "constant"}};
+      {"", "constant"}, {" --root per-frame", "per-frame"}, {" --matcher paper --fast", "constant"}};
   for (const auto& [flags, mode] : modes) {
     const fs::path out = dir / (std::string("mode_") + mode);
     ASSERT_EQ(testing::RunCli(common + flags + " --max-frames 2 -o " + out.string(), &log), 0)
@@ -455,13 +456,10 @@ TEST(Cli, TrackRootScaleModes) {
     EXPECT_EQ(j["metadata"]["tracking"]["root_scale"], mode) << flags;
     EXPECT_EQ(j["metadata"]["tracking"]["per_frame_root_scale"], std::string(mode) != "constant");
   }
-  const nlohmann::json body =
-      nlohmann::json::parse(ReadTextFile(dir / "mode_body" / "poses.json"));
-  EXPECT_EQ(body["metadata"]["root_scale_mode"], "per-frame (template and torso agree)");
-  EXPECT_EQ(body["metadata"]["tracking"]["root_body_scale_step"],
-            TrackerOptions().root_body_scale_step);
-  EXPECT_EQ(body["metadata"]["tracking"]["root_body_scale_dead_zone"],
-            TrackerOptions().root_body_scale_dead_zone);
+  const nlohmann::json constant =
+      nlohmann::json::parse(ReadTextFile(dir / "mode_constant" / "poses.json"));
+  EXPECT_EQ(constant["metadata"]["root_scale_mode"], "first-frame-reference");
+  EXPECT_FALSE(constant["metadata"]["tracking"].contains("root_body_scale_step"));
   for (const std::string bad : {" --root body --matcher paper", " --root sideways"}) {
     EXPECT_EQ(testing::RunCli(common + bad + " -o " + (dir / "bad").string(), &log), 3)
         << bad << ": " << log;

@@ -59,7 +59,7 @@ struct TrackFlags {
   std::optional<double> foreshortening_weight;
   std::string pelvis;
   int max_frames = 0;
-  std::string root;  // constant | per-frame | body (empty: the matcher's default)
+  std::string root;  // constant | per-frame | body (empty: constant)
   bool exhaustive = false;
   bool fast = false;
   bool background = false;
@@ -524,7 +524,7 @@ void RegisterTrackCommand(CLI::App& app) {
                   "Root scale factor: constant (the first frame's, paper 5), per-frame "
                   "(template scale search) or body (per frame where the template's scale and "
                   "the torso's fit agree: a person walking toward or away from the camera); "
-                  "default: body with the combined matcher, constant with --matcher paper");
+                  "default: constant");
   auto* ex = cmd->add_flag("--exhaustive", f->exhaustive,
                            "Exhaustive search: every grid point, every model pixel (the paper's "
                            "search; slow)");

@@ -34,9 +34,9 @@
 // - Search: exhaustive (every grid point, every model pixel: the paper's) or
 //   two-stage (a step-2 grid scored with a few pixels per segment, then the
 //   best points' neighbourhoods with many), see TrackerOptions.
-// - The root's scale factor moves with the body in depth where the root
-//   template's scale search and the torso's fit agree (root_scale_tracking);
-//   the paper's root keeps the first frame's (§5; RootScaleTracking::kConstant).
+// - The root keeps the first frame's scale factor (the paper, §5) unless
+//   root_scale_tracking says otherwise: the template's scale search, or that
+//   search where the torso's fit agrees (a root that moves in depth).
 // - A joint is flagged poor when its match distance (Eq. 16 of its segment)
 //   exceeds poor_distance, or poor_median_factor times its running median.
 #pragma once
@@ -162,7 +162,7 @@ struct TrackerOptions {
   // - kTemplate (`--root per-frame`): the template matched at
   //   root_scale_steps of the last frame's size, a parabola through the best
   //   and its neighbours; s = first frame's s / size.
-  // - kTemplateAndBody (the default; `--root body`; combined matcher): two
+  // - kTemplateAndBody (`--root body`; combined matcher): two
   //   cues, the template's change as kTemplate (its position kept from the
   //   last size) and the torso's fit — the torso, neck, clavicles, hips and
   //   thighs with last frame's orientations, scored as in the root's
@@ -173,7 +173,10 @@ struct TrackerOptions {
   //   alone is biased: the template shrinks as the body turns or bends, the
   //   fit grows the figure (a segment tilted out of the image looks short);
   //   docs/tracking.md 4.1, item 16.
-  RootScaleTracking root_scale_tracking = RootScaleTracking::kTemplateAndBody;
+  // The default is the paper's: kTemplateAndBody follows walks toward the
+  // camera on the renders but loses on the real video (docs/tracking.md 4.1,
+  // item 16).
+  RootScaleTracking root_scale_tracking = RootScaleTracking::kConstant;
   std::vector<double> root_scale_steps = {0.98, 1.0, 1.02};
   double root_body_scale_step = 0.01;
   double root_body_scale_dead_zone = 0.008;

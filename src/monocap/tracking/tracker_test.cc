@@ -103,13 +103,17 @@ TEST(TrackerOptionsTest, CheckNamesTheProblem) {
     EXPECT_NE(o.Check().find("foreshortening_free"), std::string::npos) << bad;
   }
   o = TrackerOptions();
-  EXPECT_EQ(o.root_scale_tracking, RootScaleTracking::kTemplateAndBody);
+  EXPECT_EQ(o.root_scale_tracking, RootScaleTracking::kConstant);
+  o.root_scale_tracking = RootScaleTracking::kTemplateAndBody;
+  EXPECT_EQ(o.Check(), "");
   o.root_body_scale_dead_zone = o.root_body_scale_step;
   EXPECT_NE(o.Check().find("root_body_scale_dead_zone"), std::string::npos);
   o = TrackerOptions();
+  o.root_scale_tracking = RootScaleTracking::kTemplateAndBody;
   o.root_body_scale_step = 0;
   EXPECT_NE(o.Check().find("root_body_scale_step"), std::string::npos);
   o = TrackerOptions();
+  o.root_scale_tracking = RootScaleTracking::kTemplate;
   o.root_scale_steps.clear();
   EXPECT_NE(o.Check().find("root_scale_steps"), std::string::npos);
   o = TrackerOptions::Paper();
@@ -156,8 +160,10 @@ TEST(TrackerTest, FollowsAnInPlaneForearmRotation) {
   std::vector<SegmentAngles> angles(n, BasePose());
   for (int f = 0; f < n; ++f) angles[f][kRightLowerArm].alpha = -2.0 * f * kDeg;
   const StickFigureSequence seq = Render(pelvis, angles);
+  TrackerOptions o;
+  o.root_scale_tracking = RootScaleTracking::kTemplateAndBody;
   std::vector<TrackedFrame> frames;
-  const Errors e = RunTracker(seq, TrackerOptions(), &frames);
+  const Errors e = RunTracker(seq, o, &frames);
   EXPECT_LE(e.max_per_joint[kRightWrist], 4.0) << Report(e);
   // The rest of the body is still; the moving forearm, passing beside the
   // upper arm, disturbs its neighbours' matches a little.
@@ -406,15 +412,14 @@ TEST(TrackerTest, RootScaleFromBodyFollowsAWalkTowardTheCamera) {
   std::vector<SegmentAngles> angles(n, BasePose());
   const StickFigureSequence seq = Render(pelvis, angles);
   const double truth = pelvis.back().z() / pelvis[1].z();  // frames[0] is frame 1
-  const TrackerOptions o;  // the default: kTemplateAndBody
+  TrackerOptions o;
+  o.root_scale_tracking = RootScaleTracking::kTemplateAndBody;
   std::vector<TrackedFrame> frames;
   const Errors body = RunTracker(seq, o, &frames);
   const double ratio = frames.back().lifted.root_scale / frames.front().lifted.root_scale;
   EXPECT_NEAR(ratio, truth, 0.03);
-  TrackerOptions paper_root;
-  paper_root.root_scale_tracking = RootScaleTracking::kConstant;
   std::vector<TrackedFrame> constant_frames;
-  const Errors constant = RunTracker(seq, paper_root, &constant_frames);
+  const Errors constant = RunTracker(seq, TrackerOptions(), &constant_frames);  // constant
   EXPECT_EQ(constant_frames.back().lifted.root_scale, constant_frames.front().lifted.root_scale);
   // The figure grows 20%: with the scale followed, the joints stay closer.
   EXPECT_LT(body.mean_px, constant.mean_px) << "body " << Report(body) << "\nconstant "
@@ -427,8 +432,10 @@ TEST(TrackerTest, RootScaleFromBodyKeepsAStillBodysScale) {
   std::vector<Eigen::Vector3d> pelvis(21, Eigen::Vector3d(0, 0.04, 3.5));
   std::vector<SegmentAngles> angles(21, BasePose());
   const StickFigureSequence seq = Render(pelvis, angles);
+  TrackerOptions o;
+  o.root_scale_tracking = RootScaleTracking::kTemplateAndBody;
   std::vector<TrackedFrame> frames;
-  const Errors e = RunTracker(seq, TrackerOptions(), &frames);
+  const Errors e = RunTracker(seq, o, &frames);
   EXPECT_LE(e.max_px, 1.0) << Report(e);
   for (const TrackedFrame& f : frames)
     EXPECT_EQ(f.lifted.root_scale, frames.front().lifted.root_scale);
