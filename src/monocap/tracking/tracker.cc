@@ -826,17 +826,19 @@ void Tracker::TrackRoot(const cv::Mat& frame, TrackedFrame* out) {
     for (double q : steps) {
       const double size = current * q;
       const cv::Mat t0 = resized(root_template_, size);
-      const cv::Point tl(
-          static_cast<int>(std::lround(px.x() - root_template_offset_.x() * t0.cols / root_template_.cols)),
-          static_cast<int>(std::lround(px.y() - root_template_offset_.y() * t0.rows / root_template_.rows)));
-      if ((cv::Rect(tl, t0.size()) & cv::Rect(0, 0, frame.cols, frame.rows)) != cv::Rect(tl, t0.size()))
-        break;  // at the border: no cue
+      const double ox = root_template_offset_.x() * t0.cols / root_template_.cols;
+      const double oy = root_template_offset_.y() * t0.rows / root_template_.rows;
+      const cv::Point tl(static_cast<int>(std::lround(px.x() - ox)),
+                         static_cast<int>(std::lround(px.y() - oy)));
+      const cv::Rect placed(tl, t0.size());
+      if ((placed & cv::Rect(0, 0, frame.cols, frame.rows)) != placed) break;  // border: no cue
       double r = NormedCorrelationAt(frame, tl, t0);
       if (u > 0) r = (1.0 - u) * r + u * NormedCorrelationAt(frame, tl, resized(root_last_, size));
       scores.push_back(r);
     }
     if (scores.size() == steps.size()) {
-      const int k = static_cast<int>(std::max_element(scores.begin(), scores.end()) - scores.begin());
+      const int k =
+          static_cast<int>(std::max_element(scores.begin(), scores.end()) - scores.begin());
       double size = current * steps[k];
       if (k > 0 && k + 1 < static_cast<int>(steps.size())) {
         const double den = scores[k - 1] - 2 * scores[k] + scores[k + 1];
