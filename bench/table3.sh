@@ -15,20 +15,28 @@
 # render's folder, for a clean run). Heavy steps run one at a time under `nice -n ${NICE:-5}`;
 # tracking and the baselines are pinned to one core (`taskset -c ${CORE:-0}`) so that their
 # per-frame times are one-core times (OpenCV threads 1). Needs python3 (standard library only).
-# TRACK_OPTS adds options to both `monocap track` runs (e.g. TRACK_OPTS='--root body'; use a
-# fresh WORKDIR, since existing runs are reused) and is named in the output's command line.
+# TRACK_OPTS adds options to both `monocap track` runs (e.g. TRACK_OPTS='--root body'; words
+# split on spaces) and is named in the output's command line; it needs RESULTS_DIR, so that the
+# default's docs/results/table3.* are not overwritten. Each run records its TRACK_OPTS beside
+# it (track_MODEL.opts); a run made with other options is redone, with its render's baselines.
 set -euo pipefail
 
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 CLI="${1:-$ROOT/build/src/monocap/monocap}"
 WORK="${2:-/tmp/monocap_table3}"
 DATA="${MONOCAP_SHARED_DATA:-$ROOT/../shared/data}/mocap"
+RESULTS_DIR_SET="${RESULTS_DIR:-}"
 RESULTS_DIR="${RESULTS_DIR:-$ROOT/docs/results}"
 NICE="${NICE:-5}"
 CORE="${CORE:-0}"
 read -r -a TRACK_EXTRA <<<"${TRACK_OPTS:-}"
 
 [[ -x "$CLI" ]] || { echo "table3: no executable monocap CLI at $CLI" >&2; exit 2; }
+if [[ -n "${TRACK_OPTS:-}" && -z "${RESULTS_DIR_SET:-}" ]]; then
+  echo "table3: TRACK_OPTS='${TRACK_OPTS}' needs RESULTS_DIR (the default's tables are in" \
+    "docs/results/table3.*)" >&2
+  exit 2
+fi
 [[ -d "$DATA" ]] || { echo "table3: no mocap data at $DATA" >&2; exit 3; }
 CLI="$(cd "$(dirname "$CLI")" && pwd)/$(basename "$CLI")"
 mkdir -p "$WORK"
@@ -73,12 +81,19 @@ for spec in "${RENDERS[@]}"; do
     log "$name: reusing the render"
   fi
   for model in perspective orthographic; do
+    # A run recorded with other TRACK_OPTS is redone (one without a record is taken as made
+    # with these).
+    if [[ -f "$R/track_$model/poses.json" &&
+          "$(cat "$R/track_$model.opts" 2>/dev/null || echo "${TRACK_OPTS:-}")" != "${TRACK_OPTS:-}" ]]; then
+      rm -rf "$R/track_$model" "$R/eval_$model.json" "$R/eval_$model.md" "$R/baselines"
+    fi
     if [[ ! -f "$R/track_$model/poses.json" ]]; then
       log "$name: track --model $model"
       timed "$R/track_$model.time" \
         "${PIN[@]}" "${RUN[@]}" "$CLI" track "$R/video.mp4" --init "$R/init.json" \
         --focal-px 850 --model "$model" --no-overlay ${TRACK_EXTRA[@]+"${TRACK_EXTRA[@]}"} \
         -o "$R/track_$model" >"$R/track_$model.log" 2>&1
+      printf '%s' "${TRACK_OPTS:-}" >"$R/track_$model.opts"
     fi
     if [[ ! -f "$R/eval_$model.json" ]]; then
       "$CLI" eval "$R/track_$model/poses.json" --truth "$R/truth.json" \

@@ -71,6 +71,14 @@ std::string TrackerOptions::Check() const {
         root_search_floor_px <= root_search_ceiling_px))
     return "root search floor and ceiling must be non-negative, floor <= ceiling";
   if (root_scale_tracking == RootScaleTracking::kTemplateAndBody) {
+    // The template's cue: the last size and a step on each side.
+    const bool has_one = std::count(root_scale_steps.begin(), root_scale_steps.end(), 1.0) == 1;
+    const bool below = std::any_of(root_scale_steps.begin(), root_scale_steps.end(),
+                                   [](double q) { return q < 1; });
+    const bool above = std::any_of(root_scale_steps.begin(), root_scale_steps.end(),
+                                   [](double q) { return q > 1; });
+    if (root_scale_steps.size() != 3 || !has_one || !below || !above)
+      return "root scale tracking 'body' needs root_scale_steps {q-, 1, q+} with q- < 1 < q+";
     if (matcher != MatcherKind::kCombined)
       return "root scale tracking 'body' needs the combined matcher (the torso's fit uses its "
              "terms)";
@@ -687,14 +695,19 @@ double NormedCorrelationAt(const cv::Mat& frame, cv::Point tl, const cv::Mat& t)
         sa[k] += p, sb[k] += q, saa[k] += p * p, sbb[k] += q * q, sab[k] += p * q;
       }
   }
-  const double n = static_cast<double>(t.rows) * t.cols;
-  double tt = 0, ii = 0, ti = 0;
+  // n * (centred sums), exact in 64-bit integers: a flat patch has 0
+  // variance, not a rounding residue.
+  const int64_t n = static_cast<int64_t>(t.rows) * t.cols;
+  int64_t tt = 0, ii = 0, ti = 0;
   for (int k = 0; k < c; ++k) {
-    tt += saa[k] - static_cast<double>(sa[k]) * sa[k] / n;
-    ii += sbb[k] - static_cast<double>(sb[k]) * sb[k] / n;
-    ti += sab[k] - static_cast<double>(sa[k]) * sb[k] / n;
+    tt += n * saa[k] - sa[k] * sa[k];
+    ii += n * sbb[k] - sb[k] * sb[k];
+    ti += n * sab[k] - sa[k] * sb[k];
   }
-  return tt > 0 && ii > 0 ? ti / std::sqrt(tt * ii) : 0.0;
+  if (tt <= 0 || ii <= 0) return 0.0;  // no texture: no evidence
+  return std::clamp(static_cast<double>(ti) /
+                        std::sqrt(static_cast<double>(tt) * static_cast<double>(ii)),
+                    -1.0, 1.0);
 }
 
 }  // namespace
@@ -917,9 +930,11 @@ void Tracker::FitRootScaleToBody(const internal::MatchFrame& v, TrackedFrame* ou
     auto seg_cost = [&](int sg, const Eigen::Vector3d& P) {
       const Eigen::Matrix3d& R = last_world_[sg];
       const SegmentScore sc = ScoreSegment(fine_samples_[sg], w, R, P, want_pixel, want_temporal);
-      return SegmentTerms(options_, sc, want_temporal, [&] {
+      const double c = SegmentTerms(options_, sc, want_temporal, [&] {
         return SurroundExcess(coarse_samples_[sg], fine_samples_[sg], w, R, P);
       });
+      const bool hip = sg == kRightHipSegment || sg == kLeftHipSegment;
+      return hip ? options_.hip_segment_weight * c : c;  // as the refinement's
     };
     const Eigen::Vector3d P = camera_.Backproject(e.image, s);
     const Eigen::Vector3d chest = end_of(kLowerTorso, P);
@@ -933,21 +948,22 @@ void Tracker::FitRootScaleToBody(const internal::MatchFrame& v, TrackedFrame* ou
     return sum / 9;
   };
   const double s0 = root_scale_, q = options_.root_body_scale_step;
-  // The fit's change in steps of q: from the three points around s0, walk
-  // downhill up to kMaxSteps steps, then a parabola through the last three.
-  constexpr int kMaxSteps = 3;
+  // The fit's change in steps of q: from the three points around s0, the
+  // centre walks downhill by up to kMaxSteps steps, then a parabola through
+  // the last three (|change| <= kMaxSteps + 1/2 steps).
+  constexpr int kMaxSteps = 2;
   auto cost_of = [&](int k) { return cost_at(s0 * (1 + k * q)); };
   double lo = cost_of(-1), mid = cost_of(0), hi = cost_of(1);
   int centre = 0;
   if (lo < mid && lo <= hi) {
-    while (centre > 1 - kMaxSteps && lo < mid) {
+    while (centre > -kMaxSteps && lo < mid) {
       --centre;
       hi = mid;
       mid = lo;
       lo = cost_of(centre - 1);
     }
   } else if (hi < mid && hi < lo) {
-    while (centre < kMaxSteps - 1 && hi < mid) {
+    while (centre < kMaxSteps && hi < mid) {
       ++centre;
       lo = mid;
       mid = hi;
@@ -957,7 +973,6 @@ void Tracker::FitRootScaleToBody(const internal::MatchFrame& v, TrackedFrame* ou
   double t = centre;
   const double den = lo - 2 * mid + hi;
   if (den > 1e-12) t += std::clamp(0.5 * (lo - hi) / den, -0.5, 0.5);
-  t = std::clamp(t, -static_cast<double>(kMaxSteps), static_cast<double>(kMaxSteps));
   const double cue_body = std::log1p(t * q);
   double step = 0;
   if (cue_body > dead && cue_template > dead) step = std::min(cue_body, cue_template);

@@ -162,17 +162,18 @@ struct TrackerOptions {
   // - kTemplate (`--root per-frame`): the template matched at
   //   root_scale_steps of the last frame's size, a parabola through the best
   //   and its neighbours; s = first frame's s / size.
-  // - kTemplateAndBody (`--root body`; combined matcher): two
-  //   cues, the template's change as kTemplate (its position kept from the
-  //   last size) and the torso's fit — the torso, neck, clavicles, hips and
-  //   thighs with last frame's orientations, scored as in the root's
-  //   refinement at s (1 + k root_body_scale_step), k = -1, 0, 1, walking
-  //   downhill up to 3 steps, a parabola through the last three. s moves, by
-  //   the smaller change, only when both move the same way by more than
-  //   root_body_scale_dead_zone (a still body keeps its s exactly). Each cue
-  //   alone is biased: the template shrinks as the body turns or bends, the
-  //   fit grows the figure (a segment tilted out of the image looks short);
-  //   docs/tracking.md 4.1, item 16.
+  // - kTemplateAndBody (`--root body`; combined matcher): two cues, the
+  //   template's response at root_scale_steps ({q-, 1, q+}) of the last size,
+  //   placed on this frame's match, and the torso's fit: the torso, neck,
+  //   clavicles, hips and thighs with last frame's orientations, scored as
+  //   in the root's refinement at s (1 + k root_body_scale_step) from
+  //   k = -1, 0, 1, the centre walking downhill by up to 2 steps, a parabola
+  //   through the last three. s moves, by the smaller change, only when both
+  //   move log s the same way by more than root_body_scale_dead_zone (a still
+  //   body keeps its s exactly). Each cue alone is biased: the template
+  //   shrinks as the body turns or bends, the fit grows the figure (a
+  //   segment tilted out of the image looks short); docs/tracking.md 4.1,
+  //   item 16.
   // The default is the paper's: kTemplateAndBody follows walks toward the
   // camera on the renders but loses on the real video (docs/tracking.md 4.1,
   // item 16).

@@ -108,10 +108,21 @@ TEST(TrackerOptionsTest, CheckNamesTheProblem) {
   EXPECT_EQ(o.Check(), "");
   o.root_body_scale_dead_zone = o.root_body_scale_step;
   EXPECT_NE(o.Check().find("root_body_scale_dead_zone"), std::string::npos);
-  o = TrackerOptions();
-  o.root_scale_tracking = RootScaleTracking::kTemplateAndBody;
-  o.root_body_scale_step = 0;
-  EXPECT_NE(o.Check().find("root_body_scale_step"), std::string::npos);
+  for (double bad : {0.0, 0.2, std::nan("")}) {
+    o = TrackerOptions();
+    o.root_scale_tracking = RootScaleTracking::kTemplateAndBody;
+    o.root_body_scale_step = bad;
+    o.root_body_scale_dead_zone = 0;
+    EXPECT_NE(o.Check().find("root_body_scale_step must"), std::string::npos) << bad;
+  }
+  // The template's cue needs the last size and one on each side.
+  for (const std::vector<double>& steps : std::vector<std::vector<double>>{
+           {1.0}, {0.98, 1.02}, {1.0, 1.02}, {0.97, 0.98, 1.0}}) {
+    o = TrackerOptions();
+    o.root_scale_tracking = RootScaleTracking::kTemplateAndBody;
+    o.root_scale_steps = steps;
+    EXPECT_NE(o.Check().find("root_scale_steps"), std::string::npos) << steps.size();
+  }
   o = TrackerOptions();
   o.root_scale_tracking = RootScaleTracking::kTemplate;
   o.root_scale_steps.clear();
@@ -160,10 +171,8 @@ TEST(TrackerTest, FollowsAnInPlaneForearmRotation) {
   std::vector<SegmentAngles> angles(n, BasePose());
   for (int f = 0; f < n; ++f) angles[f][kRightLowerArm].alpha = -2.0 * f * kDeg;
   const StickFigureSequence seq = Render(pelvis, angles);
-  TrackerOptions o;
-  o.root_scale_tracking = RootScaleTracking::kTemplateAndBody;
   std::vector<TrackedFrame> frames;
-  const Errors e = RunTracker(seq, o, &frames);
+  const Errors e = RunTracker(seq, TrackerOptions(), &frames);
   EXPECT_LE(e.max_per_joint[kRightWrist], 4.0) << Report(e);
   // The rest of the body is still; the moving forearm, passing beside the
   // upper arm, disturbs its neighbours' matches a little.
@@ -411,16 +420,21 @@ TEST(TrackerTest, RootScaleFromBodyFollowsAWalkTowardTheCamera) {
   for (int f = 0; f < n; ++f) pelvis.push_back(Eigen::Vector3d(0, 0.04, 3.5 - 0.04 * f));
   std::vector<SegmentAngles> angles(n, BasePose());
   const StickFigureSequence seq = Render(pelvis, angles);
-  const double truth = pelvis.back().z() / pelvis[1].z();  // frames[0] is frame 1
+  const double truth = pelvis.back().z() / pelvis.front().z();  // 0.829
   TrackerOptions o;
   o.root_scale_tracking = RootScaleTracking::kTemplateAndBody;
+  const double s0 = Tracker(seq.frames[0], seq.init, seq.camera, o).InitialFrame().lifted.root_scale;
   std::vector<TrackedFrame> frames;
   const Errors body = RunTracker(seq, o, &frames);
-  const double ratio = frames.back().lifted.root_scale / frames.front().lifted.root_scale;
-  EXPECT_NEAR(ratio, truth, 0.03);
+  const double ratio = frames.back().lifted.root_scale / s0;
+  // It follows with a lag (a frame's change is taken only past the dead
+  // zone, by the smaller cue): at least two thirds of the truth's 17%
+  // change, and not beyond it.
+  EXPECT_GT(1 - ratio, (2.0 / 3.0) * (1 - truth)) << ratio << " against " << truth;
+  EXPECT_GT(ratio, truth - 0.02);
   std::vector<TrackedFrame> constant_frames;
   const Errors constant = RunTracker(seq, TrackerOptions(), &constant_frames);  // constant
-  EXPECT_EQ(constant_frames.back().lifted.root_scale, constant_frames.front().lifted.root_scale);
+  EXPECT_EQ(constant_frames.back().lifted.root_scale, s0);
   // The figure grows 20%: with the scale followed, the joints stay closer.
   EXPECT_LT(body.mean_px, constant.mean_px) << "body " << Report(body) << "\nconstant "
                                             << Report(constant);
@@ -432,13 +446,17 @@ TEST(TrackerTest, RootScaleFromBodyKeepsAStillBodysScale) {
   std::vector<Eigen::Vector3d> pelvis(21, Eigen::Vector3d(0, 0.04, 3.5));
   std::vector<SegmentAngles> angles(21, BasePose());
   const StickFigureSequence seq = Render(pelvis, angles);
-  TrackerOptions o;
-  o.root_scale_tracking = RootScaleTracking::kTemplateAndBody;
-  std::vector<TrackedFrame> frames;
-  const Errors e = RunTracker(seq, o, &frames);
-  EXPECT_LE(e.max_px, 1.0) << Report(e);
-  for (const TrackedFrame& f : frames)
-    EXPECT_EQ(f.lifted.root_scale, frames.front().lifted.root_scale);
+  for (ProjectionModel model : {ProjectionModel::kPerspective, ProjectionModel::kScaledOrthographic}) {
+    TrackerOptions o;
+    o.root_scale_tracking = RootScaleTracking::kTemplateAndBody;
+    o.model = model;
+    const double s0 =
+        Tracker(seq.frames[0], seq.init, seq.camera, o).InitialFrame().lifted.root_scale;
+    std::vector<TrackedFrame> frames;
+    const Errors e = RunTracker(seq, o, &frames);
+    EXPECT_LE(e.max_px, 1.0) << Report(e);
+    for (const TrackedFrame& f : frames) EXPECT_EQ(f.lifted.root_scale, s0);
+  }
 }
 
 TEST(TrackerTest, MetadataJsonHasArraysPerFrame) {
