@@ -710,6 +710,25 @@ double NormedCorrelationAt(const cv::Mat& frame, cv::Point tl, const cv::Mat& t)
                     -1.0, 1.0);
 }
 
+// The offset in [-1/2, 1/2] of the vertex of the parabola through (-1, lo),
+// (0, mid), (1, hi) when it opens upward (a minimum); 0 otherwise.
+double ParabolaMinimumOffset(double lo, double mid, double hi) {
+  const double den = lo - 2 * mid + hi;
+  return den > 1e-12 && std::isfinite(den) ? std::clamp(0.5 * (lo - hi) / den, -0.5, 0.5) : 0.0;
+}
+
+// The size of the best score (sizes ascending) refined by a parabola through
+// it and its neighbours' scores; the best size itself at an end.
+double RefinedSize(const std::vector<double>& sizes, const std::vector<double>& scores,
+                   int best) {
+  double size = sizes[best];
+  if (best > 0 && best + 1 < static_cast<int>(sizes.size())) {
+    const double t = ParabolaMinimumOffset(-scores[best - 1], -scores[best], -scores[best + 1]);
+    size += t * (t < 0 ? sizes[best] - sizes[best - 1] : sizes[best + 1] - sizes[best]);
+  }
+  return size;
+}
+
 }  // namespace
 
 void Tracker::TrackRoot(const cv::Mat& frame, TrackedFrame* out) {
@@ -812,19 +831,12 @@ void Tracker::TrackRoot(const cv::Mat& frame, TrackedFrame* out) {
   if (best >= 0) {
     px = matches[best].px;
     score = matches[best].score;
-    double size = sizes[best];
     // Refine the size by a parabola through the neighbouring scores.
-    if (best > 0 && best + 1 < static_cast<int>(sizes.size()) && matches[best - 1].ok &&
-        matches[best + 1].ok) {
-      const double a = matches[best - 1].score, b = matches[best].score,
-                   c = matches[best + 1].score;
-      const double den = a - 2 * b + c;
-      if (den < -1e-12) {
-        const double t = std::clamp(0.5 * (a - c) / den, -0.5, 0.5);
-        const double step = t < 0 ? sizes[best] - sizes[best - 1] : sizes[best + 1] - sizes[best];
-        size += t * step;
-      }
-    }
+    std::vector<double> scores(matches.size());
+    for (size_t k = 0; k < matches.size(); ++k) scores[k] = matches[k].score;
+    const bool neighbours = best > 0 && best + 1 < static_cast<int>(sizes.size()) &&
+                            matches[best - 1].ok && matches[best + 1].ok;
+    const double size = neighbours ? RefinedSize(sizes, scores, best) : sizes[best];
     root_scale_ = body_.root_scale / size;
   }
   root_matched_ = best >= 0;
@@ -835,9 +847,10 @@ void Tracker::TrackRoot(const cv::Mat& frame, TrackedFrame* out) {
     // best and its neighbours.
     std::vector<double> steps = options_.root_scale_steps;
     std::sort(steps.begin(), steps.end());
-    std::vector<double> scores;
+    std::vector<double> cue_sizes, scores;
     for (double q : steps) {
       const double size = current * q;
+      cue_sizes.push_back(size);
       const cv::Mat t0 = resized(root_template_, size);
       const double ox = root_template_offset_.x() * t0.cols / root_template_.cols;
       const double oy = root_template_offset_.y() * t0.rows / root_template_.rows;
@@ -852,15 +865,7 @@ void Tracker::TrackRoot(const cv::Mat& frame, TrackedFrame* out) {
     if (scores.size() == steps.size()) {
       const int k =
           static_cast<int>(std::max_element(scores.begin(), scores.end()) - scores.begin());
-      double size = current * steps[k];
-      if (k > 0 && k + 1 < static_cast<int>(steps.size())) {
-        const double den = scores[k - 1] - 2 * scores[k] + scores[k + 1];
-        if (den < -1e-12) {
-          const double t = std::clamp(0.5 * (scores[k - 1] - scores[k + 1]) / den, -0.5, 0.5);
-          size += t * current * (t < 0 ? steps[k] - steps[k - 1] : steps[k + 1] - steps[k]);
-        }
-      }
-      template_scale_step_ = std::log(current / size);
+      template_scale_step_ = std::log(current / RefinedSize(cue_sizes, scores, k));
     }
   }
   if (best >= 0) {
@@ -970,9 +975,7 @@ void Tracker::FitRootScaleToBody(const internal::MatchFrame& v, TrackedFrame* ou
       hi = cost_of(centre + 1);
     }
   }
-  double t = centre;
-  const double den = lo - 2 * mid + hi;
-  if (den > 1e-12) t += std::clamp(0.5 * (lo - hi) / den, -0.5, 0.5);
+  const double t = centre + ParabolaMinimumOffset(lo, mid, hi);
   const double cue_body = std::log1p(t * q);
   double step = 0;
   if (cue_body > dead && cue_template > dead) step = std::min(cue_body, cue_template);
@@ -1038,12 +1041,10 @@ void Tracker::RefineRootByBody(const internal::MatchFrame& v, TrackedFrame* out)
     }
   // Sub-pixel: a parabola through the neighbours on each axis.
   auto at = [&](int dx, int dy) { return costs[static_cast<size_t>((dy + Rb) * side + dx + Rb)]; };
-  auto vertex = [](double a, double b, double c) {
-    const double den = a - 2 * b + c;
-    return den > 1e-12 && std::isfinite(den) ? std::clamp(0.5 * (a - c) / den, -0.5, 0.5) : 0.0;
-  };
-  const double sx = std::abs(bx) < Rb ? vertex(at(bx - 1, by), at(bx, by), at(bx + 1, by)) : 0.0;
-  const double sy = std::abs(by) < Rb ? vertex(at(bx, by - 1), at(bx, by), at(bx, by + 1)) : 0.0;
+  const double sx =
+      std::abs(bx) < Rb ? ParabolaMinimumOffset(at(bx - 1, by), at(bx, by), at(bx + 1, by)) : 0.0;
+  const double sy =
+      std::abs(by) < Rb ? ParabolaMinimumOffset(at(bx, by - 1), at(bx, by), at(bx, by + 1)) : 0.0;
   const Eigen::Vector2d best = p0 + Eigen::Vector2d(bx + sx, by + sy);
   e.image = best;
   e.camera = camera_.Backproject(best, root_scale_);
