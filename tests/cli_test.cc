@@ -469,6 +469,89 @@ TEST(Cli, TrackRootScaleModes) {
   fs::remove_all(dir);
 }
 
+// `track --init KEYPOINTS`: the tracker starts from another detector's
+// joints on the first frame where all 16 are detected, exactly as from an
+// initialisation file of those joints on that frame; the one used is written
+// to the output folder and named in the metadata. `mark --from KEYPOINTS
+// --preview` writes the same file without a window.
+TEST(Cli, TrackStartsFromAnotherDetectorsKeypoints) {
+  const int n = 5;
+  const fs::path dir = testing::MakeTempDir("monocap-cli-track-keypoint-init");
+  const StickFigureSequence seq = WriteTrackInput(dir, n);
+  KeypointSequence kp;
+  kp.width = 640;
+  kp.height = 480;
+  for (int f = 0; f < n; ++f) {
+    KeypointFrame frame;
+    frame.index = f;
+    for (int j = 0; j < kNumJoints; ++j) frame.joints[j] = Keypoint{seq.truth[f][j], 0.9};
+    kp.frames.push_back(frame);
+  }
+  kp.frames[0].joints[kHead].reset();  // the detector missed the head on frame 0
+  WriteKeypointsJson(dir / "detector.json", kp);
+  InitFile expected_init;
+  expected_init.width = 640;
+  expected_init.height = 480;
+  expected_init.frame = 1;
+  for (int j = 0; j < kNumJoints; ++j) expected_init.joints[j] = seq.truth[1][j];
+  WriteInitFile(dir / "frame1.json", expected_init);
+
+  std::string log;
+  const std::string common = "track " + (dir / "frames").string() + " --focal-px 850 --no-overlay";
+  ASSERT_EQ(testing::RunCli(common + " --init " + (dir / "detector.json").string() + " -o " +
+                                (dir / "from_kp").string(),
+                            &log),
+            0)
+      << log;
+  ASSERT_EQ(testing::RunCli(common + " --init " + (dir / "frame1.json").string() + " -o " +
+                                (dir / "from_file").string(),
+                            &log),
+            0)
+      << log;
+  EXPECT_EQ(ReadTextFile(dir / "from_kp" / "init.json"), ReadTextFile(dir / "frame1.json"));
+  EXPECT_FALSE(fs::exists(dir / "from_file" / "init.json"));
+  EXPECT_EQ(ReadTextFile(dir / "from_kp" / "poses.csv"), ReadTextFile(dir / "from_file" / "poses.csv"));
+  EXPECT_EQ(ReadTextFile(dir / "from_kp" / "motion.bvh"),
+            ReadTextFile(dir / "from_file" / "motion.bvh"));
+  const nlohmann::json a = nlohmann::json::parse(ReadTextFile(dir / "from_kp" / "poses.json"));
+  const nlohmann::json b = nlohmann::json::parse(ReadTextFile(dir / "from_file" / "poses.json"));
+  ASSERT_EQ(a["frames"].size(), static_cast<size_t>(n - 1));
+  EXPECT_EQ(a["frames"][0]["index"], 1);
+  EXPECT_EQ(a["frames"], b["frames"]);
+  const nlohmann::json& from = a["metadata"]["tracking"]["init_from_keypoints"];
+  EXPECT_EQ(from["format"], "monocap");
+  EXPECT_EQ(from["frame"], 1);
+  EXPECT_EQ(from["rule"], "first complete frame");
+  EXPECT_EQ(from["complete_frames"], n - 1);
+  EXPECT_FALSE(b["metadata"]["tracking"].contains("init_from_keypoints"));
+
+  // A frame that lacks a joint, and a frame given with an initialisation file.
+  EXPECT_EQ(testing::RunCli(common + " --init " + (dir / "detector.json").string() +
+                                " --init-frame 0 -o " + (dir / "bad").string(),
+                            &log),
+            3);
+  EXPECT_NE(log.find("frame 0 cannot start the tracking: head missing"), std::string::npos) << log;
+  EXPECT_EQ(testing::RunCli(common + " --init " + (dir / "frame1.json").string() +
+                                " --init-frame 2 -o " + (dir / "bad").string(),
+                            &log),
+            3);
+  EXPECT_NE(log.find("applies to keypoints only"), std::string::npos) << log;
+  EXPECT_FALSE(fs::exists(dir / "bad" / "poses.json"));
+
+  // Without a window: the marking from the keypoints, drawn and written.
+  ASSERT_EQ(testing::RunCli("mark " + (dir / "frames").string() + " --from " +
+                                (dir / "detector.json").string() + " --preview " +
+                                (dir / "mark.png").string() + " -o " + (dir / "mark.json").string(),
+                            &log),
+            0)
+      << log;
+  EXPECT_TRUE(fs::exists(dir / "mark.png"));
+  const InitFile marked = ReadInitFile(dir / "mark.json");
+  EXPECT_EQ(marked.frame, 1);
+  for (int j = 0; j < kNumJoints; ++j) EXPECT_EQ(marked.joints[j], seq.truth[1][j]) << j;
+  fs::remove_all(dir);
+}
+
 // `track --overlay-frames 0,3`: those frames of the overlay as PNG images
 // in the output folder, with --no-overlay too; a frame beyond the video is
 // a warning, a negative one an input error.

@@ -1,11 +1,13 @@
-// monocap mark VIDEO -o INIT.json [--frame N] [--from INIT.json]
+// monocap mark VIDEO -o INIT.json [--frame N] [--from INIT.json | KEYPOINTS]
 // The paper's graphical initialisation (§4): a window shows one frame, the
 // user clicks the 16 joints, and the tracking initialisation file is written.
 #include <iostream>
 #include <memory>
+#include <optional>
 
 #include "commands.h"
 #include "monocap/io/init_io.h"
+#include "monocap/marking/keypoint_init.h"
 #include "monocap/marking/marking_window.h"
 #include "monocap/util/error.h"
 #include "monocap/video/video_source.h"
@@ -17,37 +19,62 @@ namespace {
 struct MarkFlags {
   std::string video;
   std::string out;
-  int frame = 0;
+  std::optional<int> frame;  // default 0, or keypoints' first complete frame
   std::string from;
+  double min_confidence = KeypointInitOptions().min_confidence;
   std::string preview;
   MarkingWindowOptions window;
   bool no_rectangles = false;
 };
 
 void RunMark(const MarkFlags& f) {
-  if (f.frame < 0) ThrowInputError("--frame: ", f.frame, "; expected a frame number >= 0");
+  if (f.frame && *f.frame < 0)
+    ThrowInputError("--frame: ", *f.frame, "; expected a frame number >= 0");
   auto video = VideoSource::Open(f.video);
+  // --from: an initialisation file (its own frame, or --frame to place its
+  // joints on another), or keypoints, whose --frame (default: the first
+  // complete one) is the frame marked.
+  std::optional<InitFile> from;
+  if (!f.from.empty()) {
+    KeypointReadOptions read;
+    read.image_width = video->width();
+    read.image_height = video->height();
+    KeypointInitOptions ko;
+    ko.min_confidence = f.min_confidence;
+    const bool keypoints = IsKeypointInput(f.from);
+    if (keypoints) ko.frame = f.frame;
+    from = ReadInitSource(f.from, read, ko).init;
+    if (!keypoints && f.frame) from->frame = *f.frame;
+  }
+  const int frame = from ? from->frame : f.frame.value_or(0);
   VideoFrame vf;
   bool found = false;
   while (video->Next(&vf)) {
-    if (vf.index == f.frame) {
+    if (vf.index == frame) {
       found = true;
       break;
     }
-    if (vf.index > f.frame) break;
+    if (vf.index > frame) break;
   }
   if (!found)
-    ThrowInputError(f.video, ": frame ", f.frame, " cannot be read (",
+    ThrowInputError(f.video, ": frame ", frame, " cannot be read (",
                     video->frame_count() >= 0 ? std::to_string(video->frame_count()) + " frames"
                                               : std::string("frame count unknown"),
                     ")");
-  MarkingSession session(vf.image.cols, vf.image.rows, f.frame);
-  if (!f.from.empty()) session.Load(ReadInitFile(f.from));
+  MarkingSession session(vf.image.cols, vf.image.rows, frame);
+  if (from) session.Load(*from);
   if (!f.preview.empty()) {
     // No window: the frame with the marking drawn, to check a file.
     const cv::Mat img = session.Draw(vf.image, 1.0, !f.no_rectangles);
     WritePngAtomically(f.preview, img);
     std::cout << "wrote " << f.preview << "\n";
+    // With --from, the marking shown is complete: written too (an automatic
+    // initialisation from keypoints, without a window).
+    if (from) {
+      WriteInitFile(f.out, session.ToInit());
+      std::cout << "wrote " << f.out << " (16 joints on frame " << frame << " of " << f.video
+                << ")\n";
+    }
     return;
   }
   MarkingWindowOptions wo = f.window;
@@ -55,7 +82,7 @@ void RunMark(const MarkFlags& f) {
   if (RunMarkingWindow(vf.image, &session, wo) == MarkingOutcome::kCancelled)
     throw Interrupted("marking cancelled; " + f.out + " not written");
   WriteInitFile(f.out, session.ToInit());
-  std::cout << "wrote " << f.out << " (16 joints on frame " << f.frame << " of " << f.video
+  std::cout << "wrote " << f.out << " (16 joints on frame " << frame << " of " << f.video
             << ")\n";
 }
 
@@ -68,8 +95,15 @@ void RegisterMarkCommand(CLI::App& app) {
               "initialisation) and write the tracking initialisation file");
   cmd->add_option("video", f->video, "Video file or folder of numbered images")->required();
   cmd->add_option("-o,--out", f->out, "Initialisation file to write (init.json)")->required();
-  cmd->add_option("--frame", f->frame, "Frame to mark")->capture_default_str();
-  cmd->add_option("--from", f->from, "Start from this initialisation file (to correct it)");
+  cmd->add_option("--frame", f->frame,
+                  "Frame to mark (default 0; with keypoints as --from, the first in which all 16 "
+                  "joints are detected)");
+  cmd->add_option("--from", f->from,
+                  "Start from this initialisation file, or from another detector's keypoints "
+                  "(OpenPose folder or file, COCO JSON, monocap keypoints JSON), to correct it");
+  cmd->add_option("--min-confidence", f->min_confidence,
+                  "Keypoints as --from: the detector confidence each joint needs")
+      ->capture_default_str();
   cmd->add_option("--max-display-width", f->window.max_display_width,
                   "Show larger frames scaled down to this width")
       ->capture_default_str();

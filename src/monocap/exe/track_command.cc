@@ -32,6 +32,7 @@
 #include "monocap/io/motion_outputs.h"
 #include "monocap/io/skeleton_io.h"
 #include "monocap/lifting/sequence_lifter.h"
+#include "monocap/marking/keypoint_init.h"
 #include "monocap/render/overlay.h"
 #include "monocap/tracking/ensemble_tracker.h"
 #include "monocap/tracking/tracker.h"
@@ -49,6 +50,8 @@ extern "C" void OnSigint(int) { g_interrupted = 1; }
 struct TrackFlags {
   std::string video;
   std::string init;
+  std::optional<int> init_frame;  // keypoints as --init: the frame to start from
+  double init_min_confidence = KeypointInitOptions().min_confidence;
   CameraFlags camera;
   std::string out_dir;
   std::string model = "perspective";
@@ -239,8 +242,18 @@ void RunTrack(const TrackFlags& f) {
     ThrowInputError("--ensemble ", f.ensemble, ": the members differ in the fast search's pixel "
                     "budget, so they need the fast search (not --exhaustive or the paper "
                     "matcher's exhaustive default; add --fast)");
-  const InitFile init = ReadInitFile(f.init);
   std::unique_ptr<VideoSource> source = VideoSource::Open(f.video);
+  // --init: an initialisation file, or another detector's keypoints (the
+  // video's size and rate for formats that lack them).
+  KeypointReadOptions init_read;
+  init_read.image_width = source->width();
+  init_read.image_height = source->height();
+  if (source->fps() > 0) init_read.fps = source->fps();
+  KeypointInitOptions init_options;
+  init_options.frame = f.init_frame;
+  init_options.min_confidence = f.init_min_confidence;
+  const InitSource init_source = ReadInitSource(f.init, init_read, init_options);
+  const InitFile& init = init_source.init;
   std::string camera_how;
   const Camera camera = f.camera.Make(source->width(), source->height(), &camera_how);
   if (init.width != source->width() || init.height != source->height())
@@ -273,6 +286,9 @@ void RunTrack(const TrackFlags& f) {
   EnsembleTracker& tracker = *made;
   MakeOutputDir(f.out_dir);
   const std::filesystem::path dir(f.out_dir);
+  // Made from keypoints: the initialisation used, to look at or correct
+  // (monocap mark --from OUTDIR/init.json).
+  if (init_source.from_keypoints) WriteInitFile(dir / "init.json", init);
   const double fps = source->fps() > 0 ? source->fps() : 30.0;
   std::unique_ptr<VideoWriter> overlay;
   if (!f.no_overlay)
@@ -388,6 +404,12 @@ void RunTrack(const TrackFlags& f) {
       f.skeleton_file.empty() ? "estimated from the marked frame (paper 4.1)" : f.skeleton_file;
   tracking.AddTo(&meta);
   meta.extra["tracking"]["init"] = f.init;
+  if (const auto& k = init_source.from_keypoints) {
+    meta.extra["tracking"]["init_from_keypoints"] = {
+        {"format", init_source.keypoint_format}, {"frame", init.frame}, {"rule", k->rule},
+        {"complete_frames", k->complete_frames}, {"min_confidence", f.init_min_confidence},
+        {"init_file", "init.json"}};
+  }
   meta.extra["tracking"]["matcher"] = MatcherName(options.matcher);
   meta.extra["tracking"]["search_floor_px"] = options.search_floor_px;
   meta.extra["tracking"]["search_ceiling_px"] = options.search_ceiling_px;
@@ -486,8 +508,17 @@ void RegisterTrackCommand(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand(
       "track", "Track the body through a video from joints marked on one frame (paper 5)");
   cmd->add_option("video", f->video, "Video file or folder of numbered images")->required();
-  cmd->add_option("--init", f->init, "init.json: the joints marked on the first frame")
+  cmd->add_option("--init", f->init,
+                  "init.json: the joints marked on the first frame; or another detector's "
+                  "keypoints (OpenPose folder or file, COCO JSON, monocap keypoints JSON) to "
+                  "start from automatically")
       ->required();
+  cmd->add_option("--init-frame", f->init_frame,
+                  "Keypoints as --init: the frame to start from (default: the first in which all "
+                  "16 joints are detected)");
+  cmd->add_option("--init-min-confidence", f->init_min_confidence,
+                  "Keypoints as --init: the detector confidence each joint needs")
+      ->capture_default_str();
   f->camera.Add(*cmd);
   cmd->add_option("-o,--out", f->out_dir, "Output folder")->required();
   cmd->add_option("--model", f->model, "Projection model: perspective, orthographic (6.4)")
