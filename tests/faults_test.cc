@@ -1106,6 +1106,46 @@ TEST_F(TrackFaultsTest, InitFrameNotInTheVideo) {
                    {"init_frame.json", "frame 500"});
 }
 
+// --init with another detector's keypoints (monocap's keypoint JSON here):
+// the faults of choosing the frame to start from.
+json KeypointsFromInit(const json& init, std::vector<int> indices) {
+  json kp = {{"image_size", init["image_size"]}, {"fps", 30}, {"frames", json::array()}};
+  for (int i : indices) kp["frames"].push_back({{"index", i}, {"joints", init["joints"]}});
+  return kp;
+}
+
+TEST_F(TrackFaultsTest, InitKeypointsWithoutACompleteFrame) {
+  json kp = KeypointsFromInit(InitJson(), {0, 1, 2});
+  for (auto& f : kp["frames"]) f["joints"]["left_wrist"] = nullptr;
+  ExpectInputError(Track(Video(), WriteJson("detector.json", kp)),
+                   {"detector.json", "no frame has all 16 joints", "frame 0, has 15",
+                    "left_wrist missing"});
+  EXPECT_FALSE(fs::exists(Out())) << "checked before the output folder is made";
+}
+
+TEST_F(TrackFaultsTest, InitKeypointsFrameNotInThem) {
+  const fs::path kp = WriteJson("detector.json", KeypointsFromInit(InitJson(), {0, 1, 2}));
+  ExpectInputError(Track(Video(), kp, "--init-frame 7"),
+                   {"detector.json", "frame 7 is not in the keypoints (frames 0 to 2)"});
+  ExpectInputError(Track(Video(), kp, "--init-min-confidence 2"),
+                   {"--init-min-confidence: 2", "expected a detector confidence in [0, 1]"});
+  EXPECT_FALSE(fs::exists(Out()));
+}
+
+TEST_F(TrackFaultsTest, InitFrameWithAnInitFile) {
+  ExpectInputError(Track(Video(), Init(), "--init-frame 2"),
+                   {"init.json", "names its own frame (0)", "applies to keypoints only"});
+}
+
+TEST_F(TrackFaultsTest, InitKeypointsOfAnotherImageSize) {
+  json init = InitJson();
+  init["image_size"] = {320, 240};
+  for (auto& [name, value] : init["joints"].items())
+    value = {value[0].get<double>() / 2, value[1].get<double>() / 2};
+  ExpectInputError(Track(Video(), WriteJson("small.json", KeypointsFromInit(init, {0}))),
+                   {"small.json", "320x240", "640x480"});
+}
+
 TEST_F(TrackFaultsTest, ZeroFocalLength) {
   ExpectInputError(Track(Video(), Init(), "--focal-px 0"), {"focal length", "got 0"});
 }

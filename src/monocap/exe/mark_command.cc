@@ -30,6 +30,9 @@ struct MarkFlags {
 void RunMark(const MarkFlags& f) {
   if (f.frame && *f.frame < 0)
     ThrowInputError("--frame: ", *f.frame, "; expected a frame number >= 0");
+  if (!(f.min_confidence >= 0 && f.min_confidence <= 1))
+    ThrowInputError("--min-confidence: ", f.min_confidence,
+                    "; expected a detector confidence in [0, 1]");
   auto video = VideoSource::Open(f.video);
   // --from: an initialisation file (its own frame, or --frame to place its
   // joints on another), or keypoints, whose --frame (default: the first

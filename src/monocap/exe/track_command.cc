@@ -242,6 +242,9 @@ void RunTrack(const TrackFlags& f) {
     ThrowInputError("--ensemble ", f.ensemble, ": the members differ in the fast search's pixel "
                     "budget, so they need the fast search (not --exhaustive or the paper "
                     "matcher's exhaustive default; add --fast)");
+  if (!(f.init_min_confidence >= 0 && f.init_min_confidence <= 1))
+    ThrowInputError("--init-min-confidence: ", f.init_min_confidence,
+                    "; expected a detector confidence in [0, 1]");
   std::unique_ptr<VideoSource> source = VideoSource::Open(f.video);
   // --init: an initialisation file, or another detector's keypoints (the
   // video's size and rate for formats that lack them).
