@@ -475,7 +475,7 @@ TEST(Cli, TrackRootScaleModes) {
 // to the output folder and named in the metadata. `mark --from KEYPOINTS
 // --preview` writes the same file without a window.
 TEST(Cli, TrackStartsFromAnotherDetectorsKeypoints) {
-  const int n = 5;
+  const int n = 6;
   const fs::path dir = testing::MakeTempDir("monocap-cli-track-keypoint-init");
   const StickFigureSequence seq = WriteTrackInput(dir, n);
   KeypointSequence kp;
@@ -487,14 +487,21 @@ TEST(Cli, TrackStartsFromAnotherDetectorsKeypoints) {
     for (int j = 0; j < kNumJoints; ++j) frame.joints[j] = Keypoint{seq.truth[f][j], 0.9};
     kp.frames.push_back(frame);
   }
-  kp.frames[0].joints[kHead].reset();  // the detector missed the head on frame 0
+  // The detector missed the head on frame 0, put the left ankle past the
+  // border on frame 1 and is unsure of the right wrist on frame 2.
+  kp.frames[0].joints[kHead].reset();
+  kp.frames[1].joints[kLeftAnkle]->px.x() = -3;
+  kp.frames[2].joints[kRightWrist]->confidence = 0.2;
   WriteKeypointsJson(dir / "detector.json", kp);
-  InitFile expected_init;
-  expected_init.width = 640;
-  expected_init.height = 480;
-  expected_init.frame = 1;
-  for (int j = 0; j < kNumJoints; ++j) expected_init.joints[j] = seq.truth[1][j];
-  WriteInitFile(dir / "frame1.json", expected_init);
+  auto init_of_frame = [&](int f) {
+    InitFile init;
+    init.width = 640;
+    init.height = 480;
+    init.frame = f;
+    for (int j = 0; j < kNumJoints; ++j) init.joints[j] = seq.truth[f][j];
+    return init;
+  };
+  WriteInitFile(dir / "frame3.json", init_of_frame(3));
 
   std::string log;
   const std::string common = "track " + (dir / "frames").string() + " --focal-px 850 --no-overlay";
@@ -503,52 +510,92 @@ TEST(Cli, TrackStartsFromAnotherDetectorsKeypoints) {
                             &log),
             0)
       << log;
-  ASSERT_EQ(testing::RunCli(common + " --init " + (dir / "frame1.json").string() + " -o " +
+  ASSERT_EQ(testing::RunCli(common + " --init " + (dir / "frame3.json").string() + " -o " +
                                 (dir / "from_file").string(),
                             &log),
             0)
       << log;
-  EXPECT_EQ(ReadTextFile(dir / "from_kp" / "init.json"), ReadTextFile(dir / "frame1.json"));
+  EXPECT_EQ(ReadTextFile(dir / "from_kp" / "init.json"), ReadTextFile(dir / "frame3.json"));
   EXPECT_FALSE(fs::exists(dir / "from_file" / "init.json"));
   EXPECT_EQ(ReadTextFile(dir / "from_kp" / "poses.csv"), ReadTextFile(dir / "from_file" / "poses.csv"));
   EXPECT_EQ(ReadTextFile(dir / "from_kp" / "motion.bvh"),
             ReadTextFile(dir / "from_file" / "motion.bvh"));
   const nlohmann::json a = nlohmann::json::parse(ReadTextFile(dir / "from_kp" / "poses.json"));
   const nlohmann::json b = nlohmann::json::parse(ReadTextFile(dir / "from_file" / "poses.json"));
-  ASSERT_EQ(a["frames"].size(), static_cast<size_t>(n - 1));
-  EXPECT_EQ(a["frames"][0]["index"], 1);
+  ASSERT_EQ(a["frames"].size(), static_cast<size_t>(n - 3));
+  EXPECT_EQ(a["frames"][0]["index"], 3);
   EXPECT_EQ(a["frames"], b["frames"]);
   const nlohmann::json& from = a["metadata"]["tracking"]["init_from_keypoints"];
   EXPECT_EQ(from["format"], "monocap");
-  EXPECT_EQ(from["frame"], 1);
+  EXPECT_EQ(from["frame"], 3);
   EXPECT_EQ(from["rule"], "first complete frame");
-  EXPECT_EQ(from["complete_frames"], n - 1);
+  EXPECT_EQ(from["complete_frames"], n - 3);
+  EXPECT_EQ(from["min_confidence"], 0.3);
   EXPECT_FALSE(b["metadata"]["tracking"].contains("init_from_keypoints"));
 
-  // A frame that lacks a joint, and a frame given with an initialisation file.
+  // A lower threshold lets the unsure wrist's frame start it; a given frame.
+  ASSERT_EQ(testing::RunCli(common + " --init " + (dir / "detector.json").string() +
+                                " --init-min-confidence 0.1 --max-frames 1 -o " +
+                                (dir / "low").string(),
+                            &log),
+            0)
+      << log;
+  EXPECT_EQ(ReadInitFile(dir / "low" / "init.json").frame, 2);
+  ASSERT_EQ(testing::RunCli(common + " --init " + (dir / "detector.json").string() +
+                                " --init-frame 4 --max-frames 1 -o " + (dir / "given").string(),
+                            &log),
+            0)
+      << log;
+  const nlohmann::json g = nlohmann::json::parse(ReadTextFile(dir / "given" / "poses.json"));
+  EXPECT_EQ(g["metadata"]["tracking"]["init_from_keypoints"]["rule"], "given frame");
+  EXPECT_EQ(g["frames"][0]["index"], 4);
+
+  // Frames that lack a joint, and keypoint options with an initialisation file.
   EXPECT_EQ(testing::RunCli(common + " --init " + (dir / "detector.json").string() +
                                 " --init-frame 0 -o " + (dir / "bad").string(),
                             &log),
             3);
   EXPECT_NE(log.find("frame 0 cannot start the tracking: head missing"), std::string::npos) << log;
-  EXPECT_EQ(testing::RunCli(common + " --init " + (dir / "frame1.json").string() +
-                                " --init-frame 2 -o " + (dir / "bad").string(),
+  EXPECT_EQ(testing::RunCli(common + " --init " + (dir / "detector.json").string() +
+                                " --init-frame 1 -o " + (dir / "bad").string(),
+                            &log),
+            3);
+  EXPECT_NE(log.find("left_ankle (-3, "), std::string::npos) << log;
+  for (const std::string flag : {" --init-frame 2", " --init-min-confidence 0.5"}) {
+    EXPECT_EQ(testing::RunCli(common + " --init " + (dir / "frame3.json").string() + flag +
+                                  " -o " + (dir / "bad").string(),
+                              &log),
+              3)
+        << flag;
+    EXPECT_NE(log.find("applies to keypoints only"), std::string::npos) << log;
+  }
+  EXPECT_FALSE(fs::exists(dir / "bad" / "poses.json"));
+
+  // Without a window: the marking from the keypoints, drawn and written; an
+  // initialisation file keeps its own frame unless --frame moves it.
+  const std::string mark = "mark " + (dir / "frames").string() + " --preview " +
+                           (dir / "mark.png").string() + " -o " + (dir / "mark.json").string();
+  ASSERT_EQ(testing::RunCli(mark + " --from " + (dir / "detector.json").string(), &log), 0) << log;
+  EXPECT_TRUE(fs::exists(dir / "mark.png"));
+  const InitFile marked = ReadInitFile(dir / "mark.json");
+  EXPECT_EQ(marked.frame, 3);
+  for (int j = 0; j < kNumJoints; ++j) EXPECT_EQ(marked.joints[j], seq.truth[3][j]) << j;
+  ASSERT_EQ(testing::RunCli(mark + " --from " + (dir / "frame3.json").string(), &log), 0) << log;
+  EXPECT_EQ(ReadInitFile(dir / "mark.json").frame, 3);
+  ASSERT_EQ(testing::RunCli(mark + " --from " + (dir / "frame3.json").string() + " --frame 5", &log),
+            0)
+      << log;
+  EXPECT_EQ(ReadInitFile(dir / "mark.json").frame, 5);
+  EXPECT_EQ(testing::RunCli(mark + " --from " + (dir / "frame3.json").string() +
+                                " --min-confidence 0.5",
                             &log),
             3);
   EXPECT_NE(log.find("applies to keypoints only"), std::string::npos) << log;
-  EXPECT_FALSE(fs::exists(dir / "bad" / "poses.json"));
-
-  // Without a window: the marking from the keypoints, drawn and written.
-  ASSERT_EQ(testing::RunCli("mark " + (dir / "frames").string() + " --from " +
-                                (dir / "detector.json").string() + " --preview " +
-                                (dir / "mark.png").string() + " -o " + (dir / "mark.json").string(),
+  EXPECT_EQ(testing::RunCli(mark + " --from " + (dir / "detector.json").string() +
+                                " --min-confidence 1.5",
                             &log),
-            0)
-      << log;
-  EXPECT_TRUE(fs::exists(dir / "mark.png"));
-  const InitFile marked = ReadInitFile(dir / "mark.json");
-  EXPECT_EQ(marked.frame, 1);
-  for (int j = 0; j < kNumJoints; ++j) EXPECT_EQ(marked.joints[j], seq.truth[1][j]) << j;
+            3);
+  EXPECT_NE(log.find("--min-confidence: 1.5"), std::string::npos) << log;
   fs::remove_all(dir);
 }
 

@@ -1132,6 +1132,12 @@ TEST_F(TrackFaultsTest, InitKeypointsFrameNotInThem) {
   EXPECT_FALSE(fs::exists(Out()));
 }
 
+TEST_F(TrackFaultsTest, InitIsASymlinkLoop) {
+  fs::create_symlink(dir_ / "loop_b", dir_ / "loop_a");
+  fs::create_symlink(dir_ / "loop_a", dir_ / "loop_b");
+  ExpectInputError(Track(Video(), dir_ / "loop_a"), {"loop_a", "symbolic links"});
+}
+
 TEST_F(TrackFaultsTest, InitFrameWithAnInitFile) {
   ExpectInputError(Track(Video(), Init(), "--init-frame 2"),
                    {"init.json", "names its own frame (0)", "applies to keypoints only"});

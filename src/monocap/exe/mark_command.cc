@@ -1,4 +1,5 @@
-// monocap mark VIDEO -o INIT.json [--frame N] [--from INIT.json | KEYPOINTS]
+// monocap mark VIDEO -o INIT.json [--frame N] [--from INIT.json | KEYPOINTS
+//              [--min-confidence C]] [--preview PNG]
 // The paper's graphical initialisation (§4): a window shows one frame, the
 // user clicks the 16 joints, and the tracking initialisation file is written.
 #include <iostream>
@@ -21,7 +22,7 @@ struct MarkFlags {
   std::string out;
   std::optional<int> frame;  // default 0, or keypoints' first complete frame
   std::string from;
-  double min_confidence = KeypointInitOptions().min_confidence;
+  std::optional<double> min_confidence;  // keypoints as --from
   std::string preview;
   MarkingWindowOptions window;
   bool no_rectangles = false;
@@ -30,22 +31,27 @@ struct MarkFlags {
 void RunMark(const MarkFlags& f) {
   if (f.frame && *f.frame < 0)
     ThrowInputError("--frame: ", *f.frame, "; expected a frame number >= 0");
-  if (!(f.min_confidence >= 0 && f.min_confidence <= 1))
-    ThrowInputError("--min-confidence: ", f.min_confidence,
+  if (f.min_confidence && !(*f.min_confidence >= 0 && *f.min_confidence <= 1))
+    ThrowInputError("--min-confidence: ", *f.min_confidence,
                     "; expected a detector confidence in [0, 1]");
   auto video = VideoSource::Open(f.video);
   // --from: an initialisation file (its own frame, or --frame to place its
   // joints on another), or keypoints, whose --frame (default: the first
   // complete one) is the frame marked.
   std::optional<InitFile> from;
+  if (f.min_confidence && f.from.empty())
+    ThrowInputError("--min-confidence: applies to keypoints given with --from");
   if (!f.from.empty()) {
     KeypointReadOptions read;
     read.image_width = video->width();
     read.image_height = video->height();
     KeypointInitOptions ko;
-    ko.min_confidence = f.min_confidence;
+    if (f.min_confidence) ko.min_confidence = *f.min_confidence;
     const bool keypoints = IsKeypointInput(f.from);
     if (keypoints) ko.frame = f.frame;
+    if (!keypoints && f.min_confidence)
+      ThrowInputError(f.from, ": an initialisation file; --min-confidence applies to keypoints "
+                      "only");
     from = ReadInitSource(f.from, read, ko).init;
     if (!keypoints && f.frame) from->frame = *f.frame;
   }
@@ -99,14 +105,13 @@ void RegisterMarkCommand(CLI::App& app) {
   cmd->add_option("video", f->video, "Video file or folder of numbered images")->required();
   cmd->add_option("-o,--out", f->out, "Initialisation file to write (init.json)")->required();
   cmd->add_option("--frame", f->frame,
-                  "Frame to mark (default 0; with keypoints as --from, the first in which all 16 "
-                  "joints are detected)");
+                  "Frame to mark (default 0; with --from, the file's own frame, or for keypoints "
+                  "the first in which all 16 joints are detected)");
   cmd->add_option("--from", f->from,
                   "Start from this initialisation file, or from another detector's keypoints "
                   "(OpenPose folder or file, COCO JSON, monocap keypoints JSON), to correct it");
   cmd->add_option("--min-confidence", f->min_confidence,
-                  "Keypoints as --from: the detector confidence each joint needs")
-      ->capture_default_str();
+                  "Keypoints as --from: the detector confidence each joint needs (default 0.3)");
   cmd->add_option("--max-display-width", f->window.max_display_width,
                   "Show larger frames scaled down to this width")
       ->capture_default_str();

@@ -51,7 +51,7 @@ struct TrackFlags {
   std::string video;
   std::string init;
   std::optional<int> init_frame;  // keypoints as --init: the frame to start from
-  double init_min_confidence = KeypointInitOptions().min_confidence;
+  std::optional<double> init_min_confidence;  // keypoints as --init
   CameraFlags camera;
   std::string out_dir;
   std::string model = "perspective";
@@ -242,8 +242,10 @@ void RunTrack(const TrackFlags& f) {
     ThrowInputError("--ensemble ", f.ensemble, ": the members differ in the fast search's pixel "
                     "budget, so they need the fast search (not --exhaustive or the paper "
                     "matcher's exhaustive default; add --fast)");
-  if (!(f.init_min_confidence >= 0 && f.init_min_confidence <= 1))
-    ThrowInputError("--init-min-confidence: ", f.init_min_confidence,
+  if (f.init_frame && *f.init_frame < 0)
+    ThrowInputError("--init-frame: ", *f.init_frame, "; expected a frame number >= 0");
+  if (f.init_min_confidence && !(*f.init_min_confidence >= 0 && *f.init_min_confidence <= 1))
+    ThrowInputError("--init-min-confidence: ", *f.init_min_confidence,
                     "; expected a detector confidence in [0, 1]");
   std::unique_ptr<VideoSource> source = VideoSource::Open(f.video);
   // --init: an initialisation file, or another detector's keypoints (the
@@ -254,8 +256,11 @@ void RunTrack(const TrackFlags& f) {
   if (source->fps() > 0) init_read.fps = source->fps();
   KeypointInitOptions init_options;
   init_options.frame = f.init_frame;
-  init_options.min_confidence = f.init_min_confidence;
+  if (f.init_min_confidence) init_options.min_confidence = *f.init_min_confidence;
   const InitSource init_source = ReadInitSource(f.init, init_read, init_options);
+  if (!init_source.from_keypoints && f.init_min_confidence)
+    ThrowInputError(f.init, ": an initialisation file; --init-min-confidence applies to "
+                    "keypoints only");
   const InitFile& init = init_source.init;
   std::string camera_how;
   const Camera camera = f.camera.Make(source->width(), source->height(), &camera_how);
@@ -410,7 +415,7 @@ void RunTrack(const TrackFlags& f) {
   if (const auto& k = init_source.from_keypoints) {
     meta.extra["tracking"]["init_from_keypoints"] = {
         {"format", init_source.keypoint_format}, {"frame", init.frame}, {"rule", k->rule},
-        {"complete_frames", k->complete_frames}, {"min_confidence", f.init_min_confidence},
+        {"complete_frames", k->complete_frames}, {"min_confidence", init_options.min_confidence},
         {"init_file", "init.json"}};
   }
   meta.extra["tracking"]["matcher"] = MatcherName(options.matcher);
@@ -520,8 +525,7 @@ void RegisterTrackCommand(CLI::App& app) {
                   "Keypoints as --init: the frame to start from (default: the first in which all "
                   "16 joints are detected)");
   cmd->add_option("--init-min-confidence", f->init_min_confidence,
-                  "Keypoints as --init: the detector confidence each joint needs")
-      ->capture_default_str();
+                  "Keypoints as --init: the detector confidence each joint needs (default 0.3)");
   f->camera.Add(*cmd);
   cmd->add_option("-o,--out", f->out_dir, "Output folder")->required();
   cmd->add_option("--model", f->model, "Projection model: perspective, orthographic (6.4)")

@@ -1164,7 +1164,8 @@ Keypoints2D OpenPoseFrameFromJson(const json& root, const std::string& source, i
   return frame.joints;
 }
 
-KeypointSequence ReadKeypoints(const fs::path& path, const KeypointReadOptions& options) {
+KeypointSequence ReadKeypoints(const fs::path& path, const KeypointReadOptions& options,
+                               KeypointFormat* format_read) {
   if (const std::string e = options.Check(); !e.empty())
     ThrowInputError("keypoint options: ", e);
   const std::string source = path.string();
@@ -1176,6 +1177,7 @@ KeypointSequence ReadKeypoints(const fs::path& path, const KeypointReadOptions& 
     if (options.format != KeypointFormat::kAuto && options.format != KeypointFormat::kOpenPose)
       Fail(source, "", "is a folder; only OpenPose output is read from a folder, not format \"",
            KeypointFormatName(options.format), "\"");
+    if (format_read) *format_read = KeypointFormat::kOpenPose;
     return ReadOpenPoseFolder(path, options);
   }
   // Our own format's frames are converted while the file is parsed
@@ -1201,6 +1203,7 @@ KeypointSequence ReadKeypoints(const fs::path& path, const KeypointReadOptions& 
   }
   const KeypointFormat format =
       options.format == KeypointFormat::kAuto ? DetectFormat(root, source) : options.format;
+  if (format_read) *format_read = format == KeypointFormat::kAuto ? KeypointFormat::kMonocap : format;
   switch (format) {
     case KeypointFormat::kCoco:
       return CocoKeypointsFromJson(root, source, options);

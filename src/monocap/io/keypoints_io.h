@@ -51,8 +51,10 @@ struct KeypointReadOptions {
 // the highest score) and map its points to our joints as docs/formats.md's
 // table says (derived joints take the minimum of their sources'
 // confidences). The options are checked first (Check()).
+// `format_read`, when given, receives the format the file was read as.
 KeypointSequence ReadKeypoints(const std::filesystem::path& path,
-                               const KeypointReadOptions& options = {});
+                               const KeypointReadOptions& options = {},
+                               KeypointFormat* format_read = nullptr);
 
 // The project's own format (docs/formats.md), written atomically.
 void WriteKeypointsJson(const std::filesystem::path& path, const KeypointSequence& sequence);

@@ -1,6 +1,9 @@
 #include "monocap/marking/keypoint_init.h"
 
-#include <cmath>
+#include <algorithm>
+#include <fstream>
+#include <set>
+#include <string>
 
 #include <nlohmann/json.hpp>
 
@@ -111,54 +114,93 @@ KeypointInit InitFromKeypoints(const KeypointSequence& kp, const KeypointInitOpt
 
 namespace {
 
-// Keypoints rather than an initialisation file, from the parsed JSON.
-bool KeypointJson(const nlohmann::json& root) {
-  return root.is_array() ||
-         (root.is_object() && !root.contains("joints") &&
-          (root.contains("frames") || root.contains("people") || root.contains("annotations") ||
-           root.contains("images")));
-}
+// The top level of a JSON file, read without building it (SAX): whether it
+// is an array, and an object's keys. Stops at the first error (the readers
+// that follow report it).
+class JsonTopLevel : public nlohmann::json_sax<nlohmann::json> {
+ public:
+  bool array = false, object = false;
+  std::set<std::string> keys;
+
+  bool null() override { return true; }
+  bool boolean(bool) override { return true; }
+  bool number_integer(number_integer_t) override { return true; }
+  bool number_unsigned(number_unsigned_t) override { return true; }
+  bool number_float(number_float_t, const string_t&) override { return true; }
+  bool string(string_t&) override { return true; }
+  bool binary(binary_t&) override { return true; }
+  bool start_object(std::size_t) override {
+    object = object || depth_ == 0;
+    ++depth_;
+    return true;
+  }
+  bool key(string_t& k) override {
+    if (depth_ == 1) keys.insert(k);
+    return true;
+  }
+  bool end_object() override {
+    --depth_;
+    return true;
+  }
+  bool start_array(std::size_t) override {
+    if (depth_ == 0) {
+      array = true;
+      return false;  // enough to tell
+    }
+    ++depth_;
+    return true;
+  }
+  bool end_array() override {
+    --depth_;
+    return true;
+  }
+  bool parse_error(std::size_t, const std::string&, const nlohmann::detail::exception&) override {
+    return false;
+  }
+
+ private:
+  int depth_ = 0;
+};
 
 }  // namespace
 
 bool IsKeypointInput(const std::filesystem::path& path) {
-  return std::filesystem::is_directory(path) || KeypointJson(ReadJsonFile(path));
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) return true;
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return false;  // the initialisation file's reader says why
+  JsonTopLevel top;
+  nlohmann::json::sax_parse(in, &top);
+  if (top.array) return true;
+  if (!top.object || top.keys.count("joints")) return false;
+  for (const char* k : {"frames", "people", "annotations", "images"})
+    if (top.keys.count(k)) return true;
+  return false;
 }
 
 InitSource ReadInitSource(const std::filesystem::path& path, const KeypointReadOptions& read,
                           const KeypointInitOptions& options) {
-  bool keypoints = std::filesystem::is_directory(path);
-  std::optional<nlohmann::json> root;
-  if (!keypoints) {
-    root = ReadJsonFile(path);
-    keypoints = KeypointJson(*root);
-  }
   InitSource out;
-  if (!keypoints) {
-    out.init = InitFromJson(*root, path.string());
+  if (!IsKeypointInput(path)) {
+    out.init = ReadInitFile(path);
     if (options.frame)
       ThrowInputError(path.string(), ": an initialisation file, which names its own frame (",
                       out.init.frame, "); a frame to start from (", *options.frame,
                       ") applies to keypoints only");
     return out;
   }
-  const KeypointReadOptions& r = read;
-  const KeypointSequence kp = ReadKeypoints(path, r);
+  // The initialisation's own threshold decides (also the head's fallbacks
+  // among its sources), and points outside the image only keep their frame
+  // from starting the tracking (InitFromKeypoints) instead of failing the
+  // file: detectors place occluded points past the border.
+  KeypointReadOptions r = read;
+  r.min_confidence = options.min_confidence;
+  r.outside_tolerance_px = std::max(r.outside_tolerance_px, kInitOutsideTolerancePx);
+  KeypointFormat format = KeypointFormat::kAuto;
+  const KeypointSequence kp = ReadKeypoints(path, r, &format);
   out.from_keypoints = InitFromKeypoints(kp, options);
   out.init = out.from_keypoints->init;
-  if (r.format == KeypointFormat::kAuto) {
-    if (!root) {
-      out.keypoint_format = KeypointFormatName(KeypointFormat::kOpenPose);
-    } else if (root->is_array() || root->contains("annotations") || root->contains("images")) {
-      out.keypoint_format = KeypointFormatName(KeypointFormat::kCoco);
-    } else if (root->contains("people")) {
-      out.keypoint_format = KeypointFormatName(KeypointFormat::kOpenPose);
-    } else {
-      out.keypoint_format = KeypointFormatName(KeypointFormat::kMonocap);
-    }
-  } else {
-    out.keypoint_format = KeypointFormatName(r.format);
-  }
+  out.keypoint_format = KeypointFormatName(format);
   return out;
 }
 

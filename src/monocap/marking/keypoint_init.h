@@ -22,12 +22,18 @@
 
 namespace monocap {
 
+// How far outside the image ReadInitSource lets the keypoint reader accept a
+// point (pixels); such a point still keeps its frame from starting the
+// tracking.
+inline constexpr double kInitOutsideTolerancePx = 1e6;
+
 struct KeypointInitOptions {
   // The keypoint frame (its index) to start from; unset: the first frame in
   // which all 16 joints are detected.
   std::optional<int> frame;
-  // Detector confidence a joint needs (OpenPose's and COCO results' scores;
-  // monocap's own JSON and COCO annotations give 1). Tracking from a badly
+  // Detector confidence a joint needs (OpenPose's and COCO results' scores,
+  // monocap's own JSON's third number, 1 when absent; COCO annotations give
+  // 1). Tracking from a badly
   // placed joint goes wrong from the first frame, so this is stricter than
   // the reader's own threshold (KeypointReadOptions::min_confidence 0.05).
   double min_confidence = 0.3;
@@ -49,23 +55,27 @@ struct KeypointInit {
 KeypointInit InitFromKeypoints(const KeypointSequence& keypoints,
                                const KeypointInitOptions& options = {});
 
-// An initialisation given either way: an initialisation file (INIT.json), or
-// keypoints in any format ReadKeypoints reads (an OpenPose folder or file,
-// COCO JSON, monocap's keypoints JSON), turned into one by
-// InitFromKeypoints. Told apart by content: a folder, a JSON array, or an
-// object with "frames", "people", "annotations" or "images" is keypoints;
-// anything else is read as an initialisation file (and its errors say what
-// that format expects). `read` (the image size OpenPose files lack, the
-// format) and `options` apply to keypoints only; an initialisation file with
-// options.frame set is an InputError.
-// Whether `path` holds keypoints (as ReadInitSource tells them apart) rather
-// than an initialisation file. InputError when it cannot be read.
+// Whether `path` holds keypoints rather than an initialisation file, by
+// content: a folder (OpenPose's per-frame files), a JSON array (COCO
+// results), or an object with "frames", "people", "annotations" or "images"
+// and no "joints" is keypoints; anything else (also a file that cannot be
+// read or parsed, whose reader then says why) is an initialisation file. The
+// file is scanned, not built in memory.
 bool IsKeypointInput(const std::filesystem::path& path);
 
+// An initialisation given either way: an initialisation file (INIT.json,
+// ReadInitFile), or keypoints in any format ReadKeypoints reads (an OpenPose
+// folder or file, COCO JSON, monocap's keypoints JSON; IsKeypointInput tells
+// them apart) turned into one by InitFromKeypoints. `read` gives what some
+// keypoint formats lack (the image size, the frame rate, the format); its
+// confidence threshold is replaced by options.min_confidence and its
+// outside tolerance raised to kInitOutsideTolerancePx. `options` applies to
+// keypoints only: options.frame with an initialisation file is an
+// InputError.
 struct InitSource {
   InitFile init;
   std::optional<KeypointInit> from_keypoints;  // set when made from keypoints
-  std::string keypoint_format;                 // "openpose", "coco", "monocap" (keypoints)
+  std::string keypoint_format;  // the format read: "openpose", "coco", "monocap" (keypoints)
 };
 InitSource ReadInitSource(const std::filesystem::path& path, const KeypointReadOptions& read = {},
                           const KeypointInitOptions& options = {});

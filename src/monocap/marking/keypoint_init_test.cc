@@ -2,6 +2,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <string>
 
 #include <gtest/gtest.h>
@@ -9,6 +10,7 @@
 #include "monocap/io/init_io.h"
 #include "monocap/io/keypoints_io.h"
 #include "monocap/util/error.h"
+#include "test_support.h"
 
 namespace monocap {
 namespace {
@@ -114,8 +116,7 @@ TEST(KeypointInit, AJointOutsideTheImageIsNotDetected) {
 }
 
 TEST(KeypointInit, ReadInitSourceTellsAFileFromKeypoints) {
-  const fs::path dir = fs::temp_directory_path() / "monocap-keypoint-init-test";
-  fs::create_directories(dir);
+  const fs::path dir = testing::MakeTempDir("monocap-keypoint-init");
   const KeypointSequence kp = ThreeFrames();
   WriteKeypointsJson(dir / "kp.json", kp);
   const InitSource a = ReadInitSource(dir / "kp.json");
@@ -154,6 +155,28 @@ TEST(KeypointInit, ReadInitSourceTellsAFileFromKeypoints) {
   EXPECT_EQ(c.init.width, 640);
   // BODY_25's RWrist (4) is our right wrist.
   EXPECT_EQ(c.init.joints[kRightWrist], Eigen::Vector2d(44, 47));
+
+  // COCO results (a top-level array), image id 2; a point the detector put
+  // past the border keeps the file readable and its frame from starting.
+  {
+    // COCO's point 9 is the left wrist.
+    auto coco = [](int id, double wrist_x) {
+      std::string pts;
+      for (int i = 0; i < 17; ++i)
+        pts += (i ? "," : "") + std::to_string(i == 9 ? wrist_x : 100.0 + 9 * i) + "," +
+               std::to_string(60.0 + 12 * i) + ",0.9";
+      return "{\"image_id\":" + std::to_string(id) +
+             ",\"category_id\":1,\"score\":0.9,\"keypoints\":[" + pts + "]}";
+    };
+    std::ofstream out(dir / "coco.json");
+    out << "[" << coco(1, -4.0) << "," << coco(2, 181.0) << "]";
+  }
+  const InitSource d = ReadInitSource(dir / "coco.json", read);
+  ASSERT_TRUE(d.from_keypoints.has_value());
+  EXPECT_EQ(d.keypoint_format, "coco");
+  EXPECT_EQ(d.init.frame, 2);
+  EXPECT_EQ(d.from_keypoints->complete_frames, 1);
+  EXPECT_TRUE(IsKeypointInput(dir / "coco.json"));
   fs::remove_all(dir);
 }
 
