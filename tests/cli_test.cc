@@ -550,6 +550,19 @@ TEST(Cli, TrackStartsFromAnotherDetectorsKeypoints) {
   EXPECT_EQ(g["metadata"]["tracking"]["init_from_keypoints"]["rule"], "given frame");
   EXPECT_EQ(g["frames"][0]["index"], 4);
 
+  // --estimate-widths: the widths the keypoints lack measured on frame 3
+  // (the figure's limbs are drawn 1.15 times the default proportions), so
+  // the model and the tracking differ from the defaults'.
+  ASSERT_EQ(testing::RunCli(common + " --init " + (dir / "detector.json").string() +
+                                " --estimate-widths -o " + (dir / "widths").string(),
+                            &log),
+            0)
+      << log;
+  const nlohmann::json w = nlohmann::json::parse(ReadTextFile(dir / "widths" / "poses.json"));
+  EXPECT_TRUE(w["metadata"]["tracking"]["estimate_widths"].get<bool>());
+  EXPECT_FALSE(a["metadata"]["tracking"]["estimate_widths"].get<bool>());
+  EXPECT_NE(w["metadata"]["tracking"]["match_distance"], a["metadata"]["tracking"]["match_distance"]);
+
   // Frames that lack a joint, and keypoint options with an initialisation file.
   EXPECT_EQ(testing::RunCli(common + " --init " + (dir / "detector.json").string() +
                                 " --init-frame 0 -o " + (dir / "bad").string(),

@@ -182,6 +182,69 @@ const std::array<double, kNumSegments>& DefaultWidthFractions() {
   return w;
 }
 
+std::array<std::optional<double>, kNumSegments> EstimateSegmentWidths(
+    const cv::Mat& frame, const std::array<Eigen::Vector2d, kNumJoints>& joints) {
+  MONOCAP_CHECK(!frame.empty() && frame.type() == CV_8UC3, "EstimateSegmentWidths: a BGR frame");
+  constexpr int kMeasured[] = {kRightUpperArm, kRightLowerArm, kLeftUpperArm, kLeftLowerArm,
+                               kRightThigh,    kRightLeg,      kLeftThigh,    kLeftLeg, kNeck};
+  // Each measured segment's width over its default (NaN: not measured).
+  std::array<double, kNumSegments> ratio;
+  ratio.fill(std::numeric_limits<double>::quiet_NaN());
+  std::array<double, kNumSegments> default_px{};
+  for (int seg : kMeasured) {
+    const Eigen::Vector2d a = joints[ParentJointOfSegment(seg)], b = joints[ChildJoint(seg)];
+    const double length = (b - a).norm();
+    if (!(length >= 1)) continue;
+    const Eigen::Vector2d e = (b - a) / length, n(-e.y(), e.x());
+    const double w0 = DefaultWidthFractions()[seg] * length;
+    default_px[seg] = w0;
+    const int reach = static_cast<int>(std::ceil(0.9 * w0)) + 2;
+    // The mean colour at each signed distance across the segment.
+    std::vector<Eigen::Vector3d> profile(2 * reach + 1, Eigen::Vector3d::Zero());
+    for (int d = -reach; d <= reach; ++d) {
+      Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+      int count = 0;
+      for (double t = 0.25 * length; t <= 0.75 * length; t += 1.0) {
+        const Eigen::Vector2d p = a + t * e + static_cast<double>(d) * n;
+        const int x = static_cast<int>(std::lround(p.x())), y = static_cast<int>(std::lround(p.y()));
+        if (x < 0 || y < 0 || x >= frame.cols || y >= frame.rows) continue;
+        const cv::Vec3b& c = frame.at<cv::Vec3b>(y, x);
+        sum += Eigen::Vector3d(c[0], c[1], c[2]);
+        ++count;
+      }
+      if (count > 0) profile[d + reach] = sum / count;
+    }
+    auto change = [&](int d) { return (profile[d + 1 + reach] - profile[d - 1 + reach]).norm(); };
+    const int lo = std::max(1, static_cast<int>(std::floor(0.25 * w0)));
+    const int hi = std::min(reach - 1, static_cast<int>(std::ceil(0.8 * w0)));
+    int best = -1;
+    double best_change = -1;
+    for (int h = lo; h <= hi; ++h) {
+      const double c = std::min(change(h), change(-h));  // both sides
+      if (c > best_change) {
+        best_change = c;
+        best = h;
+      }
+    }
+    // An outline found at the search's end is not trusted (the default stays).
+    const double r = 2.0 * best / w0;
+    if (best > lo && best < hi && r >= 0.7 && r <= 1.4) ratio[seg] = r;
+  }
+  std::array<std::optional<double>, kNumSegments> out;
+  for (int seg : kMeasured) {
+    if (!std::isfinite(ratio[seg])) continue;
+    const int m = MirrorSegment(seg);
+    double r = ratio[seg];
+    if (m != seg && std::isfinite(ratio[m])) {
+      const double other = ratio[m];
+      r = std::abs(r - other) > 0.3 ? (std::abs(r - 1) <= std::abs(other - 1) ? r : other)
+                                    : 0.5 * (r + other);
+    }
+    out[seg] = r * default_px[seg];
+  }
+  return out;
+}
+
 std::string AppearanceModelOptions::Check() const {
   if (const std::string e = binning.Check(); !e.empty()) return e;
   for (double e : {hand_extension, foot_extension, head_extension})
@@ -231,6 +294,12 @@ AppearanceModel AppearanceModel::Build(const cv::Mat& frame, const InitialBody& 
   m.quantizer_ = ColorQuantizer(options.binning);
   m.camera_ = camera;
   const SegmentRotations world = WorldRotations(body.frame.angles);
+  std::array<std::optional<double>, kNumSegments> measured;
+  if (options.estimate_missing_widths) {
+    std::array<Eigen::Vector2d, kNumJoints> marks;
+    for (int j = 0; j < kNumJoints; ++j) marks[j] = body.frame.joints[j].image;
+    measured = EstimateSegmentWidths(frame, marks);
+  }
 
   for (int seg = 0; seg < kNumSegments; ++seg) {
     SegmentModel& sm = m.segments_[seg];
@@ -242,7 +311,9 @@ AppearanceModel AppearanceModel::Build(const cv::Mat& frame, const InitialBody& 
     sm.length_px = (b - a).norm();
     if (!(sm.length_px > 0))
       ThrowInputError("appearance model: segment ", SegmentName(seg), " has zero image length");
-    double w = widths[seg] ? *widths[seg] : DefaultWidthFractions()[seg] * sm.length_px;
+    double w = widths[seg]     ? *widths[seg]
+               : measured[seg] ? *measured[seg]
+                               : DefaultWidthFractions()[seg] * sm.length_px;
     if (!(std::isfinite(w) && w > 0))
       ThrowInputError("appearance model: segment ", SegmentName(seg), " has width ", w,
                       "; expected a positive number of pixels");

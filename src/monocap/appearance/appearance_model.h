@@ -144,8 +144,26 @@ InitialBody BodyFromInit(const InitFile& init, const Camera& camera,
 //   neck (neck base to head) 0.60 (~12 over 20).
 const std::array<double, kNumSegments>& DefaultWidthFractions();
 
+// Widths of the limbs (upper and lower arms, thighs, legs) and the neck
+// measured on a frame from the joints marked on it, pixels; the torso,
+// clavicles and hips are left unset (their rectangles are not bounded by
+// the body's outline across them). For each, the frame's colour is averaged
+// along the middle half of the segment at each signed distance across it,
+// and the half-width is where both sides' colour changes most together
+// (the outline, the joints marked on the middle line), searched within
+// 0.25-0.8 of the segment's default width (DefaultWidthFractions); the
+// estimate is clamped to 0.7-1.4 of the default, and a left-right pair
+// takes the mean of its two ratios to their defaults, or the one nearer its
+// default when they differ by more than 0.3. `joints` are inside `frame`
+// (an 8-bit BGR image); a segment of zero image length is left unset.
+std::array<std::optional<double>, kNumSegments> EstimateSegmentWidths(
+    const cv::Mat& frame, const std::array<Eigen::Vector2d, kNumJoints>& joints);
+
 struct AppearanceModelOptions {
   ColorBinningOptions binning;
+  // Widths the initialisation leaves out: measured on the first frame
+  // (EstimateSegmentWidths) where it can, else DefaultWidthFractions.
+  bool estimate_missing_widths = false;
   // Leaf segments extend this fraction of their image length beyond the end
   // joint (0: the paper's rectangles): lower arms (the hand), legs (the
   // foot), neck (the head).

@@ -197,5 +197,48 @@ TEST(AppearanceModel, LeafExtensionLengthensLeaves) {
   EXPECT_EQ(ext.segment(kLeftUpperArm).pixels.size(), plain.segment(kLeftUpperArm).pixels.size());
 }
 
+// The limbs' and neck's widths measured from the frame: a figure drawn with
+// its upper arms narrower and its legs and neck wider than the default
+// proportions comes out with its own widths; the torso, clavicles and hips
+// are left to the defaults.
+TEST(AppearanceWidths, MeasuredFromTheFrameWithinAPixelOrTwo) {
+  const StickFigureSequence seq = StandingFigure();
+  const std::array<Eigen::Vector2d, kNumJoints>& px = seq.truth[0];
+  StickFigureStyle style = StickFigureStyle::Default();
+  std::array<double, kNumSegments> factor;
+  factor.fill(1.0);
+  for (int s : {kRightUpperArm, kLeftUpperArm}) factor[s] = 0.8;
+  for (int s : {kRightThigh, kLeftThigh, kRightLeg, kLeftLeg}) factor[s] = 1.25;
+  factor[kNeck] = 1.1;
+  for (int s = 0; s < kNumSegments; ++s)
+    style.width_px[s] =
+        factor[s] * DefaultWidthFractions()[s] * (px[ChildJoint(s)] - px[ParentJointOfSegment(s)]).norm();
+  cv::Mat img = StickFigureBackground(640, 480);
+  DrawStickFigure(img, px, style);
+  const auto w = EstimateSegmentWidths(img, px);
+  for (int s : {kRightUpperArm, kRightLowerArm, kLeftUpperArm, kLeftLowerArm, kRightThigh,
+                kRightLeg, kLeftThigh, kLeftLeg, kNeck}) {
+    ASSERT_TRUE(w[s].has_value()) << SegmentName(s);
+    EXPECT_NEAR(*w[s], style.width_px[s], 2.0) << SegmentName(s);
+  }
+  for (int s : {kLowerTorso, kUpperTorso, kRightClavicle, kLeftClavicle, kRightHipSegment,
+                kLeftHipSegment})
+    EXPECT_FALSE(w[s].has_value()) << SegmentName(s);
+  // Used for the widths an initialisation leaves out, only when asked.
+  const InitialBody body = BodyFromInit(seq.init, seq.camera);
+  std::array<std::optional<double>, kNumSegments> none;
+  AppearanceModelOptions o;
+  const AppearanceModel plain = AppearanceModel::Build(img, body, none, seq.camera, o);
+  o.estimate_missing_widths = true;
+  const AppearanceModel measured = AppearanceModel::Build(img, body, none, seq.camera, o);
+  none[kLeftThigh] = 11.0;
+  const AppearanceModel given = AppearanceModel::Build(img, body, none, seq.camera, o);
+  EXPECT_NEAR(plain.segment(kLeftThigh).width_px,
+              DefaultWidthFractions()[kLeftThigh] * plain.segment(kLeftThigh).length_px, 1e-9);
+  EXPECT_DOUBLE_EQ(measured.segment(kLeftThigh).width_px, *w[kLeftThigh]);
+  EXPECT_DOUBLE_EQ(given.segment(kLeftThigh).width_px, 11.0);
+  EXPECT_DOUBLE_EQ(measured.segment(kLowerTorso).width_px, plain.segment(kLowerTorso).width_px);
+}
+
 }  // namespace
 }  // namespace monocap

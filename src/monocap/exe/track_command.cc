@@ -52,6 +52,7 @@ struct TrackFlags {
   std::string init;
   std::optional<int> init_frame;  // keypoints as --init: the frame to start from
   std::optional<double> init_min_confidence;  // keypoints as --init
+  bool estimate_widths = false;  // widths the init lacks measured on its frame
   CameraFlags camera;
   std::string out_dir;
   std::string model = "perspective";
@@ -220,6 +221,7 @@ TrackerOptions MakeOptions(const TrackFlags& f) {
       ThrowInputError("--pixel-budget: ", *f.pixel_budget, "; expected a number of pixels >= 1");
     o.pixel_budget = *f.pixel_budget;
   }
+  o.estimate_missing_widths = f.estimate_widths;
   if (const std::string e = o.Check(); !e.empty()) ThrowInputError("track options: ", e);
   return o;
 }
@@ -412,6 +414,7 @@ void RunTrack(const TrackFlags& f) {
       f.skeleton_file.empty() ? "estimated from the marked frame (paper 4.1)" : f.skeleton_file;
   tracking.AddTo(&meta);
   meta.extra["tracking"]["init"] = f.init;
+  meta.extra["tracking"]["estimate_widths"] = options.estimate_missing_widths;
   if (const auto& k = init_source.from_keypoints) {
     meta.extra["tracking"]["init_from_keypoints"] = {
         {"format", init_source.keypoint_format}, {"frame", init.frame}, {"rule", k->rule},
@@ -524,6 +527,9 @@ void RegisterTrackCommand(CLI::App& app) {
   cmd->add_option("--init-frame", f->init_frame,
                   "Keypoints as --init: the frame to start from (default: the first in which all "
                   "16 joints are detected)");
+  cmd->add_flag("--estimate-widths", f->estimate_widths,
+               "Widths the initialisation lacks (all of them for keypoints) measured on its frame "
+               "(limbs and neck) instead of the default proportions");
   cmd->add_option("--init-min-confidence", f->init_min_confidence,
                   "Keypoints as --init: the detector confidence each joint needs (default 0.3)");
   f->camera.Add(*cmd);

@@ -156,6 +156,7 @@ AppearanceModelOptions TrackerOptions::ResolvedModelOptions() const {
   AppearanceModelOptions m;
   m.binning = binning;
   m.width_scale = width_scale;
+  m.estimate_missing_widths = estimate_missing_widths;
   if (matcher == MatcherKind::kCombined) {
     m.hand_extension = hand_extension;
     m.foot_extension = foot_extension;

@@ -121,6 +121,9 @@ struct TrackerOptions {
   double head_extension = 0.0;
   ColorBinningOptions binning;
   double width_scale = 1.0;
+  // Widths the initialisation leaves out measured on the first frame
+  // (EstimateSegmentWidths) rather than the default proportions.
+  bool estimate_missing_widths = false;
   // Sample the frame bilinearly (else the nearest pixel).
   bool bilinear = false;
 
