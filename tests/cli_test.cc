@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 
+#include "monocap/appearance/appearance_model.h"
 #include "monocap/camera/camera.h"
 #include "monocap/eval/synthetic_motion.h"
 #include "monocap/eval/virtual_camera.h"
@@ -562,6 +563,21 @@ TEST(Cli, TrackStartsFromAnotherDetectorsKeypoints) {
   EXPECT_TRUE(w["metadata"]["tracking"]["estimate_widths"].get<bool>());
   EXPECT_FALSE(a["metadata"]["tracking"]["estimate_widths"].get<bool>());
   EXPECT_NE(w["metadata"]["tracking"]["match_distance"], a["metadata"]["tracking"]["match_distance"]);
+  // The widths measured are the initialisation used: in OUTDIR/init.json and
+  // the metadata, as EstimateSegmentWidths gives them on frame 3.
+  const auto measured = EstimateSegmentWidths(seq.frames[3], seq.truth[3]);
+  const InitFile used = ReadInitFile(dir / "widths" / "init.json");
+  const nlohmann::json& listed = w["metadata"]["tracking"]["estimated_widths_px"];
+  int count = 0;
+  for (int s = 0; s < kNumSegments; ++s) {
+    ASSERT_EQ(used.widths[s].has_value(), measured[s].has_value()) << SegmentName(s);
+    if (!measured[s]) continue;
+    ++count;
+    EXPECT_DOUBLE_EQ(*used.widths[s], *measured[s]) << SegmentName(s);
+    EXPECT_DOUBLE_EQ(listed[std::string(SegmentName(s))].get<double>(), *measured[s]);
+  }
+  EXPECT_GE(count, 6);
+  EXPECT_EQ(listed.size(), static_cast<size_t>(count));
 
   // Frames that lack a joint, and keypoint options with an initialisation file.
   EXPECT_EQ(testing::RunCli(common + " --init " + (dir / "detector.json").string() +

@@ -201,6 +201,9 @@ std::array<std::optional<double>, kNumSegments> EstimateSegmentWidths(
     const int reach = static_cast<int>(std::ceil(0.9 * w0)) + 2;
     // The mean colour at each signed distance across the segment.
     std::vector<Eigen::Vector3d> profile(2 * reach + 1, Eigen::Vector3d::Zero());
+    std::vector<int> samples(2 * reach + 1, 0);  // pixels inside the frame at each distance
+    int along = 0;
+    for (double t = 0.25 * length; t <= 0.75 * length; t += 1.0) ++along;
     for (int d = -reach; d <= reach; ++d) {
       Eigen::Vector3d sum = Eigen::Vector3d::Zero();
       int count = 0;
@@ -213,22 +216,27 @@ std::array<std::optional<double>, kNumSegments> EstimateSegmentWidths(
         ++count;
       }
       if (count > 0) profile[d + reach] = sum / count;
+      samples[d + reach] = count;
     }
+    // Distances with less than half the segment's pixels inside the frame
+    // (a limb by the border) give no outline.
+    auto seen = [&](int d) { return 2 * samples[d + reach] >= along; };
     auto change = [&](int d) { return (profile[d + 1 + reach] - profile[d - 1 + reach]).norm(); };
     const int lo = std::max(1, static_cast<int>(std::floor(0.25 * w0)));
     const int hi = std::min(reach - 1, static_cast<int>(std::ceil(0.8 * w0)));
     int best = -1;
     double best_change = -1;
     for (int h = lo; h <= hi; ++h) {
+      if (!(seen(h - 1) && seen(h + 1) && seen(-h - 1) && seen(-h + 1))) continue;
       const double c = std::min(change(h), change(-h));  // both sides
       if (c > best_change) {
         best_change = c;
         best = h;
       }
     }
-    // An outline found at the search's end is not trusted (the default stays).
+    // An outline beyond 0.7-1.4 of the default is not trusted (the default stays).
     const double r = 2.0 * best / w0;
-    if (best > lo && best < hi && r >= 0.7 && r <= 1.4) ratio[seg] = r;
+    if (best > 0 && r >= 0.7 && r <= 1.4) ratio[seg] = r;
   }
   std::array<std::optional<double>, kNumSegments> out;
   for (int seg : kMeasured) {

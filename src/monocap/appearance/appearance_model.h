@@ -151,11 +151,13 @@ const std::array<double, kNumSegments>& DefaultWidthFractions();
 // along the middle half of the segment at each signed distance across it,
 // and the half-width is where both sides' colour changes most together
 // (the outline, the joints marked on the middle line), searched within
-// 0.25-0.8 of the segment's default width (DefaultWidthFractions); the
-// estimate is clamped to 0.7-1.4 of the default, and a left-right pair
-// takes the mean of its two ratios to their defaults, or the one nearer its
-// default when they differ by more than 0.3. `joints` are inside `frame`
-// (an 8-bit BGR image); a segment of zero image length is left unset.
+// 0.25-0.8 of the segment's default width (DefaultWidthFractions), at
+// distances where at least half the segment's pixels are inside the frame.
+// An estimate outside 0.7-1.4 of the default is refused (left unset); a
+// left-right pair takes the mean of its two ratios to their defaults, or the
+// one nearer its default when they differ by more than 0.3 (each side its
+// own on a tie). `joints` are inside `frame` (an 8-bit BGR image); a segment
+// shorter than a pixel is left unset.
 std::array<std::optional<double>, kNumSegments> EstimateSegmentWidths(
     const cv::Mat& frame, const std::array<Eigen::Vector2d, kNumJoints>& joints);
 

@@ -197,33 +197,44 @@ TEST(AppearanceModel, LeafExtensionLengthensLeaves) {
   EXPECT_EQ(ext.segment(kLeftUpperArm).pixels.size(), plain.segment(kLeftUpperArm).pixels.size());
 }
 
-// The limbs' and neck's widths measured from the frame: a figure drawn with
-// its upper arms narrower and its legs and neck wider than the default
-// proportions comes out with its own widths; the torso, clavicles and hips
-// are left to the defaults.
+// The limbs' and neck's widths measured from the frame, on a figure drawn
+// with widths of its own (factors of the default proportions): a pair that
+// agrees (lower arms 1.2) gives its widths; a pair that differs by up to
+// 0.3 (thighs 1.0 / 1.2) the mean of its ratios; one that differs by more
+// (upper arms 0.8 / 1.25) the side nearer the default for both; one beyond
+// 1.4 (shins 1.6) is refused; the torso, clavicles and hips are left to the
+// defaults.
 TEST(AppearanceWidths, MeasuredFromTheFrameWithinAPixelOrTwo) {
   const StickFigureSequence seq = StandingFigure();
   const std::array<Eigen::Vector2d, kNumJoints>& px = seq.truth[0];
   StickFigureStyle style = StickFigureStyle::Default();
   std::array<double, kNumSegments> factor;
   factor.fill(1.0);
-  for (int s : {kRightUpperArm, kLeftUpperArm}) factor[s] = 0.8;
-  for (int s : {kRightThigh, kLeftThigh, kRightLeg, kLeftLeg}) factor[s] = 1.25;
-  factor[kNeck] = 1.1;
-  for (int s = 0; s < kNumSegments; ++s)
-    style.width_px[s] =
-        factor[s] * DefaultWidthFractions()[s] * (px[ChildJoint(s)] - px[ParentJointOfSegment(s)]).norm();
+  factor[kRightLowerArm] = factor[kLeftLowerArm] = 1.2;
+  factor[kRightThigh] = 1.0;
+  factor[kLeftThigh] = 1.2;
+  factor[kRightUpperArm] = 0.8;
+  factor[kLeftUpperArm] = 1.25;
+  factor[kRightLeg] = factor[kLeftLeg] = 1.6;
+  factor[kNeck] = 1.15;
+  std::array<double, kNumSegments> default_px;
+  for (int s = 0; s < kNumSegments; ++s) {
+    default_px[s] =
+        DefaultWidthFractions()[s] * (px[ChildJoint(s)] - px[ParentJointOfSegment(s)]).norm();
+    style.width_px[s] = factor[s] * default_px[s];
+  }
   cv::Mat img = StickFigureBackground(640, 480);
   DrawStickFigure(img, px, style);
   const auto w = EstimateSegmentWidths(img, px);
-  for (int s : {kRightUpperArm, kRightLowerArm, kLeftUpperArm, kLeftLowerArm, kRightThigh,
-                kRightLeg, kLeftThigh, kLeftLeg, kNeck}) {
-    ASSERT_TRUE(w[s].has_value()) << SegmentName(s);
-    EXPECT_NEAR(*w[s], style.width_px[s], 2.0) << SegmentName(s);
+  std::array<std::optional<double>, kNumSegments> expected;
+  for (int s : {kRightLowerArm, kLeftLowerArm, kNeck}) expected[s] = style.width_px[s];
+  for (int s : {kRightThigh, kLeftThigh}) expected[s] = 1.1 * default_px[s];
+  for (int s : {kRightUpperArm, kLeftUpperArm}) expected[s] = 0.8 * default_px[s];
+  for (int s = 0; s < kNumSegments; ++s) {
+    ASSERT_EQ(w[s].has_value(), expected[s].has_value()) << SegmentName(s);
+    // Half-widths are whole pixels: the widths come in steps of 2 px.
+    if (w[s]) EXPECT_NEAR(*w[s], *expected[s], 2.0) << SegmentName(s);
   }
-  for (int s : {kLowerTorso, kUpperTorso, kRightClavicle, kLeftClavicle, kRightHipSegment,
-                kLeftHipSegment})
-    EXPECT_FALSE(w[s].has_value()) << SegmentName(s);
   // Used for the widths an initialisation leaves out, only when asked.
   const InitialBody body = BodyFromInit(seq.init, seq.camera);
   std::array<std::optional<double>, kNumSegments> none;

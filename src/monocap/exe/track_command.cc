@@ -27,6 +27,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "commands.h"
+#include "monocap/appearance/appearance_model.h"
 #include "monocap/io/frame_spill.h"
 #include "monocap/io/init_io.h"
 #include "monocap/io/motion_outputs.h"
@@ -296,9 +297,17 @@ void RunTrack(const TrackFlags& f) {
   EnsembleTracker& tracker = *made;
   MakeOutputDir(f.out_dir);
   const std::filesystem::path dir(f.out_dir);
+  // --estimate-widths: the widths measured for those the init lacks (as
+  // the appearance model measured them: the same frame and marks).
+  InitFile init_used = init;
+  if (options.estimate_missing_widths) {
+    const auto measured = EstimateSegmentWidths(frame.image, init.joints);
+    for (int s = 0; s < kNumSegments; ++s)
+      if (!init_used.widths[s]) init_used.widths[s] = measured[s];
+  }
   // Made from keypoints: the initialisation used, to look at or correct
   // (monocap mark --from OUTDIR/init.json).
-  if (init_source.from_keypoints) WriteInitFile(dir / "init.json", init);
+  if (init_source.from_keypoints) WriteInitFile(dir / "init.json", init_used);
   const double fps = source->fps() > 0 ? source->fps() : 30.0;
   std::unique_ptr<VideoWriter> overlay;
   if (!f.no_overlay)
@@ -415,6 +424,13 @@ void RunTrack(const TrackFlags& f) {
   tracking.AddTo(&meta);
   meta.extra["tracking"]["init"] = f.init;
   meta.extra["tracking"]["estimate_widths"] = options.estimate_missing_widths;
+  if (options.estimate_missing_widths) {
+    nlohmann::json measured = nlohmann::json::object();
+    for (int s = 0; s < kNumSegments; ++s)
+      if (!init.widths[s] && init_used.widths[s])
+        measured[std::string(SegmentName(s))] = *init_used.widths[s];
+    meta.extra["tracking"]["estimated_widths_px"] = measured;
+  }
   if (const auto& k = init_source.from_keypoints) {
     meta.extra["tracking"]["init_from_keypoints"] = {
         {"format", init_source.keypoint_format}, {"frame", init.frame}, {"rule", k->rule},
