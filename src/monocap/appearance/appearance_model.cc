@@ -325,6 +325,7 @@ AppearanceModel AppearanceModel::Build(const cv::Mat& frame, const InitialBody& 
     if (!(std::isfinite(w) && w > 0))
       ThrowInputError("appearance model: segment ", SegmentName(seg), " has width ", w,
                       "; expected a positive number of pixels");
+    if (!widths[seg]) sm.measured_width_px = measured[seg];
     w *= options.width_scale;
     sm.width_px = w;
     double extension = 0.0;

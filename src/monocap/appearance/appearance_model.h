@@ -199,6 +199,9 @@ struct ModelPixel {
 struct SegmentModel {
   int segment = 0;
   double width_px = 0.0;    // rectangle width on the first frame
+  // The width EstimateSegmentWidths measured for it (estimate_missing_widths,
+  // before width_scale); unset when given or the default.
+  std::optional<double> measured_width_px;
   double length_px = 0.0;   // segment's image length on the first frame
   double extension_px = 0.0;  // beyond the end joint (leaf segments)
   std::vector<ModelPixel> pixels;   // every pixel inside the rectangle

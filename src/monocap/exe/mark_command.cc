@@ -31,9 +31,7 @@ struct MarkFlags {
 void RunMark(const MarkFlags& f) {
   if (f.frame && *f.frame < 0)
     ThrowInputError("--frame: ", *f.frame, "; expected a frame number >= 0");
-  if (f.min_confidence && !(*f.min_confidence >= 0 && *f.min_confidence <= 1))
-    ThrowInputError("--min-confidence: ", *f.min_confidence,
-                    "; expected a detector confidence in [0, 1]");
+  CheckDetectorConfidence("--min-confidence", f.min_confidence);
   auto video = VideoSource::Open(f.video);
   // --from: an initialisation file (its own frame, or --frame to place its
   // joints on another), or keypoints, whose --frame (default: the first
@@ -47,13 +45,16 @@ void RunMark(const MarkFlags& f) {
     read.image_height = video->height();
     KeypointInitOptions ko;
     if (f.min_confidence) ko.min_confidence = *f.min_confidence;
-    const bool keypoints = IsKeypointInput(f.from);
-    if (keypoints) ko.frame = f.frame;
-    if (!keypoints && f.min_confidence)
-      ThrowInputError(f.from, ": an initialisation file; --min-confidence applies to keypoints "
-                      "only");
-    from = ReadInitSource(f.from, read, ko).init;
-    if (!keypoints && f.frame) from->frame = *f.frame;
+    if (IsKeypointInput(f.from)) {
+      ko.frame = f.frame;
+      from = ReadKeypointInit(f.from, read, ko).init;
+    } else {
+      if (f.min_confidence)
+        ThrowInputError(f.from, ": an initialisation file; --min-confidence applies to "
+                        "keypoints only");
+      from = ReadInitFile(f.from);
+      if (f.frame) from->frame = *f.frame;
+    }
   }
   const int frame = from ? from->frame : f.frame.value_or(0);
   VideoFrame vf;

@@ -131,6 +131,11 @@ KeypointSequence KeypointFlags::Read() const {
   return seq;
 }
 
+void CheckDetectorConfidence(const char* flag, const std::optional<double>& value) {
+  if (value && !(*value >= 0 && *value <= 1))
+    ThrowInputError(flag, ": ", *value, "; expected a detector confidence in [0, 1]");
+}
+
 void MakeOutputDir(const std::string& dir) {
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);

@@ -51,6 +51,8 @@ struct KeypointFlags {
 
 // Creates the output folder or says why it cannot.
 void MakeOutputDir(const std::string& dir);
+// InputError naming `flag` when a given detector confidence is outside [0, 1].
+void CheckDetectorConfidence(const char* flag, const std::optional<double>& value);
 
 // Writes a BGR image as PNG, atomically (io/atomic_file.h); InputError naming the path.
 void WritePngAtomically(const std::filesystem::path& path, const cv::Mat& image);

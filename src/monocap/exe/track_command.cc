@@ -27,7 +27,6 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "commands.h"
-#include "monocap/appearance/appearance_model.h"
 #include "monocap/io/frame_spill.h"
 #include "monocap/io/init_io.h"
 #include "monocap/io/motion_outputs.h"
@@ -247,9 +246,7 @@ void RunTrack(const TrackFlags& f) {
                     "matcher's exhaustive default; add --fast)");
   if (f.init_frame && *f.init_frame < 0)
     ThrowInputError("--init-frame: ", *f.init_frame, "; expected a frame number >= 0");
-  if (f.init_min_confidence && !(*f.init_min_confidence >= 0 && *f.init_min_confidence <= 1))
-    ThrowInputError("--init-min-confidence: ", *f.init_min_confidence,
-                    "; expected a detector confidence in [0, 1]");
+  CheckDetectorConfidence("--init-min-confidence", f.init_min_confidence);
   std::unique_ptr<VideoSource> source = VideoSource::Open(f.video);
   // --init: an initialisation file, or another detector's keypoints (the
   // video's size and rate for formats that lack them).
@@ -297,14 +294,12 @@ void RunTrack(const TrackFlags& f) {
   EnsembleTracker& tracker = *made;
   MakeOutputDir(f.out_dir);
   const std::filesystem::path dir(f.out_dir);
-  // --estimate-widths: the widths measured for those the init lacks (as
-  // the appearance model measured them: the same frame and marks).
+  // --estimate-widths: the widths the appearance model measured for those
+  // the init lacks.
   InitFile init_used = init;
-  if (options.estimate_missing_widths) {
-    const auto measured = EstimateSegmentWidths(frame.image, init.joints);
-    for (int s = 0; s < kNumSegments; ++s)
-      if (!init_used.widths[s]) init_used.widths[s] = measured[s];
-  }
+  for (int s = 0; s < kNumSegments; ++s)
+    if (const auto& w = tracker.member(0).model().segment(s).measured_width_px)
+      init_used.widths[s] = w;
   // Made from keypoints: the initialisation used, to look at or correct
   // (monocap mark --from OUTDIR/init.json).
   if (init_source.from_keypoints) WriteInitFile(dir / "init.json", init_used);
@@ -427,8 +422,8 @@ void RunTrack(const TrackFlags& f) {
   if (options.estimate_missing_widths) {
     nlohmann::json measured = nlohmann::json::object();
     for (int s = 0; s < kNumSegments; ++s)
-      if (!init.widths[s] && init_used.widths[s])
-        measured[std::string(SegmentName(s))] = *init_used.widths[s];
+      if (const auto& w = tracker.member(0).model().segment(s).measured_width_px)
+        measured[std::string(SegmentName(s))] = *w;
     meta.extra["tracking"]["estimated_widths_px"] = measured;
   }
   if (const auto& k = init_source.from_keypoints) {

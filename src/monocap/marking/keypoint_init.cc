@@ -178,17 +178,8 @@ bool IsKeypointInput(const std::filesystem::path& path) {
   return false;
 }
 
-InitSource ReadInitSource(const std::filesystem::path& path, const KeypointReadOptions& read,
-                          const KeypointInitOptions& options) {
-  InitSource out;
-  if (!IsKeypointInput(path)) {
-    out.init = ReadInitFile(path);
-    if (options.frame)
-      ThrowInputError(path.string(), ": an initialisation file, which names its own frame (",
-                      out.init.frame, "); a frame to start from (", *options.frame,
-                      ") applies to keypoints only");
-    return out;
-  }
+InitSource ReadKeypointInit(const std::filesystem::path& path, const KeypointReadOptions& read,
+                            const KeypointInitOptions& options) {
   // The initialisation's own threshold decides (also the head's fallbacks
   // among its sources), and points outside the image only keep their frame
   // from starting the tracking (InitFromKeypoints) instead of failing the
@@ -198,9 +189,22 @@ InitSource ReadInitSource(const std::filesystem::path& path, const KeypointReadO
   r.outside_tolerance_px = std::max(r.outside_tolerance_px, kInitOutsideTolerancePx);
   KeypointFormat format = KeypointFormat::kAuto;
   const KeypointSequence kp = ReadKeypoints(path, r, &format);
+  InitSource out;
   out.from_keypoints = InitFromKeypoints(kp, options);
   out.init = out.from_keypoints->init;
   out.keypoint_format = KeypointFormatName(format);
+  return out;
+}
+
+InitSource ReadInitSource(const std::filesystem::path& path, const KeypointReadOptions& read,
+                          const KeypointInitOptions& options) {
+  if (IsKeypointInput(path)) return ReadKeypointInit(path, read, options);
+  InitSource out;
+  out.init = ReadInitFile(path);
+  if (options.frame)
+    ThrowInputError(path.string(), ": an initialisation file, which names its own frame (",
+                    out.init.frame, "); a frame to start from (", *options.frame,
+                    ") applies to keypoints only");
   return out;
 }
 

@@ -79,5 +79,9 @@ struct InitSource {
 };
 InitSource ReadInitSource(const std::filesystem::path& path, const KeypointReadOptions& read = {},
                           const KeypointInitOptions& options = {});
+// ReadInitSource's keypoint half, for a `path` already known to hold
+// keypoints (IsKeypointInput).
+InitSource ReadKeypointInit(const std::filesystem::path& path, const KeypointReadOptions& read = {},
+                            const KeypointInitOptions& options = {});
 
 }  // namespace monocap
