@@ -452,7 +452,13 @@ TEST_F(BvhFaultsTest, MissingBvh) {
 class OpenPoseFaultsTest : public FaultsTest {
  protected:
   // BODY_25 file for frame `i` of the good sequence (direct joints only).
-  std::string OpenPoseFrame(size_t i) const {
+  std::string OpenPoseFrame(size_t i) const { return OpenPoseFile({OpenPosePerson(i)}); }
+  static std::string OpenPoseFile(const std::vector<json>& people) {
+    return json{{"version", 1.3}, {"people", people}}.dump();
+  }
+  // The performer of frame `i` as an OpenPose person; or someone else, made
+  // from it by scaling about its pelvis and shifting.
+  json OpenPosePerson(size_t i, double scale = 1, double dx = 0) const {
     static const std::vector<std::pair<std::string, int>> kBody25 = {
         {"head", 0},           {"neck_base", 1},  {"right_shoulder", 2}, {"right_elbow", 3},
         {"right_wrist", 4},    {"left_shoulder", 5}, {"left_elbow", 6},  {"left_wrist", 7},
@@ -460,15 +466,16 @@ class OpenPoseFaultsTest : public FaultsTest {
         {"left_hip", 12},      {"left_knee", 13}, {"left_ankle", 14}};
     std::vector<double> v(75, 0.0);
     const Keypoints2D& f = projected_.keypoints.frames[i].joints;
+    const Eigen::Vector2d pelvis = f[kPelvis]->px;
     for (const auto& [name, index] : kBody25) {
       const auto& p = f[JointFromName(name)];
       if (!p) continue;
-      v[3 * index] = p->px.x();
-      v[3 * index + 1] = p->px.y();
+      const Eigen::Vector2d q = pelvis + scale * (p->px - pelvis) + Eigen::Vector2d(dx, 0);
+      v[3 * index] = q.x();
+      v[3 * index + 1] = q.y();
       v[3 * index + 2] = 0.9;
     }
-    return json{{"version", 1.3}, {"people", {{{"person_id", {-1}}, {"pose_keypoints_2d", v}}}}}
-        .dump();
+    return {{"person_id", {-1}}, {"pose_keypoints_2d", v}};
   }
   static std::string Name(int frame) {
     char buf[64];
@@ -488,6 +495,55 @@ TEST_F(OpenPoseFaultsTest, StrayFileIsIgnoredAndGapsAreKept) {
   std::vector<int> indices;
   for (const auto& f : j["frames"]) indices.push_back(f["index"].get<int>());
   EXPECT_EQ(indices, (std::vector<int>{0, 1, 2, 5}));
+}
+
+TEST_F(OpenPoseFaultsTest, SeveralPeopleThePerformerIsFollowed) {
+  // A bystander 170 px to the side, listed first: smaller than the performer
+  // on frames 0-2, larger on 3-5; on frame 4 the detector misses the performer.
+  const int n = static_cast<int>(projected_.keypoints.frames.size());
+  for (int i = 0; i < n; ++i) {
+    std::vector<json> people{OpenPosePerson(i, i < 3 ? 0.9 : 1.02, -170)};
+    if (i != 4) people.push_back(OpenPosePerson(i));
+    Write("openpose/" + Name(i), OpenPoseFile(people));
+  }
+  // Each frame's pelvis x as lifted, or null.
+  const auto pelvis_x = [&] {
+    std::ifstream in(Out() / "poses.json");
+    const json j = json::parse(in);
+    std::vector<json> xs;
+    for (const auto& f : j["frames"]) {
+      const json& p = f["joints"]["pelvis"];
+      xs.push_back(p.value("valid", false) ? json(std::round(p["image"][0].get<double>()))
+                                           : json(nullptr));
+    }
+    return std::make_pair(xs, j["metadata"]);
+  };
+  std::vector<json> performer, bystander;
+  for (int i = 0; i < n; ++i) {
+    performer.push_back(std::round(projected_.keypoints.frames[i].joints[kPelvis]->px.x()));
+    bystander.push_back(std::round(projected_.keypoints.frames[i].joints[kPelvis]->px.x() - 170));
+  }
+  // The lifted 2D as read (no smoothing across the frames).
+  ASSERT_EQ(Lift(Folder(), "--image-size 640x480 --smooth-2d none"), 0) << output_;
+  auto [xs, meta] = pelvis_x();
+  std::vector<json> expected = performer;
+  expected[4] = nullptr;  // left empty rather than given the bystander's joints
+  EXPECT_EQ(xs, expected);
+  EXPECT_EQ(meta["people"]["rule"], "follow");
+  EXPECT_EQ(meta["people"]["frames_with_several_people"], n - 1);
+  EXPECT_EQ(meta["people"]["frames_left_empty"], 1);
+  EXPECT_THAT(output_, HasSubstr("the performer followed (1 frames without it left empty"));
+  // Each frame's largest: the bystander from frame 3 on.
+  ASSERT_EQ(Lift(Folder(), "--image-size 640x480 --smooth-2d none --person largest"), 0)
+      << output_;
+  std::tie(xs, meta) = pelvis_x();
+  expected = performer;
+  for (int i = 3; i < n; ++i) expected[i] = bystander[i];
+  EXPECT_EQ(xs, expected);
+  EXPECT_EQ(meta["people"]["rule"], "largest");
+  fs::remove_all(Out());
+  ExpectInputError(Lift(Folder(), "--image-size 640x480 --person biggest"),
+                   {"--person", "biggest", "follow or largest"});
 }
 
 TEST_F(OpenPoseFaultsTest, CorruptFrameFileIsNamed) {
@@ -1129,6 +1185,15 @@ TEST_F(TrackFaultsTest, InitKeypointsFrameNotInThem) {
                    {"detector.json", "frame 7 is not in the keypoints (frames 0 to 2)"});
   ExpectInputError(Track(Video(), kp, "--init-min-confidence 2"),
                    {"--init-min-confidence: 2", "expected a detector confidence in [0, 1]"});
+  EXPECT_FALSE(fs::exists(Out()));
+}
+
+TEST_F(TrackFaultsTest, InitPersonRuleIsChecked) {
+  const fs::path kp = WriteJson("detector.json", KeypointsFromInit(InitJson(), {0, 1, 2}));
+  ExpectInputError(Track(Video(), kp, "--init-person biggest"),
+                   {"--init-person", "biggest", "expected follow or largest"});
+  ExpectInputError(Track(Video(), Init(), "--init-person largest"),
+                   {"init.json", "--init-person applies to keypoints only"});
   EXPECT_FALSE(fs::exists(Out()));
 }
 

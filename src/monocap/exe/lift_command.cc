@@ -68,7 +68,8 @@ void RunLift(const LiftFlags& f) {
     ThrowInputError("--lengths-from-video: the lengths are estimated by the sequence lifter "
                     "(--root per-frame or first-frame); with --root ", f.root,
                     " give the lengths with --skeleton");
-  KeypointSequence seq = f.keypoints.Read();
+  PersonChoiceSummary people;
+  KeypointSequence seq = f.keypoints.Read(&people);
   std::string camera_how, skeleton_how;
   const Camera cam = f.camera.Make(seq.width, seq.height, &camera_how);
   const Skeleton sk = f.skeleton.Make(seq, &skeleton_how);
@@ -160,6 +161,7 @@ void RunLift(const LiftFlags& f) {
   meta.fps = seq.fps;
   meta.extra["camera_source"] = camera_how;
   meta.extra["skeleton_source"] = skeleton_how;
+  if (people.frames > 0) meta.extra["people"] = people.ToJson();
   meta.extra["summary"] = {{"frames", result.summary.frames},
                            {"clamped_joints", result.summary.clamped_joints},
                            {"missing_joints", result.summary.missing_joints}};
@@ -168,7 +170,16 @@ void RunLift(const LiftFlags& f) {
             : WriteMotionOutputs(f.out_dir, result, meta);
   std::cout << result.summary.BriefReport() << "\n"
             << "camera: f = " << cam.FocalPx() << " px (" << camera_how << ")\n"
-            << "skeleton: " << skeleton_how << (sk.IsMetric() ? " [metres]" : " [relative units]")
+            << "skeleton: " << skeleton_how << (sk.IsMetric() ? " [metres]" : " [relative units]");
+  if (people.frames_with_several > 0)
+    std::cout << "\npeople: several in " << people.frames_with_several << " of " << people.frames
+              << " frames; "
+              << (people.rule == PersonRule::kFollow
+                      ? "the performer followed (" + std::to_string(people.frames_left_empty) +
+                            " frames without it left empty, " +
+                            std::to_string(people.reacquired) + " times re-acquired)"
+                      : std::string("each frame's largest taken"));
+  std::cout
             << "\nwrote " << files.poses_json.string() << ", " << files.poses_csv.string() << ", "
             << files.motion_bvh.string() << "\n";
 }

@@ -23,6 +23,7 @@ struct MarkFlags {
   std::optional<int> frame;  // default 0, or keypoints' first complete frame
   std::string from;
   std::optional<double> min_confidence;  // keypoints as --from
+  std::optional<std::string> person;     // keypoints as --from
   std::string preview;
   MarkingWindowOptions window;
   bool no_rectangles = false;
@@ -39,10 +40,13 @@ void RunMark(const MarkFlags& f) {
   std::optional<InitFile> from;
   if (f.min_confidence && f.from.empty())
     ThrowInputError("--min-confidence: applies to keypoints given with --from");
+  if (f.person && f.from.empty())
+    ThrowInputError("--person: applies to keypoints given with --from");
   if (!f.from.empty()) {
     KeypointReadOptions read;
     read.image_width = video->width();
     read.image_height = video->height();
+    if (f.person) read.people.rule = PersonRuleFlag("--person", *f.person);
     KeypointInitOptions ko;
     if (f.min_confidence) ko.min_confidence = *f.min_confidence;
     if (IsKeypointInput(f.from)) {
@@ -52,6 +56,8 @@ void RunMark(const MarkFlags& f) {
       if (f.min_confidence)
         ThrowInputError(f.from, ": an initialisation file; --min-confidence applies to "
                         "keypoints only");
+      if (f.person)
+        ThrowInputError(f.from, ": an initialisation file; --person applies to keypoints only");
       from = ReadInitFile(f.from);
       if (f.frame) from->frame = *f.frame;
     }
@@ -113,6 +119,8 @@ void RegisterMarkCommand(CLI::App& app) {
                   "(OpenPose folder or file, COCO JSON, monocap keypoints JSON), to correct it");
   cmd->add_option("--min-confidence", f->min_confidence,
                   "Keypoints as --from: the detector confidence each joint needs (default 0.3)");
+  cmd->add_option("--person", f->person,
+                  "Keypoints of several people as --from: follow (default) or largest");
   cmd->add_option("--max-display-width", f->window.max_display_width,
                   "Show larger frames scaled down to this width")
       ->capture_default_str();

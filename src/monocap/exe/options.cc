@@ -101,11 +101,16 @@ void KeypointFlags::Add(CLI::App& app, const std::string& help) {
   app.add_option("--outside-tolerance-px", outside_tolerance_px,
                  "How far outside the image a joint may be before it is an error")
       ->capture_default_str();
+  app.add_option("--person", person,
+                 "OpenPose/COCO with several people: follow (the performer, followed from the "
+                 "first frame's largest person) or largest (each frame's largest on its own)")
+      ->capture_default_str();
 }
 
-KeypointSequence KeypointFlags::Read() const {
+KeypointSequence KeypointFlags::Read(PersonChoiceSummary* people) const {
   KeypointReadOptions o;
   o.format = KeypointFormatFromName(format);
+  o.people.rule = PersonRuleFlag("--person", person);
   if (!(min_confidence >= 0 && min_confidence <= 1))
     ThrowInputError("--min-confidence: ", min_confidence, "; expected a confidence in [0, 1]");
   o.min_confidence = min_confidence;
@@ -120,7 +125,7 @@ KeypointSequence KeypointFlags::Read() const {
     o.image_width = w;
     o.image_height = h;
   }
-  KeypointSequence seq = ReadKeypoints(path, o);
+  KeypointSequence seq = ReadKeypoints(path, o, nullptr, people);
   // A file that gives its own image size keeps it: a different --image-size
   // is a contradiction, not an override.
   if (o.image_width > 0 && (seq.width != o.image_width || seq.height != o.image_height))
@@ -129,6 +134,12 @@ KeypointSequence KeypointFlags::Read() const {
                     "; expected them to agree (--image-size is for files without a size, such "
                     "as OpenPose's)");
   return seq;
+}
+
+PersonRule PersonRuleFlag(const char* flag, const std::string& value) {
+  if (value != "follow" && value != "largest")
+    ThrowInputError(flag, ": expected follow or largest, got '", value, "'");
+  return PersonRuleFromName(value);
 }
 
 void CheckDetectorConfidence(const char* flag, const std::optional<double>& value) {

@@ -45,12 +45,16 @@ struct KeypointFlags {
   double min_confidence = 0.05;
   double fps = 30.0;
   double outside_tolerance_px = 0.0;
+  std::string person = "follow";
   void Add(CLI::App& app, const std::string& positional_help);
-  KeypointSequence Read() const;
+  // `people`, when given, receives what the choice of the performer did.
+  KeypointSequence Read(PersonChoiceSummary* people = nullptr) const;
 };
 
 // Creates the output folder or says why it cannot.
 void MakeOutputDir(const std::string& dir);
+// The person rule a flag names (follow, largest); InputError naming `flag` otherwise.
+PersonRule PersonRuleFlag(const char* flag, const std::string& value);
 // InputError naming `flag` when a given detector confidence is outside [0, 1].
 void CheckDetectorConfidence(const char* flag, const std::optional<double>& value);
 

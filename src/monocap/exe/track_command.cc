@@ -52,6 +52,7 @@ struct TrackFlags {
   std::string init;
   std::optional<int> init_frame;  // keypoints as --init: the frame to start from
   std::optional<double> init_min_confidence;  // keypoints as --init
+  std::optional<std::string> init_person;     // keypoints as --init
   bool estimate_widths = false;  // widths the init lacks measured on its frame
   CameraFlags camera;
   std::string out_dir;
@@ -257,10 +258,14 @@ void RunTrack(const TrackFlags& f) {
   KeypointInitOptions init_options;
   init_options.frame = f.init_frame;
   if (f.init_min_confidence) init_options.min_confidence = *f.init_min_confidence;
+  if (f.init_person) init_read.people.rule = PersonRuleFlag("--init-person", *f.init_person);
   const InitSource init_source = ReadInitSource(f.init, init_read, init_options);
   if (!init_source.from_keypoints && f.init_min_confidence)
     ThrowInputError(f.init, ": an initialisation file; --init-min-confidence applies to "
                     "keypoints only");
+  if (!init_source.from_keypoints && f.init_person)
+    ThrowInputError(f.init, ": an initialisation file; --init-person applies to keypoints "
+                    "only");
   const InitFile& init = init_source.init;
   std::string camera_how;
   const Camera camera = f.camera.Make(source->width(), source->height(), &camera_how);
@@ -431,6 +436,8 @@ void RunTrack(const TrackFlags& f) {
         {"format", init_source.keypoint_format}, {"frame", init.frame}, {"rule", k->rule},
         {"complete_frames", k->complete_frames}, {"min_confidence", init_options.min_confidence},
         {"init_file", "init.json"}};
+    if (init_source.people.frames > 0)
+      meta.extra["tracking"]["init_from_keypoints"]["people"] = init_source.people.ToJson();
   }
   meta.extra["tracking"]["matcher"] = MatcherName(options.matcher);
   meta.extra["tracking"]["search_floor_px"] = options.search_floor_px;
@@ -543,6 +550,9 @@ void RegisterTrackCommand(CLI::App& app) {
                "(limbs and neck) instead of the default proportions");
   cmd->add_option("--init-min-confidence", f->init_min_confidence,
                   "Keypoints as --init: the detector confidence each joint needs (default 0.3)");
+  cmd->add_option("--init-person", f->init_person,
+                  "Keypoints of several people as --init: follow (the performer followed from "
+                  "the first frame's largest person; default) or largest (each frame's largest)");
   f->camera.Add(*cmd);
   cmd->add_option("-o,--out", f->out_dir, "Output folder")->required();
   cmd->add_option("--model", f->model, "Projection model: perspective, orthographic (6.4)")

@@ -17,6 +17,7 @@
 
 #include "monocap/io/atomic_file.h"
 #include "monocap/io/json_util.h"
+#include "monocap/io/person_choice.h"
 #include "monocap/util/error.h"
 
 namespace monocap {
@@ -237,8 +238,9 @@ void CheckFramesInsideImage(const KeypointFrame& frame, int width, int height,
 
 // Sorts by index; throws on a repeated index (`places` names each frame's
 // origin in the input, parallel to `frames`).
-void SortFrames(std::vector<KeypointFrame>* frames, std::vector<std::string>* places,
-                const std::string& source) {
+// Returns the order taken: sorted position i holds input frame order[i].
+std::vector<size_t> SortFrames(std::vector<KeypointFrame>* frames,
+                               std::vector<std::string>* places, const std::string& source) {
   std::vector<size_t> order(frames->size());
   for (size_t i = 0; i < order.size(); ++i) order[i] = i;
   std::stable_sort(order.begin(), order.end(),
@@ -262,6 +264,7 @@ void SortFrames(std::vector<KeypointFrame>* frames, std::vector<std::string>* pl
   }
   *frames = std::move(sorted);
   *places = std::move(sorted_places);
+  return order;
 }
 
 // ---------------------------------------------------------------------------
@@ -416,6 +419,47 @@ Keypoints2D MapToOurJoints(const BodyLayout& layout, const SourcePoints& points)
   return out;
 }
 
+// One person of a frame as read, before the choice of the performer.
+struct DetectedPerson {
+  SourcePoints points;
+  const BodyLayout* layout = nullptr;
+  std::string source;  // the file it is in
+  std::string place;   // where in that file
+  double prominence = 0;  // PersonRule::kLargest's criterion: box area, or score
+  int count = 0;          // present points
+};
+
+// The performer of each frame (options.people; `frames` sorted by index,
+// `people[i]` frame i's, in input order) mapped to our joints into
+// frames[i].joints and checked against the image.
+void ChooseAndMapPeople(const std::vector<std::vector<DetectedPerson>>& people,
+                        std::vector<KeypointFrame>* frames, const KeypointReadOptions& options,
+                        int width, int height, PersonChoiceSummary* summary) {
+  std::vector<std::vector<PersonCandidate>> candidates(people.size());
+  std::vector<std::vector<int>> person_of(people.size());  // candidate -> person
+  std::vector<int> numbers(people.size());
+  for (size_t i = 0; i < people.size(); ++i) {
+    numbers[i] = (*frames)[i].index;
+    for (size_t p = 0; p < people[i].size(); ++p) {
+      const DetectedPerson& d = people[i][p];
+      if (d.count == 0) continue;  // nothing confident: no candidate
+      candidates[i].push_back({MapToOurJoints(*d.layout, d.points), d.prominence, d.count});
+      person_of[i].push_back(static_cast<int>(p));
+    }
+  }
+  PersonChoiceOptions choice = options.people;
+  choice.min_size_px = std::max(choice.min_size_px, 0.02 * std::max(width, height));
+  const std::vector<int> chosen = ChoosePeople(candidates, numbers, choice, summary);
+  for (size_t i = 0; i < people.size(); ++i) {
+    KeypointFrame& frame = (*frames)[i];
+    if (chosen[i] < 0) continue;
+    const DetectedPerson& d = people[i][person_of[i][chosen[i]]];
+    frame.joints = std::move(candidates[i][chosen[i]].joints);
+    CheckMappedFrameInsideImage(frame, *d.layout, d.points, width, height,
+                                options.outside_tolerance_px, d.source, d.place);
+  }
+}
+
 // Checks the keypoints array of a COCO record: 51 numbers.
 const json& CocoKeypointsArray(const json& record, const std::string& source,
                                const std::string& place) {
@@ -457,8 +501,26 @@ std::vector<int> FrameIndicesForImages(const std::vector<json>& ordered_ids,
   return indices;
 }
 
+// COCO's images (ids in input order, with their places) as frames sorted by
+// index, each with its performer chosen among `people` (per image).
+void MapChosenPeople(const std::vector<json>& ids, const std::vector<std::string>& id_places,
+                     std::vector<std::vector<DetectedPerson>> people,
+                     const KeypointReadOptions& options, PersonChoiceSummary* summary,
+                     KeypointSequence* sequence) {
+  const std::vector<int> indices = FrameIndicesForImages(ids, id_places, sequence->source);
+  std::vector<KeypointFrame> frames(ids.size());
+  std::vector<std::string> places = id_places;
+  for (size_t i = 0; i < ids.size(); ++i) frames[i].index = indices[i];
+  const std::vector<size_t> order = SortFrames(&frames, &places, sequence->source);
+  std::vector<std::vector<DetectedPerson>> sorted(order.size());
+  for (size_t i = 0; i < order.size(); ++i) sorted[i] = std::move(people[order[i]]);
+  ChooseAndMapPeople(sorted, &frames, options, sequence->width, sequence->height, summary);
+  sequence->frames = std::move(frames);
+}
+
 KeypointSequence CocoDatasetFromJson(const json& root, const std::string& source,
-                                     const KeypointReadOptions& options) {
+                                     const KeypointReadOptions& options,
+                                     PersonChoiceSummary* summary) {
   KeypointSequence sequence;
   sequence.source = source;
   sequence.fps = options.fps;
@@ -512,13 +574,8 @@ KeypointSequence CocoDatasetFromJson(const json& root, const std::string& source
     }
   }
 
-  // The chosen annotation per image: the person with the largest bounding box.
-  struct Choice {
-    SourcePoints points;
-    std::pair<double, int> box{-2.0, 0};
-    std::string place;
-  };
-  std::vector<Choice> choices(ids.size());
+  // Every annotation's person, per image; the performer is chosen below.
+  std::vector<std::vector<DetectedPerson>> people(ids.size());
   for (size_t i = 0; i < annotations->size(); ++i) {
     const json& annotation = (*annotations)[i];
     const std::string place = StrCat("annotations[", i, "]");
@@ -537,7 +594,7 @@ KeypointSequence CocoDatasetFromJson(const json& root, const std::string& source
       slot = slot_of_id.emplace(key, ids.size()).first;
       ids.push_back(*image_id);
       id_places.push_back(place + ".image_id");
-      choices.emplace_back();
+      people.emplace_back();
     }
     if (const auto crowd = annotation.find("iscrowd");
         crowd != annotation.end() && AsInteger(*crowd) == 1)
@@ -546,8 +603,8 @@ KeypointSequence CocoDatasetFromJson(const json& root, const std::string& source
     SourcePoints points = ParseTriples(values, kCoco17, TripleKind::kVisibility,
                                        options.min_confidence, source, place + ".keypoints");
     const auto box = BoundingBoxSize(points);
-    Choice& choice = choices[slot->second];
-    if (box > choice.box) choice = Choice{std::move(points), box, place};
+    people[slot->second].push_back({std::move(points), &kCoco17, source, place, box.first,
+                                    box.second});
   }
 
   if (size) {
@@ -561,26 +618,13 @@ KeypointSequence CocoDatasetFromJson(const json& root, const std::string& source
          "no image carries width and height; pass the image size with --image-size WxH");
   }
 
-  const std::vector<int> indices = FrameIndicesForImages(ids, id_places, source);
-  std::vector<std::string> places;
-  for (size_t i = 0; i < ids.size(); ++i) {
-    KeypointFrame frame;
-    frame.index = indices[i];
-    if (!choices[i].points.empty()) {
-      frame.joints = MapToOurJoints(kCoco17, choices[i].points);
-      CheckMappedFrameInsideImage(frame, kCoco17, choices[i].points, sequence.width,
-                                  sequence.height, options.outside_tolerance_px, source,
-                                  choices[i].place);
-    }
-    sequence.frames.push_back(std::move(frame));
-    places.push_back(id_places[i]);
-  }
-  SortFrames(&sequence.frames, &places, source);
+  MapChosenPeople(ids, id_places, std::move(people), options, summary, &sequence);
   return sequence;
 }
 
 KeypointSequence CocoResultsFromJson(const json& root, const std::string& source,
-                                     const KeypointReadOptions& options) {
+                                     const KeypointReadOptions& options,
+                                     PersonChoiceSummary* summary) {
   KeypointSequence sequence;
   sequence.source = source;
   sequence.fps = options.fps;
@@ -590,15 +634,10 @@ KeypointSequence CocoResultsFromJson(const json& root, const std::string& source
   sequence.width = options.image_width;
   sequence.height = options.image_height;
 
-  struct Choice {
-    SourcePoints points;
-    double score = -INFINITY;
-    std::string place;
-  };
   std::vector<json> ids;
   std::vector<std::string> id_places;
   std::map<std::string, size_t> slot_of_id;
-  std::vector<Choice> choices;
+  std::vector<std::vector<DetectedPerson>> people;
   for (size_t i = 0; i < root.size(); ++i) {
     const json& result = root[i];
     const std::string place = StrCat("[", i, "]");
@@ -623,27 +662,56 @@ KeypointSequence CocoResultsFromJson(const json& root, const std::string& source
       slot = slot_of_id.emplace(key, ids.size()).first;
       ids.push_back(*image_id);
       id_places.push_back(place + ".image_id");
-      choices.emplace_back();
+      people.emplace_back();
     }
-    Choice& choice = choices[slot->second];
-    if (score->get<double>() > choice.score)
-      choice = Choice{std::move(points), score->get<double>(), place};
+    const int count = BoundingBoxSize(points).second;
+    people[slot->second].push_back(
+        {std::move(points), &kCoco17, source, place, score->get<double>(), count});
   }
-
-  const std::vector<int> indices = FrameIndicesForImages(ids, id_places, source);
-  std::vector<std::string> places;
-  for (size_t i = 0; i < ids.size(); ++i) {
-    KeypointFrame frame;
-    frame.index = indices[i];
-    frame.joints = MapToOurJoints(kCoco17, choices[i].points);
-    CheckMappedFrameInsideImage(frame, kCoco17, choices[i].points, sequence.width,
-                                sequence.height, options.outside_tolerance_px, source,
-                                choices[i].place);
-    sequence.frames.push_back(std::move(frame));
-    places.push_back(id_places[i]);
-  }
-  SortFrames(&sequence.frames, &places, source);
+  MapChosenPeople(ids, id_places, std::move(people), options, summary, &sequence);
   return sequence;
+}
+
+// Every person of one OpenPose file (a frame), checked, in the order listed.
+std::vector<DetectedPerson> OpenPosePeopleFromJson(const json& root, const std::string& source,
+                                                   const KeypointReadOptions& options) {
+  if (!root.is_object())
+    Fail(source, "", "expected an OpenPose object {\"version\": ..., \"people\": [...]}, got ",
+         Describe(root));
+  const auto people = root.find("people");
+  if (people == root.end())
+    Fail(source, "people", "missing; expected the array of detected people");
+  if (!people->is_array())
+    Fail(source, "people", "expected an array of people, got ", Describe(*people));
+  std::vector<DetectedPerson> out;
+  for (size_t i = 0; i < people->size(); ++i) {
+    const json& person = (*people)[i];
+    const std::string place = StrCat("people[", i, "]");
+    if (!person.is_object())
+      Fail(source, place, "expected a person object with \"pose_keypoints_2d\", got ",
+           Describe(person));
+    const auto values = person.find("pose_keypoints_2d");
+    const std::string values_place = place + ".pose_keypoints_2d";
+    if (values == person.end())
+      Fail(source, values_place, "missing; expected the person's body keypoints");
+    if (!values->is_array())
+      Fail(source, values_place, "expected an array of x, y, confidence triples, got ",
+           Describe(*values));
+    if (values->empty()) continue;  // OpenPose run without the body model
+    const BodyLayout* layout = values->size() == 75   ? &kBody25
+                               : values->size() == 54 ? &kCoco18
+                                                      : nullptr;
+    if (layout == nullptr)
+      Fail(source, values_place,
+           "expected 75 numbers (BODY_25) or 54 numbers (COCO-18: 18 x, y, confidence "
+           "triples), got ",
+           values->size());
+    SourcePoints points = ParseTriples(*values, *layout, TripleKind::kConfidence,
+                                       options.min_confidence, source, values_place);
+    const auto box = BoundingBoxSize(points);
+    out.push_back({std::move(points), layout, source, place, box.first, box.second});
+  }
+  return out;
 }
 
 // ---------------------------------------------------------------------------
@@ -675,7 +743,8 @@ void RequireImageSize(const KeypointReadOptions& options, const std::string& sou
          "(e.g. --image-size 1920x1080)");
 }
 
-KeypointSequence ReadOpenPoseFolder(const fs::path& folder, const KeypointReadOptions& options) {
+KeypointSequence ReadOpenPoseFolder(const fs::path& folder, const KeypointReadOptions& options,
+                                    PersonChoiceSummary* summary) {
   const std::string source = folder.string();
   struct Entry {
     long long number;
@@ -714,14 +783,16 @@ KeypointSequence ReadOpenPoseFolder(const fs::path& folder, const KeypointReadOp
   sequence.width = options.image_width;
   sequence.height = options.image_height;
   sequence.fps = options.fps;
+  std::vector<std::vector<DetectedPerson>> people;
+  people.reserve(entries.size());
   for (const Entry& entry : entries) {
-    const std::string file = entry.path.string();
     KeypointFrame frame;
     frame.index = static_cast<int>(entry.number);
-    frame.joints = OpenPoseFrameFromJson(ReadJsonFile(entry.path), file, frame.index,
-                                         sequence.width, sequence.height, options);
     sequence.frames.push_back(std::move(frame));
+    people.push_back(OpenPosePeopleFromJson(ReadJsonFile(entry.path), entry.path.string(), options));
   }
+  // The performer followed across the files (OpenPose numbers people per file).
+  ChooseAndMapPeople(people, &sequence.frames, options, sequence.width, sequence.height, summary);
   return sequence;
 }
 
@@ -1035,6 +1106,7 @@ std::string KeypointReadOptions::Check() const {
   if (!(std::isfinite(outside_tolerance_px) && outside_tolerance_px >= 0))
     return StrCat("outside_tolerance_px must be a finite number >= 0, got ",
                   outside_tolerance_px);
+  if (const std::string e = people.Check(); !e.empty()) return "people: " + e;
   return {};
 }
 
@@ -1099,9 +1171,10 @@ KeypointSequence KeypointsFromJson(const json& root, const std::string& source,
 }
 
 KeypointSequence CocoKeypointsFromJson(const json& root, const std::string& source,
-                                       const KeypointReadOptions& options) {
-  if (root.is_array()) return CocoResultsFromJson(root, source, options);
-  if (root.is_object()) return CocoDatasetFromJson(root, source, options);
+                                       const KeypointReadOptions& options,
+                                       PersonChoiceSummary* summary) {
+  if (root.is_array()) return CocoResultsFromJson(root, source, options, summary);
+  if (root.is_object()) return CocoDatasetFromJson(root, source, options, summary);
   Fail(source, "",
        "expected COCO keypoints: an object with \"images\" and \"annotations\", or an array "
        "of results {\"image_id\", \"keypoints\", \"score\"}; got ",
@@ -1110,64 +1183,21 @@ KeypointSequence CocoKeypointsFromJson(const json& root, const std::string& sour
 
 Keypoints2D OpenPoseFrameFromJson(const json& root, const std::string& source, int index,
                                   int width, int height, const KeypointReadOptions& options) {
-  if (!root.is_object())
-    Fail(source, "", "expected an OpenPose object {\"version\": ..., \"people\": [...]}, got ",
-         Describe(root));
-  const auto people = root.find("people");
-  if (people == root.end())
-    Fail(source, "people", "missing; expected the array of detected people");
-  if (!people->is_array())
-    Fail(source, "people", "expected an array of people, got ", Describe(*people));
-  SourcePoints best;
-  const BodyLayout* best_layout = nullptr;
-  std::pair<double, int> best_box{-2.0, 0};
-  std::string best_place;
-  for (size_t i = 0; i < people->size(); ++i) {
-    const json& person = (*people)[i];
-    const std::string place = StrCat("people[", i, "]");
-    if (!person.is_object())
-      Fail(source, place, "expected a person object with \"pose_keypoints_2d\", got ",
-           Describe(person));
-    const auto values = person.find("pose_keypoints_2d");
-    const std::string values_place = place + ".pose_keypoints_2d";
-    if (values == person.end())
-      Fail(source, values_place, "missing; expected the person's body keypoints");
-    if (!values->is_array())
-      Fail(source, values_place, "expected an array of x, y, confidence triples, got ",
-           Describe(*values));
-    if (values->empty()) continue;  // OpenPose run without the body model
-    const BodyLayout* layout = values->size() == 75   ? &kBody25
-                               : values->size() == 54 ? &kCoco18
-                                                      : nullptr;
-    if (layout == nullptr)
-      Fail(source, values_place,
-           "expected 75 numbers (BODY_25) or 54 numbers (COCO-18: 18 x, y, confidence "
-           "triples), got ",
-           values->size());
-    SourcePoints points = ParseTriples(*values, *layout, TripleKind::kConfidence,
-                                       options.min_confidence, source, values_place);
-    const auto box = BoundingBoxSize(points);
-    if (box > best_box) {
-      best = std::move(points);
-      best_layout = layout;
-      best_box = box;
-      best_place = place;
-    }
-  }
-  KeypointFrame frame;
-  frame.index = index;
-  if (best_layout != nullptr) {
-    frame.joints = MapToOurJoints(*best_layout, best);
-    CheckMappedFrameInsideImage(frame, *best_layout, best, width, height,
-                                options.outside_tolerance_px, source, best_place);
-  }
-  return frame.joints;
+  std::vector<std::vector<DetectedPerson>> people{OpenPosePeopleFromJson(root, source, options)};
+  std::vector<KeypointFrame> frames(1);
+  frames[0].index = index;
+  ChooseAndMapPeople(people, &frames, options, width, height, nullptr);
+  return frames[0].joints;
 }
 
 KeypointSequence ReadKeypoints(const fs::path& path, const KeypointReadOptions& options,
-                               KeypointFormat* format_read) {
+                               KeypointFormat* format_read, PersonChoiceSummary* people) {
   if (const std::string e = options.Check(); !e.empty())
     ThrowInputError("keypoint options: ", e);
+  if (people) {
+    *people = PersonChoiceSummary{};
+    people->rule = options.people.rule;
+  }
   const std::string source = path.string();
   std::error_code ec;
   const fs::file_status status = fs::status(path, ec);
@@ -1178,7 +1208,7 @@ KeypointSequence ReadKeypoints(const fs::path& path, const KeypointReadOptions& 
       Fail(source, "", "is a folder; only OpenPose output is read from a folder, not format \"",
            KeypointFormatName(options.format), "\"");
     if (format_read) *format_read = KeypointFormat::kOpenPose;
-    return ReadOpenPoseFolder(path, options);
+    return ReadOpenPoseFolder(path, options, people);
   }
   // Our own format's frames are converted while the file is parsed
   // (StreamedFrames); any other format, or a file the conversion cannot
@@ -1206,7 +1236,7 @@ KeypointSequence ReadKeypoints(const fs::path& path, const KeypointReadOptions& 
   if (format_read) *format_read = format == KeypointFormat::kAuto ? KeypointFormat::kMonocap : format;
   switch (format) {
     case KeypointFormat::kCoco:
-      return CocoKeypointsFromJson(root, source, options);
+      return CocoKeypointsFromJson(root, source, options, people);
     case KeypointFormat::kOpenPose: {
       // One OpenPose file: one frame, numbered from its name when it has one.
       RequireImageSize(options, source);
@@ -1215,12 +1245,13 @@ KeypointSequence ReadKeypoints(const fs::path& path, const KeypointReadOptions& 
       sequence.width = options.image_width;
       sequence.height = options.image_height;
       sequence.fps = options.fps;
-      KeypointFrame frame;
+      sequence.frames.resize(1);
       const auto number = OpenPoseFrameNumber(path.filename().string());
-      frame.index = number && *number <= INT_MAX ? static_cast<int>(*number) : 0;
-      frame.joints = OpenPoseFrameFromJson(root, source, frame.index, sequence.width,
-                                           sequence.height, options);
-      sequence.frames.push_back(std::move(frame));
+      sequence.frames[0].index = number && *number <= INT_MAX ? static_cast<int>(*number) : 0;
+      const std::vector<std::vector<DetectedPerson>> people_read{
+          OpenPosePeopleFromJson(root, source, options)};
+      ChooseAndMapPeople(people_read, &sequence.frames, options, sequence.width,
+                         sequence.height, people);
       return sequence;
     }
     case KeypointFormat::kMonocap:

@@ -14,6 +14,7 @@
 
 #include <nlohmann/json_fwd.hpp>
 
+#include "monocap/io/person_choice.h"
 #include "monocap/skeleton/keypoints.h"
 
 namespace monocap {
@@ -38,6 +39,9 @@ struct KeypointReadOptions {
   double fps = 30.0;
   // How far outside the image a coordinate may lie before it is an error.
   double outside_tolerance_px = 0.0;
+  // Which detected person is the performer (OpenPose, COCO): followed
+  // across frames by default (person_choice.h).
+  PersonChoiceOptions people;
   std::string Check() const;
 };
 
@@ -46,15 +50,18 @@ struct KeypointReadOptions {
 // frame-number order; other files are ignored). kAuto looks at the content:
 // a top-level array or an object with "annotations"/"images" is COCO, an
 // object with "frames"/"image_size" is ours, one with "people" is OpenPose.
-// Frames come out sorted by index. OpenPose and COCO keep, per frame, the
-// person with the largest bounding box of confident keypoints (COCO results:
-// the highest score) and map its points to our joints as docs/formats.md's
-// table says (derived joints take the minimum of their sources'
-// confidences). The options are checked first (Check()).
-// `format_read`, when given, receives the format the file was read as.
+// Frames come out sorted by index. OpenPose and COCO keep, per frame, one
+// person, the performer (options.people: followed from the largest person
+// of the first frame, or the largest of each frame; COCO results: the
+// highest score instead of the largest box), and map its points to our
+// joints as docs/formats.md's table says (derived joints take the minimum
+// of their sources' confidences). The options are checked first (Check()).
+// `format_read`, when given, receives the format the file was read as;
+// `people` what the choice of the performer did (frames 0 for our format).
 KeypointSequence ReadKeypoints(const std::filesystem::path& path,
                                const KeypointReadOptions& options = {},
-                               KeypointFormat* format_read = nullptr);
+                               KeypointFormat* format_read = nullptr,
+                               PersonChoiceSummary* people = nullptr);
 
 // The project's own format (docs/formats.md), written atomically.
 void WriteKeypointsJson(const std::filesystem::path& path, const KeypointSequence& sequence);
@@ -67,7 +74,8 @@ KeypointSequence KeypointsFromJson(const nlohmann::json& json, const std::string
 // (`index`); COCO JSON is either form (a dataset object with "annotations",
 // or a results array).
 KeypointSequence CocoKeypointsFromJson(const nlohmann::json& json, const std::string& source,
-                                       const KeypointReadOptions& options = {});
+                                       const KeypointReadOptions& options = {},
+                                       PersonChoiceSummary* people = nullptr);
 Keypoints2D OpenPoseFrameFromJson(const nlohmann::json& json, const std::string& source,
                                   int index, int width, int height,
                                   const KeypointReadOptions& options = {});

@@ -529,7 +529,7 @@ TEST_F(KeypointsIoTest, OpenPoseBody25FolderWithGapStrayFileAndTwoPeople) {
             OpenPoseFile({OpenPosePerson(25, Body25Points(0))}));
   WriteText(folder / "clip_000000000001_keypoints.json",
             OpenPoseFile({OpenPosePerson(25, {{0, {10, 10, 0.9}}, {8, {20, 30, 0.9}}}),
-                          OpenPosePerson(25, Body25Points(50))}));
+                          OpenPosePerson(25, Body25Points(30))}));
   // Frame 2 is missing (a gap). Frame 3: no person. Frame 4: ears and nose gone,
   // a (0, 0, 0) wrist and a low-confidence one.
   WriteText(folder / "clip_000000000003_keypoints.json", OpenPoseFile({}));
@@ -559,7 +559,7 @@ TEST_F(KeypointsIoTest, OpenPoseBody25FolderWithGapStrayFileAndTwoPeople) {
   EXPECT_EQ(read.frames[2].index, 3);
   EXPECT_EQ(read.frames[3].index, 4);
   ExpectStandingPerson(read.frames[0].joints, 0, 0.7);
-  ExpectStandingPerson(read.frames[1].joints, 50, 0.7);  // the larger person
+  ExpectStandingPerson(read.frames[1].joints, 30, 0.7);  // the larger person, followed
   for (int j = 0; j < kNumJoints; ++j)
     EXPECT_FALSE(read.frames[2].joints[j].has_value()) << "no person: " << JointName(j);
   const Keypoints2D& j4 = read.frames[3].joints;
@@ -766,6 +766,55 @@ TEST_F(KeypointsIoTest, CocoDatasetForm) {
   for (int j = 0; j < kNumJoints; ++j)
     EXPECT_FALSE(read.frames[1].joints[j].has_value()) << "image 5 has no annotation";
   ExpectCocoPerson(read.frames[2].joints, 60, 1.0);  // the larger person
+}
+
+// Coco17Keypoints(dx) scaled by `scale` about its pelvis (320 + dx, 240).
+std::vector<double> ScaledCoco17(double dx, double scale) {
+  std::vector<double> v = Coco17Keypoints(dx);
+  for (int p = 0; p < 17; ++p) {
+    v[3 * p] = 320 + dx + scale * (v[3 * p] - 320 - dx);
+    v[3 * p + 1] = 240 + scale * (v[3 * p + 1] - 240);
+  }
+  return v;
+}
+
+TEST_F(KeypointsIoTest, CocoFollowsThePerformerAcrossImages) {
+  // A performer walking right 5 px an image and a bystander 200 px to its
+  // right, listed first, larger (and of higher score) on image 2 only.
+  json dataset = {{"images", {CocoImage(1), CocoImage(2), CocoImage(3)}},
+                  {"annotations",
+                   {CocoAnnotation(1, ScaledCoco17(200, 0.9)), CocoAnnotation(1, Coco17Keypoints(0)),
+                    CocoAnnotation(2, ScaledCoco17(205, 1.1)), CocoAnnotation(2, Coco17Keypoints(5)),
+                    CocoAnnotation(3, ScaledCoco17(210, 0.9)),
+                    CocoAnnotation(3, Coco17Keypoints(10))}}};
+  json results = json::array();
+  const double scores[3][2] = {{0.5, 0.9}, {0.8, 0.4}, {0.3, 0.9}};
+  for (int i = 0; i < 3; ++i) {
+    results.push_back({{"image_id", i + 1}, {"keypoints", Coco17Keypoints(200 + 5 * i, 0.9)},
+                       {"score", scores[i][0]}});
+    results.push_back({{"image_id", i + 1}, {"keypoints", Coco17Keypoints(5 * i, 0.9)},
+                       {"score", scores[i][1]}});
+  }
+  const fs::path dataset_path = File("dataset.json", dataset.dump());
+  const fs::path results_path = File("results.json", results.dump());
+  for (const PersonRule rule : {PersonRule::kFollow, PersonRule::kLargest}) {
+    KeypointReadOptions o = WithSize();
+    o.people.rule = rule;
+    PersonChoiceSummary people;
+    for (const fs::path& path : {dataset_path, results_path}) {
+      SCOPED_TRACE(path.filename().string() + " " + PersonRuleName(rule));
+      const KeypointSequence read = ReadKeypoints(path, o, nullptr, &people);
+      ASSERT_EQ(read.frames.size(), 3u);
+      for (int i = 0; i < 3; ++i) {
+        const double x = rule == PersonRule::kLargest && i == 1 ? 525 : 320 + 5 * i;
+        EXPECT_NEAR(read.frames[i].joints[kPelvis]->px.x(), x, 1e-9) << "image " << i + 1;
+      }
+      EXPECT_EQ(people.rule, rule);
+      EXPECT_EQ(people.frames, 3);
+      EXPECT_EQ(people.frames_with_several, 3);
+      EXPECT_EQ(people.frames_left_empty, 0);
+    }
+  }
 }
 
 TEST_F(KeypointsIoTest, CocoDatasetStringIdsFollowTheImagesList) {

@@ -188,8 +188,8 @@ InitSource ReadKeypointInit(const std::filesystem::path& path, const KeypointRea
   r.min_confidence = options.min_confidence;
   r.outside_tolerance_px = std::max(r.outside_tolerance_px, kInitOutsideTolerancePx);
   KeypointFormat format = KeypointFormat::kAuto;
-  const KeypointSequence kp = ReadKeypoints(path, r, &format);
   InitSource out;
+  const KeypointSequence kp = ReadKeypoints(path, r, &format, &out.people);
   out.from_keypoints = InitFromKeypoints(kp, options);
   out.init = out.from_keypoints->init;
   out.keypoint_format = KeypointFormatName(format);

@@ -76,6 +76,7 @@ struct InitSource {
   InitFile init;
   std::optional<KeypointInit> from_keypoints;  // set when made from keypoints
   std::string keypoint_format;  // the format read: "openpose", "coco", "monocap" (keypoints)
+  PersonChoiceSummary people;   // which detected person was taken (OpenPose, COCO)
 };
 InitSource ReadInitSource(const std::filesystem::path& path, const KeypointReadOptions& read = {},
                           const KeypointInitOptions& options = {});

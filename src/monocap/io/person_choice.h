@@ -1,0 +1,80 @@
+// Which person of a multi-person detector's output is the performer, frame by
+// frame (OpenPose folders, COCO JSON): docs/formats.md, "Several people".
+//
+// Conventions: pixels, origin top-left; a candidate's joints are already
+// mapped to our 16 joints (std::nullopt = absent); frames are given in
+// increasing frame number, and the numbers' gaps count as frames.
+//
+// - kLargest: in every frame on its own, the candidate of largest
+//   prominence (bounding-box area of its confident keypoints; COCO results:
+//   the detector's score), ties to more keypoints, then to the first listed.
+//   OpenPose does not follow identities, so with two people of similar size
+//   this can switch between them from one frame to the next.
+// - kFollow (the default): the person of the first frame that has anyone is
+//   chosen by kLargest; in each later frame, the candidate nearest to the
+//   person followed (the median over the joints both have of their image
+//   distance, over the followed person's size: the larger side of its
+//   joints' bounding box) is taken when that is within max_step per frame
+//   since the followed person was last seen. When no candidate is that near,
+//   the frame is left without a person rather than given someone else's
+//   joints, for up to max_gap_frames frames; after that the followed person
+//   is taken as gone and kLargest chooses again (re-acquired).
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include <nlohmann/json_fwd.hpp>
+
+#include "monocap/skeleton/keypoints.h"
+
+namespace monocap {
+
+enum class PersonRule { kFollow, kLargest };
+// "follow", "largest". InputError listing the valid names for anything else.
+PersonRule PersonRuleFromName(const std::string& name);
+std::string PersonRuleName(PersonRule rule);
+
+struct PersonCandidate {
+  Keypoints2D joints;      // mapped to our joints
+  double prominence = 0;   // kLargest's criterion: box area or score
+  int points = 0;          // confident keypoints in the input (ties)
+};
+
+struct PersonChoiceOptions {
+  PersonRule rule = PersonRule::kFollow;
+  // Largest median joint displacement per frame, as a fraction of the
+  // followed person's size, still taken for the same person (a runner at
+  // 30 frames/s moves about 0.06 of its height a frame; two people side by
+  // side stand about 0.25 apart).
+  double max_step = 0.15;
+  // The most frames a followed person may be unseen before kLargest
+  // chooses again.
+  int max_gap_frames = 30;
+  // The smallest size used to normalise distances, pixels (a person seen
+  // by one or two keypoints has a box of nearly no size).
+  double min_size_px = 20;
+  std::string Check() const;
+};
+
+// What the choice did over a sequence (kFollow's counts are 0 for kLargest).
+struct PersonChoiceSummary {
+  PersonRule rule = PersonRule::kFollow;
+  int frames = 0;
+  int frames_with_several = 0;  // frames with two or more candidates
+  int frames_without = 0;       // frames with no candidate at all
+  int frames_left_empty = 0;    // kFollow: candidates, but none near the person followed
+  int reacquired = 0;           // kFollow: times kLargest chose again after a gap
+  void Add(const PersonChoiceSummary& other);
+  nlohmann::json ToJson() const;
+};
+
+// The candidate taken in each frame (an index into that frame's candidates),
+// or -1 for none. `candidates[i]` are frame `frame_numbers[i]`'s, in input
+// order; frame numbers increase.
+std::vector<int> ChoosePeople(const std::vector<std::vector<PersonCandidate>>& candidates,
+                              const std::vector<int>& frame_numbers,
+                              const PersonChoiceOptions& options,
+                              PersonChoiceSummary* summary = nullptr);
+
+}  // namespace monocap

@@ -1,0 +1,160 @@
+#include "monocap/io/person_choice.h"
+
+#include <string>
+#include <vector>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "monocap/util/error.h"
+
+namespace monocap {
+namespace {
+
+using ::testing::ElementsAre;
+using ::testing::HasSubstr;
+
+// A standing figure `height` px tall with its feet at (x, y): every joint
+// present, its box height x height / 4.
+PersonCandidate Figure(double x, double y, double height, int points = 25) {
+  PersonCandidate c;
+  for (int j = 0; j < kNumJoints; ++j) {
+    const double u = (j % 5) / 4.0 - 0.5, v = static_cast<double>(j) / (kNumJoints - 1);
+    c.joints[j] = Keypoint{Eigen::Vector2d(x + u * height / 4, y - v * height), 1.0};
+  }
+  c.prominence = height * height / 4;
+  c.points = points;
+  return c;
+}
+
+std::vector<int> Numbers(int n) {
+  std::vector<int> v(n);
+  for (int i = 0; i < n; ++i) v[i] = i;
+  return v;
+}
+
+TEST(PersonChoiceTest, FollowsThePerformerWhereTheLargestSwitches) {
+  // The performer (A, 300 px) walks right by 6 px a frame; a passer-by (B)
+  // walks left 120 px behind, growing from 200 to 400 px, and is listed first.
+  const int n = 40;
+  std::vector<std::vector<PersonCandidate>> frames(n);
+  for (int t = 0; t < n; ++t) {
+    frames[t].push_back(Figure(600 - 6 * t, 300, 200 + 5 * t));  // B
+    frames[t].push_back(Figure(100 + 6 * t, 420, 300));          // A
+  }
+  PersonChoiceOptions largest;
+  largest.rule = PersonRule::kLargest;
+  PersonChoiceSummary ls;
+  const std::vector<int> by_size = ChoosePeople(frames, Numbers(n), largest, &ls);
+  // B is larger from frame 21 (305 px) on; at frame 20 the two are equal in
+  // size and points, which goes to the first listed, B.
+  for (int t = 0; t < n; ++t) EXPECT_EQ(by_size[t], t < 20 ? 1 : 0) << "frame " << t;
+  EXPECT_EQ(ls.rule, PersonRule::kLargest);
+  EXPECT_EQ(ls.frames_with_several, n);
+  EXPECT_EQ(ls.frames_left_empty, 0);
+
+  PersonChoiceSummary fs;
+  const std::vector<int> followed = ChoosePeople(frames, Numbers(n), {}, &fs);
+  for (int t = 0; t < n; ++t) EXPECT_EQ(followed[t], 1) << "frame " << t;
+  EXPECT_EQ(fs.rule, PersonRule::kFollow);
+  EXPECT_EQ(fs.frames, n);
+  EXPECT_EQ(fs.frames_with_several, n);
+  EXPECT_EQ(fs.frames_left_empty, 0);
+  EXPECT_EQ(fs.reacquired, 0);
+}
+
+TEST(PersonChoiceTest, AMissedFrameIsLeftEmptyNotGivenSomeoneElse) {
+  // The performer stands still at x = 300; on frames 5-7 the detector misses
+  // it and sees only a bystander 150 px to the side; frame 8 is not in the
+  // input at all (a gap in the numbers).
+  std::vector<std::vector<PersonCandidate>> frames;
+  std::vector<int> numbers;
+  for (int t = 0; t < 12; ++t) {
+    if (t == 8) continue;
+    numbers.push_back(t);
+    frames.emplace_back();
+    if (t < 5 || t > 7) frames.back().push_back(Figure(300 + (t % 2), 400, 300));
+    frames.back().push_back(Figure(450, 400, 280));
+  }
+  PersonChoiceSummary s;
+  const std::vector<int> chosen = ChoosePeople(frames, numbers, {}, &s);
+  EXPECT_THAT(chosen, ElementsAre(0, 0, 0, 0, 0, -1, -1, -1, 0, 0, 0));
+  EXPECT_EQ(s.frames_left_empty, 3);
+  EXPECT_EQ(s.frames_with_several, 8);
+  EXPECT_EQ(s.reacquired, 0);
+  // The old rule gives those frames the bystander's joints.
+  PersonChoiceOptions largest;
+  largest.rule = PersonRule::kLargest;
+  EXPECT_THAT(ChoosePeople(frames, numbers, largest), ElementsAre(0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0));
+}
+
+TEST(PersonChoiceTest, APersonGoneLongerThanTheGapIsReacquired) {
+  // The performer leaves after frame 2; a second person is seen alone on
+  // frames 3-40 at the other side of the image.
+  std::vector<std::vector<PersonCandidate>> frames(41);
+  for (int t = 0; t <= 2; ++t) frames[t].push_back(Figure(100, 400, 300));
+  for (int t = 3; t <= 40; ++t) frames[t].push_back(Figure(500, 400, 300));
+  PersonChoiceOptions o;
+  o.max_gap_frames = 10;
+  PersonChoiceSummary s;
+  const std::vector<int> chosen = ChoosePeople(frames, Numbers(41), o, &s);
+  for (int t = 0; t <= 40; ++t)
+    EXPECT_EQ(chosen[t], t <= 2 || t >= 13 ? 0 : -1) << "frame " << t;
+  EXPECT_EQ(s.frames_left_empty, 10);
+  EXPECT_EQ(s.reacquired, 1);
+}
+
+TEST(PersonChoiceTest, ReachesThroughAShortGapAndFramesWithoutAnyone) {
+  // A runner moving 20 px a frame (a 300 px person: 0.07 of its size) is
+  // not seen on frames 3 and 4 (no one is): found again on frame 5, 60 px on.
+  std::vector<std::vector<PersonCandidate>> frames(8);
+  for (int t = 0; t < 8; ++t) {
+    if (t != 3 && t != 4) frames[t].push_back(Figure(100 + 20 * t, 400, 300));
+    frames[t].push_back(Figure(560, 380, 250));
+  }
+  PersonChoiceSummary s;
+  const std::vector<int> chosen = ChoosePeople(frames, Numbers(8), {}, &s);
+  EXPECT_THAT(chosen, ElementsAre(0, 0, 0, -1, -1, 0, 0, 0));
+  EXPECT_EQ(s.frames_left_empty, 2);
+  EXPECT_EQ(s.frames_without, 0);
+  frames[3].clear();
+  frames[4].clear();
+  EXPECT_THAT(ChoosePeople(frames, Numbers(8), {}, &s), ElementsAre(0, 0, 0, -1, -1, 0, 0, 0));
+  EXPECT_EQ(s.frames_without, 2);
+  EXPECT_EQ(s.frames_left_empty, 0);
+}
+
+TEST(PersonChoiceTest, LargestTiesGoToMorePointsThenTheFirstListed) {
+  std::vector<std::vector<PersonCandidate>> frames(1);
+  frames[0] = {Figure(100, 400, 300, 20), Figure(400, 400, 300, 22), Figure(600, 400, 300, 22)};
+  EXPECT_THAT(ChoosePeople(frames, {0}, {}), ElementsAre(1));
+  frames[0][0].points = 22;
+  EXPECT_THAT(ChoosePeople(frames, {0}, {}), ElementsAre(0));
+}
+
+TEST(PersonChoiceTest, OptionsAndNamesAreChecked) {
+  EXPECT_EQ(PersonChoiceOptions{}.Check(), "");
+  PersonChoiceOptions o;
+  o.max_step = 0;
+  EXPECT_THAT(o.Check(), HasSubstr("max_step"));
+  o = {};
+  o.max_gap_frames = -1;
+  EXPECT_THAT(o.Check(), HasSubstr("max_gap_frames"));
+  EXPECT_THROW(ChoosePeople({{}}, {0, 1}, {}), InputError);
+  EXPECT_EQ(PersonRuleFromName("follow"), PersonRule::kFollow);
+  EXPECT_EQ(PersonRuleName(PersonRule::kLargest), "largest");
+  try {
+    PersonRuleFromName("biggest");
+    ADD_FAILURE() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("expected follow or largest"));
+  }
+  PersonChoiceSummary s;
+  s.frames_left_empty = 2;
+  EXPECT_EQ(s.ToJson()["frames_left_empty"], 2);
+  EXPECT_EQ(s.ToJson()["rule"], "follow");
+}
+
+}  // namespace
+}  // namespace monocap
