@@ -31,3 +31,11 @@ set_tests_properties(InstalledPackageConsumer PROPERTIES TIMEOUT 600)
 add_test(NAME BvhThreeJsEndToEnd
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/bvh_three_cli_test.sh $<TARGET_FILE:monocap_cli> ${PROJECT_SOURCE_DIR})
 set_tests_properties(BvhThreeJsEndToEnd PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
+
+# The tracking example (library API alone) writes what `monocap track` writes.
+if(MONOCAP_BUILD_EXAMPLES)
+  add_test(NAME ExampleTrackVideoMatchesTheCli
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/example_track_test.sh $<TARGET_FILE:monocap_cli>
+                   $<TARGET_FILE:track_video>)
+  set_tests_properties(ExampleTrackVideoMatchesTheCli PROPERTIES TIMEOUT 300)
+endif()

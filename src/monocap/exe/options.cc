@@ -147,12 +147,7 @@ void CheckDetectorConfidence(const char* flag, const std::optional<double>& valu
     ThrowInputError(flag, ": ", *value, "; expected a detector confidence in [0, 1]");
 }
 
-void MakeOutputDir(const std::string& dir) {
-  std::error_code ec;
-  std::filesystem::create_directories(dir, ec);
-  if (ec || !std::filesystem::is_directory(dir))
-    ThrowInputError(dir, ": cannot create the output folder: ", ec.message());
-}
+void MakeOutputDir(const std::string& dir) { MakeOutputFolder(dir); }
 
 void WritePngAtomically(const std::filesystem::path& path, const cv::Mat& image) {
   std::vector<uchar> png;

@@ -35,6 +35,7 @@
 #include "monocap/marking/keypoint_init.h"
 #include "monocap/render/overlay.h"
 #include "monocap/tracking/ensemble_tracker.h"
+#include "monocap/tracking/track_video.h"
 #include "monocap/tracking/tracker.h"
 #include "monocap/util/error.h"
 #include "monocap/video/video_source.h"
@@ -121,46 +122,6 @@ class ProgressBar {
   std::chrono::steady_clock::time_point start_, last_;
 };
 
-// The per-joint tracking figures of every frame, kept compactly (a few
-// hundred bytes a frame) until the end; ToJson() is
-// TrackingMetadataJson(frames) of the same frames (tracking/tracker.h).
-struct TrackingArrays {
-  std::vector<int> frame_index;
-  std::vector<std::array<double, kNumJoints>> match_distance, search_radius, cost;
-  std::vector<std::array<bool, kNumJoints>> poor;
-
-  void Add(const TrackedFrame& t) {
-    frame_index.push_back(t.lifted.index);
-    auto& d = match_distance.emplace_back();
-    auto& r = search_radius.emplace_back();
-    auto& c = cost.emplace_back();
-    auto& p = poor.emplace_back();
-    for (int k = 0; k < kNumJoints; ++k) {
-      d[k] = t.tracks[k].match_distance;
-      r[k] = t.tracks[k].search_radius;
-      c[k] = t.tracks[k].cost;
-      p[k] = t.tracks[k].poor;
-    }
-  }
-
-  // metadata.tracking's "joints" (here) and per-frame arrays (streamed by
-  // the writer from these vectors, which must outlive `meta`).
-  void AddTo(PosesMetadata* meta) const {
-    nlohmann::json names = nlohmann::json::array();
-    for (int k = 0; k < kNumJoints; ++k) names.push_back(std::string(JointName(k)));
-    meta->extra["tracking"]["joints"] = std::move(names);
-    const size_t n = frame_index.size();
-    auto add = [&](const char* name, std::function<nlohmann::json(size_t)> element) {
-      meta->streamed_arrays.push_back({std::string("/tracking/") + name, n, std::move(element)});
-    };
-    add("frame_index", [this](size_t i) { return nlohmann::json(frame_index[i]); });
-    add("match_distance", [this](size_t i) { return nlohmann::json(match_distance[i]); });
-    add("search_radius", [this](size_t i) { return nlohmann::json(search_radius[i]); });
-    add("poor", [this](size_t i) { return nlohmann::json(poor[i]); });
-    add("cost", [this](size_t i) { return nlohmann::json(cost[i]); });
-  }
-};
-
 TrackerOptions MakeOptions(const TrackFlags& f) {
   // --matcher paper is the paper's whole method (TrackerOptions::Paper());
   // the other flags then change it one at a time.
@@ -228,20 +189,25 @@ TrackerOptions MakeOptions(const TrackFlags& f) {
 }
 
 void RunTrack(const TrackFlags& f) {
+  TrackVideoOptions to;
+  to.max_frames = f.max_frames;
+  to.overlay_png_frames = f.overlay_frames;
+  to.write_overlay = !f.no_overlay;
   if (f.max_frames < 0)
     ThrowInputError("--max-frames: ", f.max_frames, "; expected a number of frames (0: all)");
   for (int i : f.overlay_frames)
     if (i < 0) ThrowInputError("--overlay-frames: ", i, "; expected video frame numbers >= 0");
-  if (f.lift != "sequence" && f.lift != "tracker")
+  if (f.lift == "sequence") to.lift = TrackLift::kSequence;
+  else if (f.lift != "tracker")
     ThrowInputError("--lift: expected sequence or tracker, got '", f.lift, "'");
   if (f.lengths_from_video && f.lift != "sequence")
     ThrowInputError("--lengths-from-video: expected --lift sequence with it (the tracker "
                     "itself hangs every segment at the marked frame's length)");
-  const TrackerOptions options = MakeOptions(f);
-  EnsembleOptions ensemble;
-  ensemble.members = f.ensemble;
-  if (const std::string e = ensemble.Check(); !e.empty()) ThrowInputError("--ensemble: ", e);
-  if (f.ensemble > 1 && options.pixel_budget == 0)
+  to.lengths_from_video = f.lengths_from_video;
+  to.tracker = MakeOptions(f);
+  to.ensemble.members = f.ensemble;
+  if (const std::string e = to.ensemble.Check(); !e.empty()) ThrowInputError("--ensemble: ", e);
+  if (f.ensemble > 1 && to.tracker.pixel_budget == 0)
     ThrowInputError("--ensemble ", f.ensemble, ": the members differ in the fast search's pixel "
                     "budget, so they need the fast search (not --exhaustive or the paper "
                     "matcher's exhaustive default; add --fast)");
@@ -266,267 +232,69 @@ void RunTrack(const TrackFlags& f) {
   if (!init_source.from_keypoints && f.init_person)
     ThrowInputError(f.init, ": an initialisation file; --init-person applies to keypoints "
                     "only");
-  const InitFile& init = init_source.init;
-  std::string camera_how;
-  const Camera camera = f.camera.Make(source->width(), source->height(), &camera_how);
-  if (init.width != source->width() || init.height != source->height())
-    ThrowInputError(f.init, ": image_size ", init.width, "x", init.height, " differs from ",
-                    f.video, " (", source->width(), "x", source->height(), ")");
-  InitialBodyOptions body_options;
-  if (!f.skeleton_file.empty()) body_options.skeleton = ReadSkeletonFile(f.skeleton_file);
-
-  // Frames before the marked one are skipped.
-  VideoFrame frame;
-  bool found = false;
-  while (source->Next(&frame)) {
-    if (frame.index == init.frame) {
-      found = true;
-      break;
-    }
-    if (frame.index > init.frame) break;
+  TrackVideoInput input;
+  input.video_name = f.video;
+  input.init = init_source.init;
+  input.init_name = f.init;
+  if (const auto& k = init_source.from_keypoints) {
+    input.init_from_keypoints = nlohmann::json{{"format", init_source.keypoint_format},
+                                               {"frame", k->init.frame},
+                                               {"rule", k->rule},
+                                               {"complete_frames", k->complete_frames},
+                                               {"min_confidence", init_options.min_confidence}};
+    if (init_source.people.frames > 0)
+      (*input.init_from_keypoints)["people"] = init_source.people.ToJson();
   }
-  if (!found)
-    ThrowInputError(f.init, ": frame ", init.frame, " (the marked frame) is not in ", f.video);
+  input.camera = f.camera.Make(source->width(), source->height(), &input.camera_source);
+  input.skeleton_source =
+      f.skeleton_file.empty() ? "estimated from the marked frame (paper 4.1)" : f.skeleton_file;
+  if (!f.skeleton_file.empty()) to.body.skeleton = ReadSkeletonFile(f.skeleton_file);
 
-  // The appearance model is built from the marked frame and the init
-  // file's joints and widths: its faults are the init file's.
-  std::optional<EnsembleTracker> made;
-  try {
-    made.emplace(frame.image, init, camera, options, body_options, ensemble);
-  } catch (const InputError& e) {
-    ThrowInputError(f.init, ": ", e.what());
-  }
-  EnsembleTracker& tracker = *made;
-  MakeOutputDir(f.out_dir);
-  const std::filesystem::path dir(f.out_dir);
-  // --estimate-widths: the widths the appearance model measured for those
-  // the init lacks.
-  InitFile init_used = init;
-  for (int s = 0; s < kNumSegments; ++s)
-    if (const auto& w = tracker.member(0).model().segment(s).measured_width_px)
-      init_used.widths[s] = w;
-  // Made from keypoints: the initialisation used, to look at or correct
-  // (monocap mark --from OUTDIR/init.json).
-  if (init_source.from_keypoints) WriteInitFile(dir / "init.json", init_used);
-  const double fps = source->fps() > 0 ? source->fps() : 30.0;
-  std::unique_ptr<VideoWriter> overlay;
-  if (!f.no_overlay)
-    overlay = std::make_unique<VideoWriter>(dir / "overlay.mp4", camera.width, camera.height, fps);
-
-  int total = source->frame_count() > 0 ? source->frame_count() - init.frame : -1;
-  if (f.max_frames > 0) total = total > 0 ? std::min(total, f.max_frames) : f.max_frames;
-
-  // What is kept of each tracked frame: its lifted pose, in a temporary
-  // file in the output folder (LiftedFrameSpill, read back frame by frame
-  // by the writers), and its per-joint tracking figures (TrackingArrays, a
-  // few hundred bytes); the rectangles are drawn and dropped. Memory does
-  // not grow with the video beyond those figures.
-  LiftedFrameSpill spill(dir);
-  LiftSummary lift_summary;  // as TrackResult::ToLiftResult() makes it
-  TrackingArrays tracking;
-  // --lift sequence: the tracked 2D, lifted again once tracking ends (a few
-  // hundred bytes per frame).
-  const bool relift = f.lift == "sequence";  // f.lift checked above
-  KeypointSequence tracked_2d;
-  tracked_2d.width = camera.width;
-  tracked_2d.height = camera.height;
-  tracked_2d.fps = fps;
-  tracked_2d.source = f.video + " (tracked)";
-  const std::set<int> overlay_pngs(f.overlay_frames.begin(), f.overlay_frames.end());
-  std::set<int> pngs_written;
-  auto keep = [&](const cv::Mat& image, const TrackedFrame& t) {
-    if (relift) tracked_2d.frames.push_back(t.Keypoints());
-    const bool png = overlay_pngs.count(t.lifted.index) > 0;
-    if (overlay || png) {
-      cv::Mat canvas = image.clone();
-      DrawOverlay(canvas, t.ImagePoints(), t.rectangles, t.PoorFlags());
-      if (overlay) overlay->Write(canvas);
-      if (png) {
-        char name[32];
-        std::snprintf(name, sizeof(name), "overlay_%05d.png", t.lifted.index);
-        const std::filesystem::path file = dir / name;
-        if (!cv::imwrite(file.string(), canvas))
-          ThrowInputError(file.string(), ": cannot write the image");
-        pngs_written.insert(t.lifted.index);
-      }
-    }
-    tracking.Add(t);
-    lift_summary.clamped_joints += t.lifted.NumClamped();
-    if (spill.size() == 0) lift_summary.root_scale_first = t.lifted.root_scale;
-    spill.Add(t.lifted);
-  };
-  auto count = [&] { return static_cast<int>(spill.size()); };
-  // --ensemble: which member gave each frame and how far apart they were.
-  nlohmann::json chosen = nlohmann::json::array(), spread = nlohmann::json::array();
-  auto note_choice = [&](const EnsembleChoice& c) {
-    if (tracker.size() == 1) return;
-    chosen.push_back(c.chosen);
-    nlohmann::json row = nlohmann::json::array();
-    for (double d : c.spread_px) row.push_back(d);
-    spread.push_back(std::move(row));
-  };
-  keep(frame.image, tracker.InitialFrame());
-  note_choice(EnsembleChoice{});  // the marks
-
+  // Ctrl-C stops the run between frames (what is done is written, marked
+  // incomplete); the progress bar on stderr when it is a terminal.
   g_interrupted = 0;
-  auto previous = std::signal(SIGINT, OnSigint);
-  ProgressBar bar(total);
-  const auto t0 = std::chrono::steady_clock::now();
-  double tracking_seconds = 0;
-  bool interrupted = false;
+  struct RestoreSigint {
+    void (*previous)(int);
+    ~RestoreSigint() { std::signal(SIGINT, previous); }
+  } restore{std::signal(SIGINT, OnSigint)};
+  std::optional<ProgressBar> bar;
+  TrackVideoCallbacks callbacks;
+  callbacks.progress = [&](int done, int total) {
+    if (!bar) bar.emplace(total);
+    bar->Update(done);
+  };
+  callbacks.stop = [] { return g_interrupted != 0; };
+  TrackVideoResult r;
   try {
-    while (f.max_frames <= 0 || count() < f.max_frames) {
-      if (g_interrupted) {
-        interrupted = true;
-        break;
-      }
-      if (!source->Next(&frame)) break;
-      const auto a = std::chrono::steady_clock::now();
-      EnsembleChoice choice;
-      TrackedFrame tracked = tracker.Track(frame.image, frame.index, &choice);
-      tracking_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - a).count();
-      keep(frame.image, tracked);
-      note_choice(choice);
-      bar.Update(count());
-    }
+    r = TrackVideo(*source, input, to, f.out_dir, callbacks);
   } catch (...) {
-    std::signal(SIGINT, previous);
-    bar.Finish();
+    if (bar) bar->Finish();
     throw;
   }
-  if (g_interrupted) interrupted = true;
-  std::signal(SIGINT, previous);
-  bar.Update(count(), true);
-  bar.Finish();
-  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  if (bar) {
+    bar->Update(r.frames, true);
+    bar->Finish();
+  }
 
-  lift_summary.frames = count();
-  const TrackSummary summary = tracker.summary();
-  const size_t num_frames = spill.size();
-  PosesMetadata meta;
-  meta.source = f.video;
-  meta.camera = camera;
-  meta.skeleton = tracker.skeleton();
-  meta.projection_model = ProjectionModelName(options.model);
-  meta.sign_policy = "tracking: " + MatcherName(options.matcher);
-  switch (options.root_scale_tracking) {
-    case RootScaleTracking::kConstant: meta.root_scale_mode = "first-frame-reference"; break;
-    case RootScaleTracking::kTemplate: meta.root_scale_mode = "per-frame (template scale)"; break;
-    case RootScaleTracking::kTemplateAndBody:
-      meta.root_scale_mode = "per-frame (template and torso agree)";
-      break;
-  }
-  meta.fps = fps;
-  meta.complete = !interrupted;
-  meta.extra["camera_source"] = camera_how;
-  meta.extra["skeleton_source"] =
-      f.skeleton_file.empty() ? "estimated from the marked frame (paper 4.1)" : f.skeleton_file;
-  tracking.AddTo(&meta);
-  meta.extra["tracking"]["init"] = f.init;
-  meta.extra["tracking"]["estimate_widths"] = options.estimate_missing_widths;
-  if (options.estimate_missing_widths) {
-    nlohmann::json measured = nlohmann::json::object();
-    for (int s = 0; s < kNumSegments; ++s)
-      if (const auto& w = tracker.member(0).model().segment(s).measured_width_px)
-        measured[std::string(SegmentName(s))] = *w;
-    meta.extra["tracking"]["estimated_widths_px"] = measured;
-  }
-  if (const auto& k = init_source.from_keypoints) {
-    meta.extra["tracking"]["init_from_keypoints"] = {
-        {"format", init_source.keypoint_format}, {"frame", init.frame}, {"rule", k->rule},
-        {"complete_frames", k->complete_frames}, {"min_confidence", init_options.min_confidence},
-        {"init_file", "init.json"}};
-    if (init_source.people.frames > 0)
-      meta.extra["tracking"]["init_from_keypoints"]["people"] = init_source.people.ToJson();
-  }
-  meta.extra["tracking"]["matcher"] = MatcherName(options.matcher);
-  meta.extra["tracking"]["search_floor_px"] = options.search_floor_px;
-  meta.extra["tracking"]["search_ceiling_px"] = options.search_ceiling_px;
-  meta.extra["tracking"]["exhaustive"] = f.exhaustive;
-  meta.extra["tracking"]["hip_segment_weight"] = options.hip_segment_weight;
-  meta.extra["tracking"]["hip_child_weight"] = options.hip_child_weight;
-  meta.extra["tracking"]["foreshortening_weight"] = options.foreshortening_weight;
-  meta.extra["tracking"]["foreshortening_free"] = options.foreshortening_free;
-  meta.extra["tracking"]["pelvis"] = options.rigid_pelvis ? "rigid" : "free";
-  meta.extra["tracking"]["root_body_radius_px"] = options.root_body_radius_px;
-  meta.extra["tracking"]["root_template_weight"] = options.root_template_weight;
-  meta.extra["tracking"]["pixel_weight"] = options.pixel_weight;
-  meta.extra["tracking"]["temporal_weight"] = options.temporal_weight;
-  meta.extra["tracking"]["temporal_static_threshold"] = options.temporal_static_threshold;
-  meta.extra["tracking"]["pixel_budget"] = options.pixel_budget;
-  meta.extra["tracking"]["background"] = options.online_background;
-  meta.extra["tracking"]["per_frame_root_scale"] =
-      options.root_scale_tracking != RootScaleTracking::kConstant;
-  meta.extra["tracking"]["root_scale"] = RootScaleTrackingName(options.root_scale_tracking);
-  if (options.root_scale_tracking == RootScaleTracking::kTemplateAndBody) {
-    meta.extra["tracking"]["root_body_scale_step"] = options.root_body_scale_step;
-    meta.extra["tracking"]["root_body_scale_dead_zone"] = options.root_body_scale_dead_zone;
-  }
-  if (tracker.size() > 1)
-    meta.extra["tracking"]["ensemble"] = {{"members", tracker.size()},
-                                          {"pixel_budgets", tracker.PixelBudgets()},
-                                          {"chosen", std::move(chosen)},
-                                          {"spread_px", std::move(spread)}};
-  meta.extra["tracking"]["summary"] = {
-      {"frames", static_cast<int>(num_frames)},
-      {"poor_joints", summary.poor_joints},
-      {"mean_match_distance", summary.mean_match_distance},
-      {"tracking_seconds", tracking_seconds},
-      {"tracking_fps", tracking_seconds > 0 ? (num_frames - 1) / tracking_seconds : 0.0}};
-  if (!source->report().skipped_frames.empty())
-    meta.extra["video"] = {{"skipped_frames", source->report().skipped_frames}};
-  meta.extra["tracking"]["lift"] = f.lift;
-  // --lift sequence: the 3D from the tracked 2D by the sequence lifter
-  // (depth signs over the whole video, the root's depth per frame), with the
-  // tracker's skeleton, camera and projection model; the tracking figures
-  // above stay the tracker's.
-  std::optional<LiftedFrameSpill> lifted;
-  if (relift) {
-    SequenceLiftOptions so;
-    so.model = options.model;
-    Skeleton lengths = tracker.skeleton();
-    if (f.lengths_from_video) {
-      // From the tracked 2D, at the marked frame's standing height.
-      lengths = EstimateLengthsByLifting(tracked_2d, tracker.skeleton(), camera, so);
-      so.UseEstimatedLengths();
-      meta.skeleton = lengths;
-      meta.extra["skeleton_source"] =
-          meta.extra["skeleton_source"].get<std::string>() +
-          "; for the 3D, proportions estimated from the tracked video and refined by a lifting";
-    }
-    SequenceLiftReport report;
-    lifted.emplace(dir);
-    lift_summary = LiftSequenceInChunks(tracked_2d, lengths, camera, so,
-                                        [&](LiftedFrame&& fr) { lifted->Add(fr); }, &report);
-    std::vector<KeypointFrame>().swap(tracked_2d.frames);
-    meta.sign_policy = SequenceSignModeName(so.signs) + " (sequence lifter, on the tracked 2D)";
-    meta.root_scale_mode = RootDepthModeName(so.root);
-    nlohmann::json method = so.ToJson();
-    method["decided_by_anatomy"] = report.decided_by_anatomy;
-    method["decisions"] = report.decisions;
-    meta.extra["method"] = method;
-  }
-  const MotionOutputFiles files =
-      WriteMotionOutputs(dir, relift ? lifted->Source() : spill.Source(), lift_summary, meta);
-  if (overlay) overlay->Close();
-
-  std::cout << summary.BriefReport() << "\n"
-            << "camera: f = " << camera.FocalPx() << " px (" << camera_how << ")\n"
-            << "tracking: " << (num_frames - 1) << " frames in " << tracking_seconds << " s ("
-            << (tracking_seconds > 0 ? (num_frames - 1) / tracking_seconds : 0.0)
-            << " frames/s, excluding decoding; " << wall << " s in all)\n"
-            << "wrote " << files.poses_json.string() << ", " << files.poses_csv.string() << ", "
-            << files.motion_bvh.string() << (overlay ? ", " + (dir / "overlay.mp4").string() : "")
-            << (pngs_written.empty() ? "" : " and " + std::to_string(pngs_written.size()) +
-                                                " overlay_NNNNN.png")
+  std::cout << r.tracking.BriefReport() << "\n"
+            << "camera: f = " << input.camera.FocalPx() << " px (" << input.camera_source << ")\n"
+            << "tracking: " << (r.frames - 1) << " frames in " << r.tracking_seconds << " s ("
+            << r.TrackingFps() << " frames/s, excluding decoding; " << r.wall_seconds
+            << " s in all)\n"
+            << "wrote " << r.files.poses_json.string() << ", " << r.files.poses_csv.string()
+            << ", " << r.files.motion_bvh.string()
+            << (r.overlay_video ? ", " + r.overlay_video->string() : "")
+            << (r.overlay_pngs_written.empty()
+                    ? ""
+                    : " and " + std::to_string(r.overlay_pngs_written.size()) +
+                          " overlay_NNNNN.png")
             << "\n";
-  for (int i : overlay_pngs)
-    if (!pngs_written.count(i))
-      std::cerr << "monocap: warning: --overlay-frames: frame " << i << " is not among the "
-                << num_frames << " tracked frames (from the marked frame " << init.frame
-                << " on); no image written for it\n";
-  if (interrupted)
-    throw Interrupted("stopped after " + std::to_string(num_frames) +
+  for (int i : r.overlay_pngs_missing)
+    std::cerr << "monocap: warning: --overlay-frames: frame " << i << " is not among the "
+              << r.frames << " tracked frames (from the marked frame " << input.init.frame
+              << " on); no image written for it\n";
+  if (r.stopped)
+    throw Interrupted("stopped after " + std::to_string(r.frames) +
                       " frames; partial results written (complete = false)");
 }
 

@@ -172,6 +172,13 @@ void WriteFileAtomically(const fs::path& path,
 
 fs::path TemporaryPathBeside(const fs::path& path) { return TemporaryPathFor(path); }
 
+void MakeOutputFolder(const fs::path& folder) {
+  std::error_code ec;
+  fs::create_directories(folder, ec);
+  if (ec || !fs::is_directory(folder))
+    ThrowInputError(folder.string(), ": cannot create the output folder: ", ec.message());
+}
+
 std::ifstream OpenFileForReading(const fs::path& path) {
   std::error_code ec;
   const fs::file_status status = fs::status(path, ec);

@@ -29,6 +29,10 @@ void WriteFileAtomically(const std::filesystem::path& path, std::string_view con
 void WriteFileAtomically(const std::filesystem::path& path,
                          const std::function<void(std::ostream&)>& writer);
 
+// Creates `folder` and its parents (an output folder) or throws InputError
+// naming it and saying why.
+void MakeOutputFolder(const std::filesystem::path& folder);
+
 // A fresh temporary path beside `path`: "<name>.partial-<pid>-<n>".
 std::filesystem::path TemporaryPathBeside(const std::filesystem::path& path);
 
