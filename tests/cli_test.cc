@@ -1,5 +1,6 @@
 // End-to-end runs of the CLI on data the test makes itself.
 #include <algorithm>
+#include <cstdlib>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -10,6 +11,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/videoio.hpp>
 
 #include "monocap/appearance/appearance_model.h"
 #include "monocap/camera/camera.h"
@@ -631,6 +633,43 @@ TEST(Cli, TrackStartsFromAnotherDetectorsKeypoints) {
 // `track --overlay-frames 0,3`: those frames of the overlay as PNG images
 // in the output folder, with --no-overlay too; a frame beyond the video is
 // a warning, a negative one an input error.
+// Ctrl-C: the signal reaches a real run (the CLI's handler), which stops
+// between frames, writes the frames done marked incomplete, closes the
+// overlay and exits with 130.
+TEST(Cli, TrackStoppedByCtrlCWritesWhatIsDoneMarkedIncomplete) {
+  const int n = 120;
+  const fs::path dir = testing::MakeTempDir("monocap-cli-track-sigint");
+  WriteTrackInput(dir, n);
+  // The exhaustive search makes the run last seconds; the signal is sent
+  // once the output folder exists (the model is built, tracking has begun).
+  const std::string script =
+      "cd '" + dir.string() + "' && { '" MONOCAP_CLI "' track frames --init init.json "
+      "--focal-px 850 --exhaustive -o out > log 2>&1 & p=$!; "
+      "for i in $(seq 1000); do [ -d out ] && break; sleep 0.01; done; "
+      "sleep 0.2; kill -INT $p; wait $p; echo $? > rc; }";
+  std::ofstream(dir / "run.sh") << script << "\n";
+  ASSERT_EQ(std::system(("bash '" + (dir / "run.sh").string() + "'").c_str()), 0);
+  const std::string log = ReadTextFile(dir / "log");
+  ASSERT_EQ(ReadTextFile(dir / "rc"), "130\n") << log;
+  EXPECT_NE(log.find("stopped after"), std::string::npos) << log;
+  const nlohmann::json j = nlohmann::json::parse(ReadTextFile(dir / "out" / "poses.json"));
+  EXPECT_FALSE(j["metadata"]["complete"].get<bool>());
+  const size_t done = j["frames"].size();
+  EXPECT_GE(done, 1u);
+  EXPECT_LT(done, static_cast<size_t>(n)) << "the run ended before the signal came";
+  EXPECT_EQ(j["metadata"]["tracking"]["summary"]["frames"], done);
+  cv::VideoCapture overlay((dir / "out" / "overlay.mp4").string());
+  EXPECT_TRUE(overlay.isOpened()) << "the overlay is closed whole";
+  std::vector<std::string> names;
+  for (const auto& entry : fs::directory_iterator(dir / "out"))
+    names.push_back(entry.path().filename());
+  std::sort(names.begin(), names.end());
+  EXPECT_EQ(names, (std::vector<std::string>{"motion.bvh", "overlay.mp4", "poses.csv",
+                                             "poses.json"}))
+      << "no spill or temporary file left";
+  fs::remove_all(dir);
+}
+
 TEST(Cli, TrackWritesOverlayFramesAsImages) {
   const int n = 5;
   const fs::path dir = testing::MakeTempDir("monocap-cli-track-overlay-png");
