@@ -630,9 +630,6 @@ TEST(Cli, TrackStartsFromAnotherDetectorsKeypoints) {
   fs::remove_all(dir);
 }
 
-// `track --overlay-frames 0,3`: those frames of the overlay as PNG images
-// in the output folder, with --no-overlay too; a frame beyond the video is
-// a warning, a negative one an input error.
 // Ctrl-C: the signal reaches a real run (the CLI's handler), which stops
 // between frames, writes the frames done marked incomplete, closes the
 // overlay and exits with 130.
@@ -642,8 +639,10 @@ TEST(Cli, TrackStoppedByCtrlCWritesWhatIsDoneMarkedIncomplete) {
   WriteTrackInput(dir, n);
   // The exhaustive search makes the run last seconds; the signal is sent
   // once the output folder exists (the model is built, tracking has begun).
+  // Job control (set -m): a background job of a script would otherwise
+  // start with SIGINT ignored, as a terminal's Ctrl-C never finds it.
   const std::string script =
-      "cd '" + dir.string() + "' && { '" MONOCAP_CLI "' track frames --init init.json "
+      "set -m; cd '" + dir.string() + "' && { '" MONOCAP_CLI "' track frames --init init.json "
       "--focal-px 850 --exhaustive -o out > log 2>&1 & p=$!; "
       "for i in $(seq 1000); do [ -d out ] && break; sleep 0.01; done; "
       "sleep 0.2; kill -INT $p; wait $p; echo $? > rc; }";
@@ -670,6 +669,9 @@ TEST(Cli, TrackStoppedByCtrlCWritesWhatIsDoneMarkedIncomplete) {
   fs::remove_all(dir);
 }
 
+// `track --overlay-frames 0,3`: those frames of the overlay as PNG images
+// in the output folder, with --no-overlay too; a frame beyond the video is
+// a warning, a negative one an input error.
 TEST(Cli, TrackWritesOverlayFramesAsImages) {
   const int n = 5;
   const fs::path dir = testing::MakeTempDir("monocap-cli-track-overlay-png");

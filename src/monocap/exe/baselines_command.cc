@@ -124,11 +124,11 @@ void RunBaselinesCommand(const BaselinesFlags& f) {
   const double fps = video->fps();
   const BaselineRunResult result = RunBaselines(*video, init, options);
 
-  MakeOutputDir(f.out_dir);
+  MakeOutputFolder(f.out_dir);
   const std::filesystem::path dir(f.out_dir);
   std::vector<NamedRun> runs;
   for (const BaselineTrack& track : result.tracks) {
-    MakeOutputDir((dir / track.name).string());
+    MakeOutputFolder((dir / track.name).string());
     WriteImageOnlyPoses(dir / track.name / "poses.json", track, result.width, result.height, fps,
                         f.video,
                         {{"threads", f.threads},

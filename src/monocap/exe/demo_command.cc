@@ -33,7 +33,7 @@ void RunDemo(const DemoFlags& f) {
   vc.elevation_deg = 0;
   vc.noise_px = f.noise_px;
   const ProjectedMotion pm = ProjectMotion(motion, vc);
-  MakeOutputDir(f.out_dir);
+  MakeOutputFolder(f.out_dir);
   const std::filesystem::path dir(f.out_dir);
   WriteKeypointsJson(dir / "keypoints.json", pm.keypoints);
   WriteSkeletonFile(dir / "skeleton.json", pm.skeleton);

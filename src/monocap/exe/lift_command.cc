@@ -86,7 +86,7 @@ void RunLift(const LiftFlags& f) {
   if (frame_by_frame) {
     // The paper's pipeline (the core lifter): a constant root scale from
     // frame 0 and a per-frame sign rule.
-    MakeOutputDir(f.out_dir);
+    MakeOutputFolder(f.out_dir);
     LiftOptions lo;
     lo.model = model;
     lo.root_scale = f.root == "first-frame-reference" ? RootScaleMode::kFirstFrameReference
@@ -134,7 +134,7 @@ void RunLift(const LiftFlags& f) {
     // The output folder once the lengths are known (an estimate that fails
     // leaves no folder): the sequence lifter hands its frames to a spill
     // file there (memory bounded by its chunk, not the sequence).
-    MakeOutputDir(f.out_dir);
+    MakeOutputFolder(f.out_dir);
     SequenceLiftReport report;
     spill.emplace(f.out_dir);
     result.summary = LiftSequenceInChunks(seq, used, cam, so,

@@ -137,17 +137,17 @@ KeypointSequence KeypointFlags::Read(PersonChoiceSummary* people) const {
 }
 
 PersonRule PersonRuleFlag(const char* flag, const std::string& value) {
-  if (value != "follow" && value != "largest")
-    ThrowInputError(flag, ": expected follow or largest, got '", value, "'");
-  return PersonRuleFromName(value);
+  try {
+    return PersonRuleFromName(value);
+  } catch (const InputError& e) {
+    ThrowInputError(flag, ": ", e.what());
+  }
 }
 
 void CheckDetectorConfidence(const char* flag, const std::optional<double>& value) {
   if (value && !(*value >= 0 && *value <= 1))
     ThrowInputError(flag, ": ", *value, "; expected a detector confidence in [0, 1]");
 }
-
-void MakeOutputDir(const std::string& dir) { MakeOutputFolder(dir); }
 
 void WritePngAtomically(const std::filesystem::path& path, const cv::Mat& image) {
   std::vector<uchar> png;

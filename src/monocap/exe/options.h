@@ -11,6 +11,7 @@
 #include <opencv2/core.hpp>
 
 #include "monocap/camera/camera.h"
+#include "monocap/io/atomic_file.h"
 #include "monocap/io/keypoints_io.h"
 #include "monocap/skeleton/keypoints.h"
 #include "monocap/skeleton/skeleton.h"
@@ -51,8 +52,6 @@ struct KeypointFlags {
   KeypointSequence Read(PersonChoiceSummary* people = nullptr) const;
 };
 
-// Creates the output folder or says why it cannot.
-void MakeOutputDir(const std::string& dir);
 // The person rule a flag names (follow, largest); InputError naming `flag` otherwise.
 PersonRule PersonRuleFlag(const char* flag, const std::string& value);
 // InputError naming `flag` when a given detector confidence is outside [0, 1].

@@ -31,7 +31,7 @@ void RunPose2simTruth(const Pose2simFlags& f) {
   Pose2simTruthOptions o = f.options;
   o.trc = f.trc;
   const Pose2simTruth truth = MakePose2simTruth(f.data, o);
-  MakeOutputDir(f.out_dir);
+  MakeOutputFolder(f.out_dir);
   const std::filesystem::path dir(f.out_dir);
   WriteInitFile(dir / "init.json", truth.Init());
 

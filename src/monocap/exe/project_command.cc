@@ -53,7 +53,7 @@ void RunProject(const ProjectFlags& f) {
           j.reset();
           ++outside;
         }
-  MakeOutputDir(f.out_dir);
+  MakeOutputFolder(f.out_dir);
   const std::filesystem::path dir(f.out_dir);
   WriteKeypointsJson(dir / "keypoints.json", pm.keypoints);
   WriteSkeletonFile(dir / "skeleton.json", pm.skeleton);

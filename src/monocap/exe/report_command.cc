@@ -35,7 +35,7 @@ void RunReport(const ReportFlags& f) {
   if (!f.truth.empty()) truth = std::make_unique<PosesFile>(ReadPosesJson(f.truth));
   ReportOptions o = f.options;
   o.title = f.title.empty() ? "monocap: " + f.poses : f.title;
-  MakeOutputDir(f.out_dir);
+  MakeOutputFolder(f.out_dir);
   const std::filesystem::path out(f.out_dir);
   WriteFileAtomically(out / "report.html", MakeHtmlReport(poses, truth.get(), o));
   const int n = static_cast<int>(poses.frames.size());

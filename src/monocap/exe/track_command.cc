@@ -9,37 +9,27 @@
 // metadata.complete = false and the exit code is 130. docs/tracking.md.
 #include <unistd.h>
 
-#include <array>
-#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <csignal>
 #include <cstdio>
 #include <filesystem>
-#include <functional>
 #include <iostream>
 #include <memory>
 #include <optional>
-#include <set>
 #include <vector>
 
 #include <nlohmann/json.hpp>
-#include <opencv2/imgcodecs.hpp>
 
 #include "commands.h"
-#include "monocap/io/frame_spill.h"
 #include "monocap/io/init_io.h"
-#include "monocap/io/motion_outputs.h"
 #include "monocap/io/skeleton_io.h"
-#include "monocap/lifting/sequence_lifter.h"
 #include "monocap/marking/keypoint_init.h"
-#include "monocap/render/overlay.h"
 #include "monocap/tracking/ensemble_tracker.h"
 #include "monocap/tracking/track_video.h"
 #include "monocap/tracking/tracker.h"
 #include "monocap/util/error.h"
 #include "monocap/video/video_source.h"
-#include "monocap/video/video_writer.h"
 #include "options.h"
 
 namespace monocap::cli {
@@ -89,7 +79,7 @@ std::string Clock(double seconds) {
 class ProgressBar {
  public:
   explicit ProgressBar(int total) : total_(total), enabled_(isatty(STDERR_FILENO)) {
-    start_ = std::chrono::steady_clock::now();
+    start_ = last_ = std::chrono::steady_clock::now();  // first drawn after 100 ms
   }
   void Update(int done, bool force = false) {
     if (!enabled_) return;
@@ -214,6 +204,9 @@ void RunTrack(const TrackFlags& f) {
   if (f.init_frame && *f.init_frame < 0)
     ThrowInputError("--init-frame: ", *f.init_frame, "; expected a frame number >= 0");
   CheckDetectorConfidence("--init-min-confidence", f.init_min_confidence);
+  const std::optional<PersonRule> init_person =
+      f.init_person ? std::optional(PersonRuleFlag("--init-person", *f.init_person))
+                    : std::nullopt;
   std::unique_ptr<VideoSource> source = VideoSource::Open(f.video);
   // --init: an initialisation file, or another detector's keypoints (the
   // video's size and rate for formats that lack them).
@@ -224,7 +217,7 @@ void RunTrack(const TrackFlags& f) {
   KeypointInitOptions init_options;
   init_options.frame = f.init_frame;
   if (f.init_min_confidence) init_options.min_confidence = *f.init_min_confidence;
-  if (f.init_person) init_read.people.rule = PersonRuleFlag("--init-person", *f.init_person);
+  if (init_person) init_read.people.rule = *init_person;
   const InitSource init_source = ReadInitSource(f.init, init_read, init_options);
   if (!init_source.from_keypoints && f.init_min_confidence)
     ThrowInputError(f.init, ": an initialisation file; --init-min-confidence applies to "
@@ -251,11 +244,17 @@ void RunTrack(const TrackFlags& f) {
   if (!f.skeleton_file.empty()) to.body.skeleton = ReadSkeletonFile(f.skeleton_file);
 
   // Ctrl-C stops the run between frames (what is done is written, marked
-  // incomplete); the progress bar on stderr when it is a terminal.
+  // incomplete; before the marked frame, nothing) until tracking ends; then
+  // the usual Ctrl-C again (the outputs are written atomically). The
+  // progress bar on stderr when it is a terminal.
   g_interrupted = 0;
   struct RestoreSigint {
     void (*previous)(int);
-    ~RestoreSigint() { std::signal(SIGINT, previous); }
+    void Restore() {
+      if (previous != SIG_ERR) std::signal(SIGINT, previous);
+      previous = SIG_ERR;
+    }
+    ~RestoreSigint() { Restore(); }
   } restore{std::signal(SIGINT, OnSigint)};
   std::optional<ProgressBar> bar;
   TrackVideoCallbacks callbacks;
@@ -264,6 +263,7 @@ void RunTrack(const TrackFlags& f) {
     bar->Update(done);
   };
   callbacks.stop = [] { return g_interrupted != 0; };
+  callbacks.tracking_ended = [&] { restore.Restore(); };
   TrackVideoResult r;
   try {
     r = TrackVideo(*source, input, to, f.out_dir, callbacks);

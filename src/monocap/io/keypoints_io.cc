@@ -429,35 +429,29 @@ struct DetectedPerson {
   int count = 0;          // present points
 };
 
-// The performer of each frame (options.people; `frames` sorted by index,
-// `people[i]` frame i's, in input order) mapped to our joints into
-// frames[i].joints and checked against the image.
-void ChooseAndMapPeople(const std::vector<std::vector<DetectedPerson>>& people,
-                        std::vector<KeypointFrame>* frames, const KeypointReadOptions& options,
-                        int width, int height, PersonChoiceSummary* summary) {
-  std::vector<std::vector<PersonCandidate>> candidates(people.size());
-  std::vector<std::vector<int>> person_of(people.size());  // candidate -> person
-  std::vector<int> numbers(people.size());
-  for (size_t i = 0; i < people.size(); ++i) {
-    numbers[i] = (*frames)[i].index;
-    for (size_t p = 0; p < people[i].size(); ++p) {
-      const DetectedPerson& d = people[i][p];
-      if (d.count == 0) continue;  // nothing confident: no candidate
-      candidates[i].push_back({MapToOurJoints(*d.layout, d.points), d.prominence, d.count});
-      person_of[i].push_back(static_cast<int>(p));
-    }
+// One frame's performer: `people` (the frame's, in input order) as
+// candidates for `follower` (a person none of whose points maps to one of
+// our joints is none), the one taken mapped to our joints into
+// frame->joints and checked against the image.
+void ChooseAndMapPerson(const std::vector<DetectedPerson>& people, PersonFollower* follower,
+                        const KeypointReadOptions& options, int width, int height,
+                        KeypointFrame* frame) {
+  std::vector<PersonCandidate> candidates;
+  std::vector<int> person_of;  // candidate -> person
+  for (size_t p = 0; p < people.size(); ++p) {
+    const DetectedPerson& d = people[p];
+    PersonCandidate c{MapToOurJoints(*d.layout, d.points), d.prominence, d.count};
+    if (std::none_of(c.joints.begin(), c.joints.end(), [](const auto& j) { return j.has_value(); }))
+      continue;  // nothing of ours: no candidate
+    candidates.push_back(std::move(c));
+    person_of.push_back(static_cast<int>(p));
   }
-  PersonChoiceOptions choice = options.people;
-  choice.min_size_px = std::max(choice.min_size_px, 0.02 * std::max(width, height));
-  const std::vector<int> chosen = ChoosePeople(candidates, numbers, choice, summary);
-  for (size_t i = 0; i < people.size(); ++i) {
-    KeypointFrame& frame = (*frames)[i];
-    if (chosen[i] < 0) continue;
-    const DetectedPerson& d = people[i][person_of[i][chosen[i]]];
-    frame.joints = std::move(candidates[i][chosen[i]].joints);
-    CheckMappedFrameInsideImage(frame, *d.layout, d.points, width, height,
-                                options.outside_tolerance_px, d.source, d.place);
-  }
+  const int chosen = follower->Choose(candidates, frame->index);
+  if (chosen < 0) return;
+  const DetectedPerson& d = people[person_of[chosen]];
+  frame->joints = std::move(candidates[chosen].joints);
+  CheckMappedFrameInsideImage(*frame, *d.layout, d.points, width, height,
+                              options.outside_tolerance_px, d.source, d.place);
 }
 
 // Checks the keypoints array of a COCO record: 51 numbers.
@@ -512,9 +506,11 @@ void MapChosenPeople(const std::vector<json>& ids, const std::vector<std::string
   std::vector<std::string> places = id_places;
   for (size_t i = 0; i < ids.size(); ++i) frames[i].index = indices[i];
   const std::vector<size_t> order = SortFrames(&frames, &places, sequence->source);
-  std::vector<std::vector<DetectedPerson>> sorted(order.size());
-  for (size_t i = 0; i < order.size(); ++i) sorted[i] = std::move(people[order[i]]);
-  ChooseAndMapPeople(sorted, &frames, options, sequence->width, sequence->height, summary);
+  PersonFollower follower(options.people);
+  for (size_t i = 0; i < order.size(); ++i)
+    ChooseAndMapPerson(people[order[i]], &follower, options, sequence->width, sequence->height,
+                       &frames[i]);
+  if (summary) *summary = follower.summary();
   sequence->frames = std::move(frames);
 }
 
@@ -783,16 +779,18 @@ KeypointSequence ReadOpenPoseFolder(const fs::path& folder, const KeypointReadOp
   sequence.width = options.image_width;
   sequence.height = options.image_height;
   sequence.fps = options.fps;
-  std::vector<std::vector<DetectedPerson>> people;
-  people.reserve(entries.size());
+  // The performer followed across the files (OpenPose numbers the people of
+  // each file anew), file by file: only the chosen person is kept.
+  PersonFollower follower(options.people);
   for (const Entry& entry : entries) {
     KeypointFrame frame;
     frame.index = static_cast<int>(entry.number);
+    ChooseAndMapPerson(
+        OpenPosePeopleFromJson(ReadJsonFile(entry.path), entry.path.string(), options),
+        &follower, options, sequence.width, sequence.height, &frame);
     sequence.frames.push_back(std::move(frame));
-    people.push_back(OpenPosePeopleFromJson(ReadJsonFile(entry.path), entry.path.string(), options));
   }
-  // The performer followed across the files (OpenPose numbers people per file).
-  ChooseAndMapPeople(people, &sequence.frames, options, sequence.width, sequence.height, summary);
+  if (summary) *summary = follower.summary();
   return sequence;
 }
 
@@ -1183,11 +1181,12 @@ KeypointSequence CocoKeypointsFromJson(const json& root, const std::string& sour
 
 Keypoints2D OpenPoseFrameFromJson(const json& root, const std::string& source, int index,
                                   int width, int height, const KeypointReadOptions& options) {
-  std::vector<std::vector<DetectedPerson>> people{OpenPosePeopleFromJson(root, source, options)};
-  std::vector<KeypointFrame> frames(1);
-  frames[0].index = index;
-  ChooseAndMapPeople(people, &frames, options, width, height, nullptr);
-  return frames[0].joints;
+  PersonFollower follower(options.people);
+  KeypointFrame frame;
+  frame.index = index;
+  ChooseAndMapPerson(OpenPosePeopleFromJson(root, source, options), &follower, options, width,
+                     height, &frame);
+  return frame.joints;
 }
 
 KeypointSequence ReadKeypoints(const fs::path& path, const KeypointReadOptions& options,
@@ -1248,10 +1247,10 @@ KeypointSequence ReadKeypoints(const fs::path& path, const KeypointReadOptions& 
       sequence.frames.resize(1);
       const auto number = OpenPoseFrameNumber(path.filename().string());
       sequence.frames[0].index = number && *number <= INT_MAX ? static_cast<int>(*number) : 0;
-      const std::vector<std::vector<DetectedPerson>> people_read{
-          OpenPosePeopleFromJson(root, source, options)};
-      ChooseAndMapPeople(people_read, &sequence.frames, options, sequence.width,
-                         sequence.height, people);
+      PersonFollower follower(options.people);
+      ChooseAndMapPerson(OpenPosePeopleFromJson(root, source, options), &follower, options,
+                         sequence.width, sequence.height, &sequence.frames[0]);
+      if (people) *people = follower.summary();
       return sequence;
     }
     case KeypointFormat::kMonocap:

@@ -529,16 +529,16 @@ TEST_F(KeypointsIoTest, OpenPoseBody25FolderWithGapStrayFileAndTwoPeople) {
             OpenPoseFile({OpenPosePerson(25, Body25Points(0))}));
   WriteText(folder / "clip_000000000001_keypoints.json",
             OpenPoseFile({OpenPosePerson(25, {{0, {10, 10, 0.9}}, {8, {20, 30, 0.9}}}),
-                          OpenPosePerson(25, Body25Points(30))}));
+                          OpenPosePerson(25, Body25Points(10))}));
   // Frame 2 is missing (a gap). Frame 3: no person. Frame 4: ears and nose gone,
   // a (0, 0, 0) wrist and a low-confidence one.
   WriteText(folder / "clip_000000000003_keypoints.json", OpenPoseFile({}));
-  auto points = Body25Points(-20);
+  auto points = Body25Points(40);  // on its way, 10 px a frame
   points[17] = {0, 0, 0};
-  points[18] = {330, 100, 0.01};
+  points[18] = {390, 100, 0.01};
   points[0] = {0, 0, 0};
   points[7] = {0, 0, 0};
-  points[4] = {275, 220, 0.02};
+  points[4] = {335, 220, 0.02};
   WriteText(folder / "clip_000000000004_keypoints.json",
             OpenPoseFile({OpenPosePerson(25, points)}));
   // Files to ignore.
@@ -559,14 +559,14 @@ TEST_F(KeypointsIoTest, OpenPoseBody25FolderWithGapStrayFileAndTwoPeople) {
   EXPECT_EQ(read.frames[2].index, 3);
   EXPECT_EQ(read.frames[3].index, 4);
   ExpectStandingPerson(read.frames[0].joints, 0, 0.7);
-  ExpectStandingPerson(read.frames[1].joints, 30, 0.7);  // the larger person, followed
+  ExpectStandingPerson(read.frames[1].joints, 10, 0.7);  // the larger person, followed
   for (int j = 0; j < kNumJoints; ++j)
     EXPECT_FALSE(read.frames[2].joints[j].has_value()) << "no person: " << JointName(j);
   const Keypoints2D& j4 = read.frames[3].joints;
-  ExpectPoint(j4[kHead], 300, 95, 0.9, "head = eyes' midpoint without ears and nose");
+  ExpectPoint(j4[kHead], 360, 95, 0.9, "head = eyes' midpoint without ears and nose");
   EXPECT_FALSE(j4[kLeftWrist].has_value()) << "(0, 0, 0) is missing";
   EXPECT_FALSE(j4[kRightWrist].has_value()) << "confidence 0.02 < 0.05";
-  ExpectPoint(j4[kLeftElbow], 340, 180, 0.9, "left_elbow");
+  ExpectPoint(j4[kLeftElbow], 400, 180, 0.9, "left_elbow");
 }
 
 TEST_F(KeypointsIoTest, OpenPoseHeadFallsBackToNose) {
@@ -751,7 +751,7 @@ TEST_F(KeypointsIoTest, CocoDatasetForm) {
   json dataset = {
       {"images", {CocoImage(7), CocoImage(3), CocoImage(5)}},
       {"annotations",
-       {CocoAnnotation(7, small), CocoAnnotation(7, Coco17Keypoints(60)),
+       {CocoAnnotation(7, small), CocoAnnotation(7, Coco17Keypoints(-20)),
         CocoAnnotation(3, no_ears)}},
       {"categories", {{{"id", 1}, {"name", "person"}}}}};
   const fs::path path = File("person_keypoints.json", dataset.dump());
@@ -765,7 +765,7 @@ TEST_F(KeypointsIoTest, CocoDatasetForm) {
   ExpectPoint(read.frames[0].joints[kHead], 280, 100, 1.0, "head = nose");
   for (int j = 0; j < kNumJoints; ++j)
     EXPECT_FALSE(read.frames[1].joints[j].has_value()) << "image 5 has no annotation";
-  ExpectCocoPerson(read.frames[2].joints, 60, 1.0);  // the larger person
+  ExpectCocoPerson(read.frames[2].joints, -20, 1.0);  // the larger person, followed
 }
 
 // Coco17Keypoints(dx) scaled by `scale` about its pelvis (320 + dx, 240).

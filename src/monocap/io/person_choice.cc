@@ -67,6 +67,8 @@ std::string PersonRuleName(PersonRule rule) {
 std::string PersonChoiceOptions::Check() const {
   if (!(max_step > 0 && std::isfinite(max_step)))
     return "max_step must be a positive fraction of the person's size";
+  if (!(max_total_step >= max_step && std::isfinite(max_total_step)))
+    return "max_total_step must be a fraction of the person's size >= max_step";
   if (max_gap_frames < 0) return "max_gap_frames must be >= 0";
   if (!(min_size_px > 0 && std::isfinite(min_size_px))) return "min_size_px must be positive";
   return "";
@@ -89,59 +91,93 @@ nlohmann::json PersonChoiceSummary::ToJson() const {
           {"reacquired", reacquired}};
 }
 
+PersonFollower::PersonFollower(const PersonChoiceOptions& options) : options_(options) {
+  if (const std::string e = options.Check(); !e.empty()) ThrowInputError("person choice: ", e);
+  summary_.rule = options.rule;
+}
+
+int PersonFollower::Choose(const std::vector<PersonCandidate>& people, int frame_number) {
+  if (any_frame_ && frame_number <= last_frame_number_)
+    ThrowInputError("person choice: frame ", frame_number, " after frame ", last_frame_number_,
+                    "; expected increasing frame numbers");
+  any_frame_ = true;
+  last_frame_number_ = frame_number;
+  ++summary_.frames;
+  summary_.frames_with_several += people.size() >= 2;
+  if (people.empty()) {
+    ++summary_.frames_without;
+    return -1;
+  }
+  const long long gap = static_cast<long long>(frame_number) - followed_frame_;
+  int pick = -1;
+  bool fresh = true;  // a new person followed (no history to keep)
+  if (options_.rule == PersonRule::kLargest || !following_) {
+    pick = LargestPerson(people);
+  } else if (gap > options_.max_gap_frames) {
+    pick = LargestPerson(people);
+    ++summary_.reacquired;
+  } else {
+    // Where the person followed should be now: each joint seen lately
+    // (within four frames of the last sighting) moved by the velocity.
+    Keypoints2D predicted;
+    for (int j = 0; j < kNumJoints; ++j)
+      if (position_[j] && followed_frame_ - seen_frame_[j] <= 4)
+        predicted[j] = Keypoint{*position_[j] + velocity_ * (frame_number - seen_frame_[j]), 1.0};
+    const double allowed =
+        std::min(options_.max_step * std::sqrt(static_cast<double>(gap)), options_.max_total_step) *
+        size_;
+    double best = std::numeric_limits<double>::infinity();
+    for (int c = 0; c < static_cast<int>(people.size()); ++c) {
+      const double d = PersonDistance(predicted, people[c].joints);
+      if (d < best) best = d, pick = c;
+    }
+    if (best <= allowed) {
+      fresh = false;
+    } else {
+      ++summary_.frames_left_empty;
+      return -1;
+    }
+  }
+  const Keypoints2D& seen = people[pick].joints;
+  if (fresh) {
+    position_.fill(std::nullopt);
+    velocity_.setZero();
+    size_ = std::max(PersonSize(seen), options_.min_size_px);
+  } else {
+    // The velocity from the joints seen at both sightings.
+    Eigen::Vector2d sum = Eigen::Vector2d::Zero();
+    int n = 0;
+    for (int j = 0; j < kNumJoints; ++j)
+      if (seen[j] && position_[j] && seen_frame_[j] == followed_frame_) {
+        sum += seen[j]->px - *position_[j];
+        ++n;
+      }
+    if (n > 0) velocity_ = sum / (n * static_cast<double>(gap));
+    // A partial detection does not shrink the size at once.
+    size_ = std::max({PersonSize(seen), size_ * std::pow(0.95, static_cast<double>(gap)),
+                      options_.min_size_px});
+  }
+  for (int j = 0; j < kNumJoints; ++j)
+    if (seen[j]) {
+      position_[j] = seen[j]->px;
+      seen_frame_[j] = frame_number;
+    }
+  followed_frame_ = frame_number;
+  following_ = true;
+  return pick;
+}
+
 std::vector<int> ChoosePeople(const std::vector<std::vector<PersonCandidate>>& candidates,
                               const std::vector<int>& frame_numbers,
                               const PersonChoiceOptions& o, PersonChoiceSummary* summary) {
-  if (const std::string e = o.Check(); !e.empty()) ThrowInputError("person choice: ", e);
   if (candidates.size() != frame_numbers.size())
     ThrowInputError("person choice: ", candidates.size(), " frames of candidates for ",
                     frame_numbers.size(), " frame numbers");
-  PersonChoiceSummary s;
-  s.rule = o.rule;
-  s.frames = static_cast<int>(candidates.size());
+  PersonFollower follower(o);
   std::vector<int> chosen(candidates.size(), -1);
-  // The person followed: its joints, size and the frame it was last seen on.
-  const Keypoints2D* followed = nullptr;
-  double followed_size = 0;
-  int followed_frame = 0;
-  for (size_t i = 0; i < candidates.size(); ++i) {
-    const std::vector<PersonCandidate>& people = candidates[i];
-    s.frames_with_several += people.size() >= 2;
-    if (people.empty()) {
-      ++s.frames_without;
-      continue;
-    }
-    int pick = -1;
-    const long long gap = static_cast<long long>(frame_numbers[i]) - followed_frame;
-    if (o.rule == PersonRule::kLargest || followed == nullptr) {
-      pick = LargestPerson(people);
-    } else if (gap > o.max_gap_frames) {
-      pick = LargestPerson(people);
-      ++s.reacquired;
-    } else {
-      // The nearest candidate, if it is within the steps the gap allows
-      // (a step per frame, at most four: beyond that anyone near is as
-      // likely to be someone else).
-      const double allowed =
-          o.max_step * static_cast<double>(std::clamp<long long>(gap, 1, 4)) * followed_size;
-      double best = std::numeric_limits<double>::infinity();
-      for (int c = 0; c < static_cast<int>(people.size()); ++c) {
-        const double d = PersonDistance(*followed, people[c].joints);
-        if (d < best) best = d, pick = c;
-      }
-      if (!(best <= allowed)) {
-        pick = -1;
-        ++s.frames_left_empty;
-      }
-    }
-    chosen[i] = pick;
-    if (pick >= 0) {
-      followed = &people[pick].joints;
-      followed_size = std::max(PersonSize(*followed), o.min_size_px);
-      followed_frame = frame_numbers[i];
-    }
-  }
-  if (summary) *summary = s;
+  for (size_t i = 0; i < candidates.size(); ++i)
+    chosen[i] = follower.Choose(candidates[i], frame_numbers[i]);
+  if (summary) *summary = follower.summary();
   return chosen;
 }
 

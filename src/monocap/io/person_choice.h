@@ -11,19 +11,27 @@
 //   OpenPose does not follow identities, so with two people of similar size
 //   this can switch between them from one frame to the next.
 // - kFollow (the default): the person of the first frame that has anyone is
-//   chosen by kLargest; in each later frame, the candidate nearest to the
-//   person followed (the median over the joints both have of their image
-//   distance, over the followed person's size: the larger side of its
-//   joints' bounding box) is taken when that is within max_step per frame
-//   since the followed person was last seen. When no candidate is that near,
-//   the frame is left without a person rather than given someone else's
-//   joints, for up to max_gap_frames frames; after that the followed person
-//   is taken as gone and kLargest chooses again (re-acquired).
+//   chosen by kLargest; in each later frame, the candidate nearest to where
+//   the person followed is predicted (each joint's last position, moved by
+//   the person's last velocity: the mean displacement of its joints between
+//   its last two sightings), by the median over their common joints of the
+//   image distance, is taken when that is within max_step x sqrt(gap) of
+//   the followed person's size, at most max_total_step (gap: frames since it
+//   was last seen; size: the larger side of its joints' bounding box, never
+//   shrinking by more than 5% a frame, so one partial detection does not
+//   shrink it). When no candidate is that near, the frame is left without a
+//   person rather than given someone else's joints, for up to
+//   max_gap_frames frames; after that the followed person is taken as gone
+//   and kLargest chooses again (re-acquired). Images whose numbers are far
+//   apart (a COCO dataset of unrelated images) are each chosen by kLargest.
 #pragma once
 
+#include <array>
+#include <optional>
 #include <string>
 #include <vector>
 
+#include <Eigen/Core>
 #include <nlohmann/json_fwd.hpp>
 
 #include "monocap/skeleton/keypoints.h"
@@ -43,11 +51,14 @@ struct PersonCandidate {
 
 struct PersonChoiceOptions {
   PersonRule rule = PersonRule::kFollow;
-  // Largest median joint displacement per frame, as a fraction of the
-  // followed person's size, still taken for the same person (a runner at
-  // 30 frames/s moves about 0.06 of its height a frame; two people side by
-  // side stand about 0.25 apart).
+  // Largest distance of the nearest candidate from the prediction, as a
+  // fraction of the followed person's size, still taken for the same
+  // person: max_step for one frame, growing as sqrt(gap), at most
+  // max_total_step (a runner at 30 frames/s moves about 0.06 of its height
+  // a frame, mostly predicted by its velocity; two people side by side
+  // stand about 0.25 apart).
   double max_step = 0.15;
+  double max_total_step = 0.2;
   // The most frames a followed person may be unseen before kLargest
   // chooses again.
   int max_gap_frames = 30;
@@ -69,9 +80,35 @@ struct PersonChoiceSummary {
   nlohmann::json ToJson() const;
 };
 
+// kFollow (or kLargest) frame by frame, in increasing frame number: what a
+// reader that streams its frames uses.
+class PersonFollower {
+ public:
+  explicit PersonFollower(const PersonChoiceOptions& options);  // InputError if !Check()
+  // The candidate taken in frame `frame_number` (an index into `people`,
+  // in input order), or -1 for none. InputError if frame numbers do not
+  // increase.
+  int Choose(const std::vector<PersonCandidate>& people, int frame_number);
+  const PersonChoiceSummary& summary() const { return summary_; }
+
+ private:
+  PersonChoiceOptions options_;
+  PersonChoiceSummary summary_;
+  bool following_ = false;
+  bool any_frame_ = false;
+  int last_frame_number_ = 0;
+  // The person followed: each joint's last position and the frame it was
+  // seen in, its velocity (pixels a frame), its size and last sighting.
+  std::array<std::optional<Eigen::Vector2d>, kNumJoints> position_;
+  std::array<int, kNumJoints> seen_frame_{};
+  Eigen::Vector2d velocity_ = Eigen::Vector2d::Zero();
+  double size_ = 0;
+  int followed_frame_ = 0;
+};
+
 // The candidate taken in each frame (an index into that frame's candidates),
-// or -1 for none. `candidates[i]` are frame `frame_numbers[i]`'s, in input
-// order; frame numbers increase.
+// or -1 for none: PersonFollower over the frames. `candidates[i]` are frame
+// `frame_numbers[i]`'s, in input order; frame numbers increase.
 std::vector<int> ChoosePeople(const std::vector<std::vector<PersonCandidate>>& candidates,
                               const std::vector<int>& frame_numbers,
                               const PersonChoiceOptions& options,

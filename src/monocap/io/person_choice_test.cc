@@ -125,6 +125,55 @@ TEST(PersonChoiceTest, ReachesThroughAShortGapAndFramesWithoutAnyone) {
   EXPECT_EQ(s.frames_left_empty, 0);
 }
 
+TEST(PersonChoiceTest, TwoMissedFramesBesideABystanderDoNotSwitchThePerson) {
+  // The bystander stands 0.25 of the performer's size (75 px of 300) to the
+  // side; the detector misses the performer on frames 3 and 4, then on 6-9.
+  std::vector<std::vector<PersonCandidate>> frames(12);
+  for (int t = 0; t < 12; ++t) {
+    if (t != 3 && t != 4 && (t < 6 || t > 9)) frames[t].push_back(Figure(300, 400, 300));
+    frames[t].push_back(Figure(375, 400, 300));
+  }
+  frames[0][0].prominence += 1;  // the performer is the larger on frame 0
+  PersonChoiceSummary s;
+  EXPECT_THAT(ChoosePeople(frames, Numbers(12), {}, &s),
+              ElementsAre(0, 0, 0, -1, -1, 0, -1, -1, -1, -1, 0, 0));
+  EXPECT_EQ(s.frames_left_empty, 6);
+}
+
+TEST(PersonChoiceTest, APartialDetectionDoesNotShrinkTheSize) {
+  // A runner moving 15 px a frame (0.05 of its 300 px) is seen as head and
+  // shoulders alone (a box of about 0.2 of its size) on frame 4.
+  std::vector<std::vector<PersonCandidate>> frames(10);
+  for (int t = 0; t < 10; ++t) {
+    frames[t].push_back(Figure(100 + 15 * t, 400, 300));
+    frames[t].push_back(Figure(560, 380, 250));
+    if (t == 4)
+      for (int j = 0; j < kNumJoints; ++j)
+        if (j < 10) frames[t][0].joints[j].reset();
+  }
+  // The jitter of a detector: the next frame's points 12 px off.
+  for (auto& j : frames[5][0].joints) j->px.y() += 12;
+  PersonChoiceSummary s;
+  EXPECT_THAT(ChoosePeople(frames, Numbers(10), {}, &s), ::testing::Each(0));
+  EXPECT_EQ(s.frames_left_empty, 0);
+}
+
+TEST(PersonChoiceTest, APersonWithNoJointIsNoCandidateAndFramesMustIncrease) {
+  std::vector<std::vector<PersonCandidate>> frames(2);
+  frames[0].push_back(Figure(300, 400, 300));
+  frames[1].push_back(Figure(302, 400, 300));
+  EXPECT_THAT(ChoosePeople(frames, {0, 1}, {}), ElementsAre(0, 0));
+  try {
+    ChoosePeople(frames, {5, 5}, {});
+    ADD_FAILURE() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("frame 5 after frame 5; expected increasing frame numbers"));
+  }
+  PersonFollower follower({});
+  EXPECT_EQ(follower.Choose({}, 0), -1);
+  EXPECT_EQ(follower.summary().frames_without, 1);
+}
+
 TEST(PersonChoiceTest, LargestTiesGoToMorePointsThenTheFirstListed) {
   std::vector<std::vector<PersonCandidate>> frames(1);
   frames[0] = {Figure(100, 400, 300, 20), Figure(400, 400, 300, 22), Figure(600, 400, 300, 22)};
@@ -141,6 +190,13 @@ TEST(PersonChoiceTest, OptionsAndNamesAreChecked) {
   o = {};
   o.max_gap_frames = -1;
   EXPECT_THAT(o.Check(), HasSubstr("max_gap_frames"));
+  o = {};
+  o.max_total_step = 0.1;
+  EXPECT_THAT(o.Check(), HasSubstr("max_total_step"));
+  o = {};
+  o.min_size_px = 0;
+  EXPECT_THAT(o.Check(), HasSubstr("min_size_px"));
+  EXPECT_THROW(PersonFollower{o}, InputError);
   EXPECT_THROW(ChoosePeople({{}}, {0, 1}, {}), InputError);
   EXPECT_EQ(PersonRuleFromName("follow"), PersonRule::kFollow);
   EXPECT_EQ(PersonRuleName(PersonRule::kLargest), "largest");

@@ -129,12 +129,18 @@ TrackVideoResult TrackVideo(VideoSource& source, const TrackVideoInput& input,
     ThrowInputError(input.init_name, ": image_size ", init.width, "x", init.height,
                     " differs from ", input.video_name, " (", source.width(), "x",
                     source.height(), ")");
+  if (input.camera.width != source.width() || input.camera.height != source.height())
+    ThrowInputError("camera: image size ", input.camera.width, "x", input.camera.height,
+                    " differs from ", input.video_name, " (", source.width(), "x",
+                    source.height(), ")");
   const auto t0 = Clock::now();
 
   // Frames before the marked one are skipped.
   VideoFrame frame;
   bool found = false;
   while (source.Next(&frame)) {
+    if (callbacks.stop && callbacks.stop())
+      throw Interrupted("stopped before the marked frame was reached; nothing written");
     if (frame.index == init.frame) {
       found = true;
       break;
@@ -246,6 +252,7 @@ TrackVideoResult TrackVideo(VideoSource& source, const TrackVideoInput& input,
   }
   // A stop asked for while the last frame was tracked counts too.
   if (!result.stopped && callbacks.stop && callbacks.stop()) result.stopped = true;
+  if (callbacks.tracking_ended) callbacks.tracking_ended();
 
   lift_summary.frames = count();
   result.tracking = tracker.summary();

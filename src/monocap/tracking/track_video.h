@@ -67,15 +67,20 @@ struct TrackVideoInput {
 struct TrackVideoCallbacks {
   // After each frame: frames done and the total expected (-1: unknown).
   std::function<void(int done, int total)> progress;
-  // Asked before each frame; true stops the run (written incomplete).
+  // Asked before each frame; true stops the run: while the frames before
+  // the marked one are skipped, with Interrupted and nothing written; once
+  // tracking has begun, with the frames done written, marked incomplete.
   std::function<bool()> stop;
+  // Once, when tracking ends and the outputs are about to be written (a
+  // caller stops listening for `stop` there).
+  std::function<void()> tracking_ended;
 };
 
 struct TrackVideoResult {
   TrackSummary tracking;     // over the frames returned
   int frames = 0;            // tracked, the marked one included
   double tracking_seconds = 0;  // in the tracker only (decoding and writing excluded)
-  double wall_seconds = 0;      // the whole run
+  double wall_seconds = 0;      // the whole call: skipping, building, tracking, writing
   bool stopped = false;         // by `stop`: the outputs are marked incomplete
   MotionOutputFiles files;
   std::optional<std::filesystem::path> overlay_video;
@@ -85,7 +90,8 @@ struct TrackVideoResult {
 };
 
 // InputError naming what is wrong: options that fail Check(), an image size
-// of `input.init` other than the video's, a marked frame the video lacks, an
+// of `input.init` or `input.camera` other than the video's, a marked frame
+// the video lacks, an
 // initialisation the appearance model cannot be built from (the message
 // starts with input.init_name), an output folder that cannot be made.
 TrackVideoResult TrackVideo(VideoSource& video, const TrackVideoInput& input,

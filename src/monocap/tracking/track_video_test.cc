@@ -93,12 +93,19 @@ TEST_F(TrackVideoTest, StopsWhenAskedAndWritesTheFramesDoneAsIncomplete) {
   TrackVideoOptions o;
   o.write_overlay = false;
   o.lift = TrackLift::kSequence;
-  int asked = 0;
+  // Asked once for the marked frame (frame 0, read first), then before
+  // each frame after it.
+  int asked = 0, ended = 0;
   TrackVideoCallbacks cb;
-  cb.stop = [&] { return ++asked > 5; };
+  cb.stop = [&] { return ++asked > 6; };
+  cb.tracking_ended = [&] {
+    ++ended;
+    EXPECT_EQ(asked, 7);
+  };
   const fs::path out = *dir_ / "stopped";
   const TrackVideoResult r = TrackVideo(*video, Input(), o, out, cb);
   EXPECT_TRUE(r.stopped);
+  EXPECT_EQ(ended, 1);
   EXPECT_EQ(r.frames, 6);  // the marked frame and five more
   EXPECT_FALSE(r.overlay_video.has_value());
   EXPECT_FALSE(fs::exists(out / "overlay.mp4"));
@@ -107,6 +114,17 @@ TEST_F(TrackVideoTest, StopsWhenAskedAndWritesTheFramesDoneAsIncomplete) {
   EXPECT_FALSE(j["metadata"]["complete"].get<bool>());
   EXPECT_EQ(j["metadata"]["tracking"]["lift"], "sequence");
   EXPECT_THAT(j["metadata"]["sign_policy"].get<std::string>(), HasSubstr("sequence lifter"));
+}
+
+TEST_F(TrackVideoTest, StoppedBeforeTheMarkedFrameWritesNothing) {
+  auto video = VideoSource::Open(Video());
+  TrackVideoInput in = Input();
+  in.init.frame = 3;  // the joints do not matter: never reached
+  TrackVideoCallbacks cb;
+  cb.stop = [] { return true; };
+  const fs::path out = *dir_ / "never";
+  EXPECT_THROW(TrackVideo(*video, in, {}, out, cb), Interrupted);
+  EXPECT_FALSE(fs::exists(out));
 }
 
 TEST_F(TrackVideoTest, MaxFramesAndKeypointInitialisation) {
@@ -140,6 +158,9 @@ TEST_F(TrackVideoTest, FaultsLeaveNoOutputFolder) {
   TrackVideoInput small = in;
   small.init.width = 320;
   EXPECT_THAT(error(small, {}), HasSubstr("init.json: image_size 320x"));
+  TrackVideoInput other_camera = in;
+  other_camera.camera = Camera::FromFocalPx(320, 240, 850);
+  EXPECT_THAT(error(other_camera, {}), HasSubstr("camera: image size 320x240 differs from"));
   TrackVideoInput late = in;
   late.init.frame = 50;
   EXPECT_THAT(error(late, {}), HasSubstr("init.json: frame 50 (the marked frame) is not in"));
