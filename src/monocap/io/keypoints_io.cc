@@ -1,6 +1,7 @@
 #include "monocap/io/keypoints_io.h"
 
 #include <algorithm>
+#include <cctype>
 #include <charconv>
 #include <climits>
 #include <cmath>
@@ -8,6 +9,7 @@
 #include <fstream>
 #include <map>
 #include <optional>
+#include <set>
 #include <string_view>
 #include <system_error>
 #include <utility>
@@ -427,7 +429,25 @@ struct DetectedPerson {
   std::string place;   // where in that file
   double prominence = 0;  // PersonRule::kLargest's criterion: box area, or score
   int count = 0;          // present points
+  std::optional<long long> track_id;  // the detector's identity, if it tracks people
 };
+
+// A detector's identity for a person: `record[key]` as a non-negative
+// integer, or an array of one (OpenPose's "person_id": [3]); anything else
+// (OpenPose's -1 when it does not track, a missing key) is none.
+std::optional<long long> TrackId(const json& record, const char* key) {
+  const auto it = record.find(key);
+  if (it == record.end()) return std::nullopt;
+  const json& v = it->is_array() && it->size() == 1 ? (*it)[0] : *it;
+  const auto id = AsInteger(v);
+  if (!id || *id < 0) return std::nullopt;
+  return id;
+}
+
+std::optional<long long> CocoTrackId(const json& record) {
+  if (auto id = TrackId(record, "track_id")) return id;
+  return TrackId(record, "idx");  // AlphaPose's pose tracking
+}
 
 // One frame's performer: `people` (the frame's, in input order) as
 // candidates for `follower` (a person none of whose points maps to one of
@@ -440,7 +460,7 @@ void ChooseAndMapPerson(const std::vector<DetectedPerson>& people, PersonFollowe
   std::vector<int> person_of;  // candidate -> person
   for (size_t p = 0; p < people.size(); ++p) {
     const DetectedPerson& d = people[p];
-    PersonCandidate c{MapToOurJoints(*d.layout, d.points), d.prominence, d.count};
+    PersonCandidate c{MapToOurJoints(*d.layout, d.points), d.prominence, d.count, d.track_id};
     if (std::none_of(c.joints.begin(), c.joints.end(), [](const auto& j) { return j.has_value(); }))
       continue;  // nothing of ours: no candidate
     candidates.push_back(std::move(c));
@@ -473,19 +493,48 @@ std::string ImageIdKey(const json& value, const std::string& source, const std::
   Fail(source, place, "expected an image id (an integer or a string), got ", Describe(value));
 }
 
+// The frame number a string image id names: its last run of digits
+// ("000123.jpg", "frame_12.png", "video3/0045.jpg": 123, 12, 45); nullopt
+// without digits or beyond INT_MAX.
+std::optional<long long> NumberInImageId(const std::string& id) {
+  size_t end = id.find_last_of("0123456789");
+  if (end == std::string::npos) return std::nullopt;
+  size_t begin = end;
+  while (begin > 0 && std::isdigit(static_cast<unsigned char>(id[begin - 1]))) --begin;
+  std::string_view digits(id.data() + begin, end + 1 - begin);
+  while (digits.size() > 1 && digits.front() == '0') digits.remove_prefix(1);
+  if (digits.size() > 10) return std::nullopt;
+  long long n = 0;
+  std::from_chars(digits.data(), digits.data() + digits.size(), n);
+  if (n > INT_MAX) return std::nullopt;
+  return n;
+}
+
 // Frame index per image: the image id when every id is an integer (negative
-// ids are errors), else the position in `ordered_ids`.
+// ids are errors); else, when every id is a string naming a number
+// (NumberInImageId: AlphaPose's "123.jpg") and no two name the same, that
+// number; else the position in `ordered_ids`.
 std::vector<int> FrameIndicesForImages(const std::vector<json>& ordered_ids,
                                        const std::vector<std::string>& places,
                                        const std::string& source) {
   bool all_integers = true;
   for (const json& id : ordered_ids) all_integers &= AsInteger(id).has_value();
   std::vector<int> indices(ordered_ids.size());
-  for (size_t i = 0; i < ordered_ids.size(); ++i) {
-    if (!all_integers) {
-      indices[i] = static_cast<int>(i);
-      continue;
+  if (!all_integers) {
+    std::set<long long> seen;
+    bool numbered = true;
+    for (size_t i = 0; i < ordered_ids.size() && numbered; ++i) {
+      const auto n = ordered_ids[i].is_string()
+                         ? NumberInImageId(ordered_ids[i].get<std::string>())
+                         : std::nullopt;
+      numbered = n && seen.insert(*n).second;
+      if (numbered) indices[i] = static_cast<int>(*n);
     }
+    if (!numbered)
+      for (size_t i = 0; i < ordered_ids.size(); ++i) indices[i] = static_cast<int>(i);
+    return indices;
+  }
+  for (size_t i = 0; i < ordered_ids.size(); ++i) {
     const long long id = *AsInteger(ordered_ids[i]);
     if (id < 0 || id > INT_MAX)
       Fail(source, places[i], "image id ", id,
@@ -600,7 +649,7 @@ KeypointSequence CocoDatasetFromJson(const json& root, const std::string& source
                                        options.min_confidence, source, place + ".keypoints");
     const auto box = BoundingBoxSize(points);
     people[slot->second].push_back({std::move(points), &kCoco17, source, place, box.first,
-                                    box.second});
+                                    box.second, CocoTrackId(annotation)});
   }
 
   if (size) {
@@ -661,8 +710,8 @@ KeypointSequence CocoResultsFromJson(const json& root, const std::string& source
       people.emplace_back();
     }
     const int count = BoundingBoxSize(points).second;
-    people[slot->second].push_back(
-        {std::move(points), &kCoco17, source, place, score->get<double>(), count});
+    people[slot->second].push_back({std::move(points), &kCoco17, source, place,
+                                    score->get<double>(), count, CocoTrackId(result)});
   }
   MapChosenPeople(ids, id_places, std::move(people), options, summary, &sequence);
   return sequence;
@@ -705,7 +754,8 @@ std::vector<DetectedPerson> OpenPosePeopleFromJson(const json& root, const std::
     SourcePoints points = ParseTriples(*values, *layout, TripleKind::kConfidence,
                                        options.min_confidence, source, values_place);
     const auto box = BoundingBoxSize(points);
-    out.push_back({std::move(points), layout, source, place, box.first, box.second});
+    out.push_back({std::move(points), layout, source, place, box.first, box.second,
+                   TrackId(person, "person_id")});
   }
   return out;
 }

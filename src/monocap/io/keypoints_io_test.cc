@@ -817,6 +817,54 @@ TEST_F(KeypointsIoTest, CocoFollowsThePerformerAcrossImages) {
   }
 }
 
+TEST_F(KeypointsIoTest, AlphaPoseResultsFileNamesAndTrackIds) {
+  // AlphaPose's results: image ids are file names (frame 2 has nobody and
+  // is absent), "idx" its tracker's identities; the performer (idx 1) is
+  // listed second and is not the highest score on image 3.
+  json results = json::array();
+  const double score_of_1[3] = {0.9, 0.9, 0.5};
+  const char* names[3] = {"000000.jpg", "000001.jpg", "000003.jpg"};
+  for (int i = 0; i < 3; ++i) {
+    results.push_back({{"image_id", names[i]}, {"category_id", 1},
+                       {"keypoints", Coco17Keypoints(200, 0.9)}, {"score", 0.6}, {"idx", 2}});
+    results.push_back({{"image_id", names[i]}, {"category_id", 1},
+                       {"keypoints", Coco17Keypoints(2 * i, 0.9)}, {"score", score_of_1[i]},
+                       {"idx", json::array({1})}});
+  }
+  PersonChoiceSummary people;
+  const KeypointSequence read =
+      ReadKeypoints(File("alphapose-results.json", results.dump()), WithSize(), nullptr, &people);
+  ASSERT_EQ(read.frames.size(), 3u);
+  EXPECT_EQ(read.frames[0].index, 0);
+  EXPECT_EQ(read.frames[1].index, 1);
+  EXPECT_EQ(read.frames[2].index, 3) << "the number in the file name, not the list position";
+  for (int i = 0; i < 3; ++i) ExpectCocoPerson(read.frames[i].joints, 2 * i, 0.9);
+  EXPECT_EQ(people.by_track_id, 2);
+  // Names that repeat a number, or without one, keep the list order.
+  results[4]["image_id"] = results[5]["image_id"] = "cam2_000001.jpg";
+  const KeypointSequence again = ReadKeypoints(File("repeat.json", results.dump()), WithSize());
+  EXPECT_EQ(again.frames[2].index, 2);
+}
+
+TEST_F(KeypointsIoTest, OpenPoseTrackingPersonIds) {
+  // OpenPose run with --tracking: person_id >= 0 (-1 means untracked).
+  const fs::path folder = dir_ / "op_tracked";
+  fs::create_directory(folder);
+  for (int i = 0; i < 3; ++i) {
+    json far = OpenPosePerson(25, Body25Points(i == 2 ? 180 : 2 * i));
+    far["person_id"] = {4};
+    json other = OpenPosePerson(25, Body25Points(i == 2 ? 4 : 150));
+    other["person_id"] = {5};
+    WriteText(folder / ("t_00000000000" + std::to_string(i) + "_keypoints.json"),
+              OpenPoseFile({far, other}));
+  }
+  PersonChoiceSummary people;
+  const KeypointSequence read = ReadKeypoints(folder, WithSize(), nullptr, &people);
+  ASSERT_EQ(read.frames.size(), 3u);
+  ExpectStandingPerson(read.frames[2].joints, 180, 0.7);  // id 4, though far from where it was
+  EXPECT_EQ(people.by_track_id, 2);
+}
+
 TEST_F(KeypointsIoTest, CocoDatasetStringIdsFollowTheImagesList) {
   json dataset = {{"images", {CocoImage("b"), CocoImage("a")}},
                   {"annotations", {CocoAnnotation("a", Coco17Keypoints(5))}}};

@@ -80,6 +80,7 @@ void PersonChoiceSummary::Add(const PersonChoiceSummary& o) {
   frames_without += o.frames_without;
   frames_left_empty += o.frames_left_empty;
   reacquired += o.reacquired;
+  by_track_id += o.by_track_id;
 }
 
 nlohmann::json PersonChoiceSummary::ToJson() const {
@@ -88,7 +89,8 @@ nlohmann::json PersonChoiceSummary::ToJson() const {
           {"frames_with_several_people", frames_with_several},
           {"frames_without_people", frames_without},
           {"frames_left_empty", frames_left_empty},
-          {"reacquired", reacquired}};
+          {"reacquired", reacquired},
+          {"frames_by_track_id", by_track_id}};
 }
 
 PersonFollower::PersonFollower(const PersonChoiceOptions& options) : options_(options) {
@@ -116,6 +118,17 @@ int PersonFollower::Choose(const std::vector<PersonCandidate>& people, int frame
   } else if (gap > options_.max_gap_frames) {
     pick = LargestPerson(people);
     ++summary_.reacquired;
+  } else if (track_id_ && std::any_of(people.begin(), people.end(),
+                                      [](const PersonCandidate& c) { return c.track_id; })) {
+    // The detector's identities decide.
+    for (int c = 0; c < static_cast<int>(people.size()) && pick < 0; ++c)
+      if (people[c].track_id == track_id_) pick = c;
+    ++summary_.by_track_id;
+    if (pick < 0) {
+      ++summary_.frames_left_empty;
+      return -1;
+    }
+    fresh = false;
   } else {
     // Where the person followed should be now: each joint seen lately
     // (within four frames of the last sighting) moved by the velocity.
@@ -164,6 +177,7 @@ int PersonFollower::Choose(const std::vector<PersonCandidate>& people, int frame
     }
   followed_frame_ = frame_number;
   following_ = true;
+  if (fresh || people[pick].track_id) track_id_ = people[pick].track_id;
   return pick;
 }
 

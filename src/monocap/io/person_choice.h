@@ -24,6 +24,10 @@
 //   max_gap_frames frames; after that the followed person is taken as gone
 //   and kLargest chooses again (re-acquired). Images whose numbers are far
 //   apart (a COCO dataset of unrelated images) are each chosen by kLargest.
+//   Where the detector tracks identities itself (a candidate's track_id),
+//   the person followed has one and a frame has candidates with ids, the
+//   candidate of the same id is taken whatever the distance, and a frame
+//   whose ids are all others is left without a person.
 #pragma once
 
 #include <array>
@@ -47,6 +51,9 @@ struct PersonCandidate {
   Keypoints2D joints;      // mapped to our joints
   double prominence = 0;   // kLargest's criterion: box area or score
   int points = 0;          // confident keypoints in the input (ties)
+  // The detector's own identity for the person, when it tracks people
+  // (OpenPose's person_id >= 0, COCO results' track_id or idx).
+  std::optional<long long> track_id;
 };
 
 struct PersonChoiceOptions {
@@ -76,6 +83,7 @@ struct PersonChoiceSummary {
   int frames_without = 0;       // frames with no candidate at all
   int frames_left_empty = 0;    // kFollow: candidates, but none near the person followed
   int reacquired = 0;           // kFollow: times kLargest chose again after a gap
+  int by_track_id = 0;          // kFollow: frames decided by the detector's identities
   void Add(const PersonChoiceSummary& other);
   nlohmann::json ToJson() const;
 };
@@ -104,6 +112,7 @@ class PersonFollower {
   Eigen::Vector2d velocity_ = Eigen::Vector2d::Zero();
   double size_ = 0;
   int followed_frame_ = 0;
+  std::optional<long long> track_id_;  // the detector's id of the person followed
 };
 
 // The candidate taken in each frame (an index into that frame's candidates),

@@ -174,6 +174,30 @@ TEST(PersonChoiceTest, APersonWithNoJointIsNoCandidateAndFramesMustIncrease) {
   EXPECT_EQ(follower.summary().frames_without, 1);
 }
 
+TEST(PersonChoiceTest, TheDetectorsOwnIdentitiesDecideWhereItHasThem) {
+  // The performer (id 7) jumps 200 px on frame 2 (its id says it is still
+  // it; the distance alone would lose it) while a bystander (id 9) stands
+  // where it was; on frame 3 only the bystander is seen.
+  std::vector<std::vector<PersonCandidate>> frames(5);
+  const double x[5] = {300, 302, 502, 0, 504};
+  for (int t = 0; t < 5; ++t) {
+    frames[t].push_back(Figure(300, 400, 280));
+    frames[t].back().track_id = 9;
+    if (t == 3) continue;
+    frames[t].push_back(Figure(x[t], 400, 300));
+    frames[t].back().track_id = 7;
+  }
+  PersonChoiceSummary s;
+  EXPECT_THAT(ChoosePeople(frames, Numbers(5), {}, &s), ElementsAre(1, 1, 1, -1, 1));
+  EXPECT_EQ(s.by_track_id, 4);
+  EXPECT_EQ(s.frames_left_empty, 1);
+  // Without the ids frame 2 has the bystander within reach, the performer not.
+  for (auto& f : frames)
+    for (auto& c : f) c.track_id.reset();
+  EXPECT_THAT(ChoosePeople(frames, Numbers(5), {}, &s), ElementsAre(1, 1, 0, 0, 0));
+  EXPECT_EQ(s.by_track_id, 0);
+}
+
 TEST(PersonChoiceTest, LargestTiesGoToMorePointsThenTheFirstListed) {
   std::vector<std::vector<PersonCandidate>> frames(1);
   frames[0] = {Figure(100, 400, 300, 20), Figure(400, 400, 300, 22), Figure(600, 400, 300, 22)};
