@@ -669,6 +669,36 @@ TEST(Cli, TrackStoppedByCtrlCWritesWhatIsDoneMarkedIncomplete) {
   fs::remove_all(dir);
 }
 
+// The long-running commands draw a progress line on a terminal (script(1)
+// gives them one) and nothing into a pipe or a log.
+TEST(Cli, ProgressLineOnATerminalOnly) {
+  if (std::system("command -v script > /dev/null 2>&1") != 0)
+    GTEST_SKIP() << "no script(1) (util-linux) to run the command on a terminal";
+  const fs::path dir = testing::MakeTempDir("monocap-cli-progress");
+  const std::string synth = std::string("'") + MONOCAP_CLI + "' synth --spiral --frames 40 -o '" +
+                            (dir / "sp").string() + "'";
+  const std::string track = std::string("'") + MONOCAP_CLI + "' track '" +
+                            (dir / "sp" / "video.mp4").string() + "' --init '" +
+                            (dir / "sp" / "init.json").string() + "' --focal-px 850 -o '" +
+                            (dir / "out").string() + "' --no-overlay";
+  for (const std::string& command : {synth, track}) {
+    SCOPED_TRACE(command);
+    const fs::path typescript = dir / "typescript";
+    ASSERT_EQ(std::system(("script -qefc \"" + command + "\" '" + typescript.string() +
+                           "' > /dev/null 2>&1")
+                              .c_str()),
+              0);
+    const std::string shown = ReadTextFile(typescript);
+    EXPECT_NE(shown.find("frame 40/40"), std::string::npos) << shown;
+    EXPECT_NE(shown.find(" fps "), std::string::npos) << shown;
+    EXPECT_NE(shown.find("[==="), std::string::npos) << shown;
+  }
+  std::string log;
+  ASSERT_EQ(testing::RunCli("synth --spiral --frames 40 -o " + (dir / "sp2").string(), &log), 0);
+  EXPECT_EQ(log.find("frame 40/40"), std::string::npos) << "no progress into a pipe: " << log;
+  fs::remove_all(dir);
+}
+
 // `track --overlay-frames 0,3`: those frames of the overlay as PNG images
 // in the output folder, with --no-overlay too; a frame beyond the video is
 // a warning, a negative one an input error.

@@ -291,7 +291,8 @@ std::string BaselineRunOptions::Check() const {
 }
 
 BaselineRunResult RunBaselines(VideoSource& video, const InitFile& init,
-                               const BaselineRunOptions& options) {
+                               const BaselineRunOptions& options,
+                               const std::function<void(int done, int total)>& progress) {
   if (const std::string e = options.Check(); !e.empty()) ThrowInputError("baselines: ", e);
   BaselineRunResult out;
   out.width = video.width();
@@ -359,6 +360,11 @@ BaselineRunResult RunBaselines(VideoSource& video, const InitFile& init,
     }
     started = true;
     ++out.frames;
+    if (progress) {
+      int total = video.frame_count() > 0 ? video.frame_count() - init.frame : -1;
+      if (options.max_frames >= 0) total = total > 0 ? std::min(total, options.max_frames) : options.max_frames;
+      progress(out.frames, total);
+    }
   }
   if (!started)
     ThrowInputError(video.source(), ": the video ends before the init frame ", init.frame);

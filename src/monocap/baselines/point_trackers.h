@@ -30,6 +30,7 @@
 
 #include <array>
 #include <filesystem>
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -114,11 +115,13 @@ struct BaselineRunResult {
 };
 
 // Decodes the video once and runs every method in lock step on each frame
-// from init.frame on (earlier frames are decoded and skipped). InputError
-// when the video ends before init.frame, or init's image size differs from
-// the video's.
+// from init.frame on (earlier frames are decoded and skipped); `progress`,
+// when given, after each frame (frames done, the total expected or -1).
+// InputError when the video ends before init.frame, or init's image size
+// differs from the video's.
 BaselineRunResult RunBaselines(VideoSource& video, const InitFile& init,
-                               const BaselineRunOptions& options);
+                               const BaselineRunOptions& options,
+                               const std::function<void(int done, int total)>& progress = {});
 
 // A track as poses.json: only `image` is meaningful. Every joint is valid
 // (a lost joint holds its position; "rule": "lost" marks it, else

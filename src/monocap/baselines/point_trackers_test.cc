@@ -137,7 +137,13 @@ TEST_F(BaselineRunTest, RunsEveryMethodInLockStepAndWritesPoses) {
   BaselineRunOptions o;
   o.trackers = TestOptions();
   o.methods = {BaselineMethod::kLucasKanade, BaselineMethod::kDis, BaselineMethod::kStill};
-  const BaselineRunResult r = RunBaselines(*video, init_, o);
+  std::vector<int> done;
+  const BaselineRunResult r = RunBaselines(*video, init_, o, [&](int d, int total) {
+    done.push_back(d);
+    EXPECT_EQ(total, kFrames);
+  });
+  ASSERT_EQ(done.size(), static_cast<size_t>(kFrames)) << "progress after each frame";
+  EXPECT_EQ(done.back(), kFrames);
   EXPECT_EQ(r.frames, kFrames);
   EXPECT_EQ(r.width, kW);
   ASSERT_EQ(r.tracks.size(), 3u);

@@ -8,6 +8,7 @@
 #include <cmath>
 #include <iostream>
 #include <memory>
+#include <optional>
 
 #include <opencv2/core.hpp>
 
@@ -21,6 +22,7 @@
 #include "monocap/util/error.h"
 #include "monocap/video/video_source.h"
 #include "options.h"
+#include "progress.h"
 
 namespace monocap::cli {
 namespace {
@@ -122,7 +124,16 @@ void RunBaselinesCommand(const BaselinesFlags& f) {
   options.max_frames = f.max_frames;
   auto video = VideoSource::Open(f.video);
   const double fps = video->fps();
-  const BaselineRunResult result = RunBaselines(*video, init, options);
+  std::optional<ProgressBar> bar;
+  const BaselineRunResult result =
+      RunBaselines(*video, init, options, [&](int done, int total) {
+        if (!bar) bar.emplace(total);
+        bar->Update(done);
+      });
+  if (bar) {
+    bar->Update(result.frames, true);
+    bar->Finish();
+  }
 
   MakeOutputFolder(f.out_dir);
   const std::filesystem::path dir(f.out_dir);

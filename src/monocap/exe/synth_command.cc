@@ -2,9 +2,11 @@
 // a rendered test video of a clothed person with exact ground truth.
 #include <iostream>
 #include <memory>
+#include <optional>
 
 #include "commands.h"
 #include "monocap/render/synth.h"
+#include "progress.h"
 
 namespace monocap::cli {
 namespace {
@@ -19,7 +21,12 @@ void RunSynth(SynthFlags& f) {
   if (f.options.motion_path.empty() && !f.options.spiral)
     throw CLI::RequiredError("a MOTION file or --spiral");
   f.options.contact_shadow = !f.no_shadow;
-  const SynthResult result = Synthesize(f.options, f.out_dir);
+  std::optional<ProgressBar> bar;
+  const SynthResult result = Synthesize(f.options, f.out_dir, [&](int done, int total) {
+    if (!bar) bar.emplace(total);
+    bar->Update(done, done == total);
+  });
+  if (bar) bar->Finish();
   std::cout << result.Summary() << "\n";
 }
 

@@ -11,6 +11,7 @@
 
 #include "monocap/eval/experiments.h"
 #include "monocap/eval/synthetic_motion.h"
+#include "monocap/io/atomic_file.h"
 #include "monocap/io/init_io.h"
 #include "monocap/io/keypoints_io.h"
 #include "monocap/io/poses_io.h"
@@ -180,7 +181,8 @@ std::string SynthResult::Summary() const {
   return out.str();
 }
 
-SynthResult Synthesize(const SynthOptions& o, const std::filesystem::path& out_dir) {
+SynthResult Synthesize(const SynthOptions& o, const std::filesystem::path& out_dir,
+                       const std::function<void(int done, int total)>& progress) {
   const auto start = std::chrono::steady_clock::now();
   const GroundTruthMotion motion = MakeSynthMotion(o);
   VirtualCameraOptions vc = o.camera;
@@ -224,10 +226,7 @@ SynthResult Synthesize(const SynthOptions& o, const std::filesystem::path& out_d
   const Vector3d floor_normal = pm.camera_from_world * Vector3d::UnitY();
   const double floor_offset = floor_y - pm.camera_centre.y();
 
-  std::error_code ec;
-  std::filesystem::create_directories(out_dir, ec);
-  if (ec || !std::filesystem::is_directory(out_dir))
-    ThrowInputError(out_dir.string(), ": cannot create the output folder: ", ec.message());
+  MakeOutputFolder(out_dir);
 
   {
     VideoWriter writer(out_dir / "video.mp4", camera.width, camera.height, motion.fps);
@@ -241,6 +240,7 @@ SynthResult Synthesize(const SynthOptions& o, const std::filesystem::path& out_d
       } else {
         writer.Write(renderer.Render(joints, camera, background));
       }
+      if (progress) progress(static_cast<int>(i) + 1, static_cast<int>(pm.camera_truth.size()));
     }
     writer.Close();
   }

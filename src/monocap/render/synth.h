@@ -29,6 +29,7 @@
 #pragma once
 
 #include <filesystem>
+#include <functional>
 #include <string>
 
 #include "monocap/eval/virtual_camera.h"
@@ -72,9 +73,11 @@ struct SynthResult {
   std::string Summary() const;  // one line
 };
 
-// Renders and writes everything into `out_dir` (created if missing).
+// Renders and writes everything into `out_dir` (created if missing);
+// `progress`, when given, after each frame rendered (frames done, total).
 // InputError for bad options, an unreadable motion, a subject that leaves
 // frame 0's image or comes nearer the camera than its minimum depth.
-SynthResult Synthesize(const SynthOptions& options, const std::filesystem::path& out_dir);
+SynthResult Synthesize(const SynthOptions& options, const std::filesystem::path& out_dir,
+                       const std::function<void(int done, int total)>& progress = {});
 
 }  // namespace monocap

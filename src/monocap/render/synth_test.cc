@@ -46,7 +46,12 @@ TEST(SynthTest, SpiralVideoInitAndTruthAgree) {
   o.spiral = true;
   o.frames = 10;
   o.lead_in_frames = 3;
-  const SynthResult result = Synthesize(o, dir);
+  std::vector<int> done;
+  const SynthResult result = Synthesize(o, dir, [&](int d, int total) {
+    done.push_back(d);
+    EXPECT_EQ(total, 10);
+  });
+  EXPECT_EQ(done, (std::vector<int>{1, 2, 3, 4, 5, 6, 7, 8, 9, 10})) << "progress after each frame";
   EXPECT_EQ(result.frames, 10);
   EXPECT_NE(result.Summary().find("rendered 10 frames"), std::string::npos) << result.Summary();
   for (const char* name : {"video.mp4", "init.json", "truth.json", "keypoints.json", "skeleton.json"})
