@@ -1,19 +1,23 @@
 // Example: lift a keypoint file to 3D through the library API alone.
 //
-//   lift_keypoints KEYPOINTS.json FOCAL_PX OUTDIR
+//   lift_keypoints KEYPOINTS FOCAL_PX OUTDIR
 //
-// Reads keypoints (our JSON, an OpenPose folder or COCO JSON), lifts them with
-// Table 2 lengths, the paper's first-frame root scale and continuity of depth
-// signs, and writes poses.json, poses.csv and motion.bvh into OUTDIR.
+// Reads keypoints (our JSON, an OpenPose folder or COCO JSON; with several
+// people detected, the performer is followed), lifts them as `monocap lift`
+// does by default — the sequence lifter: depth signs decided over the whole
+// sequence, the root's depth estimated in every frame — with Table 2's
+// proportions, and writes poses.json, poses.csv and motion.bvh into OUTDIR.
+// (The paper's own pipeline, a root fixed at frame 0 and a sign rule per
+// frame, is monocap::Lifter; docs/lifting.md compares the two.)
 #include <cstdlib>
 #include <filesystem>
 #include <iostream>
-#include <memory>
 
 #include "monocap/camera/camera.h"
+#include "monocap/io/atomic_file.h"
 #include "monocap/io/keypoints_io.h"
 #include "monocap/io/motion_outputs.h"
-#include "monocap/lifting/lifter.h"
+#include "monocap/lifting/sequence_lifter.h"
 #include "monocap/util/error.h"
 
 int main(int argc, char** argv) {
@@ -25,19 +29,21 @@ int main(int argc, char** argv) {
     const monocap::KeypointSequence keypoints = monocap::ReadKeypoints(argv[1]);
     const monocap::Camera camera =
         monocap::Camera::FromFocalPx(keypoints.width, keypoints.height, std::atof(argv[2]));
-    monocap::Lifter lifter(monocap::Skeleton(), camera, monocap::LiftOptions{},
-                           std::make_unique<monocap::ContinuitySignPolicy>());
-    const monocap::LiftResult result = lifter.LiftSequence(keypoints);
+    const monocap::Skeleton skeleton;  // Table 2's proportions, relative units
+    const monocap::SequenceLiftOptions options;  // the defaults: the best measured
+    const monocap::LiftResult result =
+        monocap::LiftSequenceRobust(keypoints, skeleton, camera, options);
 
     monocap::PosesMetadata metadata;
     metadata.source = argv[1];
     metadata.camera = camera;
-    metadata.skeleton = lifter.skeleton();
-    metadata.projection_model = "perspective";
-    metadata.sign_policy = lifter.sign_policy().Name();
-    metadata.root_scale_mode = monocap::RootScaleModeName(lifter.options().root_scale);
+    metadata.skeleton = skeleton;
+    metadata.projection_model = monocap::ProjectionModelName(options.model);
+    metadata.sign_policy = monocap::SequenceSignModeName(options.signs);
+    metadata.root_scale_mode = monocap::RootDepthModeName(options.root);
     metadata.fps = keypoints.fps;
-    std::filesystem::create_directories(argv[3]);
+    metadata.extra["method"] = options.ToJson();
+    monocap::MakeOutputFolder(argv[3]);
     monocap::WriteMotionOutputs(argv[3], result, metadata);
     std::cout << result.summary.BriefReport() << "\n";
   } catch (const monocap::InputError& e) {

@@ -38,4 +38,8 @@ if(MONOCAP_BUILD_EXAMPLES)
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/example_track_test.sh $<TARGET_FILE:monocap_cli>
                    $<TARGET_FILE:track_video>)
   set_tests_properties(ExampleTrackVideoMatchesTheCli PROPERTIES TIMEOUT 300)
+  add_test(NAME ExampleLiftKeypointsMatchesTheCli
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/example_lift_test.sh $<TARGET_FILE:monocap_cli>
+                   $<TARGET_FILE:lift_keypoints>)
+  set_tests_properties(ExampleLiftKeypointsMatchesTheCli PROPERTIES TIMEOUT 300)
 endif()
