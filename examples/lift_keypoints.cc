@@ -1,17 +1,21 @@
 // Example: lift a keypoint file to 3D through the library API alone.
 //
-//   lift_keypoints KEYPOINTS FOCAL_PX OUTDIR
+//   lift_keypoints KEYPOINTS FOCAL_PX OUTDIR [WxH]
 //
-// Reads keypoints (our JSON, an OpenPose folder or COCO JSON; with several
+// Reads keypoints (our JSON, an OpenPose folder or COCO JSON; WxH is the
+// image size for formats that carry none, as OpenPose's; with several
 // people detected, the performer is followed), lifts them as `monocap lift`
 // does by default — the sequence lifter: depth signs decided over the whole
-// sequence, the root's depth estimated in every frame — with Table 2's
-// proportions, and writes poses.json, poses.csv and motion.bvh into OUTDIR.
-// (The paper's own pipeline, a root fixed at frame 0 and a sign rule per
-// frame, is monocap::Lifter; docs/lifting.md compares the two.)
+// sequence, the root's depth estimated in every frame, long sequences in
+// overlapping chunks — with Table 2's proportions, and writes poses.json,
+// poses.csv and motion.bvh into OUTDIR. (The paper's own pipeline, a root
+// fixed at frame 0 and a sign rule per frame, is monocap::Lifter;
+// docs/lifting.md compares the two.)
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <iostream>
+#include <utility>
 
 #include "monocap/camera/camera.h"
 #include "monocap/io/atomic_file.h"
@@ -21,18 +25,25 @@
 #include "monocap/util/error.h"
 
 int main(int argc, char** argv) {
-  if (argc != 4) {
-    std::cerr << "usage: " << argv[0] << " KEYPOINTS FOCAL_PX OUTDIR\n";
+  if (argc != 4 && argc != 5) {
+    std::cerr << "usage: " << argv[0] << " KEYPOINTS FOCAL_PX OUTDIR [WxH]\n";
     return 2;
   }
   try {
-    const monocap::KeypointSequence keypoints = monocap::ReadKeypoints(argv[1]);
+    monocap::KeypointReadOptions read;
+    if (argc == 5 && std::sscanf(argv[4], "%dx%d", &read.image_width, &read.image_height) != 2) {
+      std::cerr << "usage: WxH, e.g. 1920x1080, got " << argv[4] << "\n";
+      return 2;
+    }
+    const monocap::KeypointSequence keypoints = monocap::ReadKeypoints(argv[1], read);
     const monocap::Camera camera =
         monocap::Camera::FromFocalPx(keypoints.width, keypoints.height, std::atof(argv[2]));
-    const monocap::Skeleton skeleton;  // Table 2's proportions, relative units
+    const monocap::Skeleton skeleton;            // Table 2's proportions, relative units
     const monocap::SequenceLiftOptions options;  // the defaults: the best measured
-    const monocap::LiftResult result =
-        monocap::LiftSequenceRobust(keypoints, skeleton, camera, options);
+    monocap::LiftResult result;
+    result.summary = monocap::LiftSequenceInChunks(
+        keypoints, skeleton, camera, options,
+        [&](monocap::LiftedFrame&& frame) { result.frames.push_back(std::move(frame)); });
 
     monocap::PosesMetadata metadata;
     metadata.source = argv[1];

@@ -672,8 +672,8 @@ TEST(Cli, TrackStoppedByCtrlCWritesWhatIsDoneMarkedIncomplete) {
 // The long-running commands draw a progress line on a terminal (script(1)
 // gives them one) and nothing into a pipe or a log.
 TEST(Cli, ProgressLineOnATerminalOnly) {
-  if (std::system("command -v script > /dev/null 2>&1") != 0)
-    GTEST_SKIP() << "no script(1) (util-linux) to run the command on a terminal";
+  if (std::system("SHELL=/bin/sh script -qec true /dev/null < /dev/null > /dev/null 2>&1") != 0)
+    GTEST_SKIP() << "script(1) (util-linux) cannot give a command a terminal here";
   const fs::path dir = testing::MakeTempDir("monocap-cli-progress");
   const std::string synth = std::string("'") + MONOCAP_CLI + "' synth --spiral --frames 40 -o '" +
                             (dir / "sp").string() + "'";
@@ -684,8 +684,8 @@ TEST(Cli, ProgressLineOnATerminalOnly) {
   for (const std::string& command : {synth, track}) {
     SCOPED_TRACE(command);
     const fs::path typescript = dir / "typescript";
-    ASSERT_EQ(std::system(("script -qefc \"" + command + "\" '" + typescript.string() +
-                           "' > /dev/null 2>&1")
+    ASSERT_EQ(std::system(("SHELL=/bin/sh script -qefc \"" + command + "\" '" +
+                           typescript.string() + "' < /dev/null > /dev/null 2>&1")
                               .c_str()),
               0);
     const std::string shown = ReadTextFile(typescript);

@@ -15,8 +15,12 @@ class ProgressBar {
   // Draws `done` frames of the total; `force` draws even within 100 ms of
   // the last line (the last update).
   void Update(int done, bool force = false);
-  // Ends the line (a newline if anything was drawn).
+  // Ends the line (a newline if anything was drawn); also on destruction,
+  // so that an error message starts on a line of its own.
   void Finish();
+  ~ProgressBar() { Finish(); }
+  ProgressBar(const ProgressBar&) = delete;
+  ProgressBar& operator=(const ProgressBar&) = delete;
 
  private:
   int total_;

@@ -25,6 +25,17 @@ int LargestPerson(const std::vector<PersonCandidate>& people) {
   return best;
 }
 
+// Every candidate has an identity and no two share one.
+bool UniqueIds(const std::vector<PersonCandidate>& people) {
+  std::vector<long long> ids;
+  for (const PersonCandidate& c : people) {
+    if (!c.track_id) return false;
+    ids.push_back(*c.track_id);
+  }
+  std::sort(ids.begin(), ids.end());
+  return std::adjacent_find(ids.begin(), ids.end()) == ids.end();
+}
+
 // The larger side of the bounding box of the present joints (0 with none).
 double PersonSize(const Keypoints2D& joints) {
   Eigen::Vector2d lo(INFINITY, INFINITY), hi(-INFINITY, -INFINITY);
@@ -99,6 +110,10 @@ PersonFollower::PersonFollower(const PersonChoiceOptions& options) : options_(op
 }
 
 int PersonFollower::Choose(const std::vector<PersonCandidate>& people, int frame_number) {
+  // A detector's identities are trusted once a frame has shown two people
+  // with distinct ones (AlphaPose writes "idx" 0 for everyone when it does
+  // not track).
+  if (people.size() >= 2 && UniqueIds(people)) ids_trusted_ = true;
   if (any_frame_ && frame_number <= last_frame_number_)
     ThrowInputError("person choice: frame ", frame_number, " after frame ", last_frame_number_,
                     "; expected increasing frame numbers");
@@ -118,16 +133,13 @@ int PersonFollower::Choose(const std::vector<PersonCandidate>& people, int frame
   } else if (gap > options_.max_gap_frames) {
     pick = LargestPerson(people);
     ++summary_.reacquired;
-  } else if (track_id_ && std::any_of(people.begin(), people.end(),
-                                      [](const PersonCandidate& c) { return c.track_id; })) {
-    // The detector's identities decide.
+  } else if (ids_trusted_ && track_id_ && UniqueIds(people) &&
+             std::any_of(people.begin(), people.end(),
+                         [&](const PersonCandidate& c) { return c.track_id == track_id_; })) {
+    // The detector's identity decides.
     for (int c = 0; c < static_cast<int>(people.size()) && pick < 0; ++c)
       if (people[c].track_id == track_id_) pick = c;
     ++summary_.by_track_id;
-    if (pick < 0) {
-      ++summary_.frames_left_empty;
-      return -1;
-    }
     fresh = false;
   } else {
     // Where the person followed should be now: each joint seen lately

@@ -24,10 +24,13 @@
 //   max_gap_frames frames; after that the followed person is taken as gone
 //   and kLargest chooses again (re-acquired). Images whose numbers are far
 //   apart (a COCO dataset of unrelated images) are each chosen by kLargest.
-//   Where the detector tracks identities itself (a candidate's track_id),
-//   the person followed has one and a frame has candidates with ids, the
-//   candidate of the same id is taken whatever the distance, and a frame
-//   whose ids are all others is left without a person.
+//   Where the detector tracks identities itself (a candidate's track_id):
+//   once some frame has shown two people with distinct ids (a detector that
+//   does not track may give everyone the same id), a frame whose
+//   candidates all have distinct ids, one of them the followed person's, is
+//   decided by the id whatever the distance. Otherwise (the id not there, a
+//   new id for the same person) the distance decides as above, and the
+//   person taken brings its id.
 #pragma once
 
 #include <array>
@@ -113,6 +116,7 @@ class PersonFollower {
   double size_ = 0;
   int followed_frame_ = 0;
   std::optional<long long> track_id_;  // the detector's id of the person followed
+  bool ids_trusted_ = false;           // some frame had two people of distinct ids
 };
 
 // The candidate taken in each frame (an index into that frame's candidates),

@@ -177,7 +177,8 @@ TEST(PersonChoiceTest, APersonWithNoJointIsNoCandidateAndFramesMustIncrease) {
 TEST(PersonChoiceTest, TheDetectorsOwnIdentitiesDecideWhereItHasThem) {
   // The performer (id 7) jumps 200 px on frame 2 (its id says it is still
   // it; the distance alone would lose it) while a bystander (id 9) stands
-  // where it was; on frame 3 only the bystander is seen.
+  // where it was; on frame 3 only the bystander is seen (its id is not the
+  // performer's, and it is too far from where the performer went).
   std::vector<std::vector<PersonCandidate>> frames(5);
   const double x[5] = {300, 302, 502, 0, 504};
   for (int t = 0; t < 5; ++t) {
@@ -189,13 +190,40 @@ TEST(PersonChoiceTest, TheDetectorsOwnIdentitiesDecideWhereItHasThem) {
   }
   PersonChoiceSummary s;
   EXPECT_THAT(ChoosePeople(frames, Numbers(5), {}, &s), ElementsAre(1, 1, 1, -1, 1));
-  EXPECT_EQ(s.by_track_id, 4);
+  EXPECT_EQ(s.by_track_id, 3);
   EXPECT_EQ(s.frames_left_empty, 1);
   // Without the ids frame 2 has the bystander within reach, the performer not.
   for (auto& f : frames)
     for (auto& c : f) c.track_id.reset();
   EXPECT_THAT(ChoosePeople(frames, Numbers(5), {}, &s), ElementsAre(1, 1, 0, 0, 0));
   EXPECT_EQ(s.by_track_id, 0);
+}
+
+TEST(PersonChoiceTest, IdentitiesThatDoNotTrackAreIgnoredAndANewIdIsAdopted) {
+  // AlphaPose without its tracker writes "idx" 0 for everyone: the same id
+  // for the performer (listed second, walking right) and the bystander, so
+  // the ids never decide and the distance does.
+  std::vector<std::vector<PersonCandidate>> frames(6);
+  for (int t = 0; t < 6; ++t) {
+    frames[t].push_back(Figure(560, 380, 250));
+    frames[t].push_back(Figure(100 + 10 * t, 400, 300));
+    for (auto& c : frames[t]) c.track_id = 0;
+  }
+  frames[3].erase(frames[3].begin() + 1);  // the performer missed: the bystander alone, id 0
+  PersonChoiceSummary s;
+  EXPECT_THAT(ChoosePeople(frames, Numbers(6), {}, &s), ElementsAre(1, 1, 1, -1, 1, 1));
+  EXPECT_EQ(s.by_track_id, 0);
+  // A tracker that gives the performer a new id (7, then 8 from frame 2):
+  // the distance finds it, and its new id decides from then on.
+  for (int t = 0; t < 6; ++t) {
+    if (t == 3) frames[t].insert(frames[t].begin() + 1, Figure(130, 400, 300));
+    frames[t][0].track_id = 9;
+    frames[t][1].track_id = t < 2 ? 7 : 8;
+  }
+  frames[5][1] = Figure(400, 400, 300);  // a jump only the id can follow
+  frames[5][1].track_id = 8;
+  EXPECT_THAT(ChoosePeople(frames, Numbers(6), {}, &s), ElementsAre(1, 1, 1, 1, 1, 1));
+  EXPECT_EQ(s.by_track_id, 4);  // frames 1, 3, 4 and 5 (frame 2: the distance)
 }
 
 TEST(PersonChoiceTest, LargestTiesGoToMorePointsThenTheFirstListed) {
