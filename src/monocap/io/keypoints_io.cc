@@ -425,8 +425,7 @@ Keypoints2D MapToOurJoints(const BodyLayout& layout, const SourcePoints& points)
 struct DetectedPerson {
   SourcePoints points;
   const BodyLayout* layout = nullptr;
-  std::string source;  // the file it is in
-  std::string place;   // where in that file
+  std::string place;  // where in its file
   double prominence = 0;  // PersonRule::kLargest's criterion: box area, or score
   int count = 0;          // present points
   std::optional<long long> track_id;  // the detector's identity, if it tracks people
@@ -449,13 +448,13 @@ std::optional<long long> CocoTrackId(const json& record) {
   return TrackId(record, "idx");  // AlphaPose's pose tracking
 }
 
-// One frame's performer: `people` (the frame's, in input order) as
-// candidates for `follower` (a person none of whose points maps to one of
-// our joints is none), the one taken mapped to our joints into
-// frame->joints and checked against the image.
-void ChooseAndMapPerson(const std::vector<DetectedPerson>& people, PersonFollower* follower,
-                        const KeypointReadOptions& options, int width, int height,
-                        KeypointFrame* frame) {
+// One frame's performer: `people` (the frame's, in input order, read from
+// the file `source`) as candidates for `follower` (a person none of whose
+// points maps to one of our joints is none), the one taken mapped to our
+// joints into frame->joints and checked against the image.
+void ChooseAndMapPerson(const std::vector<DetectedPerson>& people, const std::string& source,
+                        PersonFollower* follower, const KeypointReadOptions& options, int width,
+                        int height, KeypointFrame* frame) {
   std::vector<PersonCandidate> candidates;
   std::vector<int> person_of;  // candidate -> person
   for (size_t p = 0; p < people.size(); ++p) {
@@ -471,7 +470,7 @@ void ChooseAndMapPerson(const std::vector<DetectedPerson>& people, PersonFollowe
   const DetectedPerson& d = people[person_of[chosen]];
   frame->joints = std::move(candidates[chosen].joints);
   CheckMappedFrameInsideImage(*frame, *d.layout, d.points, width, height,
-                              options.outside_tolerance_px, d.source, d.place);
+                              options.outside_tolerance_px, source, d.place);
 }
 
 // Checks the keypoints array of a COCO record: 51 numbers.
@@ -557,8 +556,8 @@ void MapChosenPeople(const std::vector<json>& ids, const std::vector<std::string
   const std::vector<size_t> order = SortFrames(&frames, &places, sequence->source);
   PersonFollower follower(options.people);
   for (size_t i = 0; i < order.size(); ++i)
-    ChooseAndMapPerson(people[order[i]], &follower, options, sequence->width, sequence->height,
-                       &frames[i]);
+    ChooseAndMapPerson(people[order[i]], sequence->source, &follower, options, sequence->width,
+                       sequence->height, &frames[i]);
   if (summary) *summary = follower.summary();
   sequence->frames = std::move(frames);
 }
@@ -648,7 +647,7 @@ KeypointSequence CocoDatasetFromJson(const json& root, const std::string& source
     SourcePoints points = ParseTriples(values, kCoco17, TripleKind::kVisibility,
                                        options.min_confidence, source, place + ".keypoints");
     const auto box = BoundingBoxSize(points);
-    people[slot->second].push_back({std::move(points), &kCoco17, source, place, box.first,
+    people[slot->second].push_back({std::move(points), &kCoco17, place, box.first,
                                     box.second, CocoTrackId(annotation)});
   }
 
@@ -710,7 +709,7 @@ KeypointSequence CocoResultsFromJson(const json& root, const std::string& source
       people.emplace_back();
     }
     const int count = BoundingBoxSize(points).second;
-    people[slot->second].push_back({std::move(points), &kCoco17, source, place,
+    people[slot->second].push_back({std::move(points), &kCoco17, place,
                                     score->get<double>(), count, CocoTrackId(result)});
   }
   MapChosenPeople(ids, id_places, std::move(people), options, summary, &sequence);
@@ -754,7 +753,7 @@ std::vector<DetectedPerson> OpenPosePeopleFromJson(const json& root, const std::
     SourcePoints points = ParseTriples(*values, *layout, TripleKind::kConfidence,
                                        options.min_confidence, source, values_place);
     const auto box = BoundingBoxSize(points);
-    out.push_back({std::move(points), layout, source, place, box.first, box.second,
+    out.push_back({std::move(points), layout, place, box.first, box.second,
                    TrackId(person, "person_id")});
   }
   return out;
@@ -835,9 +834,9 @@ KeypointSequence ReadOpenPoseFolder(const fs::path& folder, const KeypointReadOp
   for (const Entry& entry : entries) {
     KeypointFrame frame;
     frame.index = static_cast<int>(entry.number);
-    ChooseAndMapPerson(
-        OpenPosePeopleFromJson(ReadJsonFile(entry.path), entry.path.string(), options),
-        &follower, options, sequence.width, sequence.height, &frame);
+    const std::string file = entry.path.string();
+    ChooseAndMapPerson(OpenPosePeopleFromJson(ReadJsonFile(entry.path), file, options), file,
+                       &follower, options, sequence.width, sequence.height, &frame);
     sequence.frames.push_back(std::move(frame));
   }
   if (summary) *summary = follower.summary();
@@ -1234,8 +1233,8 @@ Keypoints2D OpenPoseFrameFromJson(const json& root, const std::string& source, i
   PersonFollower follower(options.people);
   KeypointFrame frame;
   frame.index = index;
-  ChooseAndMapPerson(OpenPosePeopleFromJson(root, source, options), &follower, options, width,
-                     height, &frame);
+  ChooseAndMapPerson(OpenPosePeopleFromJson(root, source, options), source, &follower, options,
+                     width, height, &frame);
   return frame.joints;
 }
 
@@ -1298,8 +1297,8 @@ KeypointSequence ReadKeypoints(const fs::path& path, const KeypointReadOptions& 
       const auto number = OpenPoseFrameNumber(path.filename().string());
       sequence.frames[0].index = number && *number <= INT_MAX ? static_cast<int>(*number) : 0;
       PersonFollower follower(options.people);
-      ChooseAndMapPerson(OpenPosePeopleFromJson(root, source, options), &follower, options,
-                         sequence.width, sequence.height, &sequence.frames[0]);
+      ChooseAndMapPerson(OpenPosePeopleFromJson(root, source, options), source, &follower,
+                         options, sequence.width, sequence.height, &sequence.frames[0]);
       if (people) *people = follower.summary();
       return sequence;
     }

@@ -164,9 +164,12 @@ TrackVideoResult TrackVideo(VideoSource& source, const TrackVideoInput& input,
   MakeOutputFolder(dir);
   // The widths the appearance model measured for those the init lacks.
   InitFile init_used = init;
+  nlohmann::json measured = nlohmann::json::object();
   for (int s = 0; s < kNumSegments; ++s)
-    if (const auto& w = tracker.member(0).model().segment(s).measured_width_px)
+    if (const auto& w = tracker.member(0).model().segment(s).measured_width_px) {
       init_used.widths[s] = w;
+      measured[std::string(SegmentName(s))] = *w;
+    }
   // Made from keypoints: the initialisation used, to look at or correct
   // (monocap mark --from OUTDIR/init.json).
   if (input.init_from_keypoints) WriteInitFile(dir / "init.json", init_used);
@@ -272,13 +275,7 @@ TrackVideoResult TrackVideo(VideoSource& source, const TrackVideoInput& input,
   nlohmann::json& t = meta.extra["tracking"];
   t["init"] = input.init_name;
   t["estimate_widths"] = to.estimate_missing_widths;
-  if (to.estimate_missing_widths) {
-    nlohmann::json measured = nlohmann::json::object();
-    for (int s = 0; s < kNumSegments; ++s)
-      if (const auto& w = tracker.member(0).model().segment(s).measured_width_px)
-        measured[std::string(SegmentName(s))] = *w;
-    t["estimated_widths_px"] = measured;
-  }
+  if (to.estimate_missing_widths) t["estimated_widths_px"] = std::move(measured);
   if (input.init_from_keypoints) {
     t["init_from_keypoints"] = *input.init_from_keypoints;
     t["init_from_keypoints"]["init_file"] = "init.json";
