@@ -509,47 +509,88 @@ std::optional<long long> NumberInImageId(const std::string& id) {
   return n;
 }
 
-// Frame index per image: the image id when every id is an integer (negative
-// ids are errors); else, when every id is a string naming a number
-// (NumberInImageId: AlphaPose's "123.jpg") and no two name the same, that
-// number; else the position in `ordered_ids`.
+// Frame index per image: the image id when every id is an integer in
+// [0, INT_MAX] (negative ids are errors). Integer ids beyond INT_MAX
+// (PoseTrack's 10003420000: 1, the video's number, the frame's in 4 digits)
+// are the number each image's file name names when every image has one and
+// no two name the same ("images/val/000342_mpii_test/000012.jpg": 12), else
+// their offset from the smallest id. When every id is a string naming a
+// number (NumberInImageId: AlphaPose's "123.jpg") and no two name the same,
+// that number; else the position in `ordered_ids`. `file_names` is empty or
+// one per id ("" where the image has none).
 std::vector<int> FrameIndicesForImages(const std::vector<json>& ordered_ids,
                                        const std::vector<std::string>& places,
+                                       const std::vector<std::string>& file_names,
                                        const std::string& source) {
+  const size_t n = ordered_ids.size();
+  // The numbers the strings name, when each names one and no two the same.
+  const auto distinct_numbers = [&](const auto& text_of) -> std::optional<std::vector<int>> {
+    std::vector<int> out(n);
+    std::set<long long> seen;
+    for (size_t i = 0; i < n; ++i) {
+      const std::optional<std::string> text = text_of(i);
+      const auto number = text ? NumberInImageId(*text) : std::nullopt;
+      if (!number || !seen.insert(*number).second) return std::nullopt;
+      out[i] = static_cast<int>(*number);
+    }
+    return out;
+  };
   bool all_integers = true;
   for (const json& id : ordered_ids) all_integers &= AsInteger(id).has_value();
-  std::vector<int> indices(ordered_ids.size());
   if (!all_integers) {
-    std::set<long long> seen;
-    bool numbered = true;
-    for (size_t i = 0; i < ordered_ids.size() && numbered; ++i) {
-      const auto n = ordered_ids[i].is_string()
-                         ? NumberInImageId(ordered_ids[i].get<std::string>())
-                         : std::nullopt;
-      numbered = n && seen.insert(*n).second;
-      if (numbered) indices[i] = static_cast<int>(*n);
-    }
-    if (!numbered)
-      for (size_t i = 0; i < ordered_ids.size(); ++i) indices[i] = static_cast<int>(i);
+    const auto numbered = distinct_numbers([&](size_t i) -> std::optional<std::string> {
+      if (!ordered_ids[i].is_string()) return std::nullopt;
+      return ordered_ids[i].get<std::string>();
+    });
+    if (numbered) return *numbered;
+    std::vector<int> indices(n);
+    for (size_t i = 0; i < n; ++i) indices[i] = static_cast<int>(i);
     return indices;
   }
-  for (size_t i = 0; i < ordered_ids.size(); ++i) {
+  std::vector<int> indices(n);
+  long long smallest = 0, largest = 0;
+  for (size_t i = 0; i < n; ++i) {
     const long long id = *AsInteger(ordered_ids[i]);
-    if (id < 0 || id > INT_MAX)
+    if (id < 0)
       Fail(source, places[i], "image id ", id,
-           " cannot be a frame index; expected a non-negative integer up to ", INT_MAX);
-    indices[i] = static_cast<int>(id);
+           " cannot be a frame index; expected a non-negative integer");
+    smallest = i == 0 ? id : std::min(smallest, id);
+    largest = i == 0 ? id : std::max(largest, id);
   }
+  if (largest <= INT_MAX) {
+    for (size_t i = 0; i < n; ++i) indices[i] = static_cast<int>(*AsInteger(ordered_ids[i]));
+    return indices;
+  }
+  if (file_names.size() == n) {
+    const auto named = distinct_numbers([&](size_t i) -> std::optional<std::string> {
+      if (file_names[i].empty()) return std::nullopt;
+      return file_names[i];
+    });
+    if (named) return *named;
+  }
+  if (largest - smallest > INT_MAX) {
+    const size_t at = static_cast<size_t>(
+        std::find_if(ordered_ids.begin(), ordered_ids.end(),
+                     [&](const json& id) { return *AsInteger(id) == largest; }) -
+        ordered_ids.begin());
+    Fail(source, places[at], "image id ", largest, " is more than ", INT_MAX,
+         " after the smallest, ", smallest,
+         "; expected image ids that number frames (or file names that do)");
+  }
+  for (size_t i = 0; i < n; ++i)
+    indices[i] = static_cast<int>(*AsInteger(ordered_ids[i]) - smallest);
   return indices;
 }
 
 // COCO's images (ids in input order, with their places) as frames sorted by
 // index, each with its performer chosen among `people` (per image).
 void MapChosenPeople(const std::vector<json>& ids, const std::vector<std::string>& id_places,
+                     const std::vector<std::string>& file_names,
                      std::vector<std::vector<DetectedPerson>> people,
                      const KeypointReadOptions& options, PersonChoiceSummary* summary,
                      KeypointSequence* sequence) {
-  const std::vector<int> indices = FrameIndicesForImages(ids, id_places, sequence->source);
+  const std::vector<int> indices =
+      FrameIndicesForImages(ids, id_places, file_names, sequence->source);
   std::vector<KeypointFrame> frames(ids.size());
   std::vector<std::string> places = id_places;
   for (size_t i = 0; i < ids.size(); ++i) frames[i].index = indices[i];
@@ -578,6 +619,7 @@ KeypointSequence CocoDatasetFromJson(const json& root, const std::string& source
   // Images, in the order listed (or of first appearance in the annotations).
   std::vector<json> ids;
   std::vector<std::string> id_places;
+  std::vector<std::string> file_names;  // one per image of the list
   std::map<std::string, size_t> slot_of_id;
   std::optional<std::pair<int, int>> size;
   std::string size_place;
@@ -601,6 +643,10 @@ KeypointSequence CocoDatasetFromJson(const json& root, const std::string& source
       slot_of_id[key] = ids.size();
       ids.push_back(*id);
       id_places.push_back(place + ".id");
+      const auto file_name = image.find("file_name");
+      file_names.push_back(file_name != image.end() && file_name->is_string()
+                               ? file_name->get<std::string>()
+                               : std::string());
       const bool has_w = image.contains("width"), has_h = image.contains("height");
       if (has_w || has_h) {
         int w = 0, h = 0;
@@ -662,7 +708,7 @@ KeypointSequence CocoDatasetFromJson(const json& root, const std::string& source
          "no image carries width and height; pass the image size with --image-size WxH");
   }
 
-  MapChosenPeople(ids, id_places, std::move(people), options, summary, &sequence);
+  MapChosenPeople(ids, id_places, file_names, std::move(people), options, summary, &sequence);
   return sequence;
 }
 
@@ -712,7 +758,7 @@ KeypointSequence CocoResultsFromJson(const json& root, const std::string& source
     people[slot->second].push_back({std::move(points), &kCoco17, place,
                                     score->get<double>(), count, CocoTrackId(result)});
   }
-  MapChosenPeople(ids, id_places, std::move(people), options, summary, &sequence);
+  MapChosenPeople(ids, id_places, {}, std::move(people), options, summary, &sequence);
   return sequence;
 }
 

@@ -876,6 +876,56 @@ TEST_F(KeypointsIoTest, CocoDatasetStringIdsFollowTheImagesList) {
   ExpectCocoPerson(read.frames[1].joints, 5, 1.0);
 }
 
+TEST_F(KeypointsIoTest, PoseTrackIdsBeyondIntNumberFramesByFileName) {
+  // PoseTrack 2018/21: image ids 1, the video's number and the frame's in
+  // four digits (10003420000), beyond a 32-bit int; no image size; frames
+  // without labels listed too; ears never labelled (head = nose); track ids.
+  const long long base = 10003420000LL;
+  json images = json::array(), annotations = json::array();
+  for (int f = 0; f < 4; ++f) {
+    char name[64];
+    std::snprintf(name, sizeof name, "images/val/000342_mpii_test/%06d.jpg", f + 2);
+    images.push_back({{"id", base + f + 2}, {"frame_id", base + f + 2}, {"vid_id", "000342"},
+                      {"file_name", name}, {"is_labeled", f != 1}, {"nframes", 6}});
+    if (f == 1) continue;
+    std::vector<double> k = Coco17Keypoints(3 * f, 1);
+    for (int ear : {3, 4}) k[3 * ear] = k[3 * ear + 1] = k[3 * ear + 2] = 0;
+    json a = {{"image_id", base + f + 2}, {"keypoints", k}, {"track_id", 0}, {"id", f}};
+    annotations.push_back(a);
+  }
+  const fs::path path = File("000342_mpii_test.json",
+                             json({{"images", images}, {"annotations", annotations}}).dump());
+  EXPECT_THAT(ErrorOf([&] { ReadKeypoints(path); }), HasSubstr("--image-size WxH"));
+  const KeypointSequence read = ReadKeypoints(path, WithSize());
+  ASSERT_EQ(read.frames.size(), 4u);
+  for (int f = 0; f < 4; ++f)
+    EXPECT_EQ(read.frames[f].index, f + 2) << "the frame its file name numbers";
+  EXPECT_FALSE(read.frames[1].joints[kPelvis].has_value()) << "an unlabelled frame";
+  ExpectPoint(read.frames[0].joints[kHead], 320, 100, 1.0, "head = nose");
+  ExpectPoint(read.frames[3].joints[kPelvis], 329, 240, 1.0, "pelvis");
+  // File names that do not number the frames: the offset from the smallest id.
+  for (json& image : images) image["file_name"] = "frame.jpg";
+  const KeypointSequence offsets = ReadKeypoints(
+      File("unnamed.json", json({{"images", images}, {"annotations", annotations}}).dump()),
+      WithSize());
+  ASSERT_EQ(offsets.frames.size(), 4u);
+  EXPECT_EQ(offsets.frames[0].index, 0);
+  EXPECT_EQ(offsets.frames[3].index, 3);
+  // Detector results on such images (no file names): offsets as well.
+  json results = json::array();
+  for (int f : {5, 7})
+    results.push_back({{"image_id", base + f}, {"keypoints", Coco17Keypoints(f, 0.9)}, {"score", 0.8}});
+  const KeypointSequence res = ReadKeypoints(File("res_big.json", results.dump()), WithSize());
+  ASSERT_EQ(res.frames.size(), 2u);
+  EXPECT_EQ(res.frames[0].index, 0);
+  EXPECT_EQ(res.frames[1].index, 2);
+  // Ids too far apart to number frames: named, with the largest.
+  results[1]["image_id"] = base + 3000000000LL;
+  EXPECT_THAT(ErrorOf([&] { ReadKeypoints(File("res_far.json", results.dump()), WithSize()); }),
+              AllOf(HasSubstr("res_far.json: [1].image_id"), HasSubstr("image id 13003420000"),
+                    HasSubstr("after the smallest, 10003420005")));
+}
+
 TEST_F(KeypointsIoTest, CocoDatasetSizeFromOptionsWhenImagesLackIt) {
   json dataset = {{"annotations", {CocoAnnotation(2, Coco17Keypoints(0)),
                                    CocoAnnotation(1, Coco17Keypoints(1))}}};
