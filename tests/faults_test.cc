@@ -575,6 +575,52 @@ TEST_F(OpenPoseFaultsTest, FolderWithoutFramesIsNamed) {
   ExpectInputError(Lift(Folder(), "--image-size 640x480"), {"openpose"});
 }
 
+// --- MMPose predictions ---
+
+TEST_F(FaultsTest, MmposeVideoPredictionsAreLifted) {
+  // The good sequence as MMPose's inferencer writes a video's predictions
+  // (COCO-17 points as [x, y] with keypoint_scores; eyes and ears unseen).
+  static const std::vector<std::pair<int, std::string>> kCoco = {
+      {0, "head"},        {5, "left_shoulder"}, {6, "right_shoulder"}, {7, "left_elbow"},
+      {8, "right_elbow"}, {9, "left_wrist"},    {10, "right_wrist"},   {11, "left_hip"},
+      {12, "right_hip"},  {13, "left_knee"},    {14, "right_knee"},    {15, "left_ankle"},
+      {16, "right_ankle"}};
+  json frames = json::array();
+  const int n = static_cast<int>(projected_.keypoints.frames.size());
+  for (int i = 0; i < n; ++i) {
+    json xy = json::array(), scores = json::array();
+    for (int p = 0; p < 17; ++p) {
+      xy.push_back({0.0, 0.0});
+      scores.push_back(0.0);
+    }
+    for (const auto& [index, name] : kCoco) {
+      const auto& point = projected_.keypoints.frames[i].joints[JointFromName(name)];
+      if (!point) continue;
+      xy[index] = {point->px.x(), point->px.y()};
+      scores[index] = 0.9;
+    }
+    frames.push_back({{"frame_id", i}, {"instances", {{{"keypoints", xy}, {"keypoint_scores", scores}}}}});
+  }
+  const fs::path path = Write("preds.json", frames.dump());
+  ExpectInputError(Lift(path), {"preds.json", "MMPose files carry no image size", "--image-size"});
+  ASSERT_EQ(Lift(path, "--image-size 640x480 --smooth-2d none"), 0) << output_;
+  std::ifstream in(Out() / "poses.json");
+  const json j = json::parse(in);
+  ASSERT_EQ(static_cast<int>(j["frames"].size()), n);
+  EXPECT_TRUE(j["metadata"]["complete"].get<bool>());
+  for (int i = 0; i < n; i += 7) {
+    const auto& truth = projected_.keypoints.frames[i].joints[kLeftWrist];
+    ASSERT_TRUE(truth.has_value());
+    const json& wrist = j["frames"][i]["joints"]["left_wrist"]["image"];
+    EXPECT_NEAR(wrist[0].get<double>(), truth->px.x(), 1e-6) << "frame " << i;
+    EXPECT_NEAR(wrist[1].get<double>(), truth->px.y(), 1e-6) << "frame " << i;
+  }
+  fs::remove_all(Out());
+  frames[3]["frame_id"] = 2;
+  ExpectInputError(Lift(Write("dup.json", frames.dump()), "--image-size 640x480"),
+                   {"dup.json", "[3].frame_id", "frame index 2 repeats [2].frame_id"});
+}
+
 // --- poses.json (monocap eval) ---
 
 TEST_F(FaultsTest, EvalOfTruncatedPoses) {

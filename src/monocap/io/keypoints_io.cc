@@ -827,11 +827,12 @@ std::optional<long long> OpenPoseFrameNumber(const std::string& name) {
   return number;
 }
 
-void RequireImageSize(const KeypointReadOptions& options, const std::string& source) {
+void RequireImageSizeFor(const char* what, const KeypointReadOptions& options,
+                         const std::string& source) {
   if (options.image_width <= 0 || options.image_height <= 0)
-    Fail(source, "",
-         "OpenPose files carry no image size; pass the image size with --image-size WxH "
-         "(e.g. --image-size 1920x1080)");
+    Fail(source, "", what,
+         " carry no image size; pass the image size with --image-size WxH (e.g. --image-size "
+         "1920x1080)");
 }
 
 KeypointSequence ReadOpenPoseFolder(const fs::path& folder, const KeypointReadOptions& options,
@@ -867,7 +868,7 @@ KeypointSequence ReadOpenPoseFolder(const fs::path& folder, const KeypointReadOp
     if (entries[i].number == entries[i - 1].number)
       Fail(entries[i].path.string(), "", "frame number ", entries[i].number,
            " repeats the one of ", entries[i - 1].path.filename().string());
-  RequireImageSize(options, source);
+  RequireImageSizeFor("OpenPose files", options, source);
 
   KeypointSequence sequence;
   sequence.source = source;
@@ -889,8 +890,210 @@ KeypointSequence ReadOpenPoseFolder(const fs::path& folder, const KeypointReadOp
   return sequence;
 }
 
+// ---------------------------------------------------------------------------
+// MMPose (its inferencer's `pred_out_dir`): a video's file (an array of
+// {"frame_id", "instances"}), an image's file (an array of instances) and
+// a folder of image files.
+
+// The people of one MMPose frame: instances {"keypoints": [[x, y], ...],
+// "keypoint_scores": [...]}, COCO-17 or a layout that begins with its 17
+// points (Halpe-26, COCO-WholeBody's 133); a point whose score is below
+// min_confidence is missing.
+std::vector<DetectedPerson> MmposePeopleFromJson(const json& instances, const std::string& source,
+                                                 const std::string& place,
+                                                 const KeypointReadOptions& options) {
+  if (!instances.is_array())
+    Fail(source, place, "expected an array of instances {\"keypoints\", \"keypoint_scores\"}, got ",
+         Describe(instances));
+  std::vector<DetectedPerson> out;
+  for (size_t i = 0; i < instances.size(); ++i) {
+    const json& instance = instances[i];
+    const std::string at = StrCat(place, "[", i, "]");
+    if (!instance.is_object())
+      Fail(source, at, "expected an instance {\"keypoints\", \"keypoint_scores\"}, got ",
+           Describe(instance));
+    const auto points_it = instance.find("keypoints");
+    const auto scores_it = instance.find("keypoint_scores");
+    if (points_it == instance.end())
+      Fail(source, at + ".keypoints", "missing; expected the instance's [x, y] points");
+    if (scores_it == instance.end())
+      Fail(source, at + ".keypoint_scores", "missing; expected one score per point");
+    const json& xy = *points_it;
+    const json& scores = *scores_it;
+    if (!xy.is_array() || (xy.size() != 17 && xy.size() != 26 && xy.size() != 133))
+      Fail(source, at + ".keypoints",
+           "expected 17 [x, y] points (COCO), 26 (Halpe) or 133 (COCO-WholeBody), whose first "
+           "17 are COCO's body; got ",
+           xy.is_array() ? StrCat(xy.size(), " points") : Describe(xy));
+    if (!scores.is_array() || scores.size() != xy.size())
+      Fail(source, at + ".keypoint_scores", "expected ", xy.size(), " scores (one per point), got ",
+           scores.is_array() ? StrCat(scores.size(), " values") : Describe(scores));
+    SourcePoints points(kCoco17.num_points);
+    for (int p = 0; p < kCoco17.num_points; ++p) {
+      const json& point = xy[p];
+      const std::string point_at = StrCat(at, ".keypoints[", p, "]");
+      if (!point.is_array() || point.size() < 2 || point.size() > 3)
+        Fail(source, point_at, "expected [x, y] (", kCoco17Names[p], "), got ", Describe(point));
+      for (int c = 0; c < 2; ++c)
+        if (!IsFiniteNumber(point[c]))
+          Fail(source, StrCat(point_at, "[", c, "]"), "expected a finite number (",
+               kCoco17Names[p], " ", "xy"[c], "), got ", Describe(point[c]));
+      if (!IsFiniteNumber(scores[p]))
+        Fail(source, StrCat(at, ".keypoint_scores[", p, "]"), "expected a finite number (",
+             kCoco17Names[p], "), got ", Describe(scores[p]));
+      const double x = point[0].get<double>(), y = point[1].get<double>();
+      const double c = scores[p].get<double>();
+      if ((x == 0 && y == 0 && c == 0) || c < options.min_confidence) continue;
+      points[p] = Keypoint{Eigen::Vector2d(x, y), c};
+    }
+    const auto box = BoundingBoxSize(points);
+    out.push_back({std::move(points), &kCoco17, at, box.first, box.second,
+                   TrackId(instance, "track_id")});
+  }
+  return out;
+}
+
+// An MMPose video's file: [{"frame_id": 0, "instances": [...]}, ...].
+KeypointSequence MmposeVideoFromJson(const json& root, const std::string& source,
+                                     const KeypointReadOptions& options,
+                                     PersonChoiceSummary* summary) {
+  RequireImageSizeFor("MMPose files", options, source);
+  KeypointSequence sequence;
+  sequence.source = source;
+  sequence.width = options.image_width;
+  sequence.height = options.image_height;
+  sequence.fps = options.fps;
+  std::vector<json> ids;
+  std::vector<std::string> id_places;
+  std::vector<std::vector<DetectedPerson>> people;
+  for (size_t i = 0; i < root.size(); ++i) {
+    const json& frame = root[i];
+    const std::string at = StrCat("[", i, "]");
+    if (!frame.is_object())
+      Fail(source, at, "expected a frame {\"frame_id\", \"instances\"}, got ", Describe(frame));
+    const auto id = frame.find("frame_id");
+    if (id == frame.end()) Fail(source, at + ".frame_id", "missing; every frame needs its number");
+    if (!AsInteger(*id))
+      Fail(source, at + ".frame_id", "expected a frame number (an integer), got ", Describe(*id));
+    const auto instances = frame.find("instances");
+    if (instances == frame.end())
+      Fail(source, at + ".instances", "missing; expected the frame's array of instances");
+    people.push_back(MmposePeopleFromJson(*instances, source, at + ".instances", options));
+    ids.push_back(*id);
+    id_places.push_back(at + ".frame_id");
+  }
+  MapChosenPeople(ids, id_places, {}, std::move(people), options, summary, &sequence);
+  return sequence;
+}
+
+// One MMPose image's file (an array of instances): one frame, numbered by
+// the number its file name names ("000123.json": 123), else 0.
+KeypointSequence MmposeImageFromJson(const json& root, const fs::path& path,
+                                     const KeypointReadOptions& options,
+                                     PersonChoiceSummary* summary) {
+  const std::string source = path.string();
+  RequireImageSizeFor("MMPose files", options, source);
+  KeypointSequence sequence;
+  sequence.source = source;
+  sequence.width = options.image_width;
+  sequence.height = options.image_height;
+  sequence.fps = options.fps;
+  sequence.frames.resize(1);
+  const auto number = NumberInImageId(path.stem().string());
+  sequence.frames[0].index = number ? static_cast<int>(*number) : 0;
+  PersonFollower follower(options.people);
+  ChooseAndMapPerson(MmposePeopleFromJson(root, source, "", options), source, &follower, options,
+                     sequence.width, sequence.height, &sequence.frames[0]);
+  if (summary) *summary = follower.summary();
+  return sequence;
+}
+
+// Whether a folder holds OpenPose files (OpenPoseFrameNumber names them).
+bool FolderHasOpenPoseFiles(const fs::path& folder) {
+  std::error_code ec;
+  for (const fs::directory_entry& entry : fs::directory_iterator(folder, ec)) {
+    std::error_code type_ec;
+    if (entry.is_regular_file(type_ec) && OpenPoseFrameNumber(entry.path().filename().string()))
+      return true;
+  }
+  return false;
+}
+
+// A folder of MMPose image files, "<image name>.json", each numbered by the
+// number its name names (000123.json: frame 123).
+KeypointSequence ReadMmposeFolder(const fs::path& folder, const KeypointReadOptions& options,
+                                  PersonChoiceSummary* summary) {
+  const std::string source = folder.string();
+  struct Entry {
+    long long number;
+    fs::path path;
+  };
+  std::vector<Entry> entries;
+  std::error_code ec;
+  fs::directory_iterator it(folder, ec);
+  if (ec) Fail(source, "", "cannot list the folder: ", ec.message());
+  for (const fs::directory_entry& entry : it) {
+    std::error_code type_ec;
+    if (!entry.is_regular_file(type_ec) || entry.path().extension() != ".json") continue;
+    const auto number = NumberInImageId(entry.path().stem().string());
+    if (!number)
+      Fail(entry.path().string(), "",
+           "the file name numbers no frame; expected MMPose's files named after numbered "
+           "images (e.g. 000012.json for frame 12)");
+    entries.push_back({*number, entry.path()});
+  }
+  if (entries.empty())
+    Fail(source, "",
+         "no keypoint files in this folder; expected OpenPose's, named <name>_<frame "
+         "number>_keypoints.json (e.g. video_000000000000_keypoints.json), or MMPose's, named "
+         "after numbered images (e.g. 000012.json)");
+  std::sort(entries.begin(), entries.end(), [](const Entry& a, const Entry& b) {
+    return a.number != b.number ? a.number < b.number : a.path < b.path;
+  });
+  for (size_t i = 1; i < entries.size(); ++i)
+    if (entries[i].number == entries[i - 1].number)
+      Fail(entries[i].path.string(), "", "frame number ", entries[i].number,
+           " repeats the one of ", entries[i - 1].path.filename().string());
+  RequireImageSizeFor("MMPose files", options, source);
+  KeypointSequence sequence;
+  sequence.source = source;
+  sequence.width = options.image_width;
+  sequence.height = options.image_height;
+  sequence.fps = options.fps;
+  PersonFollower follower(options.people);
+  for (const Entry& entry : entries) {
+    KeypointFrame frame;
+    frame.index = static_cast<int>(entry.number);
+    const std::string file = entry.path.string();
+    const json root = ReadJsonFile(entry.path);
+    if (!root.is_array())
+      Fail(file, "", "expected an MMPose image's array of instances {\"keypoints\", "
+           "\"keypoint_scores\"}, got ", Describe(root));
+    ChooseAndMapPerson(MmposePeopleFromJson(root, file, "", options), file, &follower, options,
+                       sequence.width, sequence.height, &frame);
+    sequence.frames.push_back(std::move(frame));
+  }
+  if (summary) *summary = follower.summary();
+  return sequence;
+}
+
+// An array is MMPose's when its first element is a frame {"frame_id",
+// "instances"} or an instance (with "keypoint_scores", or "keypoints" as
+// [x, y] pairs); else COCO results.
+bool IsMmposeArray(const json& root) {
+  if (!root.is_array() || root.empty() || !root.front().is_object()) return false;
+  const json& first = root.front();
+  if (first.contains("image_id")) return false;
+  const auto points = first.find("keypoints");
+  return first.contains("instances") || first.contains("frame_id") ||
+         first.contains("keypoint_scores") ||
+         (points != first.end() && points->is_array() && !points->empty() &&
+          points->front().is_array());
+}
+
 // Which format a parsed file is in (kAuto); kAuto when it cannot tell.
 KeypointFormat DetectFormatOrNothing(const json& root) {
+  if (IsMmposeArray(root)) return KeypointFormat::kMmpose;
   if (root.is_array()) return KeypointFormat::kCoco;
   if (root.is_object()) {
     if (root.contains("annotations") || root.contains("images")) return KeypointFormat::kCoco;
@@ -905,8 +1108,9 @@ KeypointFormat DetectFormat(const json& root, const std::string& source) {
     return format;
   Fail(source, "",
        "cannot tell the keypoint format: expected a monocap object with \"image_size\" and "
-       "\"frames\", a COCO object with \"annotations\" or array of results, or an OpenPose "
-       "object with \"people\"; got ",
+       "\"frames\", a COCO object with \"annotations\" or array of results, an OpenPose "
+       "object with \"people\", or an MMPose array of frames {\"frame_id\", \"instances\"} "
+       "or of instances {\"keypoints\", \"keypoint_scores\"}; got ",
        Describe(root));
 }
 
@@ -1174,8 +1378,9 @@ KeypointFormat KeypointFormatFromName(const std::string& name) {
   if (name == "monocap") return KeypointFormat::kMonocap;
   if (name == "openpose") return KeypointFormat::kOpenPose;
   if (name == "coco") return KeypointFormat::kCoco;
+  if (name == "mmpose") return KeypointFormat::kMmpose;
   ThrowInputError("unknown keypoint format \"", name,
-                  "\"; expected one of: auto, monocap, openpose, coco");
+                  "\"; expected one of: auto, monocap, openpose, coco, mmpose");
 }
 
 std::string KeypointFormatName(KeypointFormat format) {
@@ -1184,6 +1389,7 @@ std::string KeypointFormatName(KeypointFormat format) {
     case KeypointFormat::kMonocap: return "monocap";
     case KeypointFormat::kOpenPose: return "openpose";
     case KeypointFormat::kCoco: return "coco";
+    case KeypointFormat::kMmpose: return "mmpose";
   }
   return "unknown";
 }
@@ -1298,11 +1504,16 @@ KeypointSequence ReadKeypoints(const fs::path& path, const KeypointReadOptions& 
   if (ec && ec != std::errc::no_such_file_or_directory) Fail(source, "", ec.message());
   if (!fs::exists(status)) Fail(source, "", "no such file or folder");
   if (fs::is_directory(status)) {
-    if (options.format != KeypointFormat::kAuto && options.format != KeypointFormat::kOpenPose)
-      Fail(source, "", "is a folder; only OpenPose output is read from a folder, not format \"",
-           KeypointFormatName(options.format), "\"");
-    if (format_read) *format_read = KeypointFormat::kOpenPose;
-    return ReadOpenPoseFolder(path, options, people);
+    if (options.format != KeypointFormat::kAuto && options.format != KeypointFormat::kOpenPose &&
+        options.format != KeypointFormat::kMmpose)
+      Fail(source, "", "is a folder; only OpenPose and MMPose output are read from a folder, "
+           "not format \"", KeypointFormatName(options.format), "\"");
+    // Auto: OpenPose's files when there are any, else MMPose's.
+    const bool mmpose = options.format == KeypointFormat::kMmpose ||
+                        (options.format == KeypointFormat::kAuto && !FolderHasOpenPoseFiles(path));
+    if (format_read) *format_read = mmpose ? KeypointFormat::kMmpose : KeypointFormat::kOpenPose;
+    return mmpose ? ReadMmposeFolder(path, options, people)
+                  : ReadOpenPoseFolder(path, options, people);
   }
   // Our own format's frames are converted while the file is parsed
   // (StreamedFrames); any other format, or a file the conversion cannot
@@ -1331,9 +1542,18 @@ KeypointSequence ReadKeypoints(const fs::path& path, const KeypointReadOptions& 
   switch (format) {
     case KeypointFormat::kCoco:
       return CocoKeypointsFromJson(root, source, options, people);
+    case KeypointFormat::kMmpose:
+      if (!root.is_array())
+        Fail(source, "", "expected MMPose predictions: an array of frames {\"frame_id\", "
+             "\"instances\"} (a video's) or of instances {\"keypoints\", \"keypoint_scores\"} "
+             "(an image's); got ", Describe(root));
+      if (!root.empty() && root.front().is_object() &&
+          (root.front().contains("frame_id") || root.front().contains("instances")))
+        return MmposeVideoFromJson(root, source, options, people);
+      return MmposeImageFromJson(root, path, options, people);
     case KeypointFormat::kOpenPose: {
       // One OpenPose file: one frame, numbered from its name when it has one.
-      RequireImageSize(options, source);
+      RequireImageSizeFor("OpenPose files", options, source);
       KeypointSequence sequence;
       sequence.source = source;
       sequence.width = options.image_width;

@@ -634,6 +634,11 @@ TEST_F(KeypointsIoTest, OpenPoseErrorFolderWithoutOpenPoseFiles) {
   fs::create_directory(folder);
   WriteText(folder / "notes.txt", "hello");
   EXPECT_THAT(ErrorOf([&] { ReadKeypoints(folder, WithSize()); }),
+              AllOf(HasSubstr("empty_folder"), HasSubstr("no keypoint files"),
+                    HasSubstr("_keypoints.json"), HasSubstr("000012.json")));
+  KeypointReadOptions openpose = WithSize();
+  openpose.format = KeypointFormat::kOpenPose;
+  EXPECT_THAT(ErrorOf([&] { ReadKeypoints(folder, openpose); }),
               AllOf(HasSubstr("empty_folder"), HasSubstr("no OpenPose files")));
   EXPECT_THAT(ErrorOf([&] { ReadKeypoints(folder, {.format = KeypointFormat::kCoco}); }),
               AllOf(HasSubstr("empty_folder"), HasSubstr("is a folder")));
@@ -924,6 +929,161 @@ TEST_F(KeypointsIoTest, PoseTrackIdsBeyondIntNumberFramesByFileName) {
   EXPECT_THAT(ErrorOf([&] { ReadKeypoints(File("res_far.json", results.dump()), WithSize()); }),
               AllOf(HasSubstr("res_far.json: [1].image_id"), HasSubstr("image id 13003420000"),
                     HasSubstr("after the smallest, 10003420005")));
+}
+
+// An MMPose instance of Coco17Keypoints(dx) with score c, in a layout of
+// `points` points (17 COCO, 26 Halpe, 133 COCO-WholeBody: the extra points
+// elsewhere, at a high score).
+json MmposeInstance(double dx, double c, int points = 17) {
+  const std::vector<double> t = Coco17Keypoints(dx, c);
+  json xy = json::array(), scores = json::array();
+  for (int p = 0; p < points; ++p) {
+    xy.push_back(p < 17 ? json::array({t[3 * p], t[3 * p + 1]}) : json::array({5.0, 6.0}));
+    scores.push_back(p < 17 ? c : 0.99);
+  }
+  return {{"keypoints", xy}, {"keypoint_scores", scores},
+          {"bbox", {{10.0, 20.0, 300.0, 400.0}}}, {"bbox_score", 0.9}};
+}
+
+TEST_F(KeypointsIoTest, MmposeVideoFileFollowsThePerformer) {
+  // MMPose's inferencer on a video (pred_out_dir): one file, a frame per
+  // element. A bystander 200 px right, listed first, larger on frame 1; the
+  // performer Halpe-26 on frame 2, COCO-WholeBody on frame 0; listed out of
+  // order.
+  // The bystander at 200 + 5 f, scaled about its pelvis (0.9, then 1.5 on frame 1).
+  const auto bystander = [](int f) {
+    json b = MmposeInstance(200 + 5 * f, 0.8);
+    const double scale = f == 1 ? 1.5 : 0.9, cx = 520 + 5 * f;
+    for (auto& xy : b["keypoints"]) {
+      xy[0] = cx + scale * (xy[0].get<double>() - cx);
+      xy[1] = 240 + scale * (xy[1].get<double>() - 240);
+    }
+    return b;
+  };
+  json frames = json::array();
+  for (int f : {1, 0, 2}) {
+    const int points = f == 0 ? 133 : f == 2 ? 26 : 17;
+    frames.push_back(
+        {{"frame_id", f}, {"instances", {bystander(f), MmposeInstance(5 * f, 0.9, points)}}});
+  }
+  frames[1]["instances"][1]["keypoint_scores"][9] = 0.01;  // left wrist, frame 0: missing
+  const fs::path path = File("video.json", frames.dump());
+  EXPECT_THAT(ErrorOf([&] { ReadKeypoints(path); }),
+              AllOf(HasSubstr("video.json"), HasSubstr("MMPose files carry no image size"),
+                    HasSubstr("--image-size WxH")));
+  KeypointFormat format = KeypointFormat::kAuto;
+  PersonChoiceSummary people;
+  const KeypointSequence read = ReadKeypoints(path, WithSize(), &format, &people);
+  EXPECT_EQ(format, KeypointFormat::kMmpose);
+  EXPECT_EQ(KeypointFormatName(format), "mmpose");
+  ASSERT_EQ(read.frames.size(), 3u);
+  for (int f = 0; f < 3; ++f) {
+    EXPECT_EQ(read.frames[f].index, f);
+    if (f == 0) {
+      EXPECT_FALSE(read.frames[0].joints[kLeftWrist].has_value()) << "score below the threshold";
+      ExpectPoint(read.frames[0].joints[kPelvis], 320, 240, 0.9, "pelvis, WholeBody's first 17");
+    } else {
+      ExpectCocoPerson(read.frames[f].joints, 5 * f, 0.9);
+    }
+  }
+  EXPECT_EQ(people.frames_with_several, 3);
+  KeypointReadOptions largest = WithSize();
+  largest.people.rule = PersonRule::kLargest;
+  EXPECT_NEAR(ReadKeypoints(path, largest).frames[1].joints[kPelvis]->px.x(), 525, 1e-9)
+      << "the bystander is the largest on frame 1";
+  KeypointReadOptions named = WithSize();
+  named.format = KeypointFormat::kMmpose;
+  EXPECT_EQ(ReadKeypoints(path, named).frames.size(), 3u);
+  EXPECT_EQ(KeypointFormatFromName("mmpose"), KeypointFormat::kMmpose);
+}
+
+TEST_F(KeypointsIoTest, MmposeImageFilesAndTheirFolder) {
+  // MMPose on images: one file per image, named after it, an array of
+  // instances.
+  const fs::path folder = dir_ / "mmpose_preds";
+  fs::create_directory(folder);
+  WriteText(folder / "000012.json", json::array({MmposeInstance(4, 0.7)}).dump());
+  WriteText(folder / "000010.json", json::array({MmposeInstance(2, 0.7, 133)}).dump());
+  WriteText(folder / "000011.json", json::array().dump());  // nobody on this image
+  WriteText(folder / "notes.txt", "not a keypoint file");
+  const KeypointSequence one = ReadKeypoints(folder / "000012.json", WithSize());
+  ASSERT_EQ(one.frames.size(), 1u);
+  EXPECT_EQ(one.frames[0].index, 12) << "the number in the file name";
+  ExpectCocoPerson(one.frames[0].joints, 4, 0.7);
+  KeypointFormat format = KeypointFormat::kAuto;
+  const KeypointSequence all = ReadKeypoints(folder, WithSize(), &format);
+  EXPECT_EQ(format, KeypointFormat::kMmpose);
+  ASSERT_EQ(all.frames.size(), 3u);
+  EXPECT_EQ(all.frames[0].index, 10);
+  ExpectCocoPerson(all.frames[0].joints, 2, 0.7);
+  EXPECT_EQ(all.frames[1].index, 11);
+  EXPECT_FALSE(all.frames[1].joints[kPelvis].has_value());
+  ExpectCocoPerson(all.frames[2].joints, 4, 0.7);
+  // A folder with OpenPose files is OpenPose's.
+  WriteText(folder / "v_000000000003_keypoints.json", OpenPoseFile({}));
+  EXPECT_EQ(ReadKeypoints(folder, WithSize(), &format).frames.size(), 1u);
+  EXPECT_EQ(format, KeypointFormat::kOpenPose);
+  KeypointReadOptions mmpose = WithSize();
+  mmpose.format = KeypointFormat::kMmpose;
+  EXPECT_THAT(ErrorOf([&] { ReadKeypoints(folder, mmpose); }),
+              AllOf(HasSubstr("v_000000000003_keypoints.json"),
+                    HasSubstr("expected an MMPose image's array of instances")));
+  fs::remove(folder / "v_000000000003_keypoints.json");
+  WriteText(folder / "summary.json", "[]");
+  EXPECT_THAT(ErrorOf([&] { ReadKeypoints(folder, WithSize()); }),
+              AllOf(HasSubstr("summary.json"), HasSubstr("numbers no frame")));
+  fs::remove(folder / "summary.json");
+  WriteText(folder / "frame_12.json", "[]");
+  EXPECT_THAT(ErrorOf([&] { ReadKeypoints(folder, WithSize()); }),
+              AllOf(HasSubstr("frame number 12 repeats"), HasSubstr("000012.json")));
+}
+
+TEST_F(KeypointsIoTest, MmposeErrorsNameTheFrameInstanceAndPoint) {
+  const auto error = [&](const json& frames) {
+    const fs::path path = File("mm.json", frames.dump());
+    return ErrorOf([&] { ReadKeypoints(path, WithSize()); });
+  };
+  const auto video = [](const json& instance) {
+    return json::array({{{"frame_id", 0}, {"instances", {instance}}}});
+  };
+  EXPECT_THAT(error(video(MmposeInstance(0, 0.9, 18))),
+              AllOf(HasSubstr("mm.json: [0].instances[0].keypoints"), HasSubstr("17 [x, y] points"),
+                    HasSubstr("got 18 points")));
+  json short_scores = MmposeInstance(0, 0.9);
+  short_scores["keypoint_scores"].erase(0);
+  EXPECT_THAT(error(video(short_scores)),
+              AllOf(HasSubstr("[0].instances[0].keypoint_scores"), HasSubstr("expected 17 scores"),
+                    HasSubstr("got 16 values")));
+  json bad_point = MmposeInstance(0, 0.9);
+  bad_point["keypoints"][7] = 3;
+  EXPECT_THAT(error(video(bad_point)),
+              AllOf(HasSubstr("[0].instances[0].keypoints[7]"), HasSubstr("left_elbow")));
+  json nan_x = MmposeInstance(0, 0.9);
+  nan_x["keypoints"][9][1] = nullptr;
+  EXPECT_THAT(error(video(nan_x)),
+              AllOf(HasSubstr("[0].instances[0].keypoints[9][1]"), HasSubstr("finite number"),
+                    HasSubstr("left_wrist y")));
+  json no_scores = MmposeInstance(0, 0.9);
+  no_scores.erase("keypoint_scores");
+  EXPECT_THAT(error(json::array({no_scores})),
+              AllOf(HasSubstr("mm.json: [0].keypoint_scores"), HasSubstr("missing")));
+  EXPECT_THAT(error(json::array({{{"instances", json::array()}}})),
+              AllOf(HasSubstr("mm.json: [0].frame_id"), HasSubstr("missing")));
+  EXPECT_THAT(error(json::array({{{"frame_id", "a"}, {"instances", json::array()}}})),
+              AllOf(HasSubstr("[0].frame_id"), HasSubstr("an integer")));
+  EXPECT_THAT(error(json::array({{{"frame_id", 3}, {"instances", json::array()}},
+                                 {{"frame_id", 3}, {"instances", json::array()}}})),
+              AllOf(HasSubstr("[1].frame_id"), HasSubstr("repeats [0].frame_id")));
+  EXPECT_THAT(error(json::array({{{"frame_id", 0}, {"instances", 5}}})),
+              AllOf(HasSubstr("[0].instances"), HasSubstr("expected an array of instances")));
+  json outside = MmposeInstance(600, 0.9);
+  EXPECT_THAT(error(video(outside)),
+              AllOf(HasSubstr("mm.json"), HasSubstr("frame 0"), HasSubstr("outside the 640x480 image")));
+  KeypointReadOptions mmpose = WithSize();
+  mmpose.format = KeypointFormat::kMmpose;
+  const fs::path object = File("obj.json", json({{"people", json::array()}}).dump());
+  EXPECT_THAT(ErrorOf([&] { ReadKeypoints(object, mmpose); }),
+              AllOf(HasSubstr("obj.json"), HasSubstr("expected MMPose predictions")));
 }
 
 TEST_F(KeypointsIoTest, CocoDatasetSizeFromOptionsWhenImagesLackIt) {
