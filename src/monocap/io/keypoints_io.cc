@@ -1,6 +1,8 @@
 #include "monocap/io/keypoints_io.h"
 
 #include <algorithm>
+#include <sstream>
+#include <functional>
 #include <cctype>
 #include <charconv>
 #include <climits>
@@ -1019,62 +1021,181 @@ bool FolderHasOpenPoseFiles(const fs::path& folder) {
   return false;
 }
 
-// A folder of MMPose image files, "<image name>.json", each numbered by the
-// number its name names (000123.json: frame 123).
-KeypointSequence ReadMmposeFolder(const fs::path& folder, const KeypointReadOptions& options,
-                                  PersonChoiceSummary* summary) {
+// A file of a folder and the frame number its name names.
+struct NumberedFile {
+  long long number;
+  fs::path path;
+  std::string stem;
+};
+
+// The files of `folder` with extension `ext` whose stem names a number
+// (its last run of digits, NumberInImageId), sorted by it; others are
+// ignored (as OpenPose's stray files). InputError naming a file of the
+// number of another, or the folder when there is none.
+std::vector<NumberedFile> ListNumberedFiles(const fs::path& folder, const std::string& ext) {
   const std::string source = folder.string();
-  struct Entry {
-    long long number;
-    fs::path path;
-  };
-  std::vector<Entry> entries;
+  std::vector<NumberedFile> entries;
   std::error_code ec;
   fs::directory_iterator it(folder, ec);
   if (ec) Fail(source, "", "cannot list the folder: ", ec.message());
   for (const fs::directory_entry& entry : it) {
     std::error_code type_ec;
-    if (!entry.is_regular_file(type_ec) || entry.path().extension() != ".json") continue;
-    const auto number = NumberInImageId(entry.path().stem().string());
-    if (!number)
-      Fail(entry.path().string(), "",
-           "the file name numbers no frame; expected MMPose's files named after numbered "
-           "images (e.g. 000012.json for frame 12)");
-    entries.push_back({*number, entry.path()});
+    if (!entry.is_regular_file(type_ec) || entry.path().extension() != ext) continue;
+    const std::string stem = entry.path().stem().string();
+    if (const auto number = NumberInImageId(stem)) entries.push_back({*number, entry.path(), stem});
   }
   if (entries.empty())
     Fail(source, "",
          "no keypoint files in this folder; expected OpenPose's, named <name>_<frame "
-         "number>_keypoints.json (e.g. video_000000000000_keypoints.json), or MMPose's, named "
-         "after numbered images (e.g. 000012.json)");
-  std::sort(entries.begin(), entries.end(), [](const Entry& a, const Entry& b) {
+         "number>_keypoints.json (e.g. video_000000000000_keypoints.json), MMPose's, named "
+         "after numbered images (e.g. 000012.json), or YOLO's labels, named after numbered "
+         "images or video frames (e.g. 000012.txt, video_12.txt)");
+  std::sort(entries.begin(), entries.end(), [](const NumberedFile& a, const NumberedFile& b) {
     return a.number != b.number ? a.number < b.number : a.path < b.path;
   });
   for (size_t i = 1; i < entries.size(); ++i)
     if (entries[i].number == entries[i - 1].number)
       Fail(entries[i].path.string(), "", "frame number ", entries[i].number,
            " repeats the one of ", entries[i - 1].path.filename().string());
-  RequireImageSizeFor("MMPose files", options, source);
+  return entries;
+}
+
+// A sequence of frames, one per numbered file, each file's people read by
+// `people_of` and the performer followed across them.
+KeypointSequence ReadNumberedFiles(
+    const fs::path& folder, const std::vector<NumberedFile>& files, const char* what,
+    const KeypointReadOptions& options, PersonChoiceSummary* summary,
+    const std::function<std::vector<DetectedPerson>(const fs::path&)>& people_of,
+    long long number_offset = 0) {
+  RequireImageSizeFor(what, options, folder.string());
   KeypointSequence sequence;
-  sequence.source = source;
+  sequence.source = folder.string();
   sequence.width = options.image_width;
   sequence.height = options.image_height;
   sequence.fps = options.fps;
   PersonFollower follower(options.people);
-  for (const Entry& entry : entries) {
+  for (const NumberedFile& file : files) {
     KeypointFrame frame;
-    frame.index = static_cast<int>(entry.number);
-    const std::string file = entry.path.string();
-    const json root = ReadJsonFile(entry.path);
-    if (!root.is_array())
-      Fail(file, "", "expected an MMPose image's array of instances {\"keypoints\", "
-           "\"keypoint_scores\"}, got ", Describe(root));
-    ChooseAndMapPerson(MmposePeopleFromJson(root, file, "", options), file, &follower, options,
-                       sequence.width, sequence.height, &frame);
+    frame.index = static_cast<int>(file.number + number_offset);
+    const std::string name = file.path.string();
+    ChooseAndMapPerson(people_of(file.path), name, &follower, options, sequence.width,
+                       sequence.height, &frame);
     sequence.frames.push_back(std::move(frame));
   }
   if (summary) *summary = follower.summary();
   return sequence;
+}
+
+// A folder of MMPose image files, "<image name>.json", each numbered by the
+// number its name names (000123.json: frame 123).
+KeypointSequence ReadMmposeFolder(const fs::path& folder, const KeypointReadOptions& options,
+                                  PersonChoiceSummary* summary) {
+  const auto files = ListNumberedFiles(folder, ".json");
+  return ReadNumberedFiles(folder, files, "MMPose files", options, summary,
+                           [&](const fs::path& path) {
+                             const std::string file = path.string();
+                             const json root = ReadJsonFile(path);
+                             if (!root.is_array())
+                               Fail(file, "", "expected an MMPose image's array of instances "
+                                    "{\"keypoints\", \"keypoint_scores\"}, got ", Describe(root));
+                             return MmposePeopleFromJson(root, file, "", options);
+                           });
+}
+
+// ---------------------------------------------------------------------------
+// YOLO pose labels (Ultralytics' `save_txt`): a text file per image, a line
+// per person: class, box centre and size, then K keypoints (x, y[,
+// confidence]), then the box's confidence (`save_conf`) and a track id
+// (tracking), every coordinate normalised by the image's width and height.
+
+// The people of one YOLO label file.
+std::vector<DetectedPerson> YoloPeopleFromText(const std::string& text, const std::string& source,
+                                               const KeypointReadOptions& options) {
+  std::vector<DetectedPerson> out;
+  std::istringstream lines(text);
+  std::string line;
+  for (int number = 1; std::getline(lines, line); ++number) {
+    const std::string at = StrCat("line ", number);
+    std::vector<double> v;
+    {
+      std::istringstream words(line);
+      std::string word;
+      while (words >> word) {
+        double value = 0;
+        const auto [end, ec] = std::from_chars(word.data(), word.data() + word.size(), value);
+        if (ec != std::errc() || end != word.data() + word.size() || !std::isfinite(value))
+          Fail(source, at, "value ", v.size() + 1, " is \"", word, "\"; expected a finite number");
+        v.push_back(value);
+      }
+    }
+    if (v.empty()) continue;  // a blank line
+    // 17 keypoints as (x, y, confidence) or (x, y), then up to two more.
+    const size_t n = v.size();
+    const int per_point = n >= 56 && n <= 58 ? 3 : n >= 39 && n <= 41 ? 2 : 0;
+    if (per_point == 0)
+      Fail(source, at, "expected a COCO pose label: class, box (4), 17 keypoints as x y "
+           "confidence (56 numbers) or x y (39), optionally the box's confidence and a track id; "
+           "got ", n, " numbers");
+    const size_t extra = n - (5 + 17 * static_cast<size_t>(per_point));
+    // One extra value: a track id when it is a whole number above 1 (a
+    // confidence is at most 1), else the confidence; two: confidence, id.
+    std::optional<long long> track_id;
+    const double last = v.back();
+    if (extra == 2 || (extra == 1 && last > 1 && last == std::floor(last)))
+      track_id = static_cast<long long>(last);
+    SourcePoints points(kCoco17.num_points);
+    for (int p = 0; p < 17; ++p) {
+      const double x = v[5 + per_point * p] * options.image_width;
+      const double y = v[6 + per_point * p] * options.image_height;
+      const double c = per_point == 3 ? v[7 + per_point * p] : 1.0;
+      // Ultralytics writes a point it does not see at (0, 0).
+      if ((v[5 + per_point * p] == 0 && v[6 + per_point * p] == 0) || c < options.min_confidence)
+        continue;
+      points[p] = Keypoint{Eigen::Vector2d(x, y), c};
+    }
+    const auto box = BoundingBoxSize(points);
+    out.push_back({std::move(points), &kCoco17, at, box.first, box.second, track_id});
+  }
+  return out;
+}
+
+// YOLO's label files of a video are "<video name>_<frame>.txt" with its
+// frames numbered from 1 (Ultralytics' counter); an image's are named after
+// it. Video labels: every name one stem, "_" and a number without leading
+// zeros. Their frame index is the number less 1, an image's the number.
+bool AreYoloVideoLabels(const std::vector<NumberedFile>& files) {
+  std::string common;
+  for (const NumberedFile& file : files) {
+    const size_t underscore = file.stem.rfind('_');
+    if (underscore == std::string::npos || underscore + 1 >= file.stem.size()) return false;
+    const std::string digits = file.stem.substr(underscore + 1);
+    if (digits.find_first_not_of("0123456789") != std::string::npos || digits[0] == '0')
+      return false;
+    const std::string stem = file.stem.substr(0, underscore);
+    if (&file == &files.front()) common = stem;
+    if (stem != common) return false;
+  }
+  return !files.empty();
+}
+
+KeypointSequence ReadYoloFiles(const fs::path& source_path, std::vector<NumberedFile> files,
+                               const KeypointReadOptions& options, PersonChoiceSummary* summary) {
+  const long long offset = AreYoloVideoLabels(files) ? -1 : 0;
+  return ReadNumberedFiles(source_path, files, "YOLO labels", options, summary,
+                           [&](const fs::path& path) {
+                             return YoloPeopleFromText(ReadTextFile(path), path.string(), options);
+                           },
+                           offset);
+}
+
+// Whether a folder holds files with extension `ext`.
+bool FolderHasFiles(const fs::path& folder, const std::string& ext) {
+  std::error_code ec;
+  for (const fs::directory_entry& entry : fs::directory_iterator(folder, ec)) {
+    std::error_code type_ec;
+    if (entry.is_regular_file(type_ec) && entry.path().extension() == ext) return true;
+  }
+  return false;
 }
 
 // An array is MMPose's when its first element is a frame {"frame_id",
@@ -1379,8 +1500,9 @@ KeypointFormat KeypointFormatFromName(const std::string& name) {
   if (name == "openpose") return KeypointFormat::kOpenPose;
   if (name == "coco") return KeypointFormat::kCoco;
   if (name == "mmpose") return KeypointFormat::kMmpose;
+  if (name == "yolo") return KeypointFormat::kYolo;
   ThrowInputError("unknown keypoint format \"", name,
-                  "\"; expected one of: auto, monocap, openpose, coco, mmpose");
+                  "\"; expected one of: auto, monocap, openpose, coco, mmpose, yolo");
 }
 
 std::string KeypointFormatName(KeypointFormat format) {
@@ -1390,6 +1512,7 @@ std::string KeypointFormatName(KeypointFormat format) {
     case KeypointFormat::kOpenPose: return "openpose";
     case KeypointFormat::kCoco: return "coco";
     case KeypointFormat::kMmpose: return "mmpose";
+    case KeypointFormat::kYolo: return "yolo";
   }
   return "unknown";
 }
@@ -1505,15 +1628,33 @@ KeypointSequence ReadKeypoints(const fs::path& path, const KeypointReadOptions& 
   if (!fs::exists(status)) Fail(source, "", "no such file or folder");
   if (fs::is_directory(status)) {
     if (options.format != KeypointFormat::kAuto && options.format != KeypointFormat::kOpenPose &&
-        options.format != KeypointFormat::kMmpose)
-      Fail(source, "", "is a folder; only OpenPose and MMPose output are read from a folder, "
-           "not format \"", KeypointFormatName(options.format), "\"");
-    // Auto: OpenPose's files when there are any, else MMPose's.
-    const bool mmpose = options.format == KeypointFormat::kMmpose ||
-                        (options.format == KeypointFormat::kAuto && !FolderHasOpenPoseFiles(path));
-    if (format_read) *format_read = mmpose ? KeypointFormat::kMmpose : KeypointFormat::kOpenPose;
-    return mmpose ? ReadMmposeFolder(path, options, people)
-                  : ReadOpenPoseFolder(path, options, people);
+        options.format != KeypointFormat::kMmpose && options.format != KeypointFormat::kYolo)
+      Fail(source, "", "is a folder; only OpenPose, MMPose and YOLO output are read from a "
+           "folder, not format \"", KeypointFormatName(options.format), "\"");
+    // Auto: OpenPose's files when there are any, else MMPose's (.json),
+    // else YOLO's labels (.txt).
+    KeypointFormat format = options.format;
+    if (format == KeypointFormat::kAuto)
+      format = FolderHasOpenPoseFiles(path)       ? KeypointFormat::kOpenPose
+               : FolderHasFiles(path, ".json")    ? KeypointFormat::kMmpose
+               : FolderHasFiles(path, ".txt")     ? KeypointFormat::kYolo
+                                                  : KeypointFormat::kAuto;
+    if (format == KeypointFormat::kAuto)  // none of them: the message of every format
+      ListNumberedFiles(path, ".json");
+    if (format_read) *format_read = format;
+    if (format == KeypointFormat::kMmpose) return ReadMmposeFolder(path, options, people);
+    if (format == KeypointFormat::kYolo)
+      return ReadYoloFiles(path, ListNumberedFiles(path, ".txt"),
+                           options, people);
+    return ReadOpenPoseFolder(path, options, people);
+  }
+  if (options.format == KeypointFormat::kYolo ||
+      (options.format == KeypointFormat::kAuto && path.extension() == ".txt")) {
+    // One label file: one frame, numbered by its name (0 without a number).
+    if (format_read) *format_read = KeypointFormat::kYolo;
+    const auto number = NumberInImageId(path.stem().string());
+    return ReadYoloFiles(path, {{number.value_or(0), path, path.stem().string()}}, options,
+                         people);
   }
   // Our own format's frames are converted while the file is parsed
   // (StreamedFrames); any other format, or a file the conversion cannot
@@ -1568,6 +1709,7 @@ KeypointSequence ReadKeypoints(const fs::path& path, const KeypointReadOptions& 
       if (people) *people = follower.summary();
       return sequence;
     }
+    case KeypointFormat::kYolo:  // read above
     case KeypointFormat::kMonocap:
     case KeypointFormat::kAuto:
       break;

@@ -1,7 +1,8 @@
 // Reading 2D keypoints: the project's own JSON, OpenPose output folders
 // (BODY_25 and COCO-18, `pose_keypoints_2d`), COCO keypoint JSON (17
-// joints) and MMPose's predictions (a video's file, an image's file or a
-// folder of them; COCO-17, Halpe-26 or COCO-WholeBody). docs/formats.md documents each and the mapping to our 16 joints.
+// joints), MMPose's predictions (a video's file, an image's file or a
+// folder of them; COCO-17, Halpe-26 or COCO-WholeBody) and YOLO pose labels
+// (Ultralytics' save_txt: a .txt file per image or video frame). docs/formats.md documents each and the mapping to our 16 joints.
 //
 // Conventions: pixels, origin top-left; a joint absent, or with a confidence
 // below the threshold, is std::nullopt. Every reader rejects malformed input
@@ -20,8 +21,8 @@
 
 namespace monocap {
 
-enum class KeypointFormat { kAuto, kMonocap, kOpenPose, kCoco, kMmpose };
-// "auto", "monocap", "openpose", "coco", "mmpose". InputError listing the valid names
+enum class KeypointFormat { kAuto, kMonocap, kOpenPose, kCoco, kMmpose, kYolo };
+// "auto", "monocap", "openpose", "coco", "mmpose", "yolo". InputError listing the valid names
 // for anything else.
 KeypointFormat KeypointFormatFromName(const std::string& name);
 std::string KeypointFormatName(KeypointFormat format);

@@ -1029,10 +1029,8 @@ TEST_F(KeypointsIoTest, MmposeImageFilesAndTheirFolder) {
               AllOf(HasSubstr("v_000000000003_keypoints.json"),
                     HasSubstr("expected an MMPose image's array of instances")));
   fs::remove(folder / "v_000000000003_keypoints.json");
-  WriteText(folder / "summary.json", "[]");
-  EXPECT_THAT(ErrorOf([&] { ReadKeypoints(folder, WithSize()); }),
-              AllOf(HasSubstr("summary.json"), HasSubstr("numbers no frame")));
-  fs::remove(folder / "summary.json");
+  WriteText(folder / "summary.json", "{}");  // no number in its name: not a frame
+  EXPECT_EQ(ReadKeypoints(folder, WithSize()).frames.size(), 3u);
   WriteText(folder / "frame_12.json", "[]");
   EXPECT_THAT(ErrorOf([&] { ReadKeypoints(folder, WithSize()); }),
               AllOf(HasSubstr("frame number 12 repeats"), HasSubstr("000012.json")));
@@ -1084,6 +1082,96 @@ TEST_F(KeypointsIoTest, MmposeErrorsNameTheFrameInstanceAndPoint) {
   const fs::path object = File("obj.json", json({{"people", json::array()}}).dump());
   EXPECT_THAT(ErrorOf([&] { ReadKeypoints(object, mmpose); }),
               AllOf(HasSubstr("obj.json"), HasSubstr("expected MMPose predictions")));
+}
+
+// A YOLO pose label line of Coco17Keypoints(dx) in a 640x480 image: class 0,
+// the box, (x, y, confidence c) per point normalised (or (x, y) without c),
+// then `tail` (the box's confidence, a track id).
+std::string YoloLine(double dx, double c, bool with_confidence = true,
+                     const std::string& tail = "", double scale = 1) {
+  const std::vector<double> t = ScaledCoco17(dx, scale);
+  std::string line = "0 0.5 0.5 0.2 0.6";
+  for (int p = 0; p < 17; ++p) {
+    line += " " + std::to_string(t[3 * p] / 640) + " " + std::to_string(t[3 * p + 1] / 480);
+    if (with_confidence) line += " " + std::to_string(c);
+  }
+  return line + (tail.empty() ? "" : " " + tail) + "\n";
+}
+
+TEST_F(KeypointsIoTest, YoloLabelsOfAVideo) {
+  // Ultralytics' save_txt on a video: "<video>_<frame>.txt", frames counted
+  // from 1, no file for a frame with nobody; tracking adds a track id, the
+  // bystander (id 7, listed first) larger on the third frame.
+  const fs::path folder = dir_ / "labels";
+  fs::create_directory(folder);
+  WriteText(folder / "clip_1.txt",
+            YoloLine(200, 0.8, true, "0.9 7", 0.9) + YoloLine(0, 0.9, true, "0.95 3"));
+  WriteText(folder / "clip_2.txt",
+            YoloLine(205, 0.8, true, "0.9 7", 0.9) + YoloLine(5, 0.9, true, "0.95 3"));
+  WriteText(folder / "clip_4.txt",
+            YoloLine(215, 0.8, true, "0.9 7", 1.2) + "\n" + YoloLine(15, 0.9, true, "0.95 3"));
+  WriteText(folder / "notes.txt", "not a label file");
+  KeypointFormat format = KeypointFormat::kAuto;
+  PersonChoiceSummary people;
+  const KeypointSequence read = ReadKeypoints(folder, WithSize(), &format, &people);
+  EXPECT_EQ(format, KeypointFormat::kYolo);
+  EXPECT_EQ(KeypointFormatName(format), "yolo");
+  ASSERT_EQ(read.frames.size(), 3u);
+  EXPECT_EQ(read.frames[0].index, 0) << "Ultralytics counts a video's frames from 1";
+  EXPECT_EQ(read.frames[1].index, 1);
+  EXPECT_EQ(read.frames[2].index, 3);
+  for (int i = 0; i < 3; ++i) {
+    const double dx = read.frames[i].index * 5;
+    EXPECT_NEAR(read.frames[i].joints[kLeftWrist]->px.x(), 365 + dx, 1e-3);
+    EXPECT_NEAR(read.frames[i].joints[kLeftWrist]->px.y(), 220, 1e-3);
+    EXPECT_NEAR(read.frames[i].joints[kLeftWrist]->confidence, 0.9, 1e-6);
+  }
+  EXPECT_EQ(people.by_track_id, 2);
+  EXPECT_THAT(ErrorOf([&] { ReadKeypoints(folder); }),
+              AllOf(HasSubstr("labels"), HasSubstr("YOLO labels carry no image size"),
+                    HasSubstr("--image-size WxH")));
+  // Without keypoint confidences (39 numbers): confidence 1; (0, 0) unseen.
+  std::string pairs = YoloLine(0, 0.9, false);
+  const size_t wrist = pairs.find(std::to_string(365.0 / 640));
+  ASSERT_NE(wrist, std::string::npos);
+  pairs.replace(wrist, std::to_string(365.0 / 640).size() + 1 + std::to_string(220.0 / 480).size(),
+                "0 0");
+  const KeypointSequence one = ReadKeypoints(File("frame_7.txt", pairs), WithSize());
+  ASSERT_EQ(one.frames.size(), 1u);
+  EXPECT_EQ(one.frames[0].index, 6) << "a single label file of a video frame";
+  EXPECT_FALSE(one.frames[0].joints[kLeftWrist].has_value());
+  EXPECT_NEAR(one.frames[0].joints[kLeftElbow]->confidence, 1.0, 0);
+}
+
+TEST_F(KeypointsIoTest, YoloLabelsOfImagesAndTheirErrors) {
+  const fs::path folder = dir_ / "image_labels";
+  fs::create_directory(folder);
+  WriteText(folder / "000010.txt", YoloLine(2, 0.7));
+  WriteText(folder / "000012.txt", YoloLine(4, 0.7, true, "0.88"));
+  const KeypointSequence read = ReadKeypoints(folder, WithSize());
+  ASSERT_EQ(read.frames.size(), 2u);
+  EXPECT_EQ(read.frames[0].index, 10) << "an image's number as it is";
+  EXPECT_EQ(read.frames[1].index, 12);
+  for (int i = 0; i < 2; ++i) {
+    EXPECT_NEAR(read.frames[i].joints[kPelvis]->px.x(), 320 + 2 * (i + 1), 1e-3);
+    EXPECT_NEAR(read.frames[i].joints[kHead]->px.y(), 100, 1e-3);
+  }
+  const auto error = [&](const std::string& name, const std::string& text) {
+    return ErrorOf([&] { ReadKeypoints(File(name, text), WithSize()); });
+  };
+  EXPECT_THAT(error("short.txt", YoloLine(0, 0.9) + "0 0.5 0.5 0.1 0.1 0.2 0.2 1\n"),
+              AllOf(HasSubstr("short.txt: line 2"), HasSubstr("56 numbers"), HasSubstr("got 8 numbers")));
+  std::string word = YoloLine(0, 0.9);
+  word.replace(word.find(" 0.5 0.5"), 4, " abc");
+  EXPECT_THAT(error("word.txt", word),
+              AllOf(HasSubstr("word.txt: line 1"), HasSubstr("value 2 is \"abc\""),
+                    HasSubstr("finite number")));
+  EXPECT_THAT(error("outside.txt", YoloLine(400, 0.9)),
+              AllOf(HasSubstr("outside.txt"), HasSubstr("outside the 640x480 image")));
+  KeypointReadOptions yolo = WithSize();
+  yolo.format = KeypointFormat::kYolo;
+  EXPECT_EQ(ReadKeypoints(folder, yolo).frames.size(), 2u);
+  EXPECT_EQ(KeypointFormatFromName("yolo"), KeypointFormat::kYolo);
 }
 
 TEST_F(KeypointsIoTest, CocoDatasetSizeFromOptionsWhenImagesLackIt) {
