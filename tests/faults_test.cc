@@ -3,6 +3,8 @@
 // usage, 3 for input errors), that the message names the file and the place
 // (frame, joint, segment, line, option), and that a failed run leaves no
 // poses.json that looks complete (outputs whole or absent).
+#include <sys/stat.h>
+
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -442,6 +444,19 @@ TEST_F(BvhFaultsTest, NonFiniteBvhValue) {
   EXPECT_THAT(output_, HasSubstr("non-finite"));
 }
 
+TEST_F(BvhFaultsTest, HugeValueIsNamed) {
+  // 1e20: a double keeps no centimetre of it, and every joint projected to
+  // one point with exit 0 (session 18's robustness review).
+  std::string text = GoodBvh();
+  const size_t motion = text.find("Frame Time:");
+  const size_t line = text.find('\n', motion) + 1;
+  text.replace(line, text.find(' ', line) - line, "1e20");
+  EXPECT_EQ(Project(Write("huge.bvh", text)), kInput) << output_;
+  EXPECT_THAT(output_, AllOf(HasSubstr("huge.bvh:"), HasSubstr("'1e20' in frame 0"),
+                             HasSubstr("beyond")));
+  EXPECT_FALSE(fs::exists(Out() / "truth.json"));
+}
+
 TEST_F(BvhFaultsTest, MissingBvh) {
   EXPECT_EQ(Project(dir_ / "nothere.bvh"), kInput) << output_;
   EXPECT_THAT(output_, HasSubstr("nothere.bvh"));
@@ -573,6 +588,130 @@ TEST_F(OpenPoseFaultsTest, BadImageSizeIsExplained) {
 TEST_F(OpenPoseFaultsTest, FolderWithoutFramesIsNamed) {
   Write("openpose/readme.txt", "nothing here");
   ExpectInputError(Lift(Folder(), "--image-size 640x480"), {"openpose"});
+}
+
+// --- Limits and paths found by session 18's robustness review ---
+
+TEST_F(FaultsTest, FrameCountOptionsHaveAnUpperBound) {
+  const fs::path k = WriteJson("keys.json", good_);
+  // Were a segmentation fault and "internal error: cannot create std::vector".
+  ExpectInputError(Lift(k, "--torso-lean-window 2147483646"),
+                   {"torso lean half window must be at most 1000000 frames"});
+  ExpectInputError(Lift(k, "--signs online --online-lag 2147483646"),
+                   {"online lag must be at most 1000000 frames"});
+  EXPECT_FALSE(fs::exists(Out())) << "no output folder, no spill file";
+  ExpectInputError(Run("demo -o '" + Out().string() + "' --frames 2147483647"),
+                   {"at most 100000 frames"});
+  ExpectInputError(Run("demo -o '" + Out().string() + "' --noise-px 100"), {"--noise-px", "100"});
+  EXPECT_FALSE(fs::exists(Out()));
+}
+
+TEST_F(FaultsTest, OutputThatIsNoRegularFileIsRefusedAndALinksFileWritten) {
+  const fs::path k = WriteJson("keys.json", good_);
+  ASSERT_EQ(Lift(k), 0) << output_;
+  const fs::path poses = Out() / "poses.json";
+  // A FIFO (or a device) would have been replaced by a plain file.
+  const fs::path fifo = dir_ / "fifo.md";
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0644), 0);
+  EXPECT_EQ(Run("eval '" + poses.string() + "' --truth '" + poses.string() + "' --markdown '" +
+                fifo.string() + "'"),
+            kInput);
+  EXPECT_THAT(output_, AllOf(HasSubstr("fifo.md"), HasSubstr("not a regular file")));
+  EXPECT_TRUE(fs::is_fifo(fifo));
+  // A symbolic link: the file it names is written, the link kept.
+  const fs::path target = dir_ / "target.md", link = dir_ / "link.md";
+  Write("target.md", "old");
+  fs::create_symlink(target, link);
+  ASSERT_EQ(Run("eval '" + poses.string() + "' --truth '" + poses.string() + "' --markdown '" +
+                link.string() + "'"),
+            0)
+      << output_;
+  EXPECT_TRUE(fs::is_symlink(link));
+  std::ifstream in(target);
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_THAT(text, HasSubstr("average pixel error"));
+}
+
+TEST_F(FaultsTest, CalibrationOfAnotherImageSizeIsNamed) {
+  const fs::path k = WriteJson("keys.json", good_);
+  const fs::path c = WriteJson("cal.json", {{"k", 1.0 / 850}, {"image_size", {1920, 1080}}});
+  ExpectInputError(Lift(k, "--calibration '" + c.string() + "'"),
+                   {"cal.json: image_size", "1920x1080", "640x480"});
+  const fs::path bad = WriteJson("bad.json", {{"k", 1.0 / 850}, {"image_size", {-1, 5}}});
+  ExpectInputError(Lift(k, "--calibration '" + bad.string() + "'"), {"bad.json: image_size"});
+  const fs::path far = WriteJson("far.json", {{"k", 1e-10}, {"image_size", {640, 480}}});
+  ExpectInputError(Lift(k, "--calibration '" + far.string() + "'"), {"far.json: k:"});
+  ExpectInputError(Run("calibrate '" + k.string() + "' -o '" + (dir_ / "c.json").string() +
+                       "' --marking-sigma-px 0"),
+                   {"--marking-sigma-px", "0.01 to 100"});
+}
+
+TEST_F(FaultsTest, SkeletonHeightAndCoincidentJointsAreNamed) {
+  const fs::path k = WriteJson("keys.json", good_);
+  json sk = SkeletonToJson(projected_.skeleton);
+  sk["units"] = "relative";
+  sk["height_m"] = 170;
+  ExpectInputError(Lift(k, "--skeleton '" + WriteJson("tall.json", sk).string() + "'"),
+                   {"tall.json: height_m", "170", "0.2 to 3"});
+  // A forearm of zero length in the frame was averaged with the other: both half.
+  const json& wrist = good_["frames"][0]["joints"]["left_elbow"];
+  ExpectInputError(Lift(WriteJson("same.json", WithJoint(0, "left_wrist", wrist)),
+                        "--lengths-from-frame 0"),
+                   {"same.json", "--lengths-from-frame 0", "left_lower_arm has zero length"});
+  ExpectInputError(Lift(k, "--image-size 640x480x3"), {"--image-size", "640x480x3"});
+  ExpectInputError(Lift(k, "--image-size +640x+480"), {"--image-size"});
+}
+
+TEST_F(FaultsTest, EvalNamesAJointNeverValid) {
+  const fs::path k = WriteJson("keys.json", good_);
+  ASSERT_EQ(Lift(k), 0) << output_;
+  std::ifstream in(Out() / "poses.json");
+  json truth = json::parse(in);
+  for (auto& f : truth["frames"]) f["joints"]["head"]["valid"] = false;
+  const fs::path t = WriteJson("truth_nohead.json", truth);
+  EXPECT_EQ(Run("eval '" + (Out() / "poses.json").string() + "' --truth '" + t.string() + "'"),
+            kInput);
+  EXPECT_THAT(output_, AllOf(HasSubstr("never valid: head (the truth)")));
+}
+
+TEST_F(FaultsTest, VideoCommandsCheckBeforeTheLongRun) {
+  const fs::path s = dir_ / "s";
+  ASSERT_EQ(Run("synth --spiral --frames 8 --lead-in-frames 2 -o '" + s.string() + "'"), 0)
+      << output_;
+  const std::string video = (s / "video.mp4").string(), init = (s / "init.json").string(),
+                    truth = (s / "truth.json").string();
+  const auto baselines = [&](const std::string& extra, const std::string& truth_file) {
+    return Run("baselines '" + video + "' --init '" + init + "' --truth '" + truth_file +
+               "' -o '" + Out().string() + "' --frames 3 --methods lk " + extra);
+  };
+  EXPECT_EQ(baselines("--threads 70000", truth), kInput);  // was a segmentation fault
+  EXPECT_THAT(output_, HasSubstr("--threads: expected 1 to 256"));
+  EXPECT_EQ(baselines("--lk-window 100001", truth), kInput);  // was an internal error
+  EXPECT_THAT(output_, HasSubstr("lk_window_px must be odd and within 5..255"));
+  EXPECT_EQ(baselines("--lost-fraction -1", truth), kInput);  // after every tracker had run
+  EXPECT_THAT(output_, HasSubstr("lost fraction must be positive"));
+  std::ifstream in(truth);
+  json shifted = json::parse(in);
+  for (auto& f : shifted["frames"]) f["index"] = f["index"].get<int>() + 1000;
+  const fs::path other = WriteJson("other_truth.json", shifted);
+  EXPECT_EQ(baselines("", other.string()), kInput);
+  EXPECT_THAT(output_, HasSubstr("no frame among those to be tracked (0 to 2)"));
+  EXPECT_EQ(Run("report '" + truth + "' --truth '" + other.string() + "' -o '" +
+                Out().string() + "'"),
+            kInput);
+  EXPECT_THAT(output_, HasSubstr("other_truth.json: no frame index in common"));
+  EXPECT_EQ(Run("report '" + truth + "' -o '" + Out().string() + "' --max-frames 0"), kInput);
+  EXPECT_FALSE(fs::exists(Out())) << "every check before the output folder";
+  // synth: an odd size came out a pixel smaller than its init.json said.
+  EXPECT_EQ(Run("synth --spiral --frames 8 --lead-in-frames 2 --width 641 --height 481 -o '" +
+                Out().string() + "'"),
+            kInput);
+  EXPECT_THAT(output_, HasSubstr("expected even width and height"));
+  EXPECT_EQ(Run("synth --spiral --frames 8 --lead-in-frames 2 --fps 1e9 -o '" +
+                Out().string() + "'"),
+            kInput);
+  EXPECT_THAT(output_, HasSubstr("fps must be within 1 to 1000"));
+  EXPECT_FALSE(fs::exists(Out()));
 }
 
 // --- MMPose predictions ---

@@ -261,7 +261,8 @@ std::vector<BaselineMethod> ParseBaselineList(const std::string& text) {
 std::string BaselineOptions::Check() const {
   if (!(box_fraction > 0 && box_fraction <= 1)) return "box_fraction must be in (0, 1]";
   if (min_box_px < 4) return "min_box_px must be at least 4";
-  if (lk_window_px < 5 || lk_window_px % 2 == 0) return "lk_window_px must be odd and >= 5";
+  if (lk_window_px < 5 || lk_window_px > 255 || lk_window_px % 2 == 0)
+    return "lk_window_px must be odd and within 5..255";
   if (lk_levels < 1 || lk_levels > 8) return "lk_levels must be in 1..8";
   if (lk_iterations < 1) return "lk_iterations must be positive";
   if (!(lk_epsilon > 0)) return "lk_epsilon must be positive";

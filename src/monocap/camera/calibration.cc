@@ -149,7 +149,10 @@ std::string RobustKOptions::Check() const {
   if (triples.empty()) return "no segment triples given";
   for (const auto& t : triples)
     if (const std::string e = t.Check(); !e.empty()) return e;
-  if (!(marking_sigma_px >= 0)) return "marking sigma must be >= 0";
+  // The ill-conditioning test is relative to this noise: with none, every
+  // frame passed (a frame parallel to the image "calibrated" f = 6e9 px).
+  if (!(marking_sigma_px >= 0.01 && marking_sigma_px <= 100))
+    return "marking sigma must be within 0.01 to 100 pixels";
   if (!(max_relative_sigma > 0)) return "max relative sigma must be > 0";
   if (!(outlier_threshold > 0)) return "outlier threshold must be > 0";
   return {};

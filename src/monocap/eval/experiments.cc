@@ -200,7 +200,7 @@ LiftingExperimentResult RunLiftingExperiment(const std::vector<std::filesystem::
   std::vector<GroundTruthMotion> motions;
   for (const auto& f : files) {
     GroundTruthMotion m = LoadMocapMotion(f);
-    const int stride = std::max(1, static_cast<int>(std::lround(m.fps / o.target_fps)));
+    const int stride = SubsampleStride(m.fps, o.target_fps);
     motions.push_back(Subsample(m, stride));
     result.motions.push_back(f.filename().string());
   }

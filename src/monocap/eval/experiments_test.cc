@@ -6,6 +6,7 @@
 
 #include <gtest/gtest.h>
 
+#include "monocap/eval/virtual_camera.h"
 #include "test_support.h"
 
 namespace monocap {
@@ -52,6 +53,16 @@ TEST(LiftingEvaluation, TableMeetsTheDepthSignTargetsOnMotionCapture) {
     EXPECT_LT(dp.pa_mpjpe_median_mm, ortho.pa_mpjpe_median_mm);
     EXPECT_GT(dp.frames, 1000);
   }
+}
+
+TEST(Subsample, StrideNeverOverflows) {
+  EXPECT_EQ(SubsampleStride(120, 30), 4);
+  EXPECT_EQ(SubsampleStride(30, 30), 1);
+  EXPECT_EQ(SubsampleStride(30, 60), 1) << "never upsampled";
+  EXPECT_EQ(SubsampleStride(60, 25), 2);
+  // 120 / 1e-8 = 1.2e10 overflowed an int: every frame was kept.
+  EXPECT_EQ(SubsampleStride(120, 1e-8), 1'000'000'000);
+  EXPECT_EQ(SubsampleStride(120, 0), 1'000'000'000);
 }
 
 }  // namespace

@@ -1,6 +1,7 @@
 #include "monocap/eval/pose_evaluation.h"
 
 #include <algorithm>
+#include <array>
 #include <iomanip>
 #include <map>
 #include <sstream>
@@ -14,12 +15,20 @@ PoseEvaluation EvaluatePoses(const PosesFile& est, const PosesFile& truth) {
   for (const auto& f : truth.frames) by_index[f.index] = &f;
   std::vector<JointPositions> e3, t3;
   std::vector<ImagePoints> e2, t2;
+  int common = 0;
+  // Per joint, the common frames where the estimate / the truth lacks it.
+  std::array<int, kNumJoints> est_invalid{}, truth_invalid{};
   for (const auto& f : est.frames) {
     const auto it = by_index.find(f.index);
     if (it == by_index.end()) continue;
+    ++common;
     const LiftedFrame& t = *it->second;
     bool all_valid = true;
-    for (int j = 0; j < kNumJoints; ++j) all_valid &= f.joints[j].valid && t.joints[j].valid;
+    for (int j = 0; j < kNumJoints; ++j) {
+      est_invalid[j] += !f.joints[j].valid;
+      truth_invalid[j] += !t.joints[j].valid;
+      all_valid &= f.joints[j].valid && t.joints[j].valid;
+    }
     if (!all_valid) continue;
     // A pose with every joint at one point has no scale or orientation to
     // align (PA-MPJPE, the unit scaling below): an input error, not a NaN.
@@ -39,8 +48,22 @@ PoseEvaluation EvaluatePoses(const PosesFile& est, const PosesFile& truth) {
     e2.push_back(ei);
     t2.push_back(ti);
   }
-  if (e3.empty())
-    ThrowInputError("evaluation: no frame index is in both files with every joint valid");
+  if (e3.empty()) {
+    if (common == 0)
+      ThrowInputError("evaluation: no frame index is in both files (the estimate has ",
+                      est.frames.size(), " frames, the truth ", truth.frames.size(),
+                      "); expected the truth of the same frames");
+    // Name the joints that keep every common frame out.
+    std::string lacking;
+    for (int j = 0; j < kNumJoints; ++j) {
+      if (est_invalid[j] == common) lacking += internal::StrCat(lacking.empty() ? "" : ", ",
+                                                                JointName(j), " (the estimate)");
+      if (truth_invalid[j] == common) lacking += internal::StrCat(lacking.empty() ? "" : ", ",
+                                                                  JointName(j), " (the truth)");
+    }
+    ThrowInputError("evaluation: none of the ", common, " frames in both files has every joint "
+                    "valid in both", lacking.empty() ? "" : "; never valid: " + lacking);
+  }
   PoseEvaluation r;
   r.frames = static_cast<int>(e3.size());
   r.metric = truth.metric;

@@ -11,6 +11,9 @@ namespace monocap {
 
 std::string ArmSpiralOptions::Check() const {
   if (frames < 2) return "a spiral needs at least 2 frames";
+  // 100 000 frames is 55 minutes at 30 fps; more is a typing error (2^31
+  // ran out of memory).
+  if (frames > 100'000) return "a spiral has at most 100000 frames";
   if (!(fps > 0)) return "fps must be positive";
   if (!(height_m > 0)) return "height must be positive";
   if (lead_in_frames < 0 || lead_in_frames >= frames) return "lead-in must be shorter than the motion";

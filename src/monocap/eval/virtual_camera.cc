@@ -1,5 +1,6 @@
 #include "monocap/eval/virtual_camera.h"
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 #include <random>
@@ -35,6 +36,12 @@ Skeleton MeanSegmentLengths(const std::vector<JointPositions>& frames, const std
     ThrowInputError(source, ": ", e, " (the mean over its ", frames.size(),
                     " frames: joints that coincide, e.g. BVH offsets of 0 0 0)");
   return sk;
+}
+
+int SubsampleStride(double from_fps, double to_fps) {
+  const double ratio = from_fps / to_fps;
+  if (!(ratio >= 1)) return 1;
+  return static_cast<int>(std::lround(std::min(ratio, 1e9)));
 }
 
 GroundTruthMotion Subsample(const GroundTruthMotion& m, int stride) {

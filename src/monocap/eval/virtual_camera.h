@@ -88,6 +88,10 @@ ProjectedMotion ProjectMotion(const GroundTruthMotion& motion, const VirtualCame
 Eigen::Vector2d DrawPixelNoise(std::normal_distribution<double>& noise, std::mt19937& rng);
 
 // Keep every `stride`-th frame (e.g. 120 fps mocap to 30 fps).
+// The stride that takes a motion at `from_fps` to about `to_fps` (>= 1;
+// a ratio beyond 1e9 -- to_fps near 0 -- is 1e9: every frame but the first
+// dropped, never an int overflow).
+int SubsampleStride(double from_fps, double to_fps);
 GroundTruthMotion Subsample(const GroundTruthMotion& motion, int stride);
 
 }  // namespace monocap

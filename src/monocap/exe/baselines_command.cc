@@ -5,6 +5,7 @@
 // and the comparison table OUTDIR/baselines.md / baselines.json (with any
 // existing runs given by --add as extra columns). docs/baselines.md.
 #include <algorithm>
+#include <climits>
 #include <cmath>
 #include <iostream>
 #include <memory>
@@ -43,7 +44,10 @@ struct BaselinesFlags {
 };
 
 void RunBaselinesCommand(const BaselinesFlags& f) {
-  if (f.threads < 1) ThrowInputError("--threads: expected a positive number, got ", f.threads);
+  // OpenCV's pool crashed at 70000 threads; more than 256 is a typing error.
+  if (f.threads < 1 || f.threads > 256)
+    ThrowInputError("--threads: expected 1 to 256 OpenCV threads, got ", f.threads);
+  if (const std::string e = f.trackers.Check(); !e.empty()) ThrowInputError("baselines: ", e);
   cv::setNumThreads(f.threads);
   const InitFile init = ReadInitFile(f.init);
   const PosesFile truth_file = ReadPosesJson(f.truth);
@@ -81,6 +85,15 @@ void RunBaselinesCommand(const BaselinesFlags& f) {
     for (size_t i = 0; i < truth_frames.size(); ++i)
       if (truth_frames[i] == init.frame) at = i;
     height = PersonHeightPx(truth[at]);
+  }
+
+  // The table's options and the frames to score, checked before the long run.
+  {
+    BaselineTableOptions table;
+    table.person_height_px = height;
+    table.lost_fraction = f.lost_fraction;
+    if (const std::string e = table.Check(); !e.empty())
+      ThrowInputError("--lost-fraction ", f.lost_fraction, " / person height ", height, ": ", e);
   }
 
   // Existing runs first parsed, so a bad --add fails before the long run.
@@ -124,6 +137,17 @@ void RunBaselinesCommand(const BaselinesFlags& f) {
   options.max_frames = f.max_frames;
   auto video = VideoSource::Open(f.video);
   const double fps = video->fps();
+  {
+    // The frames to be tracked (as far as the video says): the truth must
+    // have one of them, else nothing could be scored after the long run.
+    long long last = video->frame_count() > 0 ? video->frame_count() - 1 : INT_MAX;
+    if (f.max_frames > 0) last = std::min<long long>(last, init.frame + f.max_frames - 1LL);
+    if (std::none_of(truth_frames.begin(), truth_frames.end(),
+                     [&](int t) { return t >= init.frame && t <= last; }))
+      ThrowInputError(f.truth, ": no frame among those to be tracked (", init.frame, " to ",
+                      last, "); its frames are ", truth_frames.front(), " to ",
+                      truth_frames.back(), "; expected the truth of this video");
+  }
   std::optional<ProgressBar> bar;
   const BaselineRunResult result =
       RunBaselines(*video, init, options, [&](int done, int total) {

@@ -24,6 +24,9 @@ struct CalibrateFlags {
 };
 
 void RunCalibrate(const CalibrateFlags& f) {
+  if (!(f.marking_sigma_px >= 0.01 && f.marking_sigma_px <= 100))
+    ThrowInputError("--marking-sigma-px: ", f.marking_sigma_px,
+                    "; expected the marking error per joint, 0.01 to 100 pixels");
   const KeypointSequence seq = f.keypoints.Read();
   std::string skeleton_how;
   const Skeleton sk = f.skeleton.Make(seq, &skeleton_how);

@@ -26,6 +26,13 @@ struct DemoFlags {
 };
 
 void RunDemo(const DemoFlags& f) {
+  // The spiral's head comes within about 25 px of the image's top: more
+  // noise than this would put joints outside the image, which `monocap
+  // lift` rightly refuses.
+  constexpr double kMaxNoisePx = 5;
+  if (!(f.noise_px >= 0 && f.noise_px <= kMaxNoisePx))
+    ThrowInputError("--noise-px: ", f.noise_px, "; expected 0 to ", kMaxNoisePx,
+                    " pixels for the demo");
   ArmSpiralOptions so;
   so.frames = f.frames;
   const GroundTruthMotion motion = MakeArmSpiralMotion(so);
@@ -33,6 +40,15 @@ void RunDemo(const DemoFlags& f) {
   vc.elevation_deg = 0;
   vc.noise_px = f.noise_px;
   const ProjectedMotion pm = ProjectMotion(motion, vc);
+  // Written keypoints that `monocap lift` would refuse are refused here.
+  for (const KeypointFrame& frame : pm.keypoints.frames)
+    for (int j = 0; j < kNumJoints; ++j)
+      if (const auto& p = frame.joints[j];
+          p && !(p->px.x() >= 0 && p->px.x() <= pm.keypoints.width && p->px.y() >= 0 &&
+                 p->px.y() <= pm.keypoints.height))
+        ThrowInputError("--noise-px ", f.noise_px, ": frame ", frame.index, ", joint ",
+                        JointName(j), " at (", p->px.x(), ", ", p->px.y(), ") leaves the ",
+                        pm.keypoints.width, "x", pm.keypoints.height, " image; expected less noise");
   MakeOutputFolder(f.out_dir);
   const std::filesystem::path dir(f.out_dir);
   WriteKeypointsJson(dir / "keypoints.json", pm.keypoints);

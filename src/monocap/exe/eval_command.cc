@@ -1,5 +1,6 @@
 // monocap eval POSES --truth TRUTH [-o report.json] [--markdown report.md]
 // monocap experiment lifting|calibration --mocap DIR -o OUT.md
+#include <cmath>
 #include <iostream>
 #include <memory>
 
@@ -57,6 +58,11 @@ std::vector<std::filesystem::path> MotionFilesIn(const std::string& folder) {
 void RunExperiment(const ExperimentFlags& f) {
   std::string md;
   nlohmann::json js;
+  // Both experiments: each level a noise in pixels (nan, inf or -1 gave rows
+  // of nan to the calibration table).
+  for (const double n : f.noise)
+    if (!(std::isfinite(n) && n >= 0 && n <= 100))
+      ThrowInputError("--noise-px: ", n, "; expected noise levels of 0 to 100 pixels");
   if (f.which == "lifting") {
     LiftingExperimentOptions o;
     if (!f.noise.empty()) o.noise_px = f.noise;
@@ -76,7 +82,7 @@ void RunExperiment(const ExperimentFlags& f) {
   } else if (f.which == "calibration") {
     const auto files = MotionFilesIn(f.mocap);
     GroundTruthMotion m = LoadMocapMotion(files.front());
-    m = Subsample(m, std::max(1, static_cast<int>(std::lround(m.fps / 30.0))));
+    m = Subsample(m, SubsampleStride(m.fps, 30.0));
     CalibrationExperimentOptions o;
     if (!f.noise.empty()) o.noise_px = f.noise;
     const auto r = RunCalibrationExperiment(m, o);

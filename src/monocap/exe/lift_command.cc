@@ -125,6 +125,8 @@ void RunLift(const LiftFlags& f) {
         f.smooth_2d == "auto" ? "gaussian" : f.smooth_2d;
     so.smoothing_2d.method = SmoothingMethodFromName(smooth);
     so.smoothing_2d.gaussian_sigma_frames = f.smooth_sigma;
+    // Checked before the lengths are estimated and the output folder made.
+    if (const std::string e = so.Check(); !e.empty()) ThrowInputError("lift options: ", e);
     Skeleton used = sk;
     if (f.lengths_from_video) {
       used = EstimateLengthsByLifting(seq, sk, cam, so);

@@ -37,7 +37,27 @@ Camera CameraFlags::Make(int width, int height, std::string* how) const {
     const nlohmann::json j = ReadJsonFile(calibration);
     if (!j.contains("k") || !j["k"].is_number())
       ThrowInputError(calibration, ": expected a number \"k\" (from `monocap calibrate`)");
-    cam = Camera::FromK(width, height, j["k"].get<double>());
+    // The calibration's image: k is 1 / f in its pixels, so another size
+    // (or a resized video) would give another focal length.
+    if (const auto size = j.find("image_size"); size != j.end()) {
+      const bool pair = size->is_array() && size->size() == 2 && (*size)[0].is_number_integer() &&
+                        (*size)[1].is_number_integer() && (*size)[0].get<long long>() > 0 &&
+                        (*size)[1].get<long long>() > 0;
+      if (!pair)
+        ThrowInputError(calibration, ": image_size: expected [width, height] of two positive "
+                        "integers, got ", size->dump());
+      if ((*size)[0].get<long long>() != width || (*size)[1].get<long long>() != height)
+        ThrowInputError(calibration, ": image_size: the calibration is of a ", (*size)[0].get<long long>(),
+                        "x", (*size)[1].get<long long>(), " image; expected the input's ", width, "x",
+                        height, " (calibrate on the same video size)");
+    }
+    try {
+      cam = Camera::FromK(width, height, j["k"].get<double>());
+    } catch (const InputError& e) {
+      ThrowInputError(calibration, ": k: ", e.what());
+    }
+    if (const std::string e = cam.Validate(); !e.empty())
+      ThrowInputError(calibration, ": k: ", e);
     *how = "calibrated (" + calibration + ")";
   } else {
     cam = Camera::FromFovDeg(width, height, kDefaultFovDeg);
@@ -73,7 +93,12 @@ Skeleton SkeletonFlags::Make(const KeypointSequence& keypoints, std::string* how
     if (!frame)
       ThrowInputError(keypoints.source, ": --lengths-from-frame ", *lengths_from_frame,
                       ": no such frame");
-    sk = EstimateLengthsFromParallelFrame(frame->joints);
+    try {
+      sk = EstimateLengthsFromParallelFrame(frame->joints);
+    } catch (const InputError& e) {
+      ThrowInputError(keypoints.source, ": --lengths-from-frame ", *lengths_from_frame, ": ",
+                      e.what());
+    }
     *how = "estimated from frame " + std::to_string(*lengths_from_frame);
   }
   if (height_m) {
@@ -117,10 +142,16 @@ KeypointSequence KeypointFlags::Read(PersonChoiceSummary* people) const {
   o.fps = fps;
   o.outside_tolerance_px = outside_tolerance_px;
   if (!image_size.empty()) {
-    int w = 0, h = 0;
-    char x = 0;
-    std::istringstream in(image_size);
-    if (!(in >> w >> x >> h) || (x != 'x' && x != 'X') || w <= 0 || h <= 0)
+    // Exactly digits, 'x', digits ("640x480x3" and "+640x+480" were read).
+    const auto digits = [](std::string_view t) {
+      return !t.empty() && t.size() <= 6 && t.find_first_not_of("0123456789") == std::string::npos;
+    };
+    const size_t x = image_size.find_first_of("xX");
+    const std::string_view text(image_size);
+    if (x == std::string::npos || !digits(text.substr(0, x)) || !digits(text.substr(x + 1)))
+      ThrowInputError("--image-size: expected WxH with positive integers, got '", image_size, "'");
+    const int w = std::stoi(image_size.substr(0, x)), h = std::stoi(image_size.substr(x + 1));
+    if (w <= 0 || h <= 0)
       ThrowInputError("--image-size: expected WxH with positive integers, got '", image_size, "'");
     o.image_width = w;
     o.image_height = h;

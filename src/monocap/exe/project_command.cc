@@ -31,7 +31,7 @@ void RunProject(const ProjectFlags& f) {
   if (f.count < -1 || f.count == 0)
     ThrowInputError("--count: ", f.count, "; expected a number of frames >= 1");
   GroundTruthMotion m = LoadMocapMotion(f.bvh);
-  const int stride = std::max(1, static_cast<int>(std::lround(m.fps / f.fps)));
+  const int stride = SubsampleStride(m.fps, f.fps);
   m = Subsample(m, stride);
   if (f.first > 0 || f.count >= 0) {
     if (static_cast<size_t>(f.first) >= m.world.size())

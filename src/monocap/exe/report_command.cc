@@ -1,7 +1,9 @@
 // monocap report POSES.json [--truth TRUTH.json] -o OUTDIR [--views N] [--joint NAME]
 // The paper's outputs (§6) for one run: an interactive page and pictures.
+#include <algorithm>
 #include <iostream>
 #include <memory>
+#include <set>
 
 #include "commands.h"
 #include "monocap/io/atomic_file.h"
@@ -32,9 +34,20 @@ void RunReport(const ReportFlags& f) {
     std::cerr << "monocap report: warning: " << f.poses
               << " is an incomplete run (metadata.complete = false); the report says so\n";
   std::unique_ptr<PosesFile> truth;
-  if (!f.truth.empty()) truth = std::make_unique<PosesFile>(ReadPosesJson(f.truth));
+  if (!f.truth.empty()) {
+    truth = std::make_unique<PosesFile>(ReadPosesJson(f.truth));
+    // As monocap eval: a truth of no frame of the run is another video's.
+    std::set<int> indices;
+    for (const LiftedFrame& t : truth->frames) indices.insert(t.index);
+    if (std::none_of(poses.frames.begin(), poses.frames.end(),
+                     [&](const LiftedFrame& p) { return indices.count(p.index) > 0; }))
+      ThrowInputError(f.truth, ": no frame index in common with ", f.poses,
+                      "; expected the ground truth of the same frames");
+  }
   ReportOptions o = f.options;
   o.title = f.title.empty() ? "monocap: " + f.poses : f.title;
+  // Checked before the output folder is made (MakeHtmlReport checks again).
+  if (const std::string e = o.Check(); !e.empty()) ThrowInputError("report options: ", e);
   MakeOutputFolder(f.out_dir);
   const std::filesystem::path out(f.out_dir);
   WriteFileAtomically(out / "report.html", MakeHtmlReport(poses, truth.get(), o));

@@ -101,26 +101,45 @@ class FdStreambuf : public std::streambuf {
   int error_ = 0;
 };
 
-// The checks before writing `path`; InputError naming it.
-void CheckWritable(const fs::path& path) {
+}  // namespace
+
+fs::path ResolveOutputFile(const fs::path& path) {
   if (path.empty() || !path.has_filename())
     ThrowInputError("cannot write \"", path.string(), "\": not a file name");
   std::error_code ec;
-  const fs::path folder = path.parent_path().empty() ? fs::path(".") : path.parent_path();
+  fs::path target = path;
+  // A symbolic link: the file it names is written (the link stays).
+  if (fs::is_symlink(fs::symlink_status(path, ec))) {
+    target = fs::weakly_canonical(path, ec);
+    if (ec || target.empty())
+      ThrowInputError("cannot write ", path.string(), ": it is a symbolic link that cannot be "
+                      "followed (", ec.message(), ")");
+  }
+  const fs::path folder = target.parent_path().empty() ? fs::path(".") : target.parent_path();
   if (!fs::is_directory(folder, ec))
     ThrowInputError("cannot write ", path.string(), ": folder ", folder.string(),
                     " does not exist");
-  if (fs::is_directory(path, ec))
-    ThrowInputError("cannot write ", path.string(), ": it is a folder");
+  const fs::file_status status = fs::status(target, ec);
+  if (fs::is_directory(status)) ThrowInputError("cannot write ", path.string(), ": it is a folder");
+  // A device, pipe or socket would be replaced by a plain file (the atomic
+  // rename), /dev/full or a FIFO among them: refused.
+  if (fs::exists(status) && !fs::is_regular_file(status))
+    ThrowInputError("cannot write ", path.string(),
+                    ": it is not a regular file (a device, pipe or socket); expected a file name "
+                    "to create or replace");
+  return target;
 }
+
+namespace {
 
 // Creates a temporary file beside `path`, lets `fill(fd)` write it (it
 // returns 0 or an errno), fsyncs, closes and renames it over `path`. On any
 // failure, or if `fill` throws, the temporary file is removed.
 template <typename Fill>
-void WriteThroughTemporary(const fs::path& path, Fill&& fill) {
-  CheckWritable(path);
-  const fs::path temporary = TemporaryPathFor(path);
+void WriteThroughTemporary(const fs::path& named, Fill&& fill) {
+  const fs::path& path = named;
+  const fs::path target = ResolveOutputFile(named);
+  const fs::path temporary = TemporaryPathFor(target);
   const int fd = ::open(temporary.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
   if (fd < 0) ThrowInputError("cannot write ", path.string(), ": ", ErrnoText(errno));
   std::error_code ec;
@@ -142,7 +161,7 @@ void WriteThroughTemporary(const fs::path& path, Fill&& fill) {
     fs::remove(temporary, ec);
     ThrowInputError("cannot write ", path.string(), ": ", ErrnoText(error));
   }
-  fs::rename(temporary, path, ec);
+  fs::rename(temporary, target, ec);
   if (ec) {
     std::error_code ignored;
     fs::remove(temporary, ignored);

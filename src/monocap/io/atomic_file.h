@@ -33,6 +33,12 @@ void WriteFileAtomically(const std::filesystem::path& path,
 // naming it and saying why.
 void MakeOutputFolder(const std::filesystem::path& folder);
 
+// The file an output path names: itself, or the file a symbolic link
+// names; InputError naming `path` when it is no file name, its folder does
+// not exist, or it is a folder, a device, a pipe or a socket (which the
+// atomic rename would replace by a plain file).
+std::filesystem::path ResolveOutputFile(const std::filesystem::path& path);
+
 // A fresh temporary path beside `path`: "<name>.partial-<pid>-<n>".
 std::filesystem::path TemporaryPathBeside(const std::filesystem::path& path);
 

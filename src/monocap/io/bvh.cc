@@ -443,6 +443,14 @@ class BvhReader {
                    Quote(tokens_[k]), " in frame ", f, ", value ", k + 1,
                    "; expected a finite number"));
         }
+        // Positions beyond 1e9 (10 000 km in centimetres) or angles of that
+        // size are no motion: at 1e20 a double keeps no centimetre, and
+        // every joint came out at one point.
+        constexpr double kMaxValue = 1e9;
+        if (std::abs(v) > kMaxValue)
+          Fail(token_line_, internal::StrCat("value ", Quote(tokens_[k]), " in frame ", f,
+                                             ", value ", k + 1, " is beyond +-", kMaxValue,
+                                             "; expected a position or an angle of a motion"));
         values[k] = v;
       }
       pos_ = tokens_.size();

@@ -225,9 +225,15 @@ void CheckInsideImage(const Keypoint& point, int width, int height, double toler
                       std::string_view joint) {
   const double x = point.px.x();
   const double y = point.px.y();
+  // Enough digits to show a point just past the edge (640.0000001, not 640).
+  const auto digits = [](double v) {
+    char text[32];
+    std::snprintf(text, sizeof text, "%.10g", v);
+    return std::string(text);
+  };
   if (OutsideImage(point, width, height, tolerance))
-    Fail(source, place, "frame ", frame_index, ", joint ", joint, ": point (", x, ", ", y,
-         ") lies outside the ", width, "x", height, " image by more than ", tolerance,
+    Fail(source, place, "frame ", frame_index, ", joint ", joint, ": point (", digits(x), ", ",
+         digits(y), ") lies outside the ", width, "x", height, " image by more than ", tolerance,
          " px (allowed: x in [0, ", width, "], y in [0, ", height, "])");
 }
 
@@ -855,7 +861,8 @@ KeypointSequence ReadOpenPoseFolder(const fs::path& folder, const KeypointReadOp
     const auto number = OpenPoseFrameNumber(name);
     if (!number) continue;  // not an OpenPose file: ignored
     if (*number > INT_MAX)
-      Fail(entry.path().string(), "", "the frame number in the file name is ", *number,
+      Fail(entry.path().string(), "", "the frame number in the file name is ",
+           *number == LLONG_MAX ? std::string("more than 18 digits long") : std::to_string(*number),
            "; expected at most ", INT_MAX);
     entries.push_back({*number, entry.path()});
   }

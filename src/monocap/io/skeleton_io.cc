@@ -118,9 +118,12 @@ Skeleton SkeletonFromJson(const json& root, const std::string& source) {
   }
   const Skeleton skeleton = checked(Skeleton(lengths, metric), "");
   if (has_height) {
-    return checked(skeleton.WithHeightMetres(PositiveNumber(*height, source, "height_m",
-                                                            "the performer's height in metres")),
-                   " after scaling to height_m");
+    const double h = PositiveNumber(*height, source, "height_m", "the performer's height in metres");
+    // As --height-m: outside 0.2-3 m is a typo or a unit mix-up.
+    if (!(h >= 0.2 && h <= 3.0))
+      Fail(source, "height_m", "is ", h, "; expected the performer's standing height in metres, "
+           "0.2 to 3");
+    return checked(skeleton.WithHeightMetres(h), " after scaling to height_m");
   }
   if (has_scale) {
     if (!scale->is_object())

@@ -925,6 +925,18 @@ std::string SequenceSignModeName(SequenceSignMode m) {
 }
 
 std::string SequenceLiftOptions::Check() const {
+  // Frame counts (windows, lags, chunks) up to a million frames, 9 hours at
+  // 30 fps: longer ones are typing errors, and the look-ahead and chunk
+  // context sums (LookaheadFrames, ChunkContextFrames) stay within an int.
+  constexpr int kMaxFrames = 1'000'000;
+  for (const auto& [value, name] :
+       {std::pair{online_lag, "online lag"}, {online_refinement_lag, "online refinement lag"},
+        {torso_lean_half_window, "torso lean half window"}, {chunk_frames, "chunk frames"},
+        {chunk_margin_frames, "chunk margin"}})
+    if (value > kMaxFrames)
+      return internal::StrCat(name, " must be at most ", kMaxFrames, " frames, got ", value);
+  if (!(direction_smoothing_frames <= kMaxFrames))
+    return internal::StrCat("direction smoothing must be at most ", kMaxFrames, " frames");
   if (root == RootDepthMode::kGiven && given_root_scales.empty())
     return "root mode 'given' needs given_root_scales";
   if (signs == SequenceSignMode::kGiven && given_signs.empty())

@@ -110,6 +110,9 @@ struct RootScaleOptions {
   }
   std::string Check() const {
     if (window < 1 || refine_window < 1) return "root windows must be >= 1 frame";
+    if (window > 1'000'000 || refine_window > 1'000'000)
+      return "root windows must be at most 1000000 frames";
+    if (refinements > 100) return "root refinements must be at most 100 (each is a lifting)";
     if (!(bias > -0.5 && bias < 0.5)) return "root bias must be within (-0.5, 0.5)";
     if (!(noise_px > 0) || !(tolerance > 0)) return "root noise and tolerance must be positive";
     if (refinements < 0) return "root refinements must be >= 0";

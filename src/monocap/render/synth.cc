@@ -48,7 +48,14 @@ std::string SynthOptions::Check() const {
   if (camera.width > kMaxSide || camera.height > kMaxSide)
     return "image size " + std::to_string(camera.width) + "x" + std::to_string(camera.height) +
            ": expected at most " + std::to_string(kMaxSide) + " pixels a side";
-  if (!(std::isfinite(fps) && fps > 0)) return "fps must be positive";
+  // The video codec (MPEG-4 Part 2) takes even sizes only: an odd one came
+  // out a pixel smaller than init.json and truth.json said.
+  if (camera.width % 2 != 0 || camera.height % 2 != 0)
+    return "image size " + std::to_string(camera.width) + "x" + std::to_string(camera.height) +
+           ": expected even width and height (the video codec needs them)";
+  // FFmpeg's writer refuses frame rates far from any camera's (1e9, 1e-7).
+  if (!(std::isfinite(fps) && fps >= 1 && fps <= 1000))
+    return internal::StrCat("fps must be within 1 to 1000 frames per second, got ", fps);
   // A person about 1.7 m tall must be big enough in the image to be drawn
   // and tracked.
   constexpr double kMinPersonPx = 16;
@@ -159,7 +166,7 @@ GroundTruthMotion MakeSynthMotion(const SynthOptions& o) {
   }
   GroundTruthMotion m = LoadMocapMotion(o.motion_path);
   if (m.world.empty()) ThrowInputError(o.motion_path, ": the motion has no frames");
-  const int stride = std::max(1, static_cast<int>(std::lround(m.fps / o.fps)));
+  const int stride = SubsampleStride(m.fps, o.fps);
   m = Subsample(m, stride);
   if (o.frames > 0) {
     const size_t keep = static_cast<size_t>(o.frames - o.lead_in_frames);

@@ -191,6 +191,12 @@ Skeleton EstimateLengthsFromParallelFrame(const Keypoints2D& frame,
   const double s = ref_len / ref_image;
   std::array<double, kNumSegments> lengths{};
   for (int seg = 0; seg < kNumSegments; ++seg) lengths[seg] = s * image_length(seg);
+  // Checked before the mirrored segments are averaged, which would halve
+  // the other side's length instead.
+  for (int seg = 0; seg < kNumSegments; ++seg)
+    if (!(lengths[seg] > 0))
+      ThrowInputError("cannot estimate segment lengths: segment ", SegmentName(seg),
+                      " has zero length in the initialisation frame (its joints coincide)");
   if (options.symmetric) {
     for (int seg = 0; seg < kNumSegments; ++seg) {
       const int m = MirrorSegment(seg);

@@ -147,9 +147,14 @@ TrackVideoResult TrackVideo(VideoSource& source, const TrackVideoInput& input,
     }
     if (frame.index > init.frame) break;
   }
-  if (!found)
+  if (!found) {
+    const auto& skipped = source.report().skipped_frames;
+    if (std::find(skipped.begin(), skipped.end(), init.frame) != skipped.end())
+      ThrowInputError(input.video_name, ": frame ", init.frame, " (the marked frame of ",
+                      input.init_name, ") cannot be decoded; expected a readable image there");
     ThrowInputError(input.init_name, ": frame ", init.frame, " (the marked frame) is not in ",
                     input.video_name);
+  }
 
   // The appearance model is built from the marked frame and the
   // initialisation's joints and widths: its faults are the initialisation's.

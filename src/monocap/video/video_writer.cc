@@ -15,6 +15,7 @@
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
 
+#include "monocap/io/atomic_file.h"
 #include "monocap/util/error.h"
 
 namespace monocap {
@@ -50,10 +51,12 @@ VideoWriter::VideoWriter(const fs::path& path, int width, int height, double fps
   if (fs::is_directory(path, ec))
     ThrowInputError("cannot write video ", path.string(), ": it is a folder");
 
-  impl_->target = path;
-  impl_->temporary = path.parent_path() / (path.stem().string() + ".partial-" +
-                                           std::to_string(::getpid()) +
-                                           path.extension().string());
+  // A symbolic link's file is written; a device or pipe is refused.
+  const fs::path target = ResolveOutputFile(path);
+  impl_->target = target;
+  impl_->temporary = target.parent_path() / (target.stem().string() + ".partial-" +
+                                             std::to_string(::getpid()) +
+                                             target.extension().string());
   impl_->size = cv::Size(width, height);
   bool opened = false;
   try {
