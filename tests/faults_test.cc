@@ -672,6 +672,14 @@ TEST_F(FaultsTest, EvalNamesAJointNeverValid) {
   EXPECT_EQ(Run("eval '" + (Out() / "poses.json").string() + "' --truth '" + t.string() + "'"),
             kInput);
   EXPECT_THAT(output_, AllOf(HasSubstr("never valid: head (the truth)")));
+  // The truth of another video's size.
+  for (auto& f : truth["frames"]) f["joints"]["head"]["valid"] = true;
+  truth["metadata"]["camera"]["image_size"] = {1920, 1080};
+  const fs::path big = WriteJson("truth_1920.json", truth);
+  EXPECT_EQ(Run("eval '" + (Out() / "poses.json").string() + "' --truth '" + big.string() + "'"),
+            kInput);
+  EXPECT_THAT(output_, AllOf(HasSubstr("truth_1920.json: metadata.camera.image_size is 1920x1080"),
+                             HasSubstr("640x480")));
 }
 
 TEST_F(FaultsTest, VideoCommandsCheckBeforeTheLongRun) {

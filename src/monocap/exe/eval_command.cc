@@ -3,6 +3,8 @@
 #include <cmath>
 #include <iostream>
 #include <memory>
+#include <utility>
+#include <optional>
 
 #include "commands.h"
 #include "monocap/eval/experiments.h"
@@ -17,9 +19,25 @@ struct EvalFlags {
   std::string poses, truth, json_out, markdown_out;
 };
 
+// metadata.camera.image_size of a poses file, when it has one.
+std::optional<std::pair<double, double>> ImageSizeOf(const PosesFile& file) {
+  const nlohmann::json& m = file.metadata_json;
+  if (!m.is_object() || !m.contains("camera") || !m["camera"].is_object()) return std::nullopt;
+  const nlohmann::json& wh = m["camera"].value("image_size", nlohmann::json());
+  if (!wh.is_array() || wh.size() != 2 || !wh[0].is_number() || !wh[1].is_number())
+    return std::nullopt;
+  return std::make_pair(wh[0].get<double>(), wh[1].get<double>());
+}
+
 void RunEval(const EvalFlags& f) {
   const PosesFile poses = ReadPosesJson(f.poses);
-  const PoseEvaluation ev = EvaluatePoses(poses, ReadPosesJson(f.truth));
+  const PosesFile truth = ReadPosesJson(f.truth);
+  // Pixel errors of another video's truth mean nothing.
+  if (const auto a = ImageSizeOf(poses), b = ImageSizeOf(truth); a && b && *a != *b)
+    ThrowInputError(f.truth, ": metadata.camera.image_size is ", b->first, "x", b->second,
+                    ", ", f.poses, "'s ", a->first, "x", a->second,
+                    "; expected the ground truth of the same video");
+  const PoseEvaluation ev = EvaluatePoses(poses, truth);
   std::string md = ev.ToMarkdown();
   // A run stopped early (Ctrl-C) is scored on what it has, and says so.
   if (!poses.complete) {

@@ -31,9 +31,20 @@ void RunPose2simTruth(const Pose2simFlags& f) {
   Pose2simTruthOptions o = f.options;
   o.trc = f.trc;
   const Pose2simTruth truth = MakePose2simTruth(f.data, o);
+  // The initialisation checked before the output folder is made: a joint
+  // outside the image is the calibration's fault (its distortion, its
+  // camera), not the output file's.
+  const InitFile init = truth.Init();
+  try {
+    (void)InitToJson(init);
+  } catch (const InputError& e) {
+    ThrowInputError(truth.trc_path.string(), " through camera ", truth.calibration.name,
+                    " of the calibration: ", e.what(),
+                    "; expected the calibration of this video (its distortions, its camera)");
+  }
   MakeOutputFolder(f.out_dir);
   const std::filesystem::path dir(f.out_dir);
-  WriteInitFile(dir / "init.json", truth.Init());
+  WriteInitFile(dir / "init.json", init);
 
   PosesMetadata meta;
   meta.source = truth.trc_path.string();
