@@ -599,6 +599,7 @@ TEST_F(FaultsTest, FrameCountOptionsHaveAnUpperBound) {
                    {"torso lean half window must be at most 1000000 frames"});
   ExpectInputError(Lift(k, "--signs online --online-lag 2147483646"),
                    {"online lag must be at most 1000000 frames"});
+  ExpectInputError(Lift(k, "--smooth-sigma 1e10"), {"at most 100000 frames"});
   EXPECT_FALSE(fs::exists(Out())) << "no output folder, no spill file";
   ExpectInputError(Run("demo -o '" + Out().string() + "' --frames 2147483647"),
                    {"at most 100000 frames"});
@@ -630,6 +631,15 @@ TEST_F(FaultsTest, OutputThatIsNoRegularFileIsRefusedAndALinksFileWritten) {
   std::ifstream in(target);
   const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   EXPECT_THAT(text, HasSubstr("average pixel error"));
+  // A relative link to a file not there yet: created, the link kept.
+  const fs::path dangling = dir_ / "dangling.md";
+  fs::create_symlink("made.md", dangling);
+  ASSERT_EQ(Run("eval '" + poses.string() + "' --truth '" + poses.string() + "' --markdown '" +
+                dangling.string() + "'"),
+            0)
+      << output_;
+  EXPECT_TRUE(fs::is_symlink(dangling));
+  EXPECT_TRUE(fs::is_regular_file(dir_ / "made.md"));
 }
 
 TEST_F(FaultsTest, CalibrationOfAnotherImageSizeIsNamed) {

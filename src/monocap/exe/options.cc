@@ -6,6 +6,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "monocap/io/atomic_file.h"
+#include "monocap/io/json_util.h"
 #include "monocap/io/keypoints_io.h"
 #include "monocap/io/skeleton_io.h"
 #include "monocap/util/error.h"
@@ -40,16 +41,17 @@ Camera CameraFlags::Make(int width, int height, std::string* how) const {
     // The calibration's image: k is 1 / f in its pixels, so another size
     // (or a resized video) would give another focal length.
     if (const auto size = j.find("image_size"); size != j.end()) {
-      const bool pair = size->is_array() && size->size() == 2 && (*size)[0].is_number_integer() &&
-                        (*size)[1].is_number_integer() && (*size)[0].get<long long>() > 0 &&
-                        (*size)[1].get<long long>() > 0;
-      if (!pair)
+      const auto w = size->is_array() && size->size() == 2 ? json_util::AsInteger((*size)[0])
+                                                           : std::nullopt;
+      const auto h = size->is_array() && size->size() == 2 ? json_util::AsInteger((*size)[1])
+                                                           : std::nullopt;
+      if (!w || !h || *w <= 0 || *h <= 0)
         ThrowInputError(calibration, ": image_size: expected [width, height] of two positive "
                         "integers, got ", size->dump());
-      if ((*size)[0].get<long long>() != width || (*size)[1].get<long long>() != height)
-        ThrowInputError(calibration, ": image_size: the calibration is of a ", (*size)[0].get<long long>(),
-                        "x", (*size)[1].get<long long>(), " image; expected the input's ", width, "x",
-                        height, " (calibrate on the same video size)");
+      if (*w != width || *h != height)
+        ThrowInputError(calibration, ": image_size: the calibration is of a ", *w, "x", *h,
+                        " image; expected the input's ", width, "x", height,
+                        " (calibrate on the same video size)");
     }
     try {
       cam = Camera::FromK(width, height, j["k"].get<double>());
@@ -117,7 +119,7 @@ void KeypointFlags::Add(CLI::App& app, const std::string& help) {
   app.add_option("keypoints", path, help)->required();
   app.add_option("--format", format, "Keypoint format: auto, monocap, openpose, coco, mmpose, yolo")
       ->capture_default_str();
-  app.add_option("--image-size", image_size, "Image size WxH (needed for OpenPose input)");
+  app.add_option("--image-size", image_size, "Image size WxH (needed for OpenPose, MMPose, YOLO and COCO results input)");
   app.add_option("--min-confidence", min_confidence,
                  "Joints below this confidence are treated as missing")
       ->capture_default_str();

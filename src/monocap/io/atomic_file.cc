@@ -108,12 +108,16 @@ fs::path ResolveOutputFile(const fs::path& path) {
     ThrowInputError("cannot write \"", path.string(), "\": not a file name");
   std::error_code ec;
   fs::path target = path;
-  // A symbolic link: the file it names is written (the link stays).
-  if (fs::is_symlink(fs::symlink_status(path, ec))) {
-    target = fs::weakly_canonical(path, ec);
-    if (ec || target.empty())
-      ThrowInputError("cannot write ", path.string(), ": it is a symbolic link that cannot be "
-                      "followed (", ec.message(), ")");
+  // A symbolic link: the file it names is written (the link stays), also
+  // when that file does not exist yet; relative links from their folder.
+  for (int hops = 0; fs::is_symlink(fs::symlink_status(target, ec)); ++hops) {
+    if (hops == 40)
+      ThrowInputError("cannot write ", path.string(), ": too many levels of symbolic links");
+    const fs::path next = fs::read_symlink(target, ec);
+    if (ec)
+      ThrowInputError("cannot write ", path.string(), ": its symbolic link cannot be read (",
+                      ec.message(), ")");
+    target = (next.is_absolute() ? next : target.parent_path() / next).lexically_normal();
   }
   const fs::path folder = target.parent_path().empty() ? fs::path(".") : target.parent_path();
   if (!fs::is_directory(folder, ec))

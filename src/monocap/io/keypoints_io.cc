@@ -517,12 +517,25 @@ std::optional<long long> NumberInImageId(const std::string& id) {
   return n;
 }
 
+// The frame number a file's name names (NumberInImageId of its stem):
+// nullopt without digits; InputError naming the file when the number is
+// beyond INT_MAX.
+std::optional<long long> FileFrameNumber(const fs::path& path) {
+  const std::string stem = path.stem().string();
+  const auto number = NumberInImageId(stem);
+  if (!number && stem.find_first_of("0123456789") != std::string::npos)
+    Fail(path.string(), "", "the frame number in the file name is beyond ", INT_MAX,
+         "; expected a frame number");
+  return number;
+}
+
 // Frame index per image: the image id when every id is an integer in
 // [0, INT_MAX] (negative ids are errors). Integer ids beyond INT_MAX
 // (PoseTrack's 10003420000: 1, the video's number, the frame's in 4 digits)
 // are the number each image's file name names when every image has one and
 // no two name the same ("images/val/000342_mpii_test/000012.jpg": 12), else
-// their offset from the smallest id. When every id is a string naming a
+// the frame's digits when every id is PoseTrack's of one video, else their
+// offset from the smallest id. When every id is a string naming a
 // number (NumberInImageId: AlphaPose's "123.jpg") and no two name the same,
 // that number; else the position in `ordered_ids`. `file_names` is empty or
 // one per id ("" where the image has none).
@@ -575,6 +588,17 @@ std::vector<int> FrameIndicesForImages(const std::vector<json>& ordered_ids,
       return file_names[i];
     });
     if (named) return *named;
+  }
+  // PoseTrack's layout, 1 + the video's six digits + the frame's four
+  // (10003420012: video 000342, frame 12), one video: the frame's digits,
+  // so that results missing the first frames keep their numbers.
+  const bool posetrack = std::all_of(ordered_ids.begin(), ordered_ids.end(), [&](const json& id) {
+    const long long v = *AsInteger(id);
+    return v >= 10'000'000'000LL && v < 20'000'000'000LL && v / 10000 == smallest / 10000;
+  });
+  if (posetrack) {
+    for (size_t i = 0; i < n; ++i) indices[i] = static_cast<int>(*AsInteger(ordered_ids[i]) % 10000);
+    return indices;
   }
   if (largest - smallest > INT_MAX) {
     const size_t at = static_cast<size_t>(
@@ -941,8 +965,11 @@ std::vector<DetectedPerson> MmposePeopleFromJson(const json& instances, const st
     for (int p = 0; p < kCoco17.num_points; ++p) {
       const json& point = xy[p];
       const std::string point_at = StrCat(at, ".keypoints[", p, "]");
-      if (!point.is_array() || point.size() < 2 || point.size() > 3)
-        Fail(source, point_at, "expected [x, y] (", kCoco17Names[p], "), got ", Describe(point));
+      if (!point.is_array() || point.size() != 2)
+        Fail(source, point_at, "expected [x, y] (", kCoco17Names[p], "), got ", Describe(point),
+             point.is_array() && point.size() == 3
+                 ? " (3D points, as MMPose's 3D inferencer writes, are not 2D keypoints)"
+                 : "");
       for (int c = 0; c < 2; ++c)
         if (!IsFiniteNumber(point[c]))
           Fail(source, StrCat(point_at, "[", c, "]"), "expected a finite number (",
@@ -1008,7 +1035,7 @@ KeypointSequence MmposeImageFromJson(const json& root, const fs::path& path,
   sequence.height = options.image_height;
   sequence.fps = options.fps;
   sequence.frames.resize(1);
-  const auto number = NumberInImageId(path.stem().string());
+  const auto number = FileFrameNumber(path);
   sequence.frames[0].index = number ? static_cast<int>(*number) : 0;
   PersonFollower follower(options.people);
   ChooseAndMapPerson(MmposePeopleFromJson(root, source, "", options), source, &follower, options,
@@ -1049,7 +1076,8 @@ std::vector<NumberedFile> ListNumberedFiles(const fs::path& folder, const std::s
     std::error_code type_ec;
     if (!entry.is_regular_file(type_ec) || entry.path().extension() != ext) continue;
     const std::string stem = entry.path().stem().string();
-    if (const auto number = NumberInImageId(stem)) entries.push_back({*number, entry.path(), stem});
+    if (const auto number = FileFrameNumber(entry.path()))
+      entries.push_back({*number, entry.path(), stem});
   }
   if (entries.empty())
     Fail(source, "",
@@ -1102,6 +1130,11 @@ KeypointSequence ReadMmposeFolder(const fs::path& folder, const KeypointReadOpti
                            [&](const fs::path& path) {
                              const std::string file = path.string();
                              const json root = ReadJsonFile(path);
+                             if (root.is_array() && !root.empty() && root.front().is_object() &&
+                                 (root.front().contains("frame_id") ||
+                                  root.front().contains("instances")))
+                               Fail(file, "", "is a video's MMPose predictions (frames with "
+                                    "\"frame_id\"), not an image's; pass the file itself");
                              if (!root.is_array())
                                Fail(file, "", "expected an MMPose image's array of instances "
                                     "{\"keypoints\", \"keypoint_scores\"}, got ", Describe(root));
@@ -1118,38 +1151,59 @@ KeypointSequence ReadMmposeFolder(const fs::path& folder, const KeypointReadOpti
 // The people of one YOLO label file.
 std::vector<DetectedPerson> YoloPeopleFromText(const std::string& text, const std::string& source,
                                                const KeypointReadOptions& options) {
-  std::vector<DetectedPerson> out;
-  std::istringstream lines(text);
-  std::string line;
-  for (int number = 1; std::getline(lines, line); ++number) {
-    const std::string at = StrCat("line ", number);
-    std::vector<double> v;
-    {
+  struct Line {
+    std::string at;
+    std::vector<double> values;
+    int per_point = 0;
+    size_t extra = 0;
+  };
+  std::vector<Line> lines;
+  {
+    std::istringstream in(text);
+    std::string line;
+    for (int number = 1; std::getline(in, line); ++number) {
+      Line l{StrCat("line ", number), {}, 0, 0};
       std::istringstream words(line);
       std::string word;
       while (words >> word) {
         double value = 0;
         const auto [end, ec] = std::from_chars(word.data(), word.data() + word.size(), value);
         if (ec != std::errc() || end != word.data() + word.size() || !std::isfinite(value))
-          Fail(source, at, "value ", v.size() + 1, " is \"", word, "\"; expected a finite number");
-        v.push_back(value);
+          Fail(source, l.at, "value ", l.values.size() + 1, " is \"", word,
+               "\"; expected a finite number");
+        l.values.push_back(value);
       }
+      if (l.values.empty()) continue;  // a blank line
+      // 17 keypoints as (x, y, confidence) or (x, y), then up to two more.
+      const size_t n = l.values.size();
+      l.per_point = n >= 56 && n <= 58 ? 3 : n >= 39 && n <= 41 ? 2 : 0;
+      if (l.per_point == 0)
+        Fail(source, l.at, "expected a COCO pose label: class, box (4), 17 keypoints as x y "
+             "confidence (56 numbers) or x y (39), optionally the box's confidence and a track "
+             "id; got ", n, " numbers");
+      l.extra = n - (5 + 17 * static_cast<size_t>(l.per_point));
+      lines.push_back(std::move(l));
     }
-    if (v.empty()) continue;  // a blank line
-    // 17 keypoints as (x, y, confidence) or (x, y), then up to two more.
-    const size_t n = v.size();
-    const int per_point = n >= 56 && n <= 58 ? 3 : n >= 39 && n <= 41 ? 2 : 0;
-    if (per_point == 0)
-      Fail(source, at, "expected a COCO pose label: class, box (4), 17 keypoints as x y "
-           "confidence (56 numbers) or x y (39), optionally the box's confidence and a track id; "
-           "got ", n, " numbers");
-    const size_t extra = n - (5 + 17 * static_cast<size_t>(per_point));
-    // One extra value: a track id when it is a whole number above 1 (a
-    // confidence is at most 1), else the confidence; two: confidence, id.
+  }
+  // One extra value is the box's confidence (save_conf) or the track id
+  // (tracking without save_conf), the same for every line of a file: ids
+  // when every such value is a whole number (trackers count from 1), else
+  // confidences. Two extra values: the confidence, then the id.
+  bool single_is_id = true;
+  for (const Line& l : lines)
+    if (l.extra == 1 && l.values.back() != std::floor(l.values.back())) single_is_id = false;
+  std::vector<DetectedPerson> out;
+  for (const Line& l : lines) {
+    const std::vector<double>& v = l.values;
     std::optional<long long> track_id;
-    const double last = v.back();
-    if (extra == 2 || (extra == 1 && last > 1 && last == std::floor(last)))
-      track_id = static_cast<long long>(last);
+    if (l.extra == 2 || (l.extra == 1 && single_is_id)) {
+      const double id = v.back();
+      if (!(id >= 0 && id < 9e18 && id == std::floor(id)))
+        Fail(source, l.at, "the track id (value ", v.size(), ") is ", id,
+             "; expected a whole number >= 0");
+      track_id = static_cast<long long>(id);
+    }
+    const int per_point = l.per_point;
     SourcePoints points(kCoco17.num_points);
     for (int p = 0; p < 17; ++p) {
       const double x = v[5 + per_point * p] * options.image_width;
@@ -1161,7 +1215,7 @@ std::vector<DetectedPerson> YoloPeopleFromText(const std::string& text, const st
       points[p] = Keypoint{Eigen::Vector2d(x, y), c};
     }
     const auto box = BoundingBoxSize(points);
-    out.push_back({std::move(points), &kCoco17, at, box.first, box.second, track_id});
+    out.push_back({std::move(points), &kCoco17, l.at, box.first, box.second, track_id});
   }
   return out;
 }
@@ -1195,12 +1249,15 @@ KeypointSequence ReadYoloFiles(const fs::path& source_path, std::vector<Numbered
                            offset);
 }
 
-// Whether a folder holds files with extension `ext`.
-bool FolderHasFiles(const fs::path& folder, const std::string& ext) {
+// Whether a folder holds files with extension `ext` whose name has a
+// number (a stray classes.json does not make a folder MMPose's).
+bool FolderHasNumberedFiles(const fs::path& folder, const std::string& ext) {
   std::error_code ec;
   for (const fs::directory_entry& entry : fs::directory_iterator(folder, ec)) {
     std::error_code type_ec;
-    if (entry.is_regular_file(type_ec) && entry.path().extension() == ext) return true;
+    if (entry.is_regular_file(type_ec) && entry.path().extension() == ext &&
+        entry.path().stem().string().find_first_of("0123456789") != std::string::npos)
+      return true;
   }
   return false;
 }
@@ -1643,8 +1700,8 @@ KeypointSequence ReadKeypoints(const fs::path& path, const KeypointReadOptions& 
     KeypointFormat format = options.format;
     if (format == KeypointFormat::kAuto)
       format = FolderHasOpenPoseFiles(path)       ? KeypointFormat::kOpenPose
-               : FolderHasFiles(path, ".json")    ? KeypointFormat::kMmpose
-               : FolderHasFiles(path, ".txt")     ? KeypointFormat::kYolo
+               : FolderHasNumberedFiles(path, ".json") ? KeypointFormat::kMmpose
+               : FolderHasNumberedFiles(path, ".txt")  ? KeypointFormat::kYolo
                                                   : KeypointFormat::kAuto;
     if (format == KeypointFormat::kAuto)  // none of them: the message of every format
       ListNumberedFiles(path, ".json");
@@ -1659,9 +1716,10 @@ KeypointSequence ReadKeypoints(const fs::path& path, const KeypointReadOptions& 
       (options.format == KeypointFormat::kAuto && path.extension() == ".txt")) {
     // One label file: one frame, numbered by its name (0 without a number).
     if (format_read) *format_read = KeypointFormat::kYolo;
-    const auto number = NumberInImageId(path.stem().string());
-    return ReadYoloFiles(path, {{number.value_or(0), path, path.stem().string()}}, options,
-                         people);
+    // Without a number in its name: frame 0, and no video rule.
+    const auto number = FileFrameNumber(path);
+    return ReadYoloFiles(path, {{number.value_or(0), path, number ? path.stem().string() : ""}},
+                         options, people);
   }
   // Our own format's frames are converted while the file is parsed
   // (StreamedFrames); any other format, or a file the conversion cannot

@@ -895,6 +895,7 @@ TEST_F(KeypointsIoTest, PoseTrackIdsBeyondIntNumberFramesByFileName) {
     if (f == 1) continue;
     std::vector<double> k = Coco17Keypoints(3 * f, 1);
     for (int ear : {3, 4}) k[3 * ear] = k[3 * ear + 1] = k[3 * ear + 2] = 0;
+    k[1] = 104;  // the nose below the ears' midpoint (100): head = nose is told apart
     json a = {{"image_id", base + f + 2}, {"keypoints", k}, {"track_id", 0}, {"id", f}};
     annotations.push_back(a);
   }
@@ -906,25 +907,34 @@ TEST_F(KeypointsIoTest, PoseTrackIdsBeyondIntNumberFramesByFileName) {
   for (int f = 0; f < 4; ++f)
     EXPECT_EQ(read.frames[f].index, f + 2) << "the frame its file name numbers";
   EXPECT_FALSE(read.frames[1].joints[kPelvis].has_value()) << "an unlabelled frame";
-  ExpectPoint(read.frames[0].joints[kHead], 320, 100, 1.0, "head = nose");
+  ExpectPoint(read.frames[0].joints[kHead], 320, 104, 1.0, "head = nose");
   ExpectPoint(read.frames[3].joints[kPelvis], 329, 240, 1.0, "pelvis");
-  // File names that do not number the frames: the offset from the smallest id.
+  // File names that do not number the frames: PoseTrack's frame digits.
   for (json& image : images) image["file_name"] = "frame.jpg";
-  const KeypointSequence offsets = ReadKeypoints(
+  const KeypointSequence unnamed = ReadKeypoints(
       File("unnamed.json", json({{"images", images}, {"annotations", annotations}}).dump()),
       WithSize());
-  ASSERT_EQ(offsets.frames.size(), 4u);
-  EXPECT_EQ(offsets.frames[0].index, 0);
-  EXPECT_EQ(offsets.frames[3].index, 3);
-  // Detector results on such images (no file names): offsets as well.
+  ASSERT_EQ(unnamed.frames.size(), 4u);
+  EXPECT_EQ(unnamed.frames[0].index, 2);
+  EXPECT_EQ(unnamed.frames[3].index, 5);
+  // Detector results on such images (no file names): the same numbers as
+  // the dataset's, though the first frames have no result.
   json results = json::array();
   for (int f : {5, 7})
     results.push_back({{"image_id", base + f}, {"keypoints", Coco17Keypoints(f, 0.9)}, {"score", 0.8}});
   const KeypointSequence res = ReadKeypoints(File("res_big.json", results.dump()), WithSize());
   ASSERT_EQ(res.frames.size(), 2u);
-  EXPECT_EQ(res.frames[0].index, 0);
-  EXPECT_EQ(res.frames[1].index, 2);
+  EXPECT_EQ(res.frames[0].index, 5);
+  EXPECT_EQ(res.frames[1].index, 7);
+  // Large ids of no PoseTrack layout: the offset from the smallest.
+  results[0]["image_id"] = 5'000'000'005LL;
+  results[1]["image_id"] = 5'000'000'007LL;
+  const KeypointSequence offsets = ReadKeypoints(File("res_off.json", results.dump()), WithSize());
+  ASSERT_EQ(offsets.frames.size(), 2u);
+  EXPECT_EQ(offsets.frames[0].index, 0);
+  EXPECT_EQ(offsets.frames[1].index, 2);
   // Ids too far apart to number frames: named, with the largest.
+  results[0]["image_id"] = base + 5;
   results[1]["image_id"] = base + 3000000000LL;
   EXPECT_THAT(ErrorOf([&] { ReadKeypoints(File("res_far.json", results.dump()), WithSize()); }),
               AllOf(HasSubstr("res_far.json: [1].image_id"), HasSubstr("image id 13003420000"),
@@ -1077,6 +1087,16 @@ TEST_F(KeypointsIoTest, MmposeErrorsNameTheFrameInstanceAndPoint) {
   json outside = MmposeInstance(600, 0.9);
   EXPECT_THAT(error(video(outside)),
               AllOf(HasSubstr("mm.json"), HasSubstr("frame 0"), HasSubstr("outside the 640x480 image")));
+  json three = MmposeInstance(0, 0.9);
+  three["keypoints"][2] = {1.0, 2.0, 3.0};
+  EXPECT_THAT(error(video(three)),
+              AllOf(HasSubstr("[0].instances[0].keypoints[2]"), HasSubstr("3D points")));
+  // A video's file in a folder of image files.
+  const fs::path folder = dir_ / "mixed";
+  fs::create_directory(folder);
+  WriteText(folder / "000001.json", video(MmposeInstance(0, 0.9)).dump());
+  EXPECT_THAT(ErrorOf([&] { ReadKeypoints(folder, WithSize()); }),
+              AllOf(HasSubstr("000001.json"), HasSubstr("is a video's MMPose predictions")));
   KeypointReadOptions mmpose = WithSize();
   mmpose.format = KeypointFormat::kMmpose;
   const fs::path object = File("obj.json", json({{"people", json::array()}}).dump());
@@ -1172,6 +1192,27 @@ TEST_F(KeypointsIoTest, YoloLabelsOfImagesAndTheirErrors) {
   yolo.format = KeypointFormat::kYolo;
   EXPECT_EQ(ReadKeypoints(folder, yolo).frames.size(), 2u);
   EXPECT_EQ(KeypointFormatFromName("yolo"), KeypointFormat::kYolo);
+  // A stray classes.json does not make the folder MMPose's.
+  WriteText(folder / "classes.json", "{}");
+  KeypointFormat format = KeypointFormat::kAuto;
+  EXPECT_EQ(ReadKeypoints(folder, WithSize(), &format).frames.size(), 2u);
+  EXPECT_EQ(format, KeypointFormat::kYolo);
+  // Tracking without save_conf: one extra value per line, the track id,
+  // counted from 1 (a whole number in every line of the file).
+  PersonChoiceSummary people;
+  const fs::path tracked = dir_ / "tracked";
+  fs::create_directory(tracked);
+  for (int f = 1; f <= 3; ++f)
+    WriteText(tracked / ("v_" + std::to_string(f) + ".txt"),
+              YoloLine(200 + f, 0.8, true, "2", f == 3 ? 1.3 : 0.9) + YoloLine(f, 0.9, true, "1"));
+  const KeypointSequence ids = ReadKeypoints(tracked, WithSize(), nullptr, &people);
+  ASSERT_EQ(ids.frames.size(), 3u);
+  EXPECT_NEAR(ids.frames[2].joints[kPelvis]->px.x(), 323, 1e-3) << "id 1 followed";
+  EXPECT_EQ(people.by_track_id, 2);
+  EXPECT_THAT(error("badid.txt", YoloLine(0, 0.9, true, "0.9 -1")),
+              AllOf(HasSubstr("badid.txt: line 1"), HasSubstr("track id"), HasSubstr(">= 0")));
+  EXPECT_THAT(error("f_99999999999.txt", YoloLine(0, 0.9)),
+              AllOf(HasSubstr("f_99999999999.txt"), HasSubstr("beyond 2147483647")));
 }
 
 TEST_F(KeypointsIoTest, CocoDatasetSizeFromOptionsWhenImagesLackIt) {

@@ -25,8 +25,10 @@ SmoothingMethod SmoothingMethodFromName(const std::string& name) {
 }
 
 std::string SmoothingOptions::Check() const {
-  if (method == SmoothingMethod::kGaussian && !(gaussian_sigma_frames > 0))
-    return "gaussian sigma must be positive";
+  // Its support, 3 sigma, is counted in frames (an int): at most 100 000.
+  if (method == SmoothingMethod::kGaussian &&
+      !(gaussian_sigma_frames > 0 && gaussian_sigma_frames <= 100'000))
+    return "gaussian sigma must be positive and at most 100000 frames";
   if (method == SmoothingMethod::kOneEuro &&
       !(one_euro_min_cutoff_hz > 0 && one_euro_beta >= 0 && one_euro_derivative_cutoff_hz > 0))
     return "one-euro cutoffs must be positive and beta >= 0";

@@ -54,9 +54,11 @@ VideoWriter::VideoWriter(const fs::path& path, int width, int height, double fps
   // A symbolic link's file is written; a device or pipe is refused.
   const fs::path target = ResolveOutputFile(path);
   impl_->target = target;
+  // The extension the user gave picks FFmpeg's container (a link
+  // out.mp4 -> data has none of its own).
   impl_->temporary = target.parent_path() / (target.stem().string() + ".partial-" +
                                              std::to_string(::getpid()) +
-                                             target.extension().string());
+                                             path.extension().string());
   impl_->size = cv::Size(width, height);
   bool opened = false;
   try {
