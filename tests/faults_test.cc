@@ -640,6 +640,25 @@ TEST_F(FaultsTest, OutputThatIsNoRegularFileIsRefusedAndALinksFileWritten) {
       << output_;
   EXPECT_TRUE(fs::is_symlink(dangling));
   EXPECT_TRUE(fs::is_regular_file(dir_ / "made.md"));
+  // One bad output path: neither output written (the JSON was, before).
+  fs::create_directory(dir_ / "a_folder");
+  EXPECT_EQ(Run("eval '" + poses.string() + "' --truth '" + poses.string() + "' --json '" +
+                (dir_ / "ok.json").string() + "' --markdown '" + (dir_ / "a_folder").string() +
+                "'"),
+            kInput);
+  EXPECT_FALSE(fs::exists(dir_ / "ok.json"));
+  // An output folder given as a dangling link: made where it points.
+  fs::create_symlink("made_folder", dir_ / "folder_link");
+  ASSERT_EQ(Run("lift '" + k.string() + "' -o '" + (dir_ / "folder_link").string() + "'"), 0)
+      << output_;
+  EXPECT_TRUE(fs::is_regular_file(dir_ / "made_folder" / "poses.json"));
+  // A lifting that fails leaves no empty folder.
+  const fs::path nobody = Write("000003.json", "[]");
+  EXPECT_EQ(Run("lift '" + nobody.string() + "' -o '" + (dir_ / "nobody_out").string() +
+                "' --image-size 640x480"),
+            kInput);
+  EXPECT_THAT(output_, HasSubstr("000003.json"));
+  EXPECT_FALSE(fs::exists(dir_ / "nobody_out"));
 }
 
 TEST_F(FaultsTest, CalibrationOfAnotherImageSizeIsNamed) {

@@ -49,6 +49,9 @@ void RunEval(const EvalFlags& f) {
   std::cout << md;
   nlohmann::json js = ev.ToJson();
   js["estimate_complete"] = poses.complete;
+  // Both paths checked before either is written: no half of the outputs.
+  for (const std::string& path : {f.json_out, f.markdown_out})
+    if (!path.empty()) (void)ResolveOutputFile(path);
   if (!f.json_out.empty()) WriteFileAtomically(f.json_out, js.dump(2) + "\n");
   if (!f.markdown_out.empty()) WriteFileAtomically(f.markdown_out, md);
 }
@@ -110,6 +113,8 @@ void RunExperiment(const ExperimentFlags& f) {
     ThrowInputError("experiment: expected 'lifting' or 'calibration', got '", f.which, "'");
   }
   std::cout << md;
+  for (const std::string& path : {f.out, f.json_out})
+    if (!path.empty()) (void)ResolveOutputFile(path);
   if (!f.out.empty()) WriteFileAtomically(f.out, md);
   if (!f.json_out.empty()) WriteFileAtomically(f.json_out, js.dump(2) + "\n");
 }

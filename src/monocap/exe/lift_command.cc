@@ -1,4 +1,5 @@
 // monocap lift KEYPOINTS [--skeleton S] [--focal-px F | --fov-deg D] -o OUTDIR
+#include <filesystem>
 #include <iostream>
 #include <memory>
 #include <optional>
@@ -53,7 +54,7 @@ std::array<std::optional<int>, kNumSegments> SignHints(const LiftFlags& f) {
   return hints;
 }
 
-void RunLift(const LiftFlags& f) {
+void RunLiftInto(const LiftFlags& f) {
   const bool frame_by_frame = f.root == "first-frame-reference" || f.root == "first-frame-all";
   // The flags are checked before any file is read.
   const auto hints = SignHints(f);
@@ -186,12 +187,27 @@ void RunLift(const LiftFlags& f) {
             << files.motion_bvh.string() << "\n";
 }
 
+// A lifting that fails leaves no empty output folder it made (keypoints
+// with no joint, no long segment: found once the folder exists).
+void RunLift(const LiftFlags& f) {
+  std::error_code ec;
+  const bool existed = std::filesystem::exists(f.out_dir, ec);
+  try {
+    RunLiftInto(f);
+  } catch (...) {
+    if (!existed && std::filesystem::is_directory(f.out_dir, ec) &&
+        std::filesystem::is_empty(f.out_dir, ec))
+      std::filesystem::remove(f.out_dir, ec);
+    throw;
+  }
+}
+
 }  // namespace
 
 void RegisterLiftCommand(CLI::App& app) {
   auto flags = std::make_shared<LiftFlags>();
   CLI::App* cmd = app.add_subcommand("lift", "Lift 2D keypoints to 3D motion (paper 3.3, 5.1)");
-  flags->keypoints.Add(*cmd, "Keypoints: our JSON, an OpenPose folder, or COCO JSON");
+  flags->keypoints.Add(*cmd, "Keypoints: our JSON, an OpenPose folder, COCO JSON, MMPose predictions or YOLO pose labels");
   flags->camera.Add(*cmd);
   flags->skeleton.Add(*cmd);
   cmd->add_option("-o,--out", flags->out_dir, "Output folder")->required();

@@ -129,7 +129,7 @@ void KeypointFlags::Add(CLI::App& app, const std::string& help) {
                  "How far outside the image a joint may be before it is an error")
       ->capture_default_str();
   app.add_option("--person", person,
-                 "OpenPose/COCO with several people: follow (the performer, followed from the "
+                 "OpenPose/COCO/MMPose/YOLO with several people: follow (the performer, followed from the "
                  "first frame's largest person) or largest (each frame's largest on its own)")
       ->capture_default_str();
 }

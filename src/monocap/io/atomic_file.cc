@@ -103,22 +103,33 @@ class FdStreambuf : public std::streambuf {
 
 }  // namespace
 
+namespace {
+
+// What `path` names once its symbolic links are followed hop by hop (also
+// to a file or folder that does not exist yet; relative links from their
+// folder). `what`: "cannot write" or the like, for the messages.
+fs::path FollowLinks(const fs::path& path, const char* what) {
+  std::error_code ec;
+  fs::path target = path;
+  for (int hops = 0; fs::is_symlink(fs::symlink_status(target, ec)); ++hops) {
+    if (hops == 40) ThrowInputError(what, " ", path.string(), ": too many levels of symbolic links");
+    const fs::path next = fs::read_symlink(target, ec);
+    if (ec)
+      ThrowInputError(what, " ", path.string(), ": its symbolic link cannot be read (",
+                      ec.message(), ")");
+    target = (next.is_absolute() ? next : target.parent_path() / next).lexically_normal();
+  }
+  return target;
+}
+
+}  // namespace
+
 fs::path ResolveOutputFile(const fs::path& path) {
   if (path.empty() || !path.has_filename())
     ThrowInputError("cannot write \"", path.string(), "\": not a file name");
   std::error_code ec;
-  fs::path target = path;
-  // A symbolic link: the file it names is written (the link stays), also
-  // when that file does not exist yet; relative links from their folder.
-  for (int hops = 0; fs::is_symlink(fs::symlink_status(target, ec)); ++hops) {
-    if (hops == 40)
-      ThrowInputError("cannot write ", path.string(), ": too many levels of symbolic links");
-    const fs::path next = fs::read_symlink(target, ec);
-    if (ec)
-      ThrowInputError("cannot write ", path.string(), ": its symbolic link cannot be read (",
-                      ec.message(), ")");
-    target = (next.is_absolute() ? next : target.parent_path() / next).lexically_normal();
-  }
+  // A symbolic link: the file it names is written (the link stays).
+  const fs::path target = FollowLinks(path, "cannot write");
   const fs::path folder = target.parent_path().empty() ? fs::path(".") : target.parent_path();
   if (!fs::is_directory(folder, ec))
     ThrowInputError("cannot write ", path.string(), ": folder ", folder.string(),
@@ -197,7 +208,8 @@ fs::path TemporaryPathBeside(const fs::path& path) { return TemporaryPathFor(pat
 
 void MakeOutputFolder(const fs::path& folder) {
   std::error_code ec;
-  fs::create_directories(folder, ec);
+  // A dangling link's folder is made where it points ("File exists" before).
+  fs::create_directories(FollowLinks(folder, "cannot create the output folder"), ec);
   if (ec || !fs::is_directory(folder))
     ThrowInputError(folder.string(), ": cannot create the output folder: ", ec.message());
 }

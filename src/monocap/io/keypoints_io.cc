@@ -1158,6 +1158,17 @@ std::vector<DetectedPerson> YoloPeopleFromText(const std::string& text, const st
     size_t extra = 0;
   };
   std::vector<Line> lines;
+  // Labels are ASCII numbers: a NUL, another control byte or a byte of no
+  // ASCII character is a binary file (and would cut or garble the message).
+  for (size_t i = 0; i < text.size(); ++i) {
+    const unsigned char c = static_cast<unsigned char>(text[i]);
+    if ((c < 0x20 && c != '\t' && c != '\n' && c != '\r') || c >= 0x7f) {
+      char hex[8];
+      std::snprintf(hex, sizeof hex, "0x%02x", c);
+      Fail(source, "", "not a text file (byte ", i + 1, " is ", hex,
+           "); expected YOLO pose labels, lines of numbers");
+    }
+  }
   {
     std::istringstream in(text);
     std::string line;

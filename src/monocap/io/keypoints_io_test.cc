@@ -1211,6 +1211,8 @@ TEST_F(KeypointsIoTest, YoloLabelsOfImagesAndTheirErrors) {
   EXPECT_EQ(people.by_track_id, 2);
   EXPECT_THAT(error("badid.txt", YoloLine(0, 0.9, true, "0.9 -1")),
               AllOf(HasSubstr("badid.txt: line 1"), HasSubstr("track id"), HasSubstr(">= 0")));
+  EXPECT_THAT(error("nul.txt", YoloLine(0, 0.9) + std::string("\0\0", 2)),
+              AllOf(HasSubstr("nul.txt: not a text file (byte"), HasSubstr("is 0x00")));
   EXPECT_THAT(error("f_99999999999.txt", YoloLine(0, 0.9)),
               AllOf(HasSubstr("f_99999999999.txt"), HasSubstr("beyond 2147483647")));
 }

@@ -167,6 +167,7 @@ class JsonTopLevel : public nlohmann::json_sax<nlohmann::json> {
 bool IsKeypointInput(const std::filesystem::path& path) {
   std::error_code ec;
   if (std::filesystem::is_directory(path, ec)) return true;
+  if (path.extension() == ".txt") return true;  // YOLO pose labels
   std::ifstream in(path, std::ios::binary);
   if (!in) return false;  // the initialisation file's reader says why
   JsonTopLevel top;

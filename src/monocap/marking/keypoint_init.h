@@ -56,8 +56,8 @@ KeypointInit InitFromKeypoints(const KeypointSequence& keypoints,
                                const KeypointInitOptions& options = {});
 
 // Whether `path` holds keypoints rather than an initialisation file, by
-// content: a folder (OpenPose's per-frame files), a JSON array (COCO
-// results), or an object with "frames", "people", "annotations" or "images"
+// content: a folder (per-frame files), a .txt file (YOLO pose labels), a
+// JSON array (COCO results, MMPose's predictions), or an object with "frames", "people", "annotations" or "images"
 // and no "joints" is keypoints; anything else (also a file that cannot be
 // read or parsed, whose reader then says why) is an initialisation file. The
 // file is scanned, not built in memory.

@@ -129,6 +129,7 @@ TEST(KeypointInit, ReadInitSourceTellsAFileFromKeypoints) {
   const InitSource b = ReadInitSource(dir / "init.json");
   EXPECT_FALSE(b.from_keypoints.has_value());
   EXPECT_FALSE(IsKeypointInput(dir / "init.json"));
+  EXPECT_TRUE(IsKeypointInput(dir / "video_6.txt")) << "a YOLO label file (not parsed as JSON)";
   for (int j = 0; j < kNumJoints; ++j) EXPECT_EQ(b.init.joints[j], a.init.joints[j]);
   KeypointInitOptions o;
   o.frame = 4;
