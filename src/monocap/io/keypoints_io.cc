@@ -1079,12 +1079,27 @@ std::vector<NumberedFile> ListNumberedFiles(const fs::path& folder, const std::s
     if (const auto number = FileFrameNumber(entry.path()))
       entries.push_back({*number, entry.path(), stem});
   }
-  if (entries.empty())
+  if (entries.empty()) {
+    // A .json without a number is most likely a video's MMPose file (named
+    // after the video): say to pass it itself.
+    std::string unnumbered;
+    std::error_code list_ec;
+    for (const fs::directory_entry& entry : fs::directory_iterator(folder, list_ec)) {
+      std::error_code type_ec;
+      if (entry.is_regular_file(type_ec) && entry.path().extension() == ".json") {
+        unnumbered = entry.path().filename().string();
+        break;
+      }
+    }
     Fail(source, "",
          "no keypoint files in this folder; expected OpenPose's, named <name>_<frame "
          "number>_keypoints.json (e.g. video_000000000000_keypoints.json), MMPose's, named "
          "after numbered images (e.g. 000012.json), or YOLO's labels, named after numbered "
-         "images or video frames (e.g. 000012.txt, video_12.txt)");
+         "images or video frames (e.g. 000012.txt, video_12.txt)",
+         unnumbered.empty() ? std::string()
+                            : "; " + unnumbered + " has no number in its name (a video's MMPose "
+                              "predictions are one file: pass it, not its folder)");
+  }
   std::sort(entries.begin(), entries.end(), [](const NumberedFile& a, const NumberedFile& b) {
     return a.number != b.number ? a.number < b.number : a.path < b.path;
   });

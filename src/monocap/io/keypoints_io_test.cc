@@ -1097,6 +1097,14 @@ TEST_F(KeypointsIoTest, MmposeErrorsNameTheFrameInstanceAndPoint) {
   WriteText(folder / "000001.json", video(MmposeInstance(0, 0.9)).dump());
   EXPECT_THAT(ErrorOf([&] { ReadKeypoints(folder, WithSize()); }),
               AllOf(HasSubstr("000001.json"), HasSubstr("is a video's MMPose predictions")));
+  // A pred_out_dir holding only a video's file (named after the video).
+  const fs::path video_dir = dir_ / "video_preds";
+  fs::create_directory(video_dir);
+  WriteText(video_dir / "clip.json", video(MmposeInstance(0, 0.9)).dump());
+  EXPECT_THAT(ErrorOf([&] { ReadKeypoints(video_dir, WithSize()); }),
+              AllOf(HasSubstr("no keypoint files"), HasSubstr("clip.json has no number"),
+                    HasSubstr("pass it, not its folder")));
+  EXPECT_EQ(ReadKeypoints(video_dir / "clip.json", WithSize()).frames.size(), 1u);
   KeypointReadOptions mmpose = WithSize();
   mmpose.format = KeypointFormat::kMmpose;
   const fs::path object = File("obj.json", json({{"people", json::array()}}).dump());
