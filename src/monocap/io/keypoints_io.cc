@@ -867,14 +867,56 @@ void RequireImageSizeFor(const char* what, const KeypointReadOptions& options,
          "1920x1080)");
 }
 
+// A file of a folder and the frame number its name names.
+struct NumberedFile {
+  long long number;
+  fs::path path;
+  std::string stem;
+};
+
+// Sorts numbered files by number; InputError naming a file of the number
+// of another.
+void SortNumberedFiles(std::vector<NumberedFile>* files) {
+  std::vector<NumberedFile>& entries = *files;
+  std::sort(entries.begin(), entries.end(), [](const NumberedFile& a, const NumberedFile& b) {
+    return a.number != b.number ? a.number < b.number : a.path < b.path;
+  });
+  for (size_t i = 1; i < entries.size(); ++i)
+    if (entries[i].number == entries[i - 1].number)
+      Fail(entries[i].path.string(), "", "frame number ", entries[i].number,
+           " repeats the one of ", entries[i - 1].path.filename().string());
+}
+
+// A sequence of frames, one per numbered file, each file's people read by
+// `people_of` and the performer followed across them.
+KeypointSequence ReadNumberedFiles(
+    const fs::path& folder, const std::vector<NumberedFile>& files, const char* what,
+    const KeypointReadOptions& options, PersonChoiceSummary* summary,
+    const std::function<std::vector<DetectedPerson>(const fs::path&)>& people_of,
+    long long number_offset = 0) {
+  RequireImageSizeFor(what, options, folder.string());
+  KeypointSequence sequence;
+  sequence.source = folder.string();
+  sequence.width = options.image_width;
+  sequence.height = options.image_height;
+  sequence.fps = options.fps;
+  PersonFollower follower(options.people);
+  for (const NumberedFile& file : files) {
+    KeypointFrame frame;
+    frame.index = static_cast<int>(file.number + number_offset);
+    const std::string name = file.path.string();
+    ChooseAndMapPerson(people_of(file.path), name, &follower, options, sequence.width,
+                       sequence.height, &frame);
+    sequence.frames.push_back(std::move(frame));
+  }
+  if (summary) *summary = follower.summary();
+  return sequence;
+}
+
 KeypointSequence ReadOpenPoseFolder(const fs::path& folder, const KeypointReadOptions& options,
                                     PersonChoiceSummary* summary) {
   const std::string source = folder.string();
-  struct Entry {
-    long long number;
-    fs::path path;
-  };
-  std::vector<Entry> entries;
+  std::vector<NumberedFile> entries;
   std::error_code ec;
   fs::directory_iterator it(folder, ec);
   if (ec) Fail(source, "", "cannot list the folder: ", ec.message());
@@ -888,39 +930,20 @@ KeypointSequence ReadOpenPoseFolder(const fs::path& folder, const KeypointReadOp
       Fail(entry.path().string(), "", "the frame number in the file name is ",
            *number == LLONG_MAX ? std::string("more than 18 digits long") : std::to_string(*number),
            "; expected at most ", INT_MAX);
-    entries.push_back({*number, entry.path()});
+    entries.push_back({*number, entry.path(), entry.path().stem().string()});
   }
   if (entries.empty())
     Fail(source, "",
          "no OpenPose files in this folder; expected files named "
          "<name>_<frame number>_keypoints.json (e.g. video_000000000000_keypoints.json)");
-  std::sort(entries.begin(), entries.end(), [](const Entry& a, const Entry& b) {
-    return a.number != b.number ? a.number < b.number : a.path < b.path;
-  });
-  for (size_t i = 1; i < entries.size(); ++i)
-    if (entries[i].number == entries[i - 1].number)
-      Fail(entries[i].path.string(), "", "frame number ", entries[i].number,
-           " repeats the one of ", entries[i - 1].path.filename().string());
-  RequireImageSizeFor("OpenPose files", options, source);
-
-  KeypointSequence sequence;
-  sequence.source = source;
-  sequence.width = options.image_width;
-  sequence.height = options.image_height;
-  sequence.fps = options.fps;
+  SortNumberedFiles(&entries);
   // The performer followed across the files (OpenPose numbers the people of
   // each file anew), file by file: only the chosen person is kept.
-  PersonFollower follower(options.people);
-  for (const Entry& entry : entries) {
-    KeypointFrame frame;
-    frame.index = static_cast<int>(entry.number);
-    const std::string file = entry.path.string();
-    ChooseAndMapPerson(OpenPosePeopleFromJson(ReadJsonFile(entry.path), file, options), file,
-                       &follower, options, sequence.width, sequence.height, &frame);
-    sequence.frames.push_back(std::move(frame));
-  }
-  if (summary) *summary = follower.summary();
-  return sequence;
+  return ReadNumberedFiles(folder, entries, "OpenPose files", options, summary,
+                           [&](const fs::path& path) {
+                             return OpenPosePeopleFromJson(ReadJsonFile(path), path.string(),
+                                                           options);
+                           });
 }
 
 // ---------------------------------------------------------------------------
@@ -1055,13 +1078,6 @@ bool FolderHasOpenPoseFiles(const fs::path& folder) {
   return false;
 }
 
-// A file of a folder and the frame number its name names.
-struct NumberedFile {
-  long long number;
-  fs::path path;
-  std::string stem;
-};
-
 // The files of `folder` with extension `ext` whose stem names a number
 // (its last run of digits, NumberInImageId), sorted by it; others are
 // ignored (as OpenPose's stray files). InputError naming a file of the
@@ -1100,40 +1116,8 @@ std::vector<NumberedFile> ListNumberedFiles(const fs::path& folder, const std::s
                             : "; " + unnumbered + " has no number in its name (a video's MMPose "
                               "predictions are one file: pass it, not its folder)");
   }
-  std::sort(entries.begin(), entries.end(), [](const NumberedFile& a, const NumberedFile& b) {
-    return a.number != b.number ? a.number < b.number : a.path < b.path;
-  });
-  for (size_t i = 1; i < entries.size(); ++i)
-    if (entries[i].number == entries[i - 1].number)
-      Fail(entries[i].path.string(), "", "frame number ", entries[i].number,
-           " repeats the one of ", entries[i - 1].path.filename().string());
+  SortNumberedFiles(&entries);
   return entries;
-}
-
-// A sequence of frames, one per numbered file, each file's people read by
-// `people_of` and the performer followed across them.
-KeypointSequence ReadNumberedFiles(
-    const fs::path& folder, const std::vector<NumberedFile>& files, const char* what,
-    const KeypointReadOptions& options, PersonChoiceSummary* summary,
-    const std::function<std::vector<DetectedPerson>(const fs::path&)>& people_of,
-    long long number_offset = 0) {
-  RequireImageSizeFor(what, options, folder.string());
-  KeypointSequence sequence;
-  sequence.source = folder.string();
-  sequence.width = options.image_width;
-  sequence.height = options.image_height;
-  sequence.fps = options.fps;
-  PersonFollower follower(options.people);
-  for (const NumberedFile& file : files) {
-    KeypointFrame frame;
-    frame.index = static_cast<int>(file.number + number_offset);
-    const std::string name = file.path.string();
-    ChooseAndMapPerson(people_of(file.path), name, &follower, options, sequence.width,
-                       sequence.height, &frame);
-    sequence.frames.push_back(std::move(frame));
-  }
-  if (summary) *summary = follower.summary();
-  return sequence;
 }
 
 // A folder of MMPose image files, "<image name>.json", each numbered by the
