@@ -797,6 +797,36 @@ TEST_F(FaultsTest, MmposeVideoPredictionsAreLifted) {
                    {"dup.json", "[3].frame_id", "frame index 2 repeats [2].frame_id"});
 }
 
+TEST_F(FaultsTest, NobodyToLiftAndAnotherLayoutAreNamed) {
+  // A detector's output with nobody in it (MMPose's demo script on an
+  // image without anyone; every point below the confidence), and a model of
+  // another 17-point layout (an animal's), whose points are no person's.
+  const fs::path empty = Write("results_000009.json", R"({"instance_info": []})");
+  ExpectInputError(Lift(empty, "--image-size 640x480"),
+                   {"results_000009.json: nobody to lift", "none of its 1 frame has a joint"});
+  EXPECT_FALSE(fs::exists(Out())) << "a failed lift leaves no folder it made";
+  json frames = json::array();
+  for (int i = 1; i <= 3; ++i) {
+    json xy = json::array(), scores = json::array();
+    for (int p = 0; p < 17; ++p) {
+      xy.push_back({300.0 + p, 200.0 + 5 * p});
+      scores.push_back(0.01);  // below the default 0.05
+    }
+    frames.push_back({{"frame_id", i}, {"instances", {{{"keypoints", xy}, {"keypoint_scores", scores}}}}});
+  }
+  const fs::path unsure = Write("results_clip.json", json({{"instance_info", frames}}).dump());
+  ExpectInputError(Lift(unsure, "--image-size 640x480"),
+                   {"results_clip.json: nobody to lift", "none of its 3 frames has a joint",
+                    "minimum confidence"});
+  const json animal = {{"dataset_name", "ap10k"},
+                       {"keypoint_id2name", {{"0", "L_Eye"}, {"1", "R_Eye"}, {"2", "Nose"}}}};
+  ExpectInputError(
+      Lift(Write("results_dog.json", json({{"meta_info", animal}, {"instance_info", frames}}).dump()),
+           "--image-size 640x480"),
+      {"results_dog.json: meta_info.keypoint_id2name.0", "point 0 is \"L_Eye\"",
+       "expected \"nose\"", "ap10k"});
+}
+
 // --- poses.json (monocap eval) ---
 
 TEST_F(FaultsTest, EvalOfTruncatedPoses) {

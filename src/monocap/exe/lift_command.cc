@@ -180,7 +180,12 @@ void RunLiftInto(const LiftFlags& f) {
               << (people.rule == PersonRule::kFollow
                       ? "the performer followed (" + std::to_string(people.frames_left_empty) +
                             " frames without it left empty, " +
-                            std::to_string(people.reacquired) + " times re-acquired)"
+                            std::to_string(people.reacquired) + " times re-acquired" +
+                            (people.track_id_overruled > 0
+                                 ? ", the detector's id overruled in " +
+                                       std::to_string(people.track_id_overruled) + " frames"
+                                 : std::string()) +
+                            ")"
                       : std::string("each frame's largest taken"));
   std::cout
             << "\nwrote " << files.poses_json.string() << ", " << files.poses_csv.string() << ", "

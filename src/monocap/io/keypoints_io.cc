@@ -1012,10 +1012,13 @@ std::vector<DetectedPerson> MmposePeopleFromJson(const json& instances, const st
   return out;
 }
 
-// An MMPose video's file: [{"frame_id": 0, "instances": [...]}, ...].
+// An MMPose video's file: [{"frame_id": 0, "instances": [...]}, ...], at
+// `place` of the file; frame_id is first_frame_id for frame 0 (the demo
+// script counts from 1).
 KeypointSequence MmposeVideoFromJson(const json& root, const std::string& source,
                                      const KeypointReadOptions& options,
-                                     PersonChoiceSummary* summary) {
+                                     PersonChoiceSummary* summary,
+                                     const std::string& place = "", int first_frame_id = 0) {
   RequireImageSizeFor("MMPose files", options, source);
   KeypointSequence sequence;
   sequence.source = source;
@@ -1027,18 +1030,23 @@ KeypointSequence MmposeVideoFromJson(const json& root, const std::string& source
   std::vector<std::vector<DetectedPerson>> people;
   for (size_t i = 0; i < root.size(); ++i) {
     const json& frame = root[i];
-    const std::string at = StrCat("[", i, "]");
+    const std::string at = StrCat(place, "[", i, "]");
     if (!frame.is_object())
       Fail(source, at, "expected a frame {\"frame_id\", \"instances\"}, got ", Describe(frame));
     const auto id = frame.find("frame_id");
     if (id == frame.end()) Fail(source, at + ".frame_id", "missing; every frame needs its number");
-    if (!AsInteger(*id))
+    const auto number = AsInteger(*id);
+    if (!number)
       Fail(source, at + ".frame_id", "expected a frame number (an integer), got ", Describe(*id));
+    if (*number < first_frame_id)
+      Fail(source, at + ".frame_id", "frame ", *number, "; expected a frame number >= ",
+           first_frame_id, first_frame_id == 1 ? " (MMPose's demo script counts frames from 1)"
+                                               : "");
     const auto instances = frame.find("instances");
     if (instances == frame.end())
       Fail(source, at + ".instances", "missing; expected the frame's array of instances");
     people.push_back(MmposePeopleFromJson(*instances, source, at + ".instances", options));
-    ids.push_back(*id);
+    ids.push_back(*number - first_frame_id);
     id_places.push_back(at + ".frame_id");
   }
   MapChosenPeople(ids, id_places, {}, std::move(people), options, summary, &sequence);
@@ -1049,7 +1057,8 @@ KeypointSequence MmposeVideoFromJson(const json& root, const std::string& source
 // the number its file name names ("000123.json": 123), else 0.
 KeypointSequence MmposeImageFromJson(const json& root, const fs::path& path,
                                      const KeypointReadOptions& options,
-                                     PersonChoiceSummary* summary) {
+                                     PersonChoiceSummary* summary,
+                                     const std::string& place = "") {
   const std::string source = path.string();
   RequireImageSizeFor("MMPose files", options, source);
   KeypointSequence sequence;
@@ -1061,10 +1070,60 @@ KeypointSequence MmposeImageFromJson(const json& root, const fs::path& path,
   const auto number = FileFrameNumber(path);
   sequence.frames[0].index = number ? static_cast<int>(*number) : 0;
   PersonFollower follower(options.people);
-  ChooseAndMapPerson(MmposePeopleFromJson(root, source, "", options), source, &follower, options,
+  ChooseAndMapPerson(MmposePeopleFromJson(root, source, place, options), source, &follower, options,
                      sequence.width, sequence.height, &sequence.frames[0]);
   if (summary) *summary = follower.summary();
   return sequence;
+}
+
+// MMPose's demo scripts (topdown_demo_with_mmdet.py --save-predictions):
+// {"meta_info": {...}, "instance_info": ...}. The instances of
+// instance_info, checked to be of a COCO-based layout by meta_info's point
+// names when it has them.
+const json& MmposeDemoInstanceInfo(const json& root, const std::string& source) {
+  const auto meta = root.find("meta_info");
+  if (meta != root.end() && meta->is_object()) {
+    const auto names = meta->find("keypoint_id2name");
+    if (names != meta->end() && names->is_object()) {
+      const auto dataset = meta->find("dataset_name");
+      const std::string dataset_name =
+          dataset != meta->end() && dataset->is_string() ? dataset->get<std::string>() : "";
+      for (int p = 0; p < kCoco17.num_points; ++p) {
+        const auto name = names->find(std::to_string(p));
+        if (name == names->end() || !name->is_string() || *name != kCoco17Names[p])
+          Fail(source, StrCat("meta_info.keypoint_id2name.", p),
+               "point ", p, " is ", name == names->end() ? std::string("missing") : name->dump(),
+               "; expected \"", kCoco17Names[p], "\": the first 17 points must be COCO's body "
+               "points (COCO, Halpe, COCO-WholeBody models)",
+               dataset_name.empty() ? "" : ", not dataset \"" + dataset_name + "\"'s");
+      }
+    }
+  }
+  const auto info = root.find("instance_info");
+  if (info == root.end())
+    Fail(source, "instance_info", "missing; expected MMPose's predictions under \"instance_info\"");
+  if (!info->is_array())
+    Fail(source, "instance_info", "expected an array of frames {\"frame_id\", \"instances\"} (a "
+         "video's) or of instances (an image's), got ", Describe(*info));
+  return *info;
+}
+
+// Whether an array of MMPose predictions is a video's (frames).
+bool IsMmposeFrames(const json& array) {
+  return !array.empty() && array.front().is_object() &&
+         (array.front().contains("frame_id") || array.front().contains("instances"));
+}
+
+// A demo script's file: a video's frames (frame_id counted from 1) or an
+// image's instances (numbered by the file's name, as an image's file).
+KeypointSequence MmposeDemoFromJson(const json& root, const fs::path& path,
+                                    const KeypointReadOptions& options,
+                                    PersonChoiceSummary* summary) {
+  const std::string source = path.string();
+  const json& info = MmposeDemoInstanceInfo(root, source);
+  if (IsMmposeFrames(info))
+    return MmposeVideoFromJson(info, source, options, summary, "instance_info", 1);
+  return MmposeImageFromJson(info, path, options, summary, "instance_info");
 }
 
 // Whether a folder holds OpenPose files (OpenPoseFrameNumber names them).
@@ -1129,15 +1188,20 @@ KeypointSequence ReadMmposeFolder(const fs::path& folder, const KeypointReadOpti
                            [&](const fs::path& path) {
                              const std::string file = path.string();
                              const json root = ReadJsonFile(path);
-                             if (root.is_array() && !root.empty() && root.front().is_object() &&
-                                 (root.front().contains("frame_id") ||
-                                  root.front().contains("instances")))
-                               Fail(file, "", "is a video's MMPose predictions (frames with "
+                             // The inferencer's array, or a demo script's
+                             // {"meta_info", "instance_info"}.
+                             const bool demo = root.is_object() && root.contains("instance_info");
+                             const json& instances =
+                                 demo ? MmposeDemoInstanceInfo(root, file) : root;
+                             if (instances.is_array() && IsMmposeFrames(instances))
+                               Fail(file, demo ? "instance_info" : "",
+                                    "is a video's MMPose predictions (frames with "
                                     "\"frame_id\"), not an image's; pass the file itself");
-                             if (!root.is_array())
+                             if (!instances.is_array())
                                Fail(file, "", "expected an MMPose image's array of instances "
                                     "{\"keypoints\", \"keypoint_scores\"}, got ", Describe(root));
-                             return MmposePeopleFromJson(root, file, "", options);
+                             return MmposePeopleFromJson(instances, file,
+                                                         demo ? "instance_info" : "", options);
                            });
 }
 
@@ -1291,6 +1355,7 @@ KeypointFormat DetectFormatOrNothing(const json& root) {
   if (IsMmposeArray(root)) return KeypointFormat::kMmpose;
   if (root.is_array()) return KeypointFormat::kCoco;
   if (root.is_object()) {
+    if (root.contains("instance_info")) return KeypointFormat::kMmpose;  // its demo scripts
     if (root.contains("annotations") || root.contains("images")) return KeypointFormat::kCoco;
     if (root.contains("frames") || root.contains("image_size")) return KeypointFormat::kMonocap;
     if (root.contains("people")) return KeypointFormat::kOpenPose;
@@ -1304,8 +1369,9 @@ KeypointFormat DetectFormat(const json& root, const std::string& source) {
   Fail(source, "",
        "cannot tell the keypoint format: expected a monocap object with \"image_size\" and "
        "\"frames\", a COCO object with \"annotations\" or array of results, an OpenPose "
-       "object with \"people\", or an MMPose array of frames {\"frame_id\", \"instances\"} "
-       "or of instances {\"keypoints\", \"keypoint_scores\"}; got ",
+       "object with \"people\", or MMPose's predictions (an array of frames {\"frame_id\", "
+       "\"instances\"} or of instances {\"keypoints\", \"keypoint_scores\"}, or a demo "
+       "script's {\"meta_info\", \"instance_info\"}); got ",
        Describe(root));
 }
 
@@ -1759,13 +1825,14 @@ KeypointSequence ReadKeypoints(const fs::path& path, const KeypointReadOptions& 
     case KeypointFormat::kCoco:
       return CocoKeypointsFromJson(root, source, options, people);
     case KeypointFormat::kMmpose:
+      if (root.is_object() && root.contains("instance_info"))
+        return MmposeDemoFromJson(root, path, options, people);
       if (!root.is_array())
         Fail(source, "", "expected MMPose predictions: an array of frames {\"frame_id\", "
              "\"instances\"} (a video's) or of instances {\"keypoints\", \"keypoint_scores\"} "
-             "(an image's); got ", Describe(root));
-      if (!root.empty() && root.front().is_object() &&
-          (root.front().contains("frame_id") || root.front().contains("instances")))
-        return MmposeVideoFromJson(root, source, options, people);
+             "(an image's), or a demo script's {\"meta_info\", \"instance_info\"}; got ",
+             Describe(root));
+      if (IsMmposeFrames(root)) return MmposeVideoFromJson(root, source, options, people);
       return MmposeImageFromJson(root, path, options, people);
     case KeypointFormat::kOpenPose: {
       // One OpenPose file: one frame, numbered from its name when it has one.

@@ -866,8 +866,12 @@ TEST_F(KeypointsIoTest, OpenPoseTrackingPersonIds) {
   PersonChoiceSummary people;
   const KeypointSequence read = ReadKeypoints(folder, WithSize(), nullptr, &people);
   ASSERT_EQ(read.frames.size(), 3u);
-  ExpectStandingPerson(read.frames[2].joints, 180, 0.7);  // id 4, though far from where it was
-  EXPECT_EQ(people.by_track_id, 2);
+  ExpectStandingPerson(read.frames[1].joints, 2, 0.7);  // id 4
+  // Frame 2: id 4 is 178 px away, more than any motion goes, while id 5 is
+  // where the performer was: the tracker swapped the ids.
+  ExpectStandingPerson(read.frames[2].joints, 4, 0.7);
+  EXPECT_EQ(people.by_track_id, 1);
+  EXPECT_EQ(people.track_id_overruled, 1);
 }
 
 TEST_F(KeypointsIoTest, CocoDatasetStringIdsFollowTheImagesList) {
@@ -1110,6 +1114,82 @@ TEST_F(KeypointsIoTest, MmposeErrorsNameTheFrameInstanceAndPoint) {
   const fs::path object = File("obj.json", json({{"people", json::array()}}).dump());
   EXPECT_THAT(ErrorOf([&] { ReadKeypoints(object, mmpose); }),
               AllOf(HasSubstr("obj.json"), HasSubstr("expected MMPose predictions")));
+}
+
+TEST_F(KeypointsIoTest, MmposeDemoScriptFiles) {
+  // MMPose's demo scripts (topdown_demo_with_mmdet.py --save-predictions):
+  // {"meta_info": the dataset's description, "instance_info": ...}; a
+  // video's frames counted from 1, an image's instances alone.
+  json names = json::object();
+  const char* coco[17] = {"nose",          "left_eye",       "right_eye",  "left_ear",
+                          "right_ear",     "left_shoulder",  "right_shoulder", "left_elbow",
+                          "right_elbow",   "left_wrist",     "right_wrist", "left_hip",
+                          "right_hip",     "left_knee",      "right_knee", "left_ankle",
+                          "right_ankle"};
+  for (int p = 0; p < 17; ++p) names[std::to_string(p)] = coco[p];
+  for (int p = 17; p < 26; ++p) names[std::to_string(p)] = "halpe_" + std::to_string(p);
+  const json meta = {{"dataset_name", "halpe"}, {"num_keypoints", 26}, {"keypoint_id2name", names}};
+  const json frames = json::array(
+      {{{"frame_id", 2}, {"instances", {MmposeInstance(3, 0.8, 26)}}},
+       {{"frame_id", 1}, {"instances", {MmposeInstance(1, 0.8, 26)}}}});
+  const fs::path video =
+      File("results_clip.json", json({{"meta_info", meta}, {"instance_info", frames}}).dump());
+  KeypointFormat format = KeypointFormat::kAuto;
+  const KeypointSequence seq = ReadKeypoints(video, WithSize(), &format);
+  EXPECT_EQ(format, KeypointFormat::kMmpose);
+  ASSERT_EQ(seq.frames.size(), 2u);
+  EXPECT_EQ(seq.frames[0].index, 0) << "frame_id 1 is the video's first frame";
+  ExpectCocoPerson(seq.frames[0].joints, 1, 0.8);
+  EXPECT_EQ(seq.frames[1].index, 1);
+  ExpectCocoPerson(seq.frames[1].joints, 3, 0.8);
+
+  // An image's file, alone and in a folder of them (named results_<image>).
+  const fs::path folder = dir_ / "demo_preds";
+  fs::create_directory(folder);
+  WriteText(folder / "results_000004.json",
+            json({{"meta_info", meta}, {"instance_info", {MmposeInstance(2, 0.6, 26)}}}).dump());
+  WriteText(folder / "results_000005.json",
+            json({{"instance_info", {MmposeInstance(5, 0.6)}}}).dump());  // without meta_info
+  const KeypointSequence image = ReadKeypoints(folder / "results_000004.json", WithSize());
+  ASSERT_EQ(image.frames.size(), 1u);
+  EXPECT_EQ(image.frames[0].index, 4);
+  ExpectCocoPerson(image.frames[0].joints, 2, 0.6);
+  const KeypointSequence both = ReadKeypoints(folder, WithSize());
+  ASSERT_EQ(both.frames.size(), 2u);
+  EXPECT_EQ(both.frames[1].index, 5);
+  ExpectCocoPerson(both.frames[1].joints, 5, 0.6);
+
+  // Errors: a layout that is not COCO's (an animal's 17 points), frame 0,
+  // no instance_info, a video's file among image files.
+  json animal = meta;
+  animal["dataset_name"] = "ap10k";
+  animal["keypoint_id2name"]["0"] = "L_Eye";
+  const auto error = [&](const json& root) {
+    return ErrorOf([&] { ReadKeypoints(File("demo.json", root.dump()), WithSize()); });
+  };
+  EXPECT_THAT(error({{"meta_info", animal}, {"instance_info", frames}}),
+              AllOf(HasSubstr("demo.json: meta_info.keypoint_id2name.0"), HasSubstr("\"L_Eye\""),
+                    HasSubstr("expected \"nose\""), HasSubstr("ap10k")));
+  json zero = frames;
+  zero[1]["frame_id"] = 0;
+  EXPECT_THAT(error({{"meta_info", meta}, {"instance_info", zero}}),
+              AllOf(HasSubstr("instance_info[1].frame_id"), HasSubstr("counts frames from 1")));
+  json bad_point = frames;
+  bad_point[0]["instances"][0]["keypoints"][7] = 3;
+  EXPECT_THAT(error({{"instance_info", bad_point}}),
+              HasSubstr("instance_info[0].instances[0].keypoints[7]"));
+  KeypointReadOptions mmpose = WithSize();
+  mmpose.format = KeypointFormat::kMmpose;
+  EXPECT_THAT(ErrorOf([&] {
+                ReadKeypoints(File("demo2.json", json({{"meta_info", meta}, {"instance_info", 3}}).dump()),
+                              mmpose);
+              }),
+              AllOf(HasSubstr("demo2.json: instance_info"), HasSubstr("got 3")));
+  WriteText(folder / "results_000006.json",
+            json({{"meta_info", meta}, {"instance_info", frames}}).dump());
+  EXPECT_THAT(ErrorOf([&] { ReadKeypoints(folder, WithSize()); }),
+              AllOf(HasSubstr("results_000006.json: instance_info"),
+                    HasSubstr("is a video's MMPose predictions")));
 }
 
 // A YOLO pose label line of Coco17Keypoints(dx) in a 640x480 image: class 0,

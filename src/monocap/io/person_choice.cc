@@ -80,6 +80,10 @@ std::string PersonChoiceOptions::Check() const {
     return "max_step must be a positive fraction of the person's size";
   if (!(max_total_step >= max_step && std::isfinite(max_total_step)))
     return "max_total_step must be a fraction of the person's size >= max_step";
+  if (!(max_id_step >= max_step && std::isfinite(max_id_step)))
+    return "max_id_step must be a fraction of the person's size >= max_step";
+  if (!(max_id_total_step >= max_id_step && std::isfinite(max_id_total_step)))
+    return "max_id_total_step must be a fraction of the person's size >= max_id_step";
   if (max_gap_frames < 0) return "max_gap_frames must be >= 0";
   if (!(min_size_px > 0 && std::isfinite(min_size_px))) return "min_size_px must be positive";
   return "";
@@ -92,6 +96,7 @@ void PersonChoiceSummary::Add(const PersonChoiceSummary& o) {
   frames_left_empty += o.frames_left_empty;
   reacquired += o.reacquired;
   by_track_id += o.by_track_id;
+  track_id_overruled += o.track_id_overruled;
 }
 
 nlohmann::json PersonChoiceSummary::ToJson() const {
@@ -101,7 +106,8 @@ nlohmann::json PersonChoiceSummary::ToJson() const {
           {"frames_without_people", frames_without},
           {"frames_left_empty", frames_left_empty},
           {"reacquired", reacquired},
-          {"frames_by_track_id", by_track_id}};
+          {"frames_by_track_id", by_track_id},
+          {"track_id_overruled", track_id_overruled}};
 }
 
 PersonFollower::PersonFollower(const PersonChoiceOptions& options) : options_(options) {
@@ -133,35 +139,47 @@ int PersonFollower::Choose(const std::vector<PersonCandidate>& people, int frame
   } else if (gap > options_.max_gap_frames) {
     pick = LargestPerson(people);
     ++summary_.reacquired;
-  } else if (ids_trusted_ && track_id_ && UniqueIds(people) &&
-             std::any_of(people.begin(), people.end(),
-                         [&](const PersonCandidate& c) { return c.track_id == track_id_; })) {
-    // The detector's identity decides.
-    for (int c = 0; c < static_cast<int>(people.size()) && pick < 0; ++c)
-      if (people[c].track_id == track_id_) pick = c;
-    ++summary_.by_track_id;
-    fresh = false;
   } else {
     // Where the person followed should be now: each joint seen lately
-    // (within four frames of the last sighting) moved by the velocity.
+    // (within four frames of the last sighting) moved by the velocity; the
+    // nearest candidate and its distance.
     Keypoints2D predicted;
     for (int j = 0; j < kNumJoints; ++j)
       if (position_[j] && followed_frame_ - seen_frame_[j] <= 4)
         predicted[j] = Keypoint{*position_[j] + velocity_ * (frame_number - seen_frame_[j]), 1.0};
+    const double root_gap = std::sqrt(static_cast<double>(gap));
     const double allowed =
-        std::min(options_.max_step * std::sqrt(static_cast<double>(gap)), options_.max_total_step) *
-        size_;
+        std::min(options_.max_step * root_gap, options_.max_total_step) * size_;
+    int nearest = -1;
     double best = std::numeric_limits<double>::infinity();
+    std::vector<double> distance(people.size());
     for (int c = 0; c < static_cast<int>(people.size()); ++c) {
-      const double d = PersonDistance(predicted, people[c].joints);
-      if (d < best) best = d, pick = c;
+      distance[c] = PersonDistance(predicted, people[c].joints);
+      if (distance[c] < best) best = distance[c], nearest = c;
     }
-    if (best <= allowed) {
-      fresh = false;
+    // The detector's identity decides where it has one for the person
+    // followed, unless that candidate is farther than any motion goes while
+    // another is within reach: the tracker gave the id to someone else.
+    int by_id = -1;
+    if (ids_trusted_ && track_id_ && UniqueIds(people))
+      for (int c = 0; c < static_cast<int>(people.size()) && by_id < 0; ++c)
+        if (people[c].track_id == track_id_) by_id = c;
+    if (by_id >= 0 && distance[by_id] > std::min(options_.max_id_step * root_gap,
+                                                 options_.max_id_total_step) * size_ &&
+        nearest != by_id && best <= allowed) {
+      ++summary_.track_id_overruled;
+      by_id = -1;
+    }
+    if (by_id >= 0) {
+      pick = by_id;
+      ++summary_.by_track_id;
+    } else if (best <= allowed) {
+      pick = nearest;
     } else {
       ++summary_.frames_left_empty;
       return -1;
     }
+    fresh = false;
   }
   const Keypoints2D& seen = people[pick].joints;
   if (fresh) {

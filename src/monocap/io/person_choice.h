@@ -28,9 +28,13 @@
 //   once some frame has shown two people with distinct ids (a detector that
 //   does not track may give everyone the same id), a frame whose
 //   candidates all have distinct ids, one of them the followed person's, is
-//   decided by the id whatever the distance. Otherwise (the id not there, a
-//   new id for the same person) the distance decides as above, and the
-//   person taken brings its id.
+//   decided by the id (through a crossing, a missed frame or a fast
+//   movement), unless that candidate is farther from the prediction than
+//   max_id_step x sqrt(gap) of the size (at most max_id_total_step) while
+//   another is within the reach above: the tracker has passed the id to
+//   someone else (track_id_overruled). Otherwise (the id not there, a new
+//   id for the same person, the id overruled) the distance decides as
+//   above, and the person taken brings its id.
 #pragma once
 
 #include <array>
@@ -69,6 +73,13 @@ struct PersonChoiceOptions {
   // stand about 0.25 apart).
   double max_step = 0.15;
   double max_total_step = 0.2;
+  // Where the detector tracks identities: the farthest from the prediction
+  // the candidate of the followed person's id is still taken for it while
+  // another candidate is within max_step (as above, growing as sqrt(gap),
+  // at most max_id_total_step); farther, the id has passed to someone else
+  // and the distance decides.
+  double max_id_step = 0.5;
+  double max_id_total_step = 1.0;
   // The most frames a followed person may be unseen before kLargest
   // chooses again.
   int max_gap_frames = 30;
@@ -87,6 +98,7 @@ struct PersonChoiceSummary {
   int frames_left_empty = 0;    // kFollow: candidates, but none near the person followed
   int reacquired = 0;           // kFollow: times kLargest chose again after a gap
   int by_track_id = 0;          // kFollow: frames decided by the detector's identities
+  int track_id_overruled = 0;   // kFollow: frames whose id was someone else's (too far)
   void Add(const PersonChoiceSummary& other);
   nlohmann::json ToJson() const;
 };

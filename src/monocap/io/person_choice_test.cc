@@ -175,12 +175,12 @@ TEST(PersonChoiceTest, APersonWithNoJointIsNoCandidateAndFramesMustIncrease) {
 }
 
 TEST(PersonChoiceTest, TheDetectorsOwnIdentitiesDecideWhereItHasThem) {
-  // The performer (id 7) jumps 200 px on frame 2 (its id says it is still
+  // The performer (id 7) moves 100 px on frame 2 (its id says it is still
   // it; the distance alone would lose it) while a bystander (id 9) stands
   // where it was; on frame 3 only the bystander is seen (its id is not the
   // performer's, and it is too far from where the performer went).
   std::vector<std::vector<PersonCandidate>> frames(5);
-  const double x[5] = {300, 302, 502, 0, 504};
+  const double x[5] = {300, 302, 402, 0, 404};
   for (int t = 0; t < 5; ++t) {
     frames[t].push_back(Figure(300, 400, 280));
     frames[t].back().track_id = 9;
@@ -197,6 +197,43 @@ TEST(PersonChoiceTest, TheDetectorsOwnIdentitiesDecideWhereItHasThem) {
     for (auto& c : f) c.track_id.reset();
   EXPECT_THAT(ChoosePeople(frames, Numbers(5), {}, &s), ElementsAre(1, 1, 0, 0, 0));
   EXPECT_EQ(s.by_track_id, 0);
+}
+
+TEST(PersonChoiceTest, AnIdPassedToSomeoneElseIsOverruledByTheDistance) {
+  // The performer (id 7) walks right at 5 px a frame, a bystander (id 9)
+  // stands 250 px to its right; on frame 3 the detector's tracker swaps
+  // their ids. The performer's id is now on a candidate farther than any
+  // motion goes while a candidate is where the performer should be: the
+  // distance decides, the performer's new id (9) is adopted and decides
+  // from then on.
+  std::vector<std::vector<PersonCandidate>> frames(7);
+  for (int t = 0; t < 7; ++t) {
+    frames[t].push_back(Figure(550, 400, 290));
+    frames[t].back().track_id = t < 3 ? 9 : 7;
+    frames[t].push_back(Figure(300 + 5 * t, 400, 300));
+    frames[t].back().track_id = t < 3 ? 7 : 9;
+  }
+  PersonChoiceSummary s;
+  EXPECT_THAT(ChoosePeople(frames, Numbers(7), {}, &s), ElementsAre(1, 1, 1, 1, 1, 1, 1));
+  EXPECT_EQ(s.track_id_overruled, 1);
+  EXPECT_EQ(s.by_track_id, 5);  // frames 1, 2 and 4 to 6
+  EXPECT_EQ(s.ToJson()["track_id_overruled"], 1);
+  // Nobody where the performer should be (it was missed on frame 3): the
+  // id is not overruled, and the frame goes to whoever has it.
+  frames[3].pop_back();
+  frames[3].back().track_id = 7;
+  frames[3].push_back(Figure(100, 400, 300));
+  frames[3].back().track_id = 5;
+  const std::vector<int> picks = ChoosePeople(frames, Numbers(7), {}, &s);
+  EXPECT_EQ(picks[3], 0);
+  EXPECT_EQ(s.track_id_overruled, 0);
+  // Options: the id's reach is at least the distance's.
+  PersonChoiceOptions o;
+  o.max_id_step = 0.1;
+  EXPECT_THAT(o.Check(), HasSubstr("max_id_step"));
+  o = {};
+  o.max_id_total_step = 0.4;
+  EXPECT_THAT(o.Check(), HasSubstr("max_id_total_step"));
 }
 
 TEST(PersonChoiceTest, IdentitiesThatDoNotTrackAreIgnoredAndANewIdIsAdopted) {

@@ -192,12 +192,28 @@ LiftedFrame Lifter::LiftFrame(const KeypointFrame& frame, double root_scale, int
   return out;
 }
 
+void RequireSomeoneToLift(const KeypointSequence& sequence) {
+  if (sequence.frames.empty())
+    ThrowInputError(sequence.source, ": no frames to lift (the input holds none; a detector's "
+                                     "output with nobody in it holds none)");
+  const bool anyone = std::any_of(
+      sequence.frames.begin(), sequence.frames.end(), [](const KeypointFrame& frame) {
+        return std::any_of(frame.joints.begin(), frame.joints.end(),
+                           [](const auto& joint) { return joint.has_value(); });
+      });
+  if (!anyone)
+    ThrowInputError(sequence.source, ": nobody to lift: none of its ", sequence.frames.size(),
+                    sequence.frames.size() == 1 ? " frame has" : " frames has",
+                    " a joint (the detector found no one, or none of the points reached the "
+                    "minimum confidence)");
+}
+
 LiftResult Lifter::LiftSequence(const KeypointSequence& sequence) {
   LiftResult result;
   policy_->Reset();
   for (auto& h : history_) h.clear();
   last_position_ = -2;
-  if (sequence.frames.empty()) ThrowInputError(sequence.source, ": no frames to lift");
+  RequireSomeoneToLift(sequence);
   if (options_.root_scale == RootScaleMode::kGiven &&
       options_.root_scales.size() != sequence.frames.size())
     ThrowInputError("given root scales: ", options_.root_scales.size(), " values for ",

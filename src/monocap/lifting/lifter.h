@@ -152,6 +152,11 @@ DepthRoots ChildDepthRoots(const JointEstimate& parent, const Eigen::Vector2d& c
 // The root joint of a frame at a given scale factor.
 JointEstimate PlaceRootJoint(const Keypoint& pelvis, double root_scale, const Camera& camera);
 
+// InputError naming `sequence.source` when it has no frame, or no frame
+// with any joint (a detector's output with nobody in it): what every
+// lifter checks first.
+void RequireSomeoneToLift(const KeypointSequence& sequence);
+
 // Root scale of one frame as RootScaleMode kFirstFrameReference /
 // kFirstFrameAllSegments compute it. Throws InputError naming the frame when
 // the needed joints are missing or coincide.

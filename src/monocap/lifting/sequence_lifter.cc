@@ -1506,7 +1506,7 @@ LiftResult LiftSequenceRobust(const KeypointSequence& input, const Skeleton& ske
   if (const std::string e = o.Check(); !e.empty()) ThrowInputError("lift options: ", e);
   if (const std::string e = skeleton.Validate(); !e.empty()) ThrowInputError("skeleton: ", e);
   if (const std::string e = camera.Validate(); !e.empty()) ThrowInputError("camera: ", e);
-  if (input.frames.empty()) ThrowInputError(input.source, ": no frames to lift");
+  RequireSomeoneToLift(input);
   const KeypointSequence kp = SmoothKeypoints(input, o.smoothing_2d);
   const int n = static_cast<int>(kp.frames.size());
   if (o.signs == SequenceSignMode::kGiven && static_cast<int>(o.given_signs.size()) != n)
@@ -1605,14 +1605,41 @@ LiftSummary LiftSequenceInChunks(const KeypointSequence& input, const Skeleton& 
   part.height = input.height;
   part.fps = input.fps;
   part.source = input.source;
+  RequireSomeoneToLift(input);
+  const auto has_someone = [](const KeypointFrame& frame) {
+    return std::any_of(frame.joints.begin(), frame.joints.end(),
+                       [](const auto& joint) { return joint.has_value(); });
+  };
+  // The frames of chunks with nobody in them (the performer away for longer
+  // than a chunk and its margins): no joint, the root scale of the nearest
+  // lifted frame; those before the first chunk with someone wait for it.
+  std::vector<LiftedFrame> waiting;
+  const auto empty_frame = [&](int t, double root_scale) {
+    LiftedFrame f;
+    f.index = input.frames[t].index;
+    f.root_scale = root_scale;
+    summary.missing_joints += kNumJoints;
+    return f;
+  };
   for (int a = 0; a < n; a += chunk) {
     const int b = std::min(n, a + chunk);
     const int lo = std::max(0, a - margin), hi = std::min(n, b + margin);
+    if (std::none_of(input.frames.begin() + lo, input.frames.begin() + hi, has_someone)) {
+      for (int t = a; t < b; ++t) {
+        if (rep->root_scales.empty()) {
+          waiting.push_back(empty_frame(t, 0.0));
+        } else {
+          rep->root_scales.push_back(rep->root_scales.back());
+          sink(empty_frame(t, rep->root_scales.back()));
+        }
+      }
+      continue;
+    }
     part.frames.assign(input.frames.begin() + lo, input.frames.begin() + hi);
     if (o.root == RootDepthMode::kGiven)
       co.given_root_scales.assign(o.given_root_scales.begin() + lo,
                                   o.given_root_scales.begin() + hi);
-    if (o.root == RootDepthMode::kConstantFirstFrame && a > 0) {
+    if (o.root == RootDepthMode::kConstantFirstFrame && !rep->root_scales.empty()) {
       // The first chunk's constant for every later chunk.
       co.root = RootDepthMode::kGiven;
       co.given_root_scales.assign(hi - lo, summary.root_scale_first);
@@ -1621,7 +1648,16 @@ LiftSummary LiftSequenceInChunks(const KeypointSequence& input, const Skeleton& 
       co.given_signs.assign(o.given_signs.begin() + lo, o.given_signs.begin() + hi);
     SequenceLiftReport part_report;
     LiftResult r = LiftSequenceRobust(part, skeleton, camera, co, &part_report);
-    if (a == 0) summary.root_scale_first = r.summary.root_scale_first;
+    if (rep->root_scales.empty()) {
+      summary.root_scale_first = r.summary.root_scale_first;
+      if (!waiting.empty()) summary.root_scale_first = part_report.root_scales[a - lo];
+      for (LiftedFrame& f : waiting) {
+        f.root_scale = part_report.root_scales[a - lo];
+        rep->root_scales.push_back(f.root_scale);
+        sink(std::move(f));
+      }
+      waiting.clear();
+    }
     rep->path_cost += part_report.path_cost;
     for (int t = a; t < b; ++t) {
       LiftedFrame& f = r.frames[t - lo];

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <numbers>
 
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include "monocap/kinematics/kinematics.h"
@@ -412,6 +413,58 @@ TEST(SequenceLifter, ChunkedLiftingMatchesTheWholeSequence) {
     ASSERT_EQ(chunk_report.root_scales.size(), whole_report.root_scales.size());
     for (int t = 0; t < n; ++t)
       ASSERT_NEAR(chunk_report.root_scales[t], whole_report.root_scales[t], 1e-12) << t;
+  }
+}
+
+TEST(SequenceLifter, ChunksWithNobodyInThemAreLeftEmpty) {
+  // The performer away for longer than a chunk and its context (at the
+  // start, and in the middle): those chunks' frames come out without joints
+  // at the nearest lifted root scale; the rest is lifted as before.
+  const Skeleton sk;
+  const Camera cam = Camera::FromFocalPx(640, 480, 850);
+  const int n = 1000;
+  Synthetic s = LongMotion(sk, cam, n);
+  const auto away = [](int t) { return t < 300 || (t >= 520 && t < 800); };
+  for (int t = 0; t < n; ++t)
+    if (away(t)) s.keypoints.frames[t].joints = Keypoints2D{};
+  SequenceLiftOptions o;
+  o.torso_lean_half_window = 10;
+  o.chunk_frames = 100;
+  o.chunk_margin_frames = 20;  // context 20 + 3 x 10 frames: chunks 0-1 and 6 have nobody
+  LiftSummary summary;
+  SequenceLiftReport report;
+  const std::vector<LiftedFrame> frames = LiftInChunks(s, sk, cam, o, &summary, &report);
+  ASSERT_EQ(frames.size(), static_cast<size_t>(n));
+  ASSERT_EQ(report.root_scales.size(), static_cast<size_t>(n));
+  int lifted = 0;
+  for (int t = 0; t < n; ++t) {
+    ASSERT_EQ(frames[t].index, t);
+    EXPECT_GT(frames[t].root_scale, 0) << t;
+    EXPECT_EQ(frames[t].root_scale, report.root_scales[t]) << t;
+    const bool valid = frames[t].joints[kPelvis].valid;
+    EXPECT_EQ(valid, !away(t)) << t;
+    lifted += valid;
+  }
+  EXPECT_EQ(lifted, 420);
+  EXPECT_EQ(summary.frames, n);
+  EXPECT_GE(summary.missing_joints, 580 * kNumJoints);
+  // The leading frames wait for the first chunk with someone (frames
+  // 200-299, context from 150): its first frame's root scale.
+  EXPECT_EQ(frames[0].root_scale, frames[200].root_scale);
+  EXPECT_EQ(frames[199].root_scale, frames[200].root_scale);
+  EXPECT_EQ(summary.root_scale_first, frames[0].root_scale);
+  // Nobody at all is an error naming the input.
+  for (auto& f : s.keypoints.frames) f.joints = Keypoints2D{};
+  s.keypoints.source = "nobody.json";
+  for (const int chunk : {0, 100}) {
+    o.chunk_frames = chunk;
+    try {
+      LiftInChunks(s, sk, cam, o, &summary, &report);
+      ADD_FAILURE() << "no InputError";
+    } catch (const InputError& e) {
+      EXPECT_THAT(e.what(), ::testing::HasSubstr("nobody.json: nobody to lift: none of its 1000 "
+                                                 "frames has a joint"));
+    }
   }
 }
 
