@@ -134,6 +134,38 @@ inline void FuzzCocoJsonInput(std::string_view bytes) {
   }
 }
 
+// Our writer's output for a sequence read from another format must read
+// back as ours.
+inline void MustReadBackAsOurs(const char* what, const KeypointSequence& seq,
+                               const KeypointReadOptions& o) {
+  const std::string again = KeypointsToJson(seq).dump();
+  MustReadBack(what, [&] {
+    (void)KeypointsFromJson(ParseJsonText(again, "fuzz-roundtrip.json"), "fuzz-roundtrip.json", o);
+  });
+}
+
+// One MMPose predictions file: a video's frames, an image's instances, or a
+// demo script's {"meta_info", "instance_info"} (the name numbers an image).
+inline void FuzzMmposeJsonInput(std::string_view bytes) {
+  try {
+    const KeypointReadOptions o = FuzzKeypointOptions();
+    const nlohmann::json j = ParseJsonText(std::string(bytes), "fuzz_000007.json");
+    MustReadBackAsOurs("KeypointsToJson (from MMPose)",
+                       MmposeKeypointsFromJson(j, "fuzz_000007.json", o), o);
+  } catch (const InputError&) {
+  }
+}
+
+// One YOLO pose label file (a video's frame: "<stem>_<n>.txt").
+inline void FuzzYoloTxtInput(std::string_view bytes) {
+  try {
+    const KeypointReadOptions o = FuzzKeypointOptions();
+    MustReadBackAsOurs("KeypointsToJson (from YOLO)",
+                       YoloKeypointsFromText(std::string(bytes), "fuzz_clip_3.txt", o), o);
+  } catch (const InputError&) {
+  }
+}
+
 // The skeleton file.
 inline void FuzzSkeletonJsonInput(std::string_view bytes) {
   try {

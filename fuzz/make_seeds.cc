@@ -154,6 +154,60 @@ void CocoSeeds(const ProjectedMotion& pm) {
   Write("fuzz_coco_json", "results", results.dump());
 }
 
+// MMPose instances of frame i: keypoints [[x, y]...] and keypoint_scores.
+json MmposeInstances(const ProjectedMotion& pm, size_t i, int points = 17) {
+  const json kp = Triples(pm.keypoints.frames[i].joints, 17, Coco17, false);
+  json xy = json::array(), scores = json::array();
+  for (int p = 0; p < points; ++p) {
+    xy.push_back(p < 17 ? json::array({kp[3 * p], kp[3 * p + 1]}) : json::array({1.0, 2.0}));
+    scores.push_back(p < 17 ? kp[3 * p + 2] : json(0.5));
+  }
+  return json::array({{{"keypoints", xy}, {"keypoint_scores", scores},
+                       {"bbox", {{10.0, 20.0, 300.0, 400.0}}}, {"bbox_score", 0.9},
+                       {"track_id", static_cast<int>(i % 2)}}});
+}
+
+void MmposeSeeds(const ProjectedMotion& pm) {
+  json video = json::array();
+  for (size_t i = 0; i < pm.keypoints.frames.size(); ++i)
+    video.push_back({{"frame_id", i}, {"instances", MmposeInstances(pm, i, i == 1 ? 26 : 17)}});
+  Write("fuzz_mmpose_json", "video", video.dump());
+  Write("fuzz_mmpose_json", "image", MmposeInstances(pm, 0, 133).dump());
+  // COCO's point names, as MMPose's dataset description lists them.
+  const char* coco[17] = {"nose",         "left_eye",       "right_eye",   "left_ear",
+                          "right_ear",    "left_shoulder",  "right_shoulder", "left_elbow",
+                          "right_elbow",  "left_wrist",     "right_wrist", "left_hip",
+                          "right_hip",    "left_knee",      "right_knee",  "left_ankle",
+                          "right_ankle"};
+  json names = json::object();
+  for (int p = 0; p < 17; ++p) names[std::to_string(p)] = coco[p];
+  json demo_video = video;
+  for (auto& frame : demo_video) frame["frame_id"] = frame["frame_id"].get<int>() + 1;
+  const json meta = {{"dataset_name", "coco"}, {"num_keypoints", 17}, {"keypoint_id2name", names}};
+  Write("fuzz_mmpose_json", "demo_video",
+        json({{"meta_info", meta}, {"instance_info", demo_video}}).dump());
+  Write("fuzz_mmpose_json", "demo_image",
+        json({{"meta_info", meta}, {"instance_info", MmposeInstances(pm, 2)}}).dump());
+}
+
+void YoloSeeds(const ProjectedMotion& pm) {
+  // Ultralytics' save_txt lines: class, box, 17 points normalised, then the
+  // box's confidence and a track id where asked for.
+  const auto line = [&](size_t i, bool confidences, const std::string& tail) {
+    const json kp = Triples(pm.keypoints.frames[i].joints, 17, Coco17, false);
+    std::string out = "0 0.5 0.5 0.3 0.8";
+    for (int p = 0; p < 17; ++p) {
+      out += " " + std::to_string(kp[3 * p].get<double>() / 640) + " " +
+             std::to_string(kp[3 * p + 1].get<double>() / 480);
+      if (confidences) out += " " + std::to_string(kp[3 * p + 2].get<double>());
+    }
+    return out + tail + "\n";
+  };
+  Write("fuzz_yolo_txt", "one", line(0, true, ""));
+  Write("fuzz_yolo_txt", "two_conf_id", line(1, true, " 0.91 3") + line(2, true, " 0.5 4"));
+  Write("fuzz_yolo_txt", "no_confidences_id", line(2, false, " 7"));
+}
+
 void SkeletonSeeds(const ProjectedMotion& pm) {
   Write("fuzz_skeleton_json", "metric", SkeletonToJson(pm.skeleton).dump(2));
   Write("fuzz_skeleton_json", "relative", SkeletonToJson(Skeleton()).dump());
@@ -291,6 +345,9 @@ void Dictionaries() {
       "\"segment\"", "\"length_m\"", "\"frame\"", "\"widths\"", "\"metadata\"", "\"image\"",
       "\"camera\"", "\"dz\"", "\"sign\"", "\"rule\"", "\"margin\"", "\"clamped\"", "\"valid\"",
       "\"segments\"", "\"euler_zyx_deg\"", "\"root_scale\"", "\"confidence\"", "\"complete\"",
+      "\"frame_id\"", "\"instances\"", "\"keypoint_scores\"", "\"bbox\"", "\"bbox_score\"",
+      "\"track_id\"", "\"meta_info\"", "\"instance_info\"", "\"keypoint_id2name\"",
+      "\"dataset_name\"", "\"nose\"",
       "null", "true", "false", "1e999", "-1e999", "-0", "1e-320", "18446744073709551616",
       "9223372036854775807", "-9223372036854775809", "2147483648", "[]", "{}", "\"\\u0000\"",
       "\"\\ud800\""};
@@ -322,6 +379,14 @@ void Dictionaries() {
                         "rx", "ry", "rz", "tx", "ty", "tz", "l", ":FULLY-SPECIFIED", ":DEGREES",
                         ":RADIANS", "root", "(-180.0 180.0)", "nan", "inf", "1e999"})
     asf_dict << "\"" << escape(w) << "\"\n";
+  std::ofstream yolo_dict(g_out / "yolo.dict");
+  for (const std::string& w :
+       {std::string(" "), std::string("\n"), std::string("\r\n"), std::string("\t"),
+        std::string("0"), std::string("1"), std::string("0.5"), std::string("-1"),
+        std::string("1e308"), std::string("1e999"), std::string("nan"), std::string("inf"),
+        std::string("-0"), std::string("9223372036854775807"), std::string("18446744073709551616"),
+        std::string("0x1p3"), std::string(1, '\0'), std::string(1, '\xff')})
+    yolo_dict << "\"" << escape(w) << "\"\n";
   std::ofstream bvh_dict(g_out / "bvh.dict");
   for (const char* w : {"HIERARCHY", "ROOT", "JOINT", "End", "Site", "OFFSET", "CHANNELS", "MOTION",
                         "Frames:", "Frame Time:", "Xposition", "Yposition", "Zposition",
@@ -352,6 +417,10 @@ int VerifySeeds() {
           (void)ParseBvh(text, src);
           continue;
         }
+        if (target == "fuzz_yolo_txt") {
+          (void)YoloKeypointsFromText(text, "seed_clip_3.txt", o);
+          continue;
+        }
         if (target == "fuzz_asf_amc") {
           const size_t nul = text.find('\0');
           const AsfSkeleton asf = ParseAsf(text.substr(0, nul), src);
@@ -365,6 +434,7 @@ int VerifySeeds() {
         if (target == "fuzz_keypoints_json") (void)KeypointsFromJson(j, src, o);
         else if (target == "fuzz_openpose_json") (void)OpenPoseFrameFromJson(j, src, 0, 640, 480, o);
         else if (target == "fuzz_coco_json") (void)CocoKeypointsFromJson(j, src, o);
+        else if (target == "fuzz_mmpose_json") (void)MmposeKeypointsFromJson(j, "seed_000001.json", o);
         else if (target == "fuzz_skeleton_json") (void)SkeletonFromJson(j, src);
         else if (target == "fuzz_init_json") (void)InitFromJson(j, src);
         else if (target == "fuzz_poses_json") (void)PosesFromJson(j, src);
@@ -390,6 +460,8 @@ int main(int argc, char** argv) {
   KeypointSeeds(pm);
   OpenPoseSeeds(pm);
   CocoSeeds(pm);
+  MmposeSeeds(pm);
+  YoloSeeds(pm);
   SkeletonSeeds(pm);
   InitSeeds(pm);
   PosesSeeds(pm);

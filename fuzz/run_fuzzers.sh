@@ -27,7 +27,7 @@ shift $(( $# > 2 ? 2 : $# ))
 targets=("$@")
 if ((${#targets[@]} == 0)); then
   targets=(fuzz_bvh fuzz_keypoints_json fuzz_openpose_json fuzz_coco_json fuzz_skeleton_json
-           fuzz_init_json fuzz_poses_json fuzz_asf_amc)
+           fuzz_init_json fuzz_poses_json fuzz_asf_amc fuzz_mmpose_json fuzz_yolo_txt)
 fi
 case "$mode" in
   short) seconds="${FUZZ_SECONDS:-10}"; runs="${FUZZ_RUNS:--1}"; nice_level=0
@@ -59,6 +59,7 @@ run_target() {
   local dict="$build/seeds/json.dict"
   [ "$t" = fuzz_bvh ] && dict="$build/seeds/bvh.dict"
   [ "$t" = fuzz_asf_amc ] && dict="$build/seeds/asf.dict"
+  [ "$t" = fuzz_yolo_txt ] && dict="$build/seeds/yolo.dict"
   local start; start=$(date +%s)
   nice -n "$nice_level" "$build/$t" "$corpus" "$build/seeds/$t" \
     -dict="$dict" -max_total_time="$seconds" -runs="$runs" \

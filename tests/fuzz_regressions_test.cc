@@ -30,6 +30,8 @@ const std::map<std::string, std::function<void(std::string_view)>>& Targets() {
       {"fuzz_init_json", fuzz::FuzzInitJsonInput},
       {"fuzz_poses_json", fuzz::FuzzPosesJsonInput},
       {"fuzz_asf_amc", fuzz::FuzzAsfAmcInput},
+      {"fuzz_mmpose_json", fuzz::FuzzMmposeJsonInput},
+      {"fuzz_yolo_txt", fuzz::FuzzYoloTxtInput},
   };
   return targets;
 }

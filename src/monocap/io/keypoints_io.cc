@@ -1313,14 +1313,24 @@ bool AreYoloVideoLabels(const std::vector<NumberedFile>& files) {
   return !files.empty();
 }
 
-KeypointSequence ReadYoloFiles(const fs::path& source_path, std::vector<NumberedFile> files,
-                               const KeypointReadOptions& options, PersonChoiceSummary* summary) {
+// `text_of` gives a file's text (ReadTextFile, or text already read).
+KeypointSequence ReadYoloFiles(
+    const fs::path& source_path, std::vector<NumberedFile> files,
+    const KeypointReadOptions& options, PersonChoiceSummary* summary,
+    const std::function<std::string(const fs::path&)>& text_of = ReadTextFile) {
   const long long offset = AreYoloVideoLabels(files) ? -1 : 0;
   return ReadNumberedFiles(source_path, files, "YOLO labels", options, summary,
                            [&](const fs::path& path) {
-                             return YoloPeopleFromText(ReadTextFile(path), path.string(), options);
+                             return YoloPeopleFromText(text_of(path), path.string(), options);
                            },
                            offset);
+}
+
+// One label file: one frame, numbered by its name (0 without a number, and
+// then no video rule).
+std::vector<NumberedFile> YoloSingleFile(const fs::path& path) {
+  const auto number = FileFrameNumber(path);
+  return {{number.value_or(0), path, number ? path.stem().string() : ""}};
 }
 
 // Whether a folder holds files with extension `ext` whose name has a
@@ -1792,10 +1802,7 @@ KeypointSequence ReadKeypoints(const fs::path& path, const KeypointReadOptions& 
       (options.format == KeypointFormat::kAuto && path.extension() == ".txt")) {
     // One label file: one frame, numbered by its name (0 without a number).
     if (format_read) *format_read = KeypointFormat::kYolo;
-    // Without a number in its name: frame 0, and no video rule.
-    const auto number = FileFrameNumber(path);
-    return ReadYoloFiles(path, {{number.value_or(0), path, number ? path.stem().string() : ""}},
-                         options, people);
+    return ReadYoloFiles(path, YoloSingleFile(path), options, people);
   }
   // Our own format's frames are converted while the file is parsed
   // (StreamedFrames); any other format, or a file the conversion cannot
@@ -1825,15 +1832,7 @@ KeypointSequence ReadKeypoints(const fs::path& path, const KeypointReadOptions& 
     case KeypointFormat::kCoco:
       return CocoKeypointsFromJson(root, source, options, people);
     case KeypointFormat::kMmpose:
-      if (root.is_object() && root.contains("instance_info"))
-        return MmposeDemoFromJson(root, path, options, people);
-      if (!root.is_array())
-        Fail(source, "", "expected MMPose predictions: an array of frames {\"frame_id\", "
-             "\"instances\"} (a video's) or of instances {\"keypoints\", \"keypoint_scores\"} "
-             "(an image's), or a demo script's {\"meta_info\", \"instance_info\"}; got ",
-             Describe(root));
-      if (IsMmposeFrames(root)) return MmposeVideoFromJson(root, source, options, people);
-      return MmposeImageFromJson(root, path, options, people);
+      return MmposeKeypointsFromJson(root, path, options, people);
     case KeypointFormat::kOpenPose: {
       // One OpenPose file: one frame, numbered from its name when it has one.
       RequireImageSizeFor("OpenPose files", options, source);
@@ -1857,6 +1856,30 @@ KeypointSequence ReadKeypoints(const fs::path& path, const KeypointReadOptions& 
       break;
   }
   return KeypointsFromJsonImpl(root, source, options, streamed ? &*streamed : nullptr);
+}
+
+KeypointSequence MmposeKeypointsFromJson(const json& root, const fs::path& path,
+                                         const KeypointReadOptions& options,
+                                         PersonChoiceSummary* people) {
+  if (const std::string e = options.Check(); !e.empty()) ThrowInputError("keypoint options: ", e);
+  const std::string source = path.string();
+  if (root.is_object() && root.contains("instance_info"))
+    return MmposeDemoFromJson(root, path, options, people);
+  if (!root.is_array())
+    Fail(source, "", "expected MMPose predictions: an array of frames {\"frame_id\", "
+         "\"instances\"} (a video's) or of instances {\"keypoints\", \"keypoint_scores\"} "
+         "(an image's), or a demo script's {\"meta_info\", \"instance_info\"}; got ",
+         Describe(root));
+  if (IsMmposeFrames(root)) return MmposeVideoFromJson(root, source, options, people);
+  return MmposeImageFromJson(root, path, options, people);
+}
+
+KeypointSequence YoloKeypointsFromText(const std::string& text, const fs::path& path,
+                                       const KeypointReadOptions& options,
+                                       PersonChoiceSummary* people) {
+  if (const std::string e = options.Check(); !e.empty()) ThrowInputError("keypoint options: ", e);
+  return ReadYoloFiles(path, YoloSingleFile(path), options, people,
+                       [&](const fs::path&) { return text; });
 }
 
 json KeypointsToJson(const KeypointSequence& sequence) {

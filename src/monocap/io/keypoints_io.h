@@ -81,6 +81,19 @@ KeypointSequence CocoKeypointsFromJson(const nlohmann::json& json, const std::st
 Keypoints2D OpenPoseFrameFromJson(const nlohmann::json& json, const std::string& source,
                                   int index, int width, int height,
                                   const KeypointReadOptions& options = {});
+// One MMPose predictions file already read (a video's frames, an image's
+// instances, or a demo script's {"meta_info", "instance_info"}); `path`
+// names it in messages and numbers an image's frame (its last run of
+// digits). Needs options.image_width/height.
+KeypointSequence MmposeKeypointsFromJson(const nlohmann::json& json,
+                                         const std::filesystem::path& path,
+                                         const KeypointReadOptions& options,
+                                         PersonChoiceSummary* people = nullptr);
+// One YOLO pose label file's text; `path` names it and numbers its frame
+// (a video's "<stem>_<n>.txt": n - 1). Needs options.image_width/height.
+KeypointSequence YoloKeypointsFromText(const std::string& text, const std::filesystem::path& path,
+                                       const KeypointReadOptions& options,
+                                       PersonChoiceSummary* people = nullptr);
 
 // JSON parsing shared by the readers of io/. Malformed JSON, including a
 // number too large for a double, throws InputError
