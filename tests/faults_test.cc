@@ -309,10 +309,23 @@ TEST_F(FaultsTest, CoincidentJointsDoNotCrash) {
 TEST_F(FaultsTest, AllJointsMissingInEveryFrame) {
   json j = good_;
   for (auto& f : j["frames"]) f["joints"] = json::object();
-  const int code = Lift(WriteJson("empty_frames.json", j));
-  EXPECT_TRUE(code == 0 || code == kInput) << code << ": " << output_;
-  EXPECT_THAT(output_, Not(HasSubstr("internal error")));
-  if (code != 0) ExpectNoCompletePoses();
+  ExpectInputError(Lift(WriteJson("empty_frames.json", j)),
+                   {"empty_frames.json: nobody to lift",
+                    "none of its " + std::to_string(j["frames"].size()) + " frames has a joint"});
+  // Nor in the paper's frame-by-frame lifting.
+  ExpectInputError(Lift(WriteJson("empty_frames.json", j), "--root first-frame-reference --signs paper"),
+                   {"empty_frames.json: nobody to lift"});
+  // The performer from frame 5 on: the paper's root scale is set on the
+  // first frame with someone in it.
+  json late = good_;
+  for (int t = 0; t < 5; ++t) late["frames"][t]["joints"] = json::object();
+  ASSERT_EQ(Lift(WriteJson("late.json", late), "--root first-frame-reference --signs paper"), 0) << output_;
+  EXPECT_THAT(output_, HasSubstr("root scale of the first frame"));
+  fs::remove_all(Out());
+  late["frames"][5]["joints"].erase("right_wrist");
+  ExpectInputError(Lift(WriteJson("late.json", late), "--root first-frame-reference --signs paper"),
+                   {"late.json: frame 5: cannot set the root scale: segment right_lower_arm",
+                    "first frame with someone in it"});
 }
 
 // --- camera: exit 3 ---
@@ -805,6 +818,20 @@ TEST_F(FaultsTest, NobodyToLiftAndAnotherLayoutAreNamed) {
   ExpectInputError(Lift(empty, "--image-size 640x480"),
                    {"results_000009.json: nobody to lift", "none of its 1 frame has a joint"});
   EXPECT_FALSE(fs::exists(Out())) << "a failed lift leaves no folder it made";
+  // Nor the parents it made for it.
+  EXPECT_EQ(Run("lift '" + empty.string() + "' --image-size 640x480 -o '" +
+                (dir_ / "a" / "b" / "c").string() + "/'"),
+            kInput);
+  EXPECT_THAT(output_, HasSubstr("nobody to lift"));
+  EXPECT_FALSE(fs::exists(dir_ / "a")) << output_;
+  fs::create_directory(dir_ / "kept");
+  EXPECT_EQ(Run("lift '" + empty.string() + "' --image-size 640x480 -o '" +
+                (dir_ / "kept" / "b").string() + "'"),
+            kInput);
+  EXPECT_FALSE(fs::exists(dir_ / "kept" / "b"));
+  EXPECT_TRUE(fs::is_directory(dir_ / "kept")) << "a folder that was there stays";
+  ExpectInputError(Lift(Write("empty_coco.json", "[]"), "--image-size 640x480"),
+                   {"empty_coco.json: nobody to lift: the input holds no frame"});
   json frames = json::array();
   for (int i = 1; i <= 3; ++i) {
     json xy = json::array(), scores = json::array();

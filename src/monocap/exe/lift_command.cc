@@ -183,7 +183,8 @@ void RunLiftInto(const LiftFlags& f) {
                             std::to_string(people.reacquired) + " times re-acquired" +
                             (people.track_id_overruled > 0
                                  ? ", the detector's id overruled in " +
-                                       std::to_string(people.track_id_overruled) + " frames"
+                                       std::to_string(people.track_id_overruled) +
+                                       (people.track_id_overruled == 1 ? " frame" : " frames")
                                  : std::string()) +
                             ")"
                       : std::string("each frame's largest taken"));
@@ -193,16 +194,30 @@ void RunLiftInto(const LiftFlags& f) {
 }
 
 // A lifting that fails leaves no empty output folder it made (keypoints
-// with no joint, no long segment: found once the folder exists).
+// with no joint, no long segment: found once the folder exists), nor the
+// empty parents it made for it (-o a/b/c).
 void RunLift(const LiftFlags& f) {
+  namespace fs = std::filesystem;
   std::error_code ec;
-  const bool existed = std::filesystem::exists(f.out_dir, ec);
+  const auto out_path = [&] {  // absolute, without a trailing separator
+    fs::path p = fs::absolute(f.out_dir, ec).lexically_normal();
+    return p.has_filename() ? p : p.parent_path();
+  };
+  // The outermost folder of the output path that does not exist yet.
+  fs::path first_new;
+  for (fs::path p = out_path();
+       !p.empty() && !fs::exists(p, ec); p = p.parent_path()) {
+    first_new = p;
+    if (p == p.parent_path()) break;
+  }
   try {
     RunLiftInto(f);
   } catch (...) {
-    if (!existed && std::filesystem::is_directory(f.out_dir, ec) &&
-        std::filesystem::is_empty(f.out_dir, ec))
-      std::filesystem::remove(f.out_dir, ec);
+    if (!first_new.empty())
+      for (fs::path p = out_path(); fs::is_directory(p, ec) && fs::is_empty(p, ec); p = p.parent_path()) {
+        fs::remove(p, ec);
+        if (p == first_new || p == p.parent_path()) break;
+      }
     throw;
   }
 }

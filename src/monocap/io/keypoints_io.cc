@@ -1038,10 +1038,10 @@ KeypointSequence MmposeVideoFromJson(const json& root, const std::string& source
     const auto number = AsInteger(*id);
     if (!number)
       Fail(source, at + ".frame_id", "expected a frame number (an integer), got ", Describe(*id));
-    if (*number < first_frame_id)
-      Fail(source, at + ".frame_id", "frame ", *number, "; expected a frame number >= ",
-           first_frame_id, first_frame_id == 1 ? " (MMPose's demo script counts frames from 1)"
-                                               : "");
+    if (*number < first_frame_id || *number - first_frame_id > INT_MAX)
+      Fail(source, at + ".frame_id", "frame ", *number, "; expected a frame number from ",
+           first_frame_id, " to ", INT_MAX + static_cast<long long>(first_frame_id),
+           first_frame_id == 1 ? " (MMPose's demo script counts frames from 1)" : "");
     const auto instances = frame.find("instances");
     if (instances == frame.end())
       Fail(source, at + ".instances", "missing; expected the frame's array of instances");
@@ -1091,11 +1091,11 @@ const json& MmposeDemoInstanceInfo(const json& root, const std::string& source) 
       for (int p = 0; p < kCoco17.num_points; ++p) {
         const auto name = names->find(std::to_string(p));
         if (name == names->end() || !name->is_string() || *name != kCoco17Names[p])
-          Fail(source, StrCat("meta_info.keypoint_id2name.", p),
-               "point ", p, " is ", name == names->end() ? std::string("missing") : name->dump(),
+          Fail(source, StrCat("meta_info.keypoint_id2name.", p), "point ", p, " is ",
+               name == names->end() ? std::string("not named") : name->dump(),
                "; expected \"", kCoco17Names[p], "\": the first 17 points must be COCO's body "
                "points (COCO, Halpe, COCO-WholeBody models)",
-               dataset_name.empty() ? "" : ", not dataset \"" + dataset_name + "\"'s");
+               dataset_name.empty() ? "" : "; the file's dataset is \"" + dataset_name + "\"");
       }
     }
   }

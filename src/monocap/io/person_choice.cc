@@ -158,15 +158,16 @@ int PersonFollower::Choose(const std::vector<PersonCandidate>& people, int frame
       if (distance[c] < best) best = distance[c], nearest = c;
     }
     // The detector's identity decides where it has one for the person
-    // followed, unless that candidate is farther than any motion goes while
-    // another is within reach: the tracker gave the id to someone else.
+    // followed, unless that candidate is farther than any motion goes: the
+    // tracker gave the id to someone else (while the performer was missed,
+    // or swapping two people's ids).
     int by_id = -1;
     if (ids_trusted_ && track_id_ && UniqueIds(people))
       for (int c = 0; c < static_cast<int>(people.size()) && by_id < 0; ++c)
         if (people[c].track_id == track_id_) by_id = c;
-    if (by_id >= 0 && distance[by_id] > std::min(options_.max_id_step * root_gap,
-                                                 options_.max_id_total_step) * size_ &&
-        nearest != by_id && best <= allowed) {
+    if (by_id >= 0 && !(distance[by_id] <= std::min(options_.max_id_step * root_gap,
+                                                    options_.max_id_total_step) *
+                                               size_)) {
       ++summary_.track_id_overruled;
       by_id = -1;
     }

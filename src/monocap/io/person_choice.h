@@ -30,11 +30,11 @@
 //   candidates all have distinct ids, one of them the followed person's, is
 //   decided by the id (through a crossing, a missed frame or a fast
 //   movement), unless that candidate is farther from the prediction than
-//   max_id_step x sqrt(gap) of the size (at most max_id_total_step) while
-//   another is within the reach above: the tracker has passed the id to
-//   someone else (track_id_overruled). Otherwise (the id not there, a new
-//   id for the same person, the id overruled) the distance decides as
-//   above, and the person taken brings its id.
+//   max_id_step x sqrt(gap) of the size (at most max_id_total_step): the
+//   tracker has passed the id to someone else (track_id_overruled).
+//   Otherwise (the id not there, a new id for the same person, the id
+//   overruled) the distance decides as above (leaving the frame empty when
+//   no one is near), and the person taken brings its id.
 #pragma once
 
 #include <array>
@@ -74,10 +74,9 @@ struct PersonChoiceOptions {
   double max_step = 0.15;
   double max_total_step = 0.2;
   // Where the detector tracks identities: the farthest from the prediction
-  // the candidate of the followed person's id is still taken for it while
-  // another candidate is within max_step (as above, growing as sqrt(gap),
-  // at most max_id_total_step); farther, the id has passed to someone else
-  // and the distance decides.
+  // the candidate of the followed person's id is still taken for it (as
+  // above, growing as sqrt(gap), at most max_id_total_step); farther, the id
+  // has passed to someone else and the distance decides.
   double max_id_step = 0.5;
   double max_id_total_step = 1.0;
   // The most frames a followed person may be unseen before kLargest

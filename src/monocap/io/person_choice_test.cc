@@ -218,15 +218,16 @@ TEST(PersonChoiceTest, AnIdPassedToSomeoneElseIsOverruledByTheDistance) {
   EXPECT_EQ(s.track_id_overruled, 1);
   EXPECT_EQ(s.by_track_id, 5);  // frames 1, 2 and 4 to 6
   EXPECT_EQ(s.ToJson()["track_id_overruled"], 1);
-  // Nobody where the performer should be (it was missed on frame 3): the
-  // id is not overruled, and the frame goes to whoever has it.
+  // The performer missed on frame 3, its id given to the bystander: the
+  // frame is left empty, not given to the bystander; on frame 4 the
+  // performer is back (with id 9) and followed by the distance.
   frames[3].pop_back();
-  frames[3].back().track_id = 7;
   frames[3].push_back(Figure(100, 400, 300));
   frames[3].back().track_id = 5;
-  const std::vector<int> picks = ChoosePeople(frames, Numbers(7), {}, &s);
-  EXPECT_EQ(picks[3], 0);
-  EXPECT_EQ(s.track_id_overruled, 0);
+  EXPECT_THAT(ChoosePeople(frames, Numbers(7), {}, &s), ElementsAre(1, 1, 1, -1, 1, 1, 1));
+  EXPECT_EQ(s.track_id_overruled, 2);  // frames 3 and 4: id 7 is the bystander's
+  EXPECT_EQ(s.frames_left_empty, 1);
+  EXPECT_EQ(s.by_track_id, 4);  // frames 1, 2, 5 and 6
   // Options: the id's reach is at least the distance's.
   PersonChoiceOptions o;
   o.max_id_step = 0.1;
@@ -257,7 +258,7 @@ TEST(PersonChoiceTest, IdentitiesThatDoNotTrackAreIgnoredAndANewIdIsAdopted) {
     frames[t][0].track_id = 9;
     frames[t][1].track_id = t < 2 ? 7 : 8;
   }
-  frames[5][1] = Figure(400, 400, 300);  // a jump only the id can follow
+  frames[5][1] = Figure(240, 400, 300);  // a jump (0.3 of its size) only the id can follow
   frames[5][1].track_id = 8;
   EXPECT_THAT(ChoosePeople(frames, Numbers(6), {}, &s), ElementsAre(1, 1, 1, 1, 1, 1));
   EXPECT_EQ(s.by_track_id, 4);  // frames 1, 3, 4 and 5 (frame 2: the distance)

@@ -51,7 +51,7 @@ JointPositions LiftedFrame::Positions() const {
 std::string LiftSummary::BriefReport() const {
   std::ostringstream out;
   out << frames << " frames lifted, " << clamped_joints << " joint estimates clamped (no real root), "
-      << missing_joints << " missing; root scale of frame 0 = " << root_scale_first;
+      << missing_joints << " missing; root scale of the first frame = " << root_scale_first;
   return out.str();
 }
 
@@ -194,8 +194,8 @@ LiftedFrame Lifter::LiftFrame(const KeypointFrame& frame, double root_scale, int
 
 void RequireSomeoneToLift(const KeypointSequence& sequence) {
   if (sequence.frames.empty())
-    ThrowInputError(sequence.source, ": no frames to lift (the input holds none; a detector's "
-                                     "output with nobody in it holds none)");
+    ThrowInputError(sequence.source, ": nobody to lift: the input holds no frame (a detector's "
+                                     "output with nobody in it may hold none)");
   const bool anyone = std::any_of(
       sequence.frames.begin(), sequence.frames.end(), [](const KeypointFrame& frame) {
         return std::any_of(frame.joints.begin(), frame.joints.end(),
@@ -219,9 +219,22 @@ LiftResult Lifter::LiftSequence(const KeypointSequence& sequence) {
     ThrowInputError("given root scales: ", options_.root_scales.size(), " values for ",
                     sequence.frames.size(), " frames");
   double constant_scale = 0.0;
-  if (options_.root_scale != RootScaleMode::kGiven)
-    constant_scale = RootScaleFromFrame(sequence.frames.front(), skeleton_, options_.root_scale,
-                                        options_.root_reference_segment);
+  if (options_.root_scale != RootScaleMode::kGiven) {
+    // The paper's frame 0 is the one the user marks; from a detector, the
+    // first frame with someone in it.
+    const auto first = std::find_if(
+        sequence.frames.begin(), sequence.frames.end(), [](const KeypointFrame& frame) {
+          return std::any_of(frame.joints.begin(), frame.joints.end(),
+                             [](const auto& joint) { return joint.has_value(); });
+        });
+    try {
+      constant_scale = RootScaleFromFrame(*first, skeleton_, options_.root_scale,
+                                          options_.root_reference_segment);
+    } catch (const InputError& e) {
+      ThrowInputError(sequence.source, ": ", e.what(),
+                      " (the root's scale is set on the first frame with someone in it)");
+    }
+  }
   result.frames.reserve(sequence.frames.size());
   for (size_t i = 0; i < sequence.frames.size(); ++i) {
     const double s = options_.root_scale == RootScaleMode::kGiven ? options_.root_scales[i]
