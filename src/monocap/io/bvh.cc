@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <charconv>
 #include <cmath>
+#include <functional>
 #include <limits>
 #include <numbers>
 #include <string_view>
@@ -783,7 +784,75 @@ void AppendBvhFrame(const std::vector<double>& frame, int num_channels, std::str
 // Our export's hierarchy (no frames) for `skeleton` at `fps`.
 BvhMotion LiftedBvhHierarchy(const Skeleton& skeleton, double fps);
 // The channel values of one lifted frame in that hierarchy.
-std::vector<double> LiftedBvhFrame(const LiftedFrame& lifted, int num_channels);
+std::vector<double> LiftedBvhFrame(const LiftedFrame& lifted, int num_channels,
+                                   std::vector<bool>* estimated) {
+  const std::vector<ExportJoint>& hierarchy = ExportHierarchy();
+  const Eigen::Matrix3d base_from_camera = CameraFromBase().transpose();
+  std::vector<double> values;
+  values.reserve(static_cast<size_t>(num_channels));
+  estimated->assign(static_cast<size_t>(num_channels), true);
+  const auto mark = [&](bool valid) {
+    if (!valid)
+      for (size_t k = values.size() - 3; k < values.size(); ++k) (*estimated)[k] = false;
+  };
+  for (const ExportJoint& e : hierarchy) {
+    if (e.parent < 0) {
+      const JointEstimate& pelvis = lifted.joints[kPelvis];
+      const Eigen::Vector3d p = pelvis.valid ? Eigen::Vector3d(base_from_camera * pelvis.camera)
+                                             : Eigen::Vector3d::Zero();
+      values.insert(values.end(), {p.x(), p.y(), p.z()});
+      mark(pelvis.valid);
+    }
+    EulerZYX a;
+    bool valid = true;  // a joint carrying no segment: always 0
+    if (e.rotation_segment >= 0) {
+      const int seg = e.rotation_segment;
+      valid = lifted.joints[ChildJoint(seg)].valid && lifted.joints[ParentJointOfSegment(seg)].valid;
+      if (valid) a = lifted.angles[seg];
+    }
+    values.insert(values.end(), {a.alpha * kRadToDeg, a.beta * kRadToDeg, a.gamma * kRadToDeg});
+    mark(valid);
+  }
+  return values;
+}
+
+// Lifted frames to BVH frames, streamed: a channel without an estimate in a
+// frame holds its last estimate; the frames before the first with a pelvis
+// (which have no estimate at all) take that frame's values; a segment not
+// yet estimated has zero angles. Each finished frame goes to `emit`.
+class LiftedBvhFrames {
+ public:
+  LiftedBvhFrames(int num_channels, std::function<void(const std::vector<double>&)> emit)
+      : channels_(num_channels), emit_(std::move(emit)),
+        held_(static_cast<size_t>(num_channels), 0.0) {}
+  void Add(const LiftedFrame& lifted) {
+    std::vector<double> values = LiftedBvhFrame(lifted, channels_, &estimated_);
+    if (!lifted.joints[kPelvis].valid && !any_pelvis_) {
+      ++waiting_;
+      return;
+    }
+    for (int k = 0; k < channels_; ++k) {
+      if (estimated_[k]) held_[k] = values[k];
+      values[k] = held_[k];
+    }
+    any_pelvis_ = true;
+    for (; waiting_ > 0; --waiting_) emit_(values);
+    emit_(values);
+  }
+  // The frames still waiting (no pelvis in any frame): zeros.
+  void Finish() {
+    const std::vector<double> zeros(static_cast<size_t>(channels_), 0.0);
+    for (; waiting_ > 0; --waiting_) emit_(zeros);
+  }
+
+ private:
+  int channels_;
+  std::function<void(const std::vector<double>&)> emit_;
+  std::vector<double> held_;
+  std::vector<bool> estimated_;
+  bool any_pelvis_ = false;
+  long long waiting_ = 0;
+};
 
 }  // namespace
 
@@ -823,11 +892,13 @@ void WriteLiftedBvh(const std::filesystem::path& path, const LiftedFrameSource& 
   const int channels = FormatBvhHeader(hierarchy, frames.size, &text);
   WriteFileAtomically(path, [&](std::ostream& out) {
     out << text;
-    frames.for_each([&](const LiftedFrame& lifted) {
+    LiftedBvhFrames converter(channels, [&](const std::vector<double>& values) {
       text.clear();
-      AppendBvhFrame(LiftedBvhFrame(lifted, channels), channels, &text);
+      AppendBvhFrame(values, channels, &text);
       out << text;
     });
+    frames.for_each([&](const LiftedFrame& lifted) { converter.Add(lifted); });
+    converter.Finish();
   });
 }
 
@@ -916,30 +987,7 @@ BvhMotion LiftedBvhHierarchy(const Skeleton& skeleton, double fps) {
   return motion;
 }
 
-std::vector<double> LiftedBvhFrame(const LiftedFrame& lifted, int num_channels) {
-  const std::vector<ExportJoint>& hierarchy = ExportHierarchy();
-  const Eigen::Matrix3d base_from_camera = CameraFromBase().transpose();
-  std::vector<double> values;
-  values.reserve(static_cast<size_t>(num_channels));
-  for (const ExportJoint& e : hierarchy) {
-    if (e.parent < 0) {
-      const JointEstimate& pelvis = lifted.joints[kPelvis];
-      const Eigen::Vector3d p = pelvis.valid ? Eigen::Vector3d(base_from_camera * pelvis.camera)
-                                             : Eigen::Vector3d::Zero();
-      values.insert(values.end(), {p.x(), p.y(), p.z()});
-    }
-    EulerZYX a;
-    if (e.rotation_segment >= 0) {
-      const int seg = e.rotation_segment;
-      if (lifted.joints[ChildJoint(seg)].valid &&
-          lifted.joints[ParentJointOfSegment(seg)].valid) {
-        a = lifted.angles[seg];
-      }
-    }
-    values.insert(values.end(), {a.alpha * kRadToDeg, a.beta * kRadToDeg, a.gamma * kRadToDeg});
-  }
-  return values;
-}
+
 
 }  // namespace
 
@@ -948,7 +996,11 @@ BvhMotion BvhFromLifted(const std::vector<LiftedFrame>& frames, const Skeleton& 
   BvhMotion motion = LiftedBvhHierarchy(skeleton, fps);
   const int channels = motion.NumChannels();
   motion.frames.reserve(frames.size());
-  for (const LiftedFrame& lifted : frames) motion.frames.push_back(LiftedBvhFrame(lifted, channels));
+  LiftedBvhFrames converter(channels, [&](const std::vector<double>& values) {
+    motion.frames.push_back(values);
+  });
+  for (const LiftedFrame& lifted : frames) converter.Add(lifted);
+  converter.Finish();
   return motion;
 }
 

@@ -77,7 +77,12 @@ JointPositions MappedJointPositions(const BvhMotion& motion, const BvhSkeletonMa
                                     int frame);
 
 // Our export: hierarchy from the skeleton, one frame per lifted frame (root
-// position from the pelvis, rotations from the lifted angles).
+// position from the pelvis, rotations from the lifted angles). A BVH has no
+// missing values: what a frame has no estimate for (the pelvis, a segment
+// whose joints are not valid) holds its last estimate; the frames before
+// the first with a pelvis take that frame's values; a segment not yet
+// estimated has zero angles (its rest direction); no pelvis in any frame:
+// zeros.
 BvhMotion BvhFromLifted(const std::vector<LiftedFrame>& frames, const Skeleton& skeleton,
                         double fps);
 // WriteBvh(path, BvhFromLifted(frames, skeleton, fps)), the same bytes,

@@ -186,7 +186,10 @@ TEST(Bvh, StreamedFilesAreFormatBvhBytes) {
   std::vector<LiftedFrame> frames = RandomLiftedMotion(rng, skeleton, 30);
   frames[4].joints[kLeftElbow].valid = false;
   frames[5].joints[kPelvis].valid = false;
-  for (const auto& motion_frames : {frames, std::vector<LiftedFrame>{}}) {
+  std::vector<LiftedFrame> late = frames;  // nobody in the first frames: they wait
+  for (int t = 0; t < 3; ++t)
+    for (JointEstimate& j : late[t].joints) j.valid = false;
+  for (const auto& motion_frames : {frames, late, std::vector<LiftedFrame>{}}) {
     const BvhMotion motion = BvhFromLifted(motion_frames, skeleton, 24.0);
     WriteBvh(dir / "a.bvh", motion);
     EXPECT_EQ(ReadTextFile(dir / "a.bvh"), FormatBvh(motion));
@@ -292,6 +295,7 @@ TEST(Bvh, ExportHierarchyIsAsDocumented) {
   EXPECT_EQ(DetectBvhMapping(m).metres_per_unit, 1.0);
 }
 
+// A segment not estimated in any frame so far: its rest direction.
 TEST(Bvh, ExportWritesZeroAnglesForMissingJoints) {
   std::mt19937 rng(11);
   const Skeleton skeleton = Skeleton().WithHeightMetres(1.7);
@@ -306,6 +310,51 @@ TEST(Bvh, ExportWritesZeroAnglesForMissingJoints) {
       ForwardKinematics(frames[0].joints[kPelvis].camera, angles, skeleton);
   const JointPositions got = LiftedPositionsFromBvh(m, 0);
   for (int j = 0; j < kNumJoints; ++j) EXPECT_LT((got[j] - expected[j]).norm(), 1e-9);
+}
+
+TEST(Bvh, ExportHoldsTheLastEstimateThroughGaps) {
+  // Frames 0-1 without anyone, the left elbow missed on frame 4 (its
+  // forearm and upper arm have no estimate), nobody on frame 5: a BVH has
+  // no missing values, so each channel holds its last estimate (the first
+  // frames take frame 2's), not a T-pose at the camera.
+  std::mt19937 rng(5);
+  const Skeleton skeleton = Skeleton().WithHeightMetres(1.7);
+  std::vector<LiftedFrame> frames = RandomLiftedMotion(rng, skeleton, 8);
+  for (int t : {0, 1, 5})
+    for (JointEstimate& j : frames[t].joints) j.valid = false;
+  frames[4].joints[kLeftElbow].valid = false;
+  frames[4].joints[kLeftWrist].valid = false;  // below a missing joint
+  const BvhMotion m = BvhFromLifted(frames, skeleton, 30.0);
+  ASSERT_EQ(m.frames.size(), frames.size());
+  EXPECT_EQ(m.frames[0], m.frames[2]);
+  EXPECT_EQ(m.frames[1], m.frames[2]);
+  const int root = m.FindJoint("pelvis");
+  const int elbow = m.FindJoint("left_elbow"), shoulder = m.FindJoint("left_shoulder");
+  const int knee = m.FindJoint("right_knee");
+  const auto channels = [&](int frame, int joint) {
+    const int at = m.joints[joint].channel_offset;
+    const int n = static_cast<int>(m.joints[joint].channels.size());
+    return std::vector<double>(m.frames[frame].begin() + at, m.frames[frame].begin() + at + n);
+  };
+  // Frame 4: the left arm's two segments held from frame 3, the rest its own.
+  EXPECT_EQ(channels(4, elbow), channels(3, elbow));
+  EXPECT_EQ(channels(4, shoulder), channels(3, shoulder));
+  EXPECT_NE(channels(4, knee), channels(3, knee));
+  EXPECT_NE(channels(4, root), channels(3, root));
+  // Frame 5 is frame 4 as written, frame 6 its own again.
+  EXPECT_EQ(m.frames[5], m.frames[4]);
+  EXPECT_NE(m.frames[6], m.frames[5]);
+  const JointPositions got = LiftedPositionsFromBvh(ParseBvh(FormatBvh(m), "gaps.bvh"), 6);
+  const JointPositions expected =
+      ForwardKinematics(frames[6].joints[kPelvis].camera, frames[6].angles, skeleton);
+  for (int j = 0; j < kNumJoints; ++j) EXPECT_LT((got[j] - expected[j]).norm(), 1e-9);
+  // Nobody in any frame: zeros.
+  for (LiftedFrame& f : frames)
+    for (JointEstimate& j : f.joints) j.valid = false;
+  const BvhMotion none = BvhFromLifted(frames, skeleton, 30.0);
+  ASSERT_EQ(none.frames.size(), frames.size());
+  for (const auto& frame : none.frames)
+    for (double v : frame) EXPECT_EQ(v, 0.0);
 }
 
 TEST(Bvh, ExportRejectsBadFps) {
