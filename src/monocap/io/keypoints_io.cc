@@ -1299,6 +1299,17 @@ std::vector<DetectedPerson> YoloPeopleFromText(const std::string& text, const st
 // it. Video labels: every name one stem, "_" and a number without leading
 // zeros. Their frame index is the number less 1, an image's the number.
 bool AreYoloVideoLabels(const std::vector<NumberedFile>& files) {
+  // Ultralytics saves what it annotated beside labels/ (save=True): an
+  // image there named as a label says the labels are an image folder's
+  // (img_7.jpg), whatever their names.
+  if (!files.empty()) {
+    const fs::path beside = files.front().path.parent_path().parent_path();
+    for (const char* ext : {".jpg", ".jpeg", ".png", ".bmp", ".webp", ".tif", ".tiff", ".JPG",
+                            ".JPEG", ".PNG"}) {
+      std::error_code ec;
+      if (fs::is_regular_file(beside / (files.front().stem + ext), ec)) return false;
+    }
+  }
   std::string common;
   for (const NumberedFile& file : files) {
     const size_t underscore = file.stem.rfind('_');

@@ -1249,6 +1249,19 @@ TEST_F(KeypointsIoTest, YoloLabelsOfAVideo) {
   EXPECT_EQ(one.frames[0].index, 6) << "a single label file of a video frame";
   EXPECT_FALSE(one.frames[0].joints[kLeftWrist].has_value());
   EXPECT_NEAR(one.frames[0].joints[kLeftElbow]->confidence, 1.0, 0);
+  // Images named as a video's frames (img_7.jpg, img_8.jpg), saved beside
+  // labels/ by Ultralytics: the labels are an image folder's, numbered as
+  // the images are.
+  const fs::path run = dir_ / "predict";
+  fs::create_directories(run / "labels");
+  WriteText(run / "labels" / "img_7.txt", YoloLine(0, 0.9));
+  WriteText(run / "labels" / "img_8.txt", YoloLine(5, 0.9));
+  EXPECT_EQ(ReadKeypoints(run / "labels", WithSize()).frames[0].index, 6) << "no images: a video";
+  WriteText(run / "img_7.jpg", "an annotated image");
+  const KeypointSequence images = ReadKeypoints(run / "labels", WithSize());
+  ASSERT_EQ(images.frames.size(), 2u);
+  EXPECT_EQ(images.frames[0].index, 7);
+  EXPECT_EQ(images.frames[1].index, 8);
 }
 
 TEST_F(KeypointsIoTest, YoloLabelsOfImagesAndTheirErrors) {
