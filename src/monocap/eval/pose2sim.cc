@@ -202,10 +202,19 @@ std::vector<CalibratedCamera> ParseQualisysToml(std::string_view text, const std
   std::vector<CalibratedCamera> cameras;
   for (const auto& [key, node] : root) {
     const toml::table* table = node.as_table();
-    if (table == nullptr || !table->contains("matrix")) continue;
+    if (table == nullptr) continue;
+    const std::string place = StrCat(source, ": ", key.str());
+    if (!table->contains("matrix")) {
+      // Another table ([metadata]) is no camera; one with a camera's other
+      // keys is a camera without its intrinsics.
+      for (const char* k : {"size", "distortions", "rotation", "translation"})
+        if (table->contains(k))
+          ThrowInputError(place, ".matrix: missing; a camera table (it has \"", k,
+                          "\") needs its 3x3 intrinsic matrix");
+      continue;
+    }
     CalibratedCamera c;
     c.name = std::string(key.str());
-    const std::string place = StrCat(source, ": ", c.name);
     const auto m = NumberArray(*table, "matrix", place, 9);
     for (int i = 0; i < 3; ++i)
       for (int j = 0; j < 3; ++j) c.K(i, j) = m[3 * i + j];

@@ -121,6 +121,13 @@ TEST(TomlQualisysTest, ErrorsNameTheFileAndKey) {
   std::string missing = kToml;
   missing.erase(missing.find("distortions"), missing.find("rotation") - missing.find("distortions"));
   EXPECT_NE(message(missing).find("cam_01.distortions"), std::string::npos);
+  // A camera table without its matrix is named, not reported as no camera.
+  std::string no_matrix = kToml;
+  const size_t at = no_matrix.find("matrix");
+  no_matrix.erase(at, no_matrix.find("]]", at) + 2 - at);
+  EXPECT_NE(message(no_matrix).find("bad.toml: cam_01.matrix: missing; a camera table"),
+            std::string::npos)
+      << message(no_matrix);
   std::string short_matrix = kToml;
   short_matrix.replace(short_matrix.find("[ 0.0, 0.0, 1.0]]"), 17, "[ 0.0, 0.0]]");
   EXPECT_NE(message(short_matrix).find("expected 9 numbers, got 8"), std::string::npos);
