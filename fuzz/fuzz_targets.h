@@ -52,6 +52,15 @@ inline KeypointReadOptions FuzzKeypointOptions() {
   return o;
 }
 
+// Our writer's output for a sequence read must read back as ours.
+inline void MustReadBackAsOurs(const char* what, const KeypointSequence& seq,
+                               const KeypointReadOptions& o) {
+  const std::string again = KeypointsToJson(seq).dump();
+  MustReadBack(what, [&] {
+    (void)KeypointsFromJson(ParseJsonText(again, "fuzz-roundtrip.json"), "fuzz-roundtrip.json", o);
+  });
+}
+
 // BVH text: parse; on success, forward kinematics of the first and last
 // frame, the joint mapping (may reject), and FormatBvh -> ParseBvh.
 inline void FuzzBvhInput(std::string_view bytes) {
@@ -98,12 +107,7 @@ inline void FuzzKeypointsJsonInput(std::string_view bytes) {
   try {
     const KeypointReadOptions o = FuzzKeypointOptions();
     const nlohmann::json j = ParseJsonText(std::string(bytes), "fuzz_keypoints.json");
-    const KeypointSequence seq = KeypointsFromJson(j, "fuzz_keypoints.json", o);
-    const std::string again = KeypointsToJson(seq).dump();
-    MustReadBack("KeypointsToJson", [&] {
-      (void)KeypointsFromJson(ParseJsonText(again, "fuzz-roundtrip.json"), "fuzz-roundtrip.json",
-                              o);
-    });
+    MustReadBackAsOurs("KeypointsToJson", KeypointsFromJson(j, "fuzz_keypoints.json", o), o);
   } catch (const InputError&) {
   }
 }
@@ -124,25 +128,12 @@ inline void FuzzCocoJsonInput(std::string_view bytes) {
   try {
     const KeypointReadOptions o = FuzzKeypointOptions();
     const nlohmann::json j = ParseJsonText(std::string(bytes), "fuzz_coco.json");
-    const KeypointSequence seq = CocoKeypointsFromJson(j, "fuzz_coco.json", o);
-    const std::string again = KeypointsToJson(seq).dump();
-    MustReadBack("KeypointsToJson (from COCO)", [&] {
-      (void)KeypointsFromJson(ParseJsonText(again, "fuzz-roundtrip.json"), "fuzz-roundtrip.json",
-                              o);
-    });
+    MustReadBackAsOurs("KeypointsToJson (from COCO)", CocoKeypointsFromJson(j, "fuzz_coco.json", o),
+                       o);
   } catch (const InputError&) {
   }
 }
 
-// Our writer's output for a sequence read from another format must read
-// back as ours.
-inline void MustReadBackAsOurs(const char* what, const KeypointSequence& seq,
-                               const KeypointReadOptions& o) {
-  const std::string again = KeypointsToJson(seq).dump();
-  MustReadBack(what, [&] {
-    (void)KeypointsFromJson(ParseJsonText(again, "fuzz-roundtrip.json"), "fuzz-roundtrip.json", o);
-  });
-}
 
 // One MMPose predictions file: a video's frames, an image's instances, or a
 // demo script's {"meta_info", "instance_info"} (the name numbers an image).
@@ -160,8 +151,11 @@ inline void FuzzMmposeJsonInput(std::string_view bytes) {
 inline void FuzzYoloTxtInput(std::string_view bytes) {
   try {
     const KeypointReadOptions o = FuzzKeypointOptions();
-    MustReadBackAsOurs("KeypointsToJson (from YOLO)",
-                       YoloKeypointsFromText(std::string(bytes), "fuzz_clip_3.txt", o), o);
+    // In a folder that does not exist: nothing beside it (the images rule).
+    MustReadBackAsOurs(
+        "KeypointsToJson (from YOLO)",
+        YoloKeypointsFromText(std::string(bytes), "/nonexistent-monocap-fuzz/labels/clip_3.txt", o),
+        o);
   } catch (const InputError&) {
   }
 }

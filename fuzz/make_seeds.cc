@@ -162,9 +162,16 @@ json MmposeInstances(const ProjectedMotion& pm, size_t i, int points = 17) {
     xy.push_back(p < 17 ? json::array({kp[3 * p], kp[3 * p + 1]}) : json::array({1.0, 2.0}));
     scores.push_back(p < 17 ? kp[3 * p + 2] : json(0.5));
   }
+  // The performer (track id 1) and a bystander 100 px to its right (id 2):
+  // the ids are trusted and decide.
+  json bystander = xy;
+  for (auto& point : bystander) point[0] = point[0].get<double>() + 100;
   return json::array({{{"keypoints", xy}, {"keypoint_scores", scores},
                        {"bbox", {{10.0, 20.0, 300.0, 400.0}}}, {"bbox_score", 0.9},
-                       {"track_id", static_cast<int>(i % 2)}}});
+                       {"track_id", 1}},
+                      {{"keypoints", bystander}, {"keypoint_scores", scores},
+                       {"bbox", {{110.0, 20.0, 400.0, 400.0}}}, {"bbox_score", 0.8},
+                       {"track_id", 2}}});
 }
 
 void MmposeSeeds(const ProjectedMotion& pm) {
@@ -418,7 +425,7 @@ int VerifySeeds() {
           continue;
         }
         if (target == "fuzz_yolo_txt") {
-          (void)YoloKeypointsFromText(text, "seed_clip_3.txt", o);
+          (void)YoloKeypointsFromText(text, "/nonexistent-monocap-fuzz/labels/clip_3.txt", o);
           continue;
         }
         if (target == "fuzz_asf_amc") {

@@ -315,17 +315,22 @@ TEST_F(FaultsTest, AllJointsMissingInEveryFrame) {
   // Nor in the paper's frame-by-frame lifting.
   ExpectInputError(Lift(WriteJson("empty_frames.json", j), "--root first-frame-reference --signs paper"),
                    {"empty_frames.json: nobody to lift"});
-  // The performer from frame 5 on: the paper's root scale is set on the
-  // first frame with someone in it.
+  // Nor with lengths from the video (estimated before the lifting).
+  ExpectInputError(Lift(WriteJson("empty_frames.json", j), "--lengths-from-video"),
+                   {"empty_frames.json: nobody to lift"});
+  // The performer from frame 3 on, its right forearm first seen on frame 4:
+  // the paper's root scale is set on the first frame that can set it.
   json late = good_;
-  for (int t = 0; t < 5; ++t) late["frames"][t]["joints"] = json::object();
-  ASSERT_EQ(Lift(WriteJson("late.json", late), "--root first-frame-reference --signs paper"), 0) << output_;
+  for (int t = 0; t < 3; ++t) late["frames"][t]["joints"] = json::object();
+  late["frames"][3]["joints"].erase("right_wrist");
+  ASSERT_EQ(Lift(WriteJson("late.json", late), "--root first-frame-reference --signs paper"), 0)
+      << output_;
   EXPECT_THAT(output_, HasSubstr("root scale of the first frame"));
   fs::remove_all(Out());
-  late["frames"][5]["joints"].erase("right_wrist");
+  for (auto& f : late["frames"]) f["joints"].erase("right_wrist");
   ExpectInputError(Lift(WriteJson("late.json", late), "--root first-frame-reference --signs paper"),
-                   {"late.json: frame 5: cannot set the root scale: segment right_lower_arm",
-                    "first frame with someone in it"});
+                   {"late.json: no frame can set the root scale; the first with someone in it: "
+                    "frame 3: cannot set the root scale: segment right_lower_arm"});
 }
 
 // --- camera: exit 3 ---
@@ -818,18 +823,26 @@ TEST_F(FaultsTest, NobodyToLiftAndAnotherLayoutAreNamed) {
   ExpectInputError(Lift(empty, "--image-size 640x480"),
                    {"results_000009.json: nobody to lift", "none of its 1 frame has a joint"});
   EXPECT_FALSE(fs::exists(Out())) << "a failed lift leaves no folder it made";
-  // Nor the parents it made for it.
-  EXPECT_EQ(Run("lift '" + empty.string() + "' --image-size 640x480 -o '" +
-                (dir_ / "a" / "b" / "c").string() + "/'"),
+  // A failure found once the output folder exists (a head alone sets no
+  // root depth) removes it, and the parents it made for it, through a link
+  // and "..", but no folder that was there.
+  json head_only = good_;
+  for (auto& f : head_only["frames"]) f["joints"] = {{"head", {100.0, 100.0}}};
+  const fs::path head = WriteJson("head_only.json", head_only);
+  EXPECT_EQ(Run("lift '" + head.string() + "' -o '" + (dir_ / "a" / "b" / "c").string() + "/'"),
             kInput);
-  EXPECT_THAT(output_, HasSubstr("nobody to lift"));
+  EXPECT_THAT(output_, HasSubstr("cannot estimate the root depth"));
   EXPECT_FALSE(fs::exists(dir_ / "a")) << output_;
-  fs::create_directory(dir_ / "kept");
-  EXPECT_EQ(Run("lift '" + empty.string() + "' --image-size 640x480 -o '" +
-                (dir_ / "kept" / "b").string() + "'"),
+  fs::create_directories(dir_ / "kept" / "deep");
+  fs::create_directory_symlink(dir_ / "kept" / "deep", dir_ / "link");
+  EXPECT_EQ(Run("lift '" + head.string() + "' -o '" + (dir_ / "link" / ".." / "b").string() + "'"),
             kInput);
-  EXPECT_FALSE(fs::exists(dir_ / "kept" / "b"));
-  EXPECT_TRUE(fs::is_directory(dir_ / "kept")) << "a folder that was there stays";
+  EXPECT_FALSE(fs::exists(dir_ / "kept" / "b")) << "made through the link, removed through it";
+  EXPECT_EQ(Run("lift '" + head.string() + "' -o '" + (dir_ / "kept" / "q" / "r" / "..").string() +
+                "'"),
+            kInput);
+  EXPECT_FALSE(fs::exists(dir_ / "kept" / "q"));
+  EXPECT_TRUE(fs::is_directory(dir_ / "kept" / "deep")) << "a folder that was there stays";
   ExpectInputError(Lift(Write("empty_coco.json", "[]"), "--image-size 640x480"),
                    {"empty_coco.json: nobody to lift: the input holds no frame"});
   json frames = json::array();

@@ -71,6 +71,7 @@ void RunLiftInto(const LiftFlags& f) {
                     " give the lengths with --skeleton");
   PersonChoiceSummary people;
   KeypointSequence seq = f.keypoints.Read(&people);
+  RequireSomeoneToLift(seq);  // before the lengths are estimated from it
   std::string camera_how, skeleton_how;
   const Camera cam = f.camera.Make(seq.width, seq.height, &camera_how);
   const Skeleton sk = f.skeleton.Make(seq, &skeleton_how);
@@ -199,25 +200,20 @@ void RunLiftInto(const LiftFlags& f) {
 void RunLift(const LiftFlags& f) {
   namespace fs = std::filesystem;
   std::error_code ec;
-  const auto out_path = [&] {  // absolute, without a trailing separator
-    fs::path p = fs::absolute(f.out_dir, ec).lexically_normal();
-    return p.has_filename() ? p : p.parent_path();
-  };
-  // The outermost folder of the output path that does not exist yet.
-  fs::path first_new;
-  for (fs::path p = out_path();
-       !p.empty() && !fs::exists(p, ec); p = p.parent_path()) {
-    first_new = p;
-    if (p == p.parent_path()) break;
+  // Every prefix of the output path that does not exist yet, as the system
+  // resolves it (through links and ".."), deepest last.
+  std::vector<fs::path> made;
+  fs::path prefix;
+  for (const fs::path& part : fs::absolute(f.out_dir, ec)) {
+    prefix /= part;
+    if (part.empty() || part == ".") continue;
+    if (!fs::exists(prefix, ec)) made.push_back(prefix);
   }
   try {
     RunLiftInto(f);
   } catch (...) {
-    if (!first_new.empty())
-      for (fs::path p = out_path(); fs::is_directory(p, ec) && fs::is_empty(p, ec); p = p.parent_path()) {
-        fs::remove(p, ec);
-        if (p == first_new || p == p.parent_path()) break;
-      }
+    for (auto p = made.rbegin(); p != made.rend(); ++p)
+      if (fs::is_directory(*p, ec) && fs::is_empty(*p, ec)) fs::remove(*p, ec);
     throw;
   }
 }

@@ -1304,10 +1304,17 @@ bool AreYoloVideoLabels(const std::vector<NumberedFile>& files) {
   // (img_7.jpg), whatever their names.
   if (!files.empty()) {
     const fs::path beside = files.front().path.parent_path().parent_path();
-    for (const char* ext : {".jpg", ".jpeg", ".png", ".bmp", ".webp", ".tif", ".tiff", ".JPG",
-                            ".JPEG", ".PNG"}) {
-      std::error_code ec;
-      if (fs::is_regular_file(beside / (files.front().stem + ext), ec)) return false;
+    std::error_code ec;
+    for (const fs::directory_entry& entry : fs::directory_iterator(beside, ec)) {
+      if (entry.path().stem() != files.front().stem) continue;
+      std::string ext = entry.path().extension().string();
+      std::transform(ext.begin(), ext.end(), ext.begin(),
+                     [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+      std::error_code type_ec;
+      if (entry.is_regular_file(type_ec) &&
+          (ext == ".jpg" || ext == ".jpeg" || ext == ".png" || ext == ".bmp" ||
+           ext == ".webp" || ext == ".tif" || ext == ".tiff"))
+        return false;
     }
   }
   std::string common;

@@ -82,8 +82,10 @@ std::string PersonChoiceOptions::Check() const {
     return "max_total_step must be a fraction of the person's size >= max_step";
   if (!(max_id_step >= max_step && std::isfinite(max_id_step)))
     return "max_id_step must be a fraction of the person's size >= max_step";
-  if (!(max_id_total_step >= max_id_step && std::isfinite(max_id_total_step)))
-    return "max_id_total_step must be a fraction of the person's size >= max_id_step";
+  if (!(max_id_total_step >= std::max(max_id_step, max_total_step) &&
+        std::isfinite(max_id_total_step)))
+    return "max_id_total_step must be a fraction of the person's size >= max_id_step and "
+           ">= max_total_step";
   if (max_gap_frames < 0) return "max_gap_frames must be >= 0";
   if (!(min_size_px > 0 && std::isfinite(min_size_px))) return "min_size_px must be positive";
   return "";

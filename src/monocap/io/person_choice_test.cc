@@ -228,12 +228,28 @@ TEST(PersonChoiceTest, AnIdPassedToSomeoneElseIsOverruledByTheDistance) {
   EXPECT_EQ(s.track_id_overruled, 2);  // frames 3 and 4: id 7 is the bystander's
   EXPECT_EQ(s.frames_left_empty, 1);
   EXPECT_EQ(s.by_track_id, 4);  // frames 1, 2, 5 and 6
+  // A lone candidate with the followed id, 1.5 of its size from where the
+  // performer was (a camera cut): farther than any motion goes, left empty.
+  std::vector<std::vector<PersonCandidate>> cut(3);
+  for (int t = 0; t < 3; ++t) {
+    cut[t].push_back(Figure(t < 2 ? 100 : 550, 400, 300));
+    cut[t].back().track_id = 4;
+    if (t == 0) {
+      cut[t].push_back(Figure(400, 400, 250));  // a second id once: the ids are trusted
+      cut[t].back().track_id = 6;
+    }
+  }
+  EXPECT_THAT(ChoosePeople(cut, Numbers(3), {}, &s), ElementsAre(0, 0, -1));
+  EXPECT_EQ(s.track_id_overruled, 1);
   // Options: the id's reach is at least the distance's.
   PersonChoiceOptions o;
   o.max_id_step = 0.1;
   EXPECT_THAT(o.Check(), HasSubstr("max_id_step"));
   o = {};
   o.max_id_total_step = 0.4;
+  EXPECT_THAT(o.Check(), HasSubstr("max_id_total_step"));
+  o = {};
+  o.max_total_step = 2;  // the distance reaching farther than the id
   EXPECT_THAT(o.Check(), HasSubstr("max_id_total_step"));
 }
 

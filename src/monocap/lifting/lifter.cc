@@ -1,6 +1,8 @@
 #include "monocap/lifting/lifter.h"
 
+#include <algorithm>
 #include <cmath>
+#include <optional>
 #include <sstream>
 
 #include "monocap/util/error.h"
@@ -192,16 +194,16 @@ LiftedFrame Lifter::LiftFrame(const KeypointFrame& frame, double root_scale, int
   return out;
 }
 
+bool HasAnyJoint(const KeypointFrame& frame) {
+  return std::any_of(frame.joints.begin(), frame.joints.end(),
+                     [](const auto& joint) { return joint.has_value(); });
+}
+
 void RequireSomeoneToLift(const KeypointSequence& sequence) {
   if (sequence.frames.empty())
     ThrowInputError(sequence.source, ": nobody to lift: the input holds no frame (a detector's "
                                      "output with nobody in it may hold none)");
-  const bool anyone = std::any_of(
-      sequence.frames.begin(), sequence.frames.end(), [](const KeypointFrame& frame) {
-        return std::any_of(frame.joints.begin(), frame.joints.end(),
-                           [](const auto& joint) { return joint.has_value(); });
-      });
-  if (!anyone)
+  if (std::none_of(sequence.frames.begin(), sequence.frames.end(), HasAnyJoint))
     ThrowInputError(sequence.source, ": nobody to lift: none of its ", sequence.frames.size(),
                     sequence.frames.size() == 1 ? " frame has" : " frames has",
                     " a joint (the detector found no one, or none of the points reached the "
@@ -221,19 +223,24 @@ LiftResult Lifter::LiftSequence(const KeypointSequence& sequence) {
   double constant_scale = 0.0;
   if (options_.root_scale != RootScaleMode::kGiven) {
     // The paper's frame 0 is the one the user marks; from a detector, the
-    // first frame with someone in it.
-    const auto first = std::find_if(
-        sequence.frames.begin(), sequence.frames.end(), [](const KeypointFrame& frame) {
-          return std::any_of(frame.joints.begin(), frame.joints.end(),
-                             [](const auto& joint) { return joint.has_value(); });
-        });
-    try {
-      constant_scale = RootScaleFromFrame(*first, skeleton_, options_.root_scale,
-                                          options_.root_reference_segment);
-    } catch (const InputError& e) {
-      ThrowInputError(sequence.source, ": ", e.what(),
-                      " (the root's scale is set on the first frame with someone in it)");
+    // first frame that can set it (someone walking in shows an arm first).
+    std::optional<std::string> first_error;
+    bool set = false;
+    for (const KeypointFrame& frame : sequence.frames) {
+      if (!HasAnyJoint(frame)) continue;
+      try {
+        constant_scale = RootScaleFromFrame(frame, skeleton_, options_.root_scale,
+                                            options_.root_reference_segment);
+        set = true;
+        break;
+      } catch (const InputError& e) {
+        if (!first_error) first_error = e.what();
+      }
     }
+    if (!set)
+      ThrowInputError(sequence.source, ": no frame can set the root scale; the first with "
+                                       "someone in it: ",
+                      *first_error);
   }
   result.frames.reserve(sequence.frames.size());
   for (size_t i = 0; i < sequence.frames.size(); ++i) {

@@ -156,6 +156,8 @@ JointEstimate PlaceRootJoint(const Keypoint& pelvis, double root_scale, const Ca
 // with any joint (a detector's output with nobody in it): what every
 // lifter checks first.
 void RequireSomeoneToLift(const KeypointSequence& sequence);
+// Whether a frame has any joint.
+bool HasAnyJoint(const KeypointFrame& frame);
 
 // Root scale of one frame as RootScaleMode kFirstFrameReference /
 // kFirstFrameAllSegments compute it. Throws InputError naming the frame when

@@ -53,6 +53,17 @@ constexpr std::array<int, 10> kRootSegments = {kLowerTorso, kUpperTorso,   kRigh
                                                kRightUpperArm, kLeftUpperArm, kRightLowerArm,
                                                kLeftLowerArm};
 
+// Whether a frame can bound the root's scale (FrameRootScale's first
+// estimate): a long segment with both joints, apart in the image.
+bool HasRootEvidence(const KeypointFrame& frame) {
+  for (int seg : kRootSegments) {
+    const auto& a = frame.joints[ParentJointOfSegment(seg)];
+    const auto& b = frame.joints[ChildJoint(seg)];
+    if (a && b && (a->px - b->px).norm() > 2.0) return true;
+  }
+  return false;
+}
+
 // The knee's bend may leave the body's sagittal plane by this much (the
 // thigh's rotation at the hip); beyond, sideways bending is penalised with
 // this weight relative to bending forward. Tuned on the synthetic
@@ -1606,13 +1617,11 @@ LiftSummary LiftSequenceInChunks(const KeypointSequence& input, const Skeleton& 
   part.fps = input.fps;
   part.source = input.source;
   RequireSomeoneToLift(input);
-  const auto has_someone = [](const KeypointFrame& frame) {
-    return std::any_of(frame.joints.begin(), frame.joints.end(),
-                       [](const auto& joint) { return joint.has_value(); });
-  };
-  // The frames of chunks with nobody in them (the performer away for longer
-  // than a chunk and its margins): no joint, the root scale of the nearest
-  // lifted frame; those before the first chunk with someone wait for it.
+  // The frames of chunks where nothing can set the root's depth (the
+  // performer away for longer than a chunk and its margins, or seen by a
+  // stray point): no joint, the root scale of the last lifted frame (given:
+  // its own); those before the first lifted chunk wait for its first frame
+  // with someone in it.
   std::vector<LiftedFrame> waiting;
   const auto empty_frame = [&](int t, double root_scale) {
     LiftedFrame f;
@@ -1624,9 +1633,15 @@ LiftSummary LiftSequenceInChunks(const KeypointSequence& input, const Skeleton& 
   for (int a = 0; a < n; a += chunk) {
     const int b = std::min(n, a + chunk);
     const int lo = std::max(0, a - margin), hi = std::min(n, b + margin);
-    if (std::none_of(input.frames.begin() + lo, input.frames.begin() + hi, has_someone)) {
+    const bool given = o.root == RootDepthMode::kGiven;
+    if (std::none_of(input.frames.begin() + lo, input.frames.begin() + hi,
+                     given ? HasAnyJoint : HasRootEvidence)) {
       for (int t = a; t < b; ++t) {
-        if (rep->root_scales.empty()) {
+        if (given) {
+          if (t == 0) summary.root_scale_first = o.given_root_scales[0];
+          rep->root_scales.push_back(o.given_root_scales[t]);
+          sink(empty_frame(t, o.given_root_scales[t]));
+        } else if (rep->root_scales.empty()) {
           waiting.push_back(empty_frame(t, 0.0));
         } else {
           rep->root_scales.push_back(rep->root_scales.back());
@@ -1650,9 +1665,11 @@ LiftSummary LiftSequenceInChunks(const KeypointSequence& input, const Skeleton& 
     LiftResult r = LiftSequenceRobust(part, skeleton, camera, co, &part_report);
     if (rep->root_scales.empty()) {
       summary.root_scale_first = r.summary.root_scale_first;
-      if (!waiting.empty()) summary.root_scale_first = part_report.root_scales[a - lo];
+      int seen = a;  // the first frame with someone in it from a on (in the context)
+      while (seen < hi - 1 && !HasAnyJoint(input.frames[seen])) ++seen;
+      if (!waiting.empty()) summary.root_scale_first = part_report.root_scales[seen - lo];
       for (LiftedFrame& f : waiting) {
-        f.root_scale = part_report.root_scales[a - lo];
+        f.root_scale = part_report.root_scales[seen - lo];
         rep->root_scales.push_back(f.root_scale);
         sink(std::move(f));
       }

@@ -427,6 +427,9 @@ TEST(SequenceLifter, ChunksWithNobodyInThemAreLeftEmpty) {
   const auto away = [](int t) { return t < 300 || (t >= 520 && t < 800); };
   for (int t = 0; t < n; ++t)
     if (away(t)) s.keypoints.frames[t].joints = Keypoints2D{};
+  // A stray point in the middle gap (a detector's false head) sets no
+  // root depth: its chunk is left empty too.
+  s.keypoints.frames[650].joints[kHead] = Keypoint{Eigen::Vector2d(100, 100), 0.9};
   SequenceLiftOptions o;
   o.torso_lean_half_window = 10;
   o.chunk_frames = 100;
@@ -447,12 +450,21 @@ TEST(SequenceLifter, ChunksWithNobodyInThemAreLeftEmpty) {
   }
   EXPECT_EQ(lifted, 420);
   EXPECT_EQ(summary.frames, n);
-  EXPECT_GE(summary.missing_joints, 580 * kNumJoints);
-  // The leading frames wait for the first chunk with someone (frames
-  // 200-299, context from 150): its first frame's root scale.
-  EXPECT_EQ(frames[0].root_scale, frames[200].root_scale);
-  EXPECT_EQ(frames[199].root_scale, frames[200].root_scale);
+  EXPECT_EQ(summary.missing_joints, 580 * kNumJoints);
+  // Frames 0-199 wait for the first lifted chunk (200-299, whose context
+  // reaches 350) and take its first frame with someone in it, 300.
+  EXPECT_NEAR(frames[0].root_scale, frames[300].root_scale, 1e-9);
+  EXPECT_EQ(frames[199].root_scale, frames[0].root_scale);  // chunks 0-1 waited
   EXPECT_EQ(summary.root_scale_first, frames[0].root_scale);
+  // Given root scales: the skipped chunks' frames keep theirs.
+  SequenceLiftOptions given = o;
+  given.root = RootDepthMode::kGiven;
+  given.given_root_scales.assign(n, 0.0);
+  for (int t = 0; t < n; ++t) given.given_root_scales[t] = 0.2 + 1e-4 * t;
+  const std::vector<LiftedFrame> with_given = LiftInChunks(s, sk, cam, given, &summary, &report);
+  ASSERT_EQ(with_given.size(), static_cast<size_t>(n));
+  for (int t : {0, 150, 299, 700}) EXPECT_EQ(with_given[t].root_scale, 0.2 + 1e-4 * t) << t;
+  EXPECT_EQ(summary.root_scale_first, 0.2);
   // Nobody at all is an error naming the input.
   for (auto& f : s.keypoints.frames) f.joints = Keypoints2D{};
   s.keypoints.source = "nobody.json";
