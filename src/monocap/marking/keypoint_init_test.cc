@@ -130,6 +130,11 @@ TEST(KeypointInit, ReadInitSourceTellsAFileFromKeypoints) {
   EXPECT_FALSE(b.from_keypoints.has_value());
   EXPECT_FALSE(IsKeypointInput(dir / "init.json"));
   EXPECT_TRUE(IsKeypointInput(dir / "video_6.txt")) << "a YOLO label file (not parsed as JSON)";
+  {
+    std::ofstream demo(dir / "results_clip.json");
+    demo << R"({"meta_info": {"dataset_name": "coco"}, "instance_info": []})";
+  }
+  EXPECT_TRUE(IsKeypointInput(dir / "results_clip.json")) << "an MMPose demo script's file";
   for (int j = 0; j < kNumJoints; ++j) EXPECT_EQ(b.init.joints[j], a.init.joints[j]);
   KeypointInitOptions o;
   o.frame = 4;
