@@ -887,6 +887,13 @@ void SortNumberedFiles(std::vector<NumberedFile>* files) {
            " repeats the one of ", entries[i - 1].path.filename().string());
 }
 
+// One file as ReadNumberedFiles' list: numbered by its name (0 without a
+// number, and then no stem: no YOLO video rule).
+std::vector<NumberedFile> SingleNumberedFile(const fs::path& path) {
+  const auto number = FileFrameNumber(path);
+  return {{number.value_or(0), path, number ? path.stem().string() : ""}};
+}
+
 // A sequence of frames, one per numbered file, each file's people read by
 // `people_of` and the performer followed across them.
 KeypointSequence ReadNumberedFiles(
@@ -1059,21 +1066,10 @@ KeypointSequence MmposeImageFromJson(const json& root, const fs::path& path,
                                      const KeypointReadOptions& options,
                                      PersonChoiceSummary* summary,
                                      const std::string& place = "") {
-  const std::string source = path.string();
-  RequireImageSizeFor("MMPose files", options, source);
-  KeypointSequence sequence;
-  sequence.source = source;
-  sequence.width = options.image_width;
-  sequence.height = options.image_height;
-  sequence.fps = options.fps;
-  sequence.frames.resize(1);
-  const auto number = FileFrameNumber(path);
-  sequence.frames[0].index = number ? static_cast<int>(*number) : 0;
-  PersonFollower follower(options.people);
-  ChooseAndMapPerson(MmposePeopleFromJson(root, source, place, options), source, &follower, options,
-                     sequence.width, sequence.height, &sequence.frames[0]);
-  if (summary) *summary = follower.summary();
-  return sequence;
+  return ReadNumberedFiles(path, SingleNumberedFile(path), "MMPose files", options, summary,
+                           [&](const fs::path&) {
+                             return MmposePeopleFromJson(root, path.string(), place, options);
+                           });
 }
 
 // MMPose's demo scripts (topdown_demo_with_mmdet.py --save-predictions):
@@ -1147,25 +1143,20 @@ std::vector<NumberedFile> ListNumberedFiles(const fs::path& folder, const std::s
   std::error_code ec;
   fs::directory_iterator it(folder, ec);
   if (ec) Fail(source, "", "cannot list the folder: ", ec.message());
+  // A .json without a number is most likely a video's MMPose file (named
+  // after the video): the message says to pass it itself.
+  std::string unnumbered;
   for (const fs::directory_entry& entry : it) {
     std::error_code type_ec;
-    if (!entry.is_regular_file(type_ec) || entry.path().extension() != ext) continue;
-    const std::string stem = entry.path().stem().string();
-    if (const auto number = FileFrameNumber(entry.path()))
-      entries.push_back({*number, entry.path(), stem});
+    if (!entry.is_regular_file(type_ec)) continue;
+    const auto number = entry.path().extension() == ext ? FileFrameNumber(entry.path())
+                                                        : std::nullopt;
+    if (number)
+      entries.push_back({*number, entry.path(), entry.path().stem().string()});
+    else if (unnumbered.empty() && entry.path().extension() == ".json")
+      unnumbered = entry.path().filename().string();
   }
   if (entries.empty()) {
-    // A .json without a number is most likely a video's MMPose file (named
-    // after the video): say to pass it itself.
-    std::string unnumbered;
-    std::error_code list_ec;
-    for (const fs::directory_entry& entry : fs::directory_iterator(folder, list_ec)) {
-      std::error_code type_ec;
-      if (entry.is_regular_file(type_ec) && entry.path().extension() == ".json") {
-        unnumbered = entry.path().filename().string();
-        break;
-      }
-    }
     Fail(source, "",
          "no keypoint files in this folder; expected OpenPose's, named <name>_<frame "
          "number>_keypoints.json (e.g. video_000000000000_keypoints.json), MMPose's, named "
@@ -1344,13 +1335,6 @@ KeypointSequence ReadYoloFiles(
                            offset);
 }
 
-// One label file: one frame, numbered by its name (0 without a number, and
-// then no video rule).
-std::vector<NumberedFile> YoloSingleFile(const fs::path& path) {
-  const auto number = FileFrameNumber(path);
-  return {{number.value_or(0), path, number ? path.stem().string() : ""}};
-}
-
 // Whether a folder holds files with extension `ext` whose name has a
 // number (a stray classes.json does not make a folder MMPose's).
 bool FolderHasNumberedFiles(const fs::path& folder, const std::string& ext) {
@@ -1372,8 +1356,7 @@ bool IsMmposeArray(const json& root) {
   const json& first = root.front();
   if (first.contains("image_id")) return false;
   const auto points = first.find("keypoints");
-  return first.contains("instances") || first.contains("frame_id") ||
-         first.contains("keypoint_scores") ||
+  return IsMmposeFrames(root) || first.contains("keypoint_scores") ||
          (points != first.end() && points->is_array() && !points->empty() &&
           points->front().is_array());
 }
@@ -1820,7 +1803,7 @@ KeypointSequence ReadKeypoints(const fs::path& path, const KeypointReadOptions& 
       (options.format == KeypointFormat::kAuto && path.extension() == ".txt")) {
     // One label file: one frame, numbered by its name (0 without a number).
     if (format_read) *format_read = KeypointFormat::kYolo;
-    return ReadYoloFiles(path, YoloSingleFile(path), options, people);
+    return ReadYoloFiles(path, SingleNumberedFile(path), options, people);
   }
   // Our own format's frames are converted while the file is parsed
   // (StreamedFrames); any other format, or a file the conversion cannot
@@ -1853,20 +1836,11 @@ KeypointSequence ReadKeypoints(const fs::path& path, const KeypointReadOptions& 
       return MmposeKeypointsFromJson(root, path, options, people);
     case KeypointFormat::kOpenPose: {
       // One OpenPose file: one frame, numbered from its name when it has one.
-      RequireImageSizeFor("OpenPose files", options, source);
-      KeypointSequence sequence;
-      sequence.source = source;
-      sequence.width = options.image_width;
-      sequence.height = options.image_height;
-      sequence.fps = options.fps;
-      sequence.frames.resize(1);
       const auto number = OpenPoseFrameNumber(path.filename().string());
-      sequence.frames[0].index = number && *number <= INT_MAX ? static_cast<int>(*number) : 0;
-      PersonFollower follower(options.people);
-      ChooseAndMapPerson(OpenPosePeopleFromJson(root, source, options), source, &follower,
-                         options, sequence.width, sequence.height, &sequence.frames[0]);
-      if (people) *people = follower.summary();
-      return sequence;
+      return ReadNumberedFiles(path, {{number && *number <= INT_MAX ? *number : 0, path, ""}},
+                               "OpenPose files", options, people, [&](const fs::path&) {
+                                 return OpenPosePeopleFromJson(root, source, options);
+                               });
     }
     case KeypointFormat::kYolo:  // read above
     case KeypointFormat::kMonocap:
@@ -1896,7 +1870,7 @@ KeypointSequence YoloKeypointsFromText(const std::string& text, const fs::path& 
                                        const KeypointReadOptions& options,
                                        PersonChoiceSummary* people) {
   if (const std::string e = options.Check(); !e.empty()) ThrowInputError("keypoint options: ", e);
-  return ReadYoloFiles(path, YoloSingleFile(path), options, people,
+  return ReadYoloFiles(path, SingleNumberedFile(path), options, people,
                        [&](const fs::path&) { return text; });
 }
 

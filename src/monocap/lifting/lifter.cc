@@ -224,23 +224,22 @@ LiftResult Lifter::LiftSequence(const KeypointSequence& sequence) {
   if (options_.root_scale != RootScaleMode::kGiven) {
     // The paper's frame 0 is the one the user marks; from a detector, the
     // first frame that can set it (someone walking in shows an arm first).
-    std::optional<std::string> first_error;
-    bool set = false;
-    for (const KeypointFrame& frame : sequence.frames) {
-      if (!HasAnyJoint(frame)) continue;
+    std::optional<double> scale;
+    std::string first_error;
+    for (auto frame = sequence.frames.begin(); frame != sequence.frames.end() && !scale; ++frame) {
+      if (!HasAnyJoint(*frame)) continue;
       try {
-        constant_scale = RootScaleFromFrame(frame, skeleton_, options_.root_scale,
-                                            options_.root_reference_segment);
-        set = true;
-        break;
+        scale = RootScaleFromFrame(*frame, skeleton_, options_.root_scale,
+                                   options_.root_reference_segment);
       } catch (const InputError& e) {
-        if (!first_error) first_error = e.what();
+        if (first_error.empty()) first_error = e.what();
       }
     }
-    if (!set)
+    if (!scale)
       ThrowInputError(sequence.source, ": no frame can set the root scale; the first with "
                                        "someone in it: ",
-                      *first_error);
+                      first_error);
+    constant_scale = *scale;
   }
   result.frames.reserve(sequence.frames.size());
   for (size_t i = 0; i < sequence.frames.size(); ++i) {

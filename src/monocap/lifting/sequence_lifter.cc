@@ -1623,6 +1623,7 @@ LiftSummary LiftSequenceInChunks(const KeypointSequence& input, const Skeleton& 
   // its own); those before the first lifted chunk wait for its first frame
   // with someone in it.
   std::vector<LiftedFrame> waiting;
+  const bool given = o.root == RootDepthMode::kGiven;
   const auto empty_frame = [&](int t, double root_scale) {
     LiftedFrame f;
     f.index = input.frames[t].index;
@@ -1633,7 +1634,6 @@ LiftSummary LiftSequenceInChunks(const KeypointSequence& input, const Skeleton& 
   for (int a = 0; a < n; a += chunk) {
     const int b = std::min(n, a + chunk);
     const int lo = std::max(0, a - margin), hi = std::min(n, b + margin);
-    const bool given = o.root == RootDepthMode::kGiven;
     if (std::none_of(input.frames.begin() + lo, input.frames.begin() + hi,
                      given ? HasAnyJoint : HasRootEvidence)) {
       for (int t = a; t < b; ++t) {
@@ -1651,7 +1651,7 @@ LiftSummary LiftSequenceInChunks(const KeypointSequence& input, const Skeleton& 
       continue;
     }
     part.frames.assign(input.frames.begin() + lo, input.frames.begin() + hi);
-    if (o.root == RootDepthMode::kGiven)
+    if (given)
       co.given_root_scales.assign(o.given_root_scales.begin() + lo,
                                   o.given_root_scales.begin() + hi);
     if (o.root == RootDepthMode::kConstantFirstFrame && !rep->root_scales.empty()) {
