@@ -815,6 +815,59 @@ TEST_F(FaultsTest, MmposeVideoPredictionsAreLifted) {
                    {"dup.json", "[3].frame_id", "frame index 2 repeats [2].frame_id"});
 }
 
+TEST_F(FaultsTest, OpenPifPafVideoPredictionsAreLifted) {
+  // The good sequence as openpifpaf.video --json-output writes it: one line
+  // per frame, "frame" counted from 1, COCO-17 triples (eyes and ears not
+  // found: 0, 0, 0).
+  static const std::vector<std::pair<int, std::string>> kCoco = {
+      {0, "head"},        {5, "left_shoulder"}, {6, "right_shoulder"}, {7, "left_elbow"},
+      {8, "right_elbow"}, {9, "left_wrist"},    {10, "right_wrist"},   {11, "left_hip"},
+      {12, "right_hip"},  {13, "left_knee"},    {14, "right_knee"},    {15, "left_ankle"},
+      {16, "right_ankle"}};
+  const int n = static_cast<int>(projected_.keypoints.frames.size());
+  std::vector<json> lines;
+  for (int i = 0; i < n; ++i) {
+    json values = json::array();
+    for (int k = 0; k < 51; ++k) values.push_back(0.0);
+    for (const auto& [index, name] : kCoco) {
+      const auto& point = projected_.keypoints.frames[i].joints[JointFromName(name)];
+      if (!point) continue;
+      values[3 * index] = point->px.x();
+      values[3 * index + 1] = point->px.y();
+      values[3 * index + 2] = 0.9;
+    }
+    lines.push_back({{"frame", i + 1},
+                     {"predictions", {{{"keypoints", values}, {"bbox", {0, 0, 10, 10}},
+                                       {"score", 0.8}, {"category_id", 1}}}}});
+  }
+  const auto text = [&] {
+    std::string t;
+    for (const json& line : lines) t += line.dump() + "\n";
+    return t;
+  };
+  const fs::path path = Write("clip.mp4.openpifpaf.json", text());
+  ExpectInputError(Lift(path), {"clip.mp4.openpifpaf.json", "OpenPifPaf files carry no image size",
+                                "--image-size"});
+  ASSERT_EQ(Lift(path, "--image-size 640x480 --smooth-2d none"), 0) << output_;
+  std::ifstream in(Out() / "poses.json");
+  const json j = json::parse(in);
+  ASSERT_EQ(static_cast<int>(j["frames"].size()), n);
+  EXPECT_TRUE(j["metadata"]["complete"].get<bool>());
+  for (int i = 0; i < n; i += 7) {
+    const auto& truth = projected_.keypoints.frames[i].joints[kLeftWrist];
+    ASSERT_TRUE(truth.has_value());
+    EXPECT_EQ(j["frames"][i]["index"].get<int>(), i) << "\"frame\": " << i + 1;
+    const json& wrist = j["frames"][i]["joints"]["left_wrist"]["image"];
+    EXPECT_NEAR(wrist[0].get<double>(), truth->px.x(), 1e-6) << "frame " << i;
+    EXPECT_NEAR(wrist[1].get<double>(), truth->px.y(), 1e-6) << "frame " << i;
+  }
+  fs::remove_all(Out());
+  lines[3]["frame"] = 3;
+  ExpectInputError(Lift(Write("dup.openpifpaf.json", text()), "--image-size 640x480"),
+                   {"dup.openpifpaf.json", "line 4: frame", "frame 3 repeats line 3"});
+  EXPECT_FALSE(fs::exists(Out()));
+}
+
 TEST_F(FaultsTest, NobodyToLiftAndAnotherLayoutAreNamed) {
   // A detector's output with nobody in it (MMPose's demo script on an
   // image without anyone; every point below the confidence), and a model of

@@ -117,7 +117,7 @@ Skeleton SkeletonFlags::Make(const KeypointSequence& keypoints, std::string* how
 
 void KeypointFlags::Add(CLI::App& app, const std::string& help) {
   app.add_option("keypoints", path, help)->required();
-  app.add_option("--format", format, "Keypoint format: auto, monocap, openpose, coco, mmpose, yolo")
+  app.add_option("--format", format, "Keypoint format: auto, monocap, openpose, coco, mmpose, yolo, openpifpaf")
       ->capture_default_str();
   app.add_option("--image-size", image_size, "Image size WxH (needed for OpenPose, MMPose, YOLO and COCO results input)");
   app.add_option("--min-confidence", min_confidence,

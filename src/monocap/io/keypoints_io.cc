@@ -324,7 +324,9 @@ SourcePoints ParseTriples(const json& values, const BodyLayout& layout, TripleKi
   for (size_t i = 0; i < values.size(); ++i)
     if (!IsFiniteNumber(values[i]))
       Fail(source, StrCat(place, "[", i, "]"), "expected a finite number (",
-           layout.point_names[i / 3], " ", "xyc"[i % 3], "), got ", Describe(values[i]));
+           i / 3 < static_cast<size_t>(layout.num_points) ? std::string(layout.point_names[i / 3])
+                                                          : StrCat("point ", i / 3),
+           " ", "xyc"[i % 3], "), got ", Describe(values[i]));
   for (int p = 0; p < layout.num_points; ++p) {
     const double x = values[3 * p].get<double>();
     const double y = values[3 * p + 1].get<double>();
@@ -1197,6 +1199,194 @@ KeypointSequence ReadMmposeFolder(const fs::path& folder, const KeypointReadOpti
 }
 
 // ---------------------------------------------------------------------------
+// OpenPifPaf: an image's predictions (`openpifpaf.predict --json-output`,
+// "<image>.predictions.json": an array of annotations), a folder of them, and
+// a video's (`openpifpaf.video --json-output`, "<video>.openpifpaf.json": one
+// {"frame", "predictions"} object per line, frames counted from 1).
+
+constexpr std::string_view kOpenPifPafImageSuffix = ".predictions.json";
+
+bool IsOpenPifPafImageFile(const fs::path& path) {
+  return path.filename().string().ends_with(kOpenPifPafImageSuffix);
+}
+
+// The people of one image: annotations {"keypoints": [x, y, c] x 17 (COCO)
+// or x 133 (COCO-WholeBody, whose first 17 are COCO's), "bbox", "score",
+// "category_id", "id_" (a tracking decoder's identity)}. OpenPifPaf writes
+// a point it did not find as 0, 0, 0.
+std::vector<DetectedPerson> OpenPifPafPeopleFromJson(const json& predictions,
+                                                     const std::string& source,
+                                                     const std::string& place,
+                                                     const KeypointReadOptions& options) {
+  if (!predictions.is_array())
+    Fail(source, place, "expected an array of OpenPifPaf annotations {\"keypoints\", \"bbox\", "
+         "\"score\"}, got ", Describe(predictions));
+  std::vector<DetectedPerson> out;
+  for (size_t i = 0; i < predictions.size(); ++i) {
+    const json& annotation = predictions[i];
+    const std::string at = StrCat(place, "[", i, "]");
+    if (!annotation.is_object())
+      Fail(source, at, "expected an annotation {\"keypoints\", \"bbox\", \"score\"}, got ",
+           Describe(annotation));
+    const auto values = annotation.find("keypoints");
+    if (values == annotation.end())
+      Fail(source, at + ".keypoints",
+           annotation.contains("bbox") ? "missing: this is an object detection (a box without "
+                                         "points), not a pose; expected OpenPifPaf's body "
+                                         "keypoints (a cocokp or wholebody checkpoint)"
+                                       : "missing; expected 51 numbers (17 x, y, confidence "
+                                         "triples)");
+    if (!values->is_array() || (values->size() != 51 && values->size() != 399))
+      Fail(source, at + ".keypoints",
+           "expected 51 numbers (17 COCO x, y, confidence triples) or 399 (COCO-WholeBody's "
+           "133, whose first 17 are COCO's body), got ",
+           values->is_array() ? StrCat(values->size(), " values") : Describe(*values));
+    SourcePoints points = ParseTriples(*values, kCoco17, TripleKind::kConfidence,
+                                       options.min_confidence, source, at + ".keypoints");
+    const auto box = BoundingBoxSize(points);
+    out.push_back({std::move(points), &kCoco17, at, box.first, box.second,
+                   TrackId(annotation, "id_")});
+  }
+  return out;
+}
+
+// The lines of a video's file: each {"frame": n, "predictions": [...]},
+// frame n (from 1) the video's frame n - 1.
+KeypointSequence OpenPifPafVideoFromText(const std::string& text, const std::string& source,
+                                         const KeypointReadOptions& options,
+                                         PersonChoiceSummary* summary) {
+  RequireImageSizeFor("OpenPifPaf files", options, source);
+  KeypointSequence sequence;
+  sequence.source = source;
+  sequence.width = options.image_width;
+  sequence.height = options.image_height;
+  sequence.fps = options.fps;
+  std::vector<json> ids;
+  std::vector<std::string> id_places;
+  std::vector<std::vector<DetectedPerson>> people;
+  std::map<long long, long long> line_of_frame;
+  size_t begin = 0;
+  for (long long line_number = 1; begin < text.size(); ++line_number) {
+    size_t end = text.find('\n', begin);
+    if (end == std::string::npos) end = text.size();
+    std::string line = text.substr(begin, end - begin);
+    begin = end + 1;
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    if (line.find_first_not_of(" \t") == std::string::npos) continue;
+    const std::string at = StrCat("line ", line_number);
+    const json frame = ParseJsonText(line, StrCat(source, ": ", at));
+    if (!frame.is_object())
+      Fail(source, at, "expected a frame {\"frame\", \"predictions\"} (one per line, as "
+           "openpifpaf.video --json-output writes), got ", Describe(frame));
+    const auto id = frame.find("frame");
+    if (id == frame.end()) Fail(source, at + ": frame", "missing; every line needs its frame number");
+    const auto number = AsInteger(*id);
+    if (!number)
+      Fail(source, at + ": frame", "expected a frame number (an integer), got ", Describe(*id));
+    if (*number < 1 || *number - 1 > INT_MAX)
+      Fail(source, at + ": frame", "frame ", *number, "; expected a frame number from 1 to ",
+           INT_MAX + 1LL, " (OpenPifPaf counts the frames it reads from 1)");
+    if (const auto [seen, fresh] = line_of_frame.emplace(*number, line_number); !fresh)
+      Fail(source, at + ": frame", "frame ", *number, " repeats line ", seen->second,
+           "; every frame number must be unique");
+    const auto predictions = frame.find("predictions");
+    if (predictions == frame.end())
+      Fail(source, at + ": predictions", "missing; expected the frame's array of annotations");
+    people.push_back(
+        OpenPifPafPeopleFromJson(*predictions, source, at + ": predictions", options));
+    ids.push_back(*number - 1);
+    id_places.push_back(at + ": frame");
+  }
+  MapChosenPeople(ids, id_places, {}, std::move(people), options, summary, &sequence);
+  return sequence;
+}
+
+// Whether a file's first line is one of OpenPifPaf's video lines: an
+// object with "frame" and "predictions" (read up to 4 MiB; a longer first
+// line is not taken for one).
+bool IsOpenPifPafVideoFile(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return false;  // the reader says why
+  std::string line;
+  constexpr size_t kMaxLine = 4 << 20;
+  char c = 0;
+  while (line.size() < kMaxLine && in.get(c) && c != '\n') line.push_back(c);
+  if (c != '\n' && !in.eof()) return false;
+  const size_t first = line.find_first_not_of(" \t\r");
+  if (first == std::string::npos || line[first] != '{') return false;
+  const json frame = json::parse(line, nullptr, /*allow_exceptions=*/false);
+  return frame.is_object() && frame.contains("frame") && frame.contains("predictions");
+}
+
+// Whether a parsed file is an OpenPifPaf image's array: annotations whose
+// "keypoints" are numbers, without COCO results' "image_id".
+bool IsOpenPifPafArray(const json& root) {
+  if (!root.is_array() || root.empty() || !root.front().is_object()) return false;
+  const json& first = root.front();
+  const auto points = first.find("keypoints");
+  return !first.contains("image_id") && points != first.end() && points->is_array() &&
+         !points->empty() && points->front().is_number();
+}
+
+// An OpenPifPaf file's text: an image's array (one frame, numbered by the
+// number its file name names: "000123.jpg.predictions.json": 123) or a
+// video's lines.
+KeypointSequence OpenPifPafFromText(const std::string& text, const fs::path& path,
+                                    const KeypointReadOptions& options,
+                                    PersonChoiceSummary* summary) {
+  const std::string source = path.string();
+  const size_t first = text.find_first_not_of(" \t\r\n");
+  if (first != std::string::npos && text[first] == '{')
+    return OpenPifPafVideoFromText(text, source, options, summary);
+  const json root = ParseJsonText(text, source);
+  if (!root.is_array())
+    Fail(source, "", "expected OpenPifPaf predictions: an image's array of annotations "
+         "{\"keypoints\", \"bbox\", \"score\"} or a video's lines {\"frame\", \"predictions\"}; "
+         "got ", Describe(root));
+  return ReadNumberedFiles(path, SingleNumberedFile(path), "OpenPifPaf files", options, summary,
+                           [&](const fs::path&) {
+                             return OpenPifPafPeopleFromJson(root, source, "", options);
+                           });
+}
+
+// The image files of `folder` ("<image>.predictions.json" naming a number).
+std::vector<NumberedFile> ListOpenPifPafFiles(const fs::path& folder) {
+  std::vector<NumberedFile> files = ListNumberedFiles(folder, ".json");
+  std::erase_if(files, [](const NumberedFile& f) { return !IsOpenPifPafImageFile(f.path); });
+  if (files.empty())
+    Fail(folder.string(), "", "no OpenPifPaf files in this folder; expected images' "
+         "predictions named <image>.predictions.json after numbered images (e.g. "
+         "000012.jpg.predictions.json)");
+  return files;
+}
+
+// Whether a folder holds OpenPifPaf image files.
+bool FolderHasOpenPifPafFiles(const fs::path& folder) {
+  std::error_code ec;
+  for (const fs::directory_entry& entry : fs::directory_iterator(folder, ec)) {
+    std::error_code type_ec;
+    if (entry.is_regular_file(type_ec) && IsOpenPifPafImageFile(entry.path()) &&
+        entry.path().stem().string().find_first_of("0123456789") != std::string::npos)
+      return true;
+  }
+  return false;
+}
+
+KeypointSequence ReadOpenPifPafFolder(const fs::path& folder, const KeypointReadOptions& options,
+                                      PersonChoiceSummary* summary) {
+  return ReadNumberedFiles(folder, ListOpenPifPafFiles(folder), "OpenPifPaf files", options,
+                           summary, [&](const fs::path& path) {
+                             const std::string file = path.string();
+                             const json root = ReadJsonFile(path);
+                             if (!root.is_array())
+                               Fail(file, "", "expected an OpenPifPaf image's array of "
+                                    "annotations {\"keypoints\", \"bbox\", \"score\"}, got ",
+                                    Describe(root));
+                             return OpenPifPafPeopleFromJson(root, file, "", options);
+                           });
+}
+
+// ---------------------------------------------------------------------------
 // YOLO pose labels (Ultralytics' `save_txt`): a text file per image, a line
 // per person: class, box centre and size, then K keypoints (x, y[,
 // confidence]), then the box's confidence (`save_conf`) and a track id
@@ -1364,8 +1554,11 @@ bool IsMmposeArray(const json& root) {
 // Which format a parsed file is in (kAuto); kAuto when it cannot tell.
 KeypointFormat DetectFormatOrNothing(const json& root) {
   if (IsMmposeArray(root)) return KeypointFormat::kMmpose;
+  if (IsOpenPifPafArray(root)) return KeypointFormat::kOpenPifPaf;
   if (root.is_array()) return KeypointFormat::kCoco;
   if (root.is_object()) {
+    // One line of OpenPifPaf's video output.
+    if (root.contains("predictions") && root.contains("frame")) return KeypointFormat::kOpenPifPaf;
     if (root.contains("instance_info")) return KeypointFormat::kMmpose;  // its demo scripts
     if (root.contains("annotations") || root.contains("images")) return KeypointFormat::kCoco;
     if (root.contains("frames") || root.contains("image_size")) return KeypointFormat::kMonocap;
@@ -1380,9 +1573,11 @@ KeypointFormat DetectFormat(const json& root, const std::string& source) {
   Fail(source, "",
        "cannot tell the keypoint format: expected a monocap object with \"image_size\" and "
        "\"frames\", a COCO object with \"annotations\" or array of results, an OpenPose "
-       "object with \"people\", or MMPose's predictions (an array of frames {\"frame_id\", "
+       "object with \"people\", MMPose's predictions (an array of frames {\"frame_id\", "
        "\"instances\"} or of instances {\"keypoints\", \"keypoint_scores\"}, or a demo "
-       "script's {\"meta_info\", \"instance_info\"}); got ",
+       "script's {\"meta_info\", \"instance_info\"}), or OpenPifPaf's (an image's array of "
+       "annotations {\"keypoints\", \"bbox\", \"score\"}, or a video's lines {\"frame\", "
+       "\"predictions\"}); got ",
        Describe(root));
 }
 
@@ -1652,8 +1847,9 @@ KeypointFormat KeypointFormatFromName(const std::string& name) {
   if (name == "coco") return KeypointFormat::kCoco;
   if (name == "mmpose") return KeypointFormat::kMmpose;
   if (name == "yolo") return KeypointFormat::kYolo;
+  if (name == "openpifpaf") return KeypointFormat::kOpenPifPaf;
   ThrowInputError("unknown keypoint format \"", name,
-                  "\"; expected one of: auto, monocap, openpose, coco, mmpose, yolo");
+                  "\"; expected one of: auto, monocap, openpose, coco, mmpose, yolo, openpifpaf");
 }
 
 std::string KeypointFormatName(KeypointFormat format) {
@@ -1664,6 +1860,7 @@ std::string KeypointFormatName(KeypointFormat format) {
     case KeypointFormat::kCoco: return "coco";
     case KeypointFormat::kMmpose: return "mmpose";
     case KeypointFormat::kYolo: return "yolo";
+    case KeypointFormat::kOpenPifPaf: return "openpifpaf";
   }
   return "unknown";
 }
@@ -1779,20 +1976,24 @@ KeypointSequence ReadKeypoints(const fs::path& path, const KeypointReadOptions& 
   if (!fs::exists(status)) Fail(source, "", "no such file or folder");
   if (fs::is_directory(status)) {
     if (options.format != KeypointFormat::kAuto && options.format != KeypointFormat::kOpenPose &&
-        options.format != KeypointFormat::kMmpose && options.format != KeypointFormat::kYolo)
-      Fail(source, "", "is a folder; only OpenPose, MMPose and YOLO output are read from a "
-           "folder, not format \"", KeypointFormatName(options.format), "\"");
-    // Auto: OpenPose's files when there are any, else MMPose's (.json),
-    // else YOLO's labels (.txt).
+        options.format != KeypointFormat::kMmpose && options.format != KeypointFormat::kYolo &&
+        options.format != KeypointFormat::kOpenPifPaf)
+      Fail(source, "", "is a folder; only OpenPose, MMPose, OpenPifPaf and YOLO output are read "
+           "from a folder, not format \"", KeypointFormatName(options.format), "\"");
+    // Auto: OpenPose's files when there are any, else OpenPifPaf's
+    // (<image>.predictions.json), else MMPose's (.json), else YOLO's labels
+    // (.txt).
     KeypointFormat format = options.format;
     if (format == KeypointFormat::kAuto)
       format = FolderHasOpenPoseFiles(path)       ? KeypointFormat::kOpenPose
+               : FolderHasOpenPifPafFiles(path)   ? KeypointFormat::kOpenPifPaf
                : FolderHasNumberedFiles(path, ".json") ? KeypointFormat::kMmpose
                : FolderHasNumberedFiles(path, ".txt")  ? KeypointFormat::kYolo
                                                   : KeypointFormat::kAuto;
     if (format == KeypointFormat::kAuto)  // none of them: the message of every format
       ListNumberedFiles(path, ".json");
     if (format_read) *format_read = format;
+    if (format == KeypointFormat::kOpenPifPaf) return ReadOpenPifPafFolder(path, options, people);
     if (format == KeypointFormat::kMmpose) return ReadMmposeFolder(path, options, people);
     if (format == KeypointFormat::kYolo)
       return ReadYoloFiles(path, ListNumberedFiles(path, ".txt"),
@@ -1804,6 +2005,14 @@ KeypointSequence ReadKeypoints(const fs::path& path, const KeypointReadOptions& 
     // One label file: one frame, numbered by its name (0 without a number).
     if (format_read) *format_read = KeypointFormat::kYolo;
     return ReadYoloFiles(path, SingleNumberedFile(path), options, people);
+  }
+  // OpenPifPaf: an image's file (by its name) or a video's lines (by its
+  // first line, which no other format's file is alone).
+  if (options.format == KeypointFormat::kOpenPifPaf ||
+      (options.format == KeypointFormat::kAuto &&
+       (IsOpenPifPafImageFile(path) || IsOpenPifPafVideoFile(path)))) {
+    if (format_read) *format_read = KeypointFormat::kOpenPifPaf;
+    return OpenPifPafFromText(ReadTextFile(path), path, options, people);
   }
   // Our own format's frames are converted while the file is parsed
   // (StreamedFrames); any other format, or a file the conversion cannot
@@ -1842,6 +2051,8 @@ KeypointSequence ReadKeypoints(const fs::path& path, const KeypointReadOptions& 
                                  return OpenPosePeopleFromJson(root, source, options);
                                });
     }
+    case KeypointFormat::kOpenPifPaf:  // an array of annotations not named as OpenPifPaf's
+      return OpenPifPafFromText(ReadTextFile(path), path, options, people);
     case KeypointFormat::kYolo:  // read above
     case KeypointFormat::kMonocap:
     case KeypointFormat::kAuto:
@@ -1864,6 +2075,13 @@ KeypointSequence MmposeKeypointsFromJson(const json& root, const fs::path& path,
          Describe(root));
   if (IsMmposeFrames(root)) return MmposeVideoFromJson(root, source, options, people);
   return MmposeImageFromJson(root, path, options, people);
+}
+
+KeypointSequence OpenPifPafKeypointsFromText(const std::string& text, const fs::path& path,
+                                             const KeypointReadOptions& options,
+                                             PersonChoiceSummary* people) {
+  if (const std::string e = options.Check(); !e.empty()) ThrowInputError("keypoint options: ", e);
+  return OpenPifPafFromText(text, path, options, people);
 }
 
 KeypointSequence YoloKeypointsFromText(const std::string& text, const fs::path& path,

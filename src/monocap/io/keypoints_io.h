@@ -21,8 +21,8 @@
 
 namespace monocap {
 
-enum class KeypointFormat { kAuto, kMonocap, kOpenPose, kCoco, kMmpose, kYolo };
-// "auto", "monocap", "openpose", "coco", "mmpose", "yolo". InputError listing the valid names
+enum class KeypointFormat { kAuto, kMonocap, kOpenPose, kCoco, kMmpose, kYolo, kOpenPifPaf };
+// "auto", "monocap", "openpose", "coco", "mmpose", "yolo", "openpifpaf". InputError listing the valid names
 // for anything else.
 KeypointFormat KeypointFormatFromName(const std::string& name);
 std::string KeypointFormatName(KeypointFormat format);
@@ -89,6 +89,14 @@ KeypointSequence MmposeKeypointsFromJson(const nlohmann::json& json,
                                          const std::filesystem::path& path,
                                          const KeypointReadOptions& options,
                                          PersonChoiceSummary* people = nullptr);
+// One OpenPifPaf file's text: an image's array of annotations (one frame,
+// numbered by the number its file name names, "000123.jpg.predictions.json":
+// 123) or a video's lines {"frame": n, "predictions": [...]} (frame n, from 1,
+// is index n - 1). Needs options.image_width/height.
+KeypointSequence OpenPifPafKeypointsFromText(const std::string& text,
+                                             const std::filesystem::path& path,
+                                             const KeypointReadOptions& options,
+                                             PersonChoiceSummary* people = nullptr);
 // One YOLO pose label file's text; `path` names it and numbers its frame
 // (a video's "<stem>_<n>.txt": n - 1). Needs options.image_width/height.
 KeypointSequence YoloKeypointsFromText(const std::string& text, const std::filesystem::path& path,

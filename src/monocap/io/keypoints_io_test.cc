@@ -425,11 +425,14 @@ TEST(KeypointFormatTest, Names) {
   EXPECT_EQ(KeypointFormatFromName("monocap"), KeypointFormat::kMonocap);
   EXPECT_EQ(KeypointFormatFromName("openpose"), KeypointFormat::kOpenPose);
   EXPECT_EQ(KeypointFormatFromName("coco"), KeypointFormat::kCoco);
+  EXPECT_EQ(KeypointFormatFromName("openpifpaf"), KeypointFormat::kOpenPifPaf);
   for (auto f : {KeypointFormat::kAuto, KeypointFormat::kMonocap, KeypointFormat::kOpenPose,
-                 KeypointFormat::kCoco})
+                 KeypointFormat::kCoco, KeypointFormat::kMmpose, KeypointFormat::kYolo,
+                 KeypointFormat::kOpenPifPaf})
     EXPECT_EQ(KeypointFormatFromName(KeypointFormatName(f)), f);
   EXPECT_THAT(ErrorOf([] { KeypointFormatFromName("mpii"); }),
-              AllOf(HasSubstr("\"mpii\""), HasSubstr("auto, monocap, openpose, coco")));
+              AllOf(HasSubstr("\"mpii\""),
+                    HasSubstr("auto, monocap, openpose, coco, mmpose, yolo, openpifpaf")));
 }
 
 TEST(KeypointReadOptionsTest, Check) {
@@ -1316,6 +1319,161 @@ TEST_F(KeypointsIoTest, YoloLabelsOfImagesAndTheirErrors) {
               AllOf(HasSubstr("nul.txt: not a text file (byte"), HasSubstr("is 0x00")));
   EXPECT_THAT(error("f_99999999999.txt", YoloLine(0, 0.9)),
               AllOf(HasSubstr("f_99999999999.txt"), HasSubstr("beyond 2147483647")));
+}
+
+// An OpenPifPaf annotation of Coco17Keypoints(dx) with confidence c:
+// COCO's 17 points, or COCO-WholeBody's 133 (the extra points elsewhere);
+// `track_id` as a tracking decoder's "id_".
+json OpenPifPafAnnotation(double dx, double c, int points = 17, int track_id = 0) {
+  const std::vector<double> t = Coco17Keypoints(dx, c);
+  json values = json::array();
+  for (int p = 0; p < points; ++p)
+    for (int k = 0; k < 3; ++k) values.push_back(p < 17 ? t[3 * p + k] : k == 2 ? 0.99 : 7.0);
+  json a = {{"keypoints", values}, {"bbox", {270 + dx, 90, 100, 280}}, {"score", 0.6},
+            {"category_id", 1}};
+  if (track_id > 0) a["id_"] = track_id;
+  return a;
+}
+
+TEST_F(KeypointsIoTest, OpenPifPafImageFilesAndTheirFolder) {
+  // openpifpaf.predict --json-output: "<image>.predictions.json" per image,
+  // an array of annotations (no image_id: the file is the image).
+  const fs::path folder = dir_ / "pifpaf";
+  fs::create_directory(folder);
+  // A bystander 200 px right, listed first, smaller than the performer.
+  const auto bystander = [](double dx) {
+    json b = OpenPifPafAnnotation(dx, 0.8);
+    for (size_t i = 0; i < b["keypoints"].size(); i += 3)
+      b["keypoints"][i + 1] = 240 + 0.8 * (b["keypoints"][i + 1].get<double>() - 240);
+    return b;
+  };
+  WriteText(folder / "000012.jpg.predictions.json",
+            json::array({bystander(204), OpenPifPafAnnotation(4, 0.7)}).dump());
+  WriteText(folder / "000010.jpg.predictions.json",
+            json::array({OpenPifPafAnnotation(2, 0.7, 133)}).dump());
+  WriteText(folder / "000011.jpg.predictions.json", "[]");  // nobody on this image
+  WriteText(folder / "000011.jpg.predictions.jpeg", "not a keypoint file");
+  WriteText(folder / "000012.jpg", "an image");
+  KeypointFormat format = KeypointFormat::kAuto;
+  const KeypointSequence one =
+      ReadKeypoints(folder / "000012.jpg.predictions.json", WithSize(), &format);
+  EXPECT_EQ(format, KeypointFormat::kOpenPifPaf);
+  EXPECT_EQ(KeypointFormatName(format), "openpifpaf");
+  ASSERT_EQ(one.frames.size(), 1u);
+  EXPECT_EQ(one.frames[0].index, 12) << "the number in the image's name";
+  ExpectCocoPerson(one.frames[0].joints, 4, 0.7);
+  const KeypointSequence all = ReadKeypoints(folder, WithSize(), &format);
+  EXPECT_EQ(format, KeypointFormat::kOpenPifPaf);
+  ASSERT_EQ(all.frames.size(), 3u);
+  EXPECT_EQ(all.frames[0].index, 10);
+  ExpectCocoPerson(all.frames[0].joints, 2, 0.7);  // COCO-WholeBody's first 17
+  EXPECT_EQ(all.frames[1].index, 11);
+  EXPECT_FALSE(all.frames[1].joints[kPelvis].has_value());
+  ExpectCocoPerson(all.frames[2].joints, 4, 0.7);
+  // Without the name, an array of annotations whose points are numbers and
+  // that have no image_id is OpenPifPaf's too; with --format, any name.
+  const fs::path renamed = File("frame_5.json", json::array({OpenPifPafAnnotation(0, 0.9)}).dump());
+  EXPECT_EQ(ReadKeypoints(renamed, WithSize(), &format).frames[0].index, 5);
+  EXPECT_EQ(format, KeypointFormat::kOpenPifPaf);
+  KeypointReadOptions named = WithSize();
+  named.format = KeypointFormatFromName("openpifpaf");
+  EXPECT_EQ(ReadKeypoints(folder, named).frames.size(), 3u);
+  EXPECT_EQ(ReadKeypoints(File("7.json", "[]"), named).frames.at(0).index, 7);
+  // Every error names the file, the annotation and the point.
+  WriteText(folder / "000013.jpg.predictions.json",
+            json::array({OpenPifPafAnnotation(0, 0.9, 14)}).dump());  // CrowdPose's 14
+  EXPECT_THAT(ErrorOf([&] { ReadKeypoints(folder, WithSize()); }),
+              AllOf(HasSubstr("000013.jpg.predictions.json: [0].keypoints"),
+                    HasSubstr("expected 51 numbers"), HasSubstr("got 42 values")));
+  json wholebody = json::array({OpenPifPafAnnotation(0, 0.9, 133)});
+  wholebody[0]["keypoints"][3 * 40 + 1] = "x";
+  WriteText(folder / "000013.jpg.predictions.json", wholebody.dump());
+  EXPECT_THAT(ErrorOf([&] { ReadKeypoints(folder, WithSize()); }),
+              AllOf(HasSubstr("[0].keypoints[121]"), HasSubstr("(point 40 y)")));
+  WriteText(folder / "000013.jpg.predictions.json",
+            R"([{"category_id": 1, "category": "person", "score": 0.9, "bbox": [1, 2, 3, 4]}])");
+  EXPECT_THAT(ErrorOf([&] { ReadKeypoints(folder, WithSize()); }),
+              AllOf(HasSubstr("000013.jpg.predictions.json: [0].keypoints"),
+                    HasSubstr("an object detection")));
+  WriteText(folder / "000013.jpg.predictions.json", "{}");
+  EXPECT_THAT(ErrorOf([&] { ReadKeypoints(folder, WithSize()); }),
+              HasSubstr("000013.jpg.predictions.json: expected an OpenPifPaf image's array"));
+  fs::remove(folder / "000013.jpg.predictions.json");
+  EXPECT_THAT(ErrorOf([&] { ReadKeypoints(folder); }),
+              AllOf(HasSubstr("OpenPifPaf files carry no image size"),
+                    HasSubstr("--image-size WxH")));
+  // A folder with OpenPose files is OpenPose's, one without numbered
+  // predictions files is not OpenPifPaf's.
+  const fs::path empty = dir_ / "pifpaf_none";
+  fs::create_directory(empty);
+  WriteText(empty / "summary.predictions.json", "[]");
+  KeypointReadOptions pifpaf = WithSize();
+  pifpaf.format = KeypointFormat::kOpenPifPaf;
+  EXPECT_THAT(ErrorOf([&] { ReadKeypoints(empty, pifpaf); }),
+              HasSubstr("no keypoint files in this folder"));
+  WriteText(empty / "7.json", "[]");
+  EXPECT_THAT(ErrorOf([&] { ReadKeypoints(empty, pifpaf); }),
+              AllOf(HasSubstr("no OpenPifPaf files in this folder"),
+                    HasSubstr("000012.jpg.predictions.json")));
+}
+
+TEST_F(KeypointsIoTest, OpenPifPafVideoLinesFollowThePerformer) {
+  // openpifpaf.video --json-output: "<video>.openpifpaf.json", one object
+  // per line, "frame" counted from 1 (video frame 0 is "frame": 1).
+  std::string text;
+  for (int f : {2, 1, 3}) {
+    json bystander = OpenPifPafAnnotation(200 + 5 * (f - 1), 0.8, 17, 7);
+    // Smaller than the performer, but larger on frame 2 (index 1).
+    const double scale = f == 2 ? 1.5 : 0.9;
+    for (size_t i = 0; i < bystander["keypoints"].size(); i += 3)
+      bystander["keypoints"][i + 1] = 240 + scale * (bystander["keypoints"][i + 1].get<double>() - 240);
+    json performer = OpenPifPafAnnotation(5 * (f - 1), 0.9, f == 3 ? 133 : 17, 3);
+    text += json{{"frame", f}, {"predictions", {bystander, performer}}}.dump() + "\r\n";
+    if (f == 1) text += "\n";  // a blank line
+  }
+  const fs::path path = File("clip.mp4.openpifpaf.json", text);
+  KeypointFormat format = KeypointFormat::kAuto;
+  PersonChoiceSummary people;
+  const KeypointSequence read = ReadKeypoints(path, WithSize(), &format, &people);
+  EXPECT_EQ(format, KeypointFormat::kOpenPifPaf);
+  ASSERT_EQ(read.frames.size(), 3u);
+  for (int f = 0; f < 3; ++f) {
+    EXPECT_EQ(read.frames[f].index, f);
+    ExpectCocoPerson(read.frames[f].joints, 5 * f, 0.9);
+  }
+  EXPECT_EQ(people.frames_with_several, 3);
+  EXPECT_EQ(people.by_track_id, 2) << "the tracking decoder's id_ (3) decides after frame 0";
+  KeypointReadOptions largest = WithSize();
+  largest.people.rule = PersonRule::kLargest;
+  EXPECT_NEAR(ReadKeypoints(path, largest).frames[1].joints[kPelvis]->px.x(), 525, 1e-9)
+      << "the bystander is the largest on frame 1";
+  // The library's reader of a file's text gives the same.
+  const KeypointSequence from_text = OpenPifPafKeypointsFromText(text, path, WithSize());
+  ASSERT_EQ(from_text.frames.size(), 3u);
+  ExpectCocoPerson(from_text.frames[2].joints, 10, 0.9);
+  // Errors name the file, the line and the place in it.
+  const auto error = [&](const std::string& lines) {
+    const fs::path bad = File("bad.openpifpaf.json", lines);
+    return ErrorOf([&] { ReadKeypoints(bad, WithSize()); });
+  };
+  const std::string ok = R"({"frame": 1, "predictions": []})" "\n";
+  EXPECT_THAT(error(R"({"frame": 0, "predictions": []})"),
+              AllOf(HasSubstr("bad.openpifpaf.json: line 1: frame: frame 0"),
+                    HasSubstr("from 1 to 2147483648")));
+  EXPECT_THAT(error(ok + R"({"frame": 2.5, "predictions": []})"),
+              HasSubstr("line 2: frame: expected a frame number (an integer), got 2.5"));
+  EXPECT_THAT(error(ok + R"({"predictions": []})"), HasSubstr("line 2: frame: missing"));
+  EXPECT_THAT(error(ok + R"({"frame": 2})"), HasSubstr("line 2: predictions: missing"));
+  EXPECT_THAT(error(ok + "\n" + ok), HasSubstr("line 3: frame: frame 1 repeats line 1"));
+  EXPECT_THAT(error(ok + R"({"frame": 2, "predictions": [{"keypoints": [1, 2, 3]}]})"),
+              AllOf(HasSubstr("line 2: predictions[0].keypoints"), HasSubstr("got 3 values")));
+  EXPECT_THAT(error(ok + R"({"frame": 2, "predi)"),
+              AllOf(HasSubstr("bad.openpifpaf.json: line 2: malformed JSON")));
+  EXPECT_THAT(error(ok + "[1]"), HasSubstr("line 2: expected a frame {\"frame\", \"predictions\"}"));
+  json outside = OpenPifPafAnnotation(0, 0.9);
+  outside["keypoints"][9 * 3] = 700;  // left wrist
+  EXPECT_THAT(error(json{{"frame", 4}, {"predictions", {outside}}}.dump()),
+              AllOf(HasSubstr("bad.openpifpaf.json"), HasSubstr("700")));
 }
 
 TEST_F(KeypointsIoTest, CocoDatasetSizeFromOptionsWhenImagesLackIt) {

@@ -174,7 +174,7 @@ bool IsKeypointInput(const std::filesystem::path& path) {
   nlohmann::json::sax_parse(in, &top);
   if (top.array) return true;
   if (!top.object || top.keys.count("joints")) return false;
-  for (const char* k : {"frames", "people", "annotations", "images", "instance_info"})
+  for (const char* k : {"frames", "people", "annotations", "images", "instance_info", "predictions"})
     if (top.keys.count(k)) return true;
   return false;
 }

@@ -135,6 +135,11 @@ TEST(KeypointInit, ReadInitSourceTellsAFileFromKeypoints) {
     demo << R"({"meta_info": {"dataset_name": "coco"}, "instance_info": []})";
   }
   EXPECT_TRUE(IsKeypointInput(dir / "results_clip.json")) << "an MMPose demo script's file";
+  {
+    std::ofstream pifpaf(dir / "clip.mp4.openpifpaf.json");
+    pifpaf << R"({"frame": 1, "predictions": []})" "\n" R"({"frame": 2, "predictions": []})" "\n";
+  }
+  EXPECT_TRUE(IsKeypointInput(dir / "clip.mp4.openpifpaf.json")) << "OpenPifPaf's video lines";
   for (int j = 0; j < kNumJoints; ++j) EXPECT_EQ(b.init.joints[j], a.init.joints[j]);
   KeypointInitOptions o;
   o.frame = 4;
