@@ -56,7 +56,8 @@ target_compile_options(monocap_fuzz_lib PRIVATE ${fuzz_common_flags}
 target_compile_options(monocap_fuzz_lib INTERFACE ${fuzz_common_flags})
 
 set(MONOCAP_FUZZ_TARGETS fuzz_bvh fuzz_keypoints_json fuzz_openpose_json fuzz_coco_json
-    fuzz_skeleton_json fuzz_init_json fuzz_poses_json fuzz_asf_amc fuzz_mmpose_json fuzz_yolo_txt)
+    fuzz_skeleton_json fuzz_init_json fuzz_poses_json fuzz_asf_amc fuzz_mmpose_json fuzz_yolo_txt
+    fuzz_openpifpaf_json)
 foreach(target ${MONOCAP_FUZZ_TARGETS})
   add_executable(${target} ${CMAKE_CURRENT_SOURCE_DIR}/${target}.cc)
   target_link_libraries(${target} PRIVATE monocap_fuzz_lib)

@@ -147,6 +147,18 @@ inline void FuzzMmposeJsonInput(std::string_view bytes) {
   }
 }
 
+// One OpenPifPaf file: an image's annotations or a video's JSON lines
+// (the name numbers an image).
+inline void FuzzOpenPifPafJsonInput(std::string_view bytes) {
+  try {
+    const KeypointReadOptions o = FuzzKeypointOptions();
+    MustReadBackAsOurs(
+        "KeypointsToJson (from OpenPifPaf)",
+        OpenPifPafKeypointsFromText(std::string(bytes), "fuzz_000007.jpg.predictions.json", o), o);
+  } catch (const InputError&) {
+  }
+}
+
 // One YOLO pose label file (a video's frame: "<stem>_<n>.txt").
 inline void FuzzYoloTxtInput(std::string_view bytes) {
   try {

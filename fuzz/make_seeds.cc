@@ -197,6 +197,34 @@ void MmposeSeeds(const ProjectedMotion& pm) {
         json({{"meta_info", meta}, {"instance_info", MmposeInstances(pm, 2)}}).dump());
 }
 
+void OpenPifPafSeeds(const ProjectedMotion& pm) {
+  // An image's annotations ([x, y, c] triples, 0, 0, 0 where not found),
+  // the performer and a bystander 100 px to its right; and a video's lines
+  // (frame from 1) with a tracking decoder's id_, COCO-WholeBody's 133 on one.
+  const auto annotations = [&](size_t i, int points, bool ids) {
+    json kp = Triples(pm.keypoints.frames[i].joints, 17, Coco17, false);
+    for (int p = 17; p < points; ++p) kp.insert(kp.end(), {1.0, 2.0, 0.5});
+    json bystander = kp;
+    for (size_t k = 0; k < 51; k += 3)
+      if (bystander[k + 2].get<double>() > 0) bystander[k] = bystander[k].get<double>() + 100;
+    json a = {{"keypoints", kp}, {"bbox", {10.0, 20.0, 300.0, 400.0}}, {"score", 0.9},
+              {"category_id", 1}};
+    json b = {{"keypoints", bystander}, {"bbox", {110.0, 20.0, 300.0, 400.0}}, {"score", 0.8},
+              {"category_id", 1}};
+    if (ids) {
+      a["id_"] = 1;
+      b["id_"] = 2;
+    }
+    return json::array({a, b});
+  };
+  Write("fuzz_openpifpaf_json", "image", annotations(0, 17, false).dump());
+  std::string lines;
+  for (size_t i = 0; i < pm.keypoints.frames.size(); ++i)
+    lines += json({{"frame", i + 1}, {"predictions", annotations(i, i == 1 ? 133 : 17, true)}})
+                 .dump() + "\n";
+  Write("fuzz_openpifpaf_json", "video", lines);
+}
+
 void YoloSeeds(const ProjectedMotion& pm) {
   // Ultralytics' save_txt lines: class, box, 17 points normalised, then the
   // box's confidence and a track id where asked for.
@@ -424,6 +452,10 @@ int VerifySeeds() {
           (void)ParseBvh(text, src);
           continue;
         }
+        if (target == "fuzz_openpifpaf_json") {
+          (void)OpenPifPafKeypointsFromText(text, "seed_000001.jpg.predictions.json", o);
+          continue;
+        }
         if (target == "fuzz_yolo_txt") {
           (void)YoloKeypointsFromText(text, "/nonexistent-monocap-fuzz/labels/clip_3.txt", o);
           continue;
@@ -469,6 +501,7 @@ int main(int argc, char** argv) {
   CocoSeeds(pm);
   MmposeSeeds(pm);
   YoloSeeds(pm);
+  OpenPifPafSeeds(pm);
   SkeletonSeeds(pm);
   InitSeeds(pm);
   PosesSeeds(pm);

@@ -27,7 +27,8 @@ shift $(( $# > 2 ? 2 : $# ))
 targets=("$@")
 if ((${#targets[@]} == 0)); then
   targets=(fuzz_bvh fuzz_keypoints_json fuzz_openpose_json fuzz_coco_json fuzz_skeleton_json
-           fuzz_init_json fuzz_poses_json fuzz_asf_amc fuzz_mmpose_json fuzz_yolo_txt)
+           fuzz_init_json fuzz_poses_json fuzz_asf_amc fuzz_mmpose_json fuzz_yolo_txt
+           fuzz_openpifpaf_json)
 fi
 case "$mode" in
   short) seconds="${FUZZ_SECONDS:-10}"; runs="${FUZZ_RUNS:--1}"; nice_level=0

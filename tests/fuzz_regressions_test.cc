@@ -32,6 +32,7 @@ const std::map<std::string, std::function<void(std::string_view)>>& Targets() {
       {"fuzz_asf_amc", fuzz::FuzzAsfAmcInput},
       {"fuzz_mmpose_json", fuzz::FuzzMmposeJsonInput},
       {"fuzz_yolo_txt", fuzz::FuzzYoloTxtInput},
+      {"fuzz_openpifpaf_json", fuzz::FuzzOpenPifPafJsonInput},
   };
   return targets;
 }
