@@ -1162,8 +1162,9 @@ std::vector<NumberedFile> ListNumberedFiles(const fs::path& folder, const std::s
     Fail(source, "",
          "no keypoint files in this folder; expected OpenPose's, named <name>_<frame "
          "number>_keypoints.json (e.g. video_000000000000_keypoints.json), MMPose's, named "
-         "after numbered images (e.g. 000012.json), or YOLO's labels, named after numbered "
-         "images or video frames (e.g. 000012.txt, video_12.txt)",
+         "after numbered images (e.g. 000012.json), OpenPifPaf's, named <image>.predictions.json "
+         "(e.g. 000012.jpg.predictions.json), or YOLO's labels, named after numbered images or "
+         "video frames (e.g. 000012.txt, video_12.txt)",
          unnumbered.empty() ? std::string()
                             : "; " + unnumbered + " has no number in its name (a video's MMPose "
                               "predictions are one file: pass it, not its folder)");
