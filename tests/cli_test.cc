@@ -783,6 +783,12 @@ TEST(Cli, DemoLiftEvalPipeline) {
   const PosesFile poses = ReadPosesJson(dir / "lift/poses.json");
   EXPECT_EQ(poses.frames.size(), 300u);
   EXPECT_TRUE(poses.metric);
+  // truth.json's summary counts its frames (it said 0 until session 20).
+  const PosesFile truth = ReadPosesJson(dir / "demo/truth.json");
+  const nlohmann::json& summary = truth.metadata_json.at("summary");
+  EXPECT_EQ(summary.at("frames").get<int>(), 300);
+  EXPECT_EQ(summary.at("missing_joints").get<int>(), 0);
+  EXPECT_DOUBLE_EQ(summary.at("root_scale_first").get<double>(), truth.frames.front().root_scale);
   EXPECT_EQ(poses.metadata_json.value("sign_policy", ""), "sequence");
   ASSERT_EQ(testing::RunCli("eval " + (dir / "lift/poses.json").string() + " --truth " +
                                 (dir / "demo/truth.json").string() + " -o " +

@@ -76,6 +76,14 @@ std::vector<LiftedFrame> ProjectedMotion::TruthFrames() const {
   return out;
 }
 
+LiftResult ProjectedMotion::TruthResult() const {
+  LiftResult result;
+  result.frames = TruthFrames();
+  result.summary.frames = static_cast<int>(result.frames.size());
+  if (!result.frames.empty()) result.summary.root_scale_first = result.frames.front().root_scale;
+  return result;
+}
+
 Eigen::Vector2d DrawPixelNoise(std::normal_distribution<double>& noise, std::mt19937& rng) {
   const double dy = noise(rng);
   const double dx = noise(rng);

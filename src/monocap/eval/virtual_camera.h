@@ -69,6 +69,9 @@ struct ProjectedMotion {
   // The truth as lifted frames (image = noise-free pixels, exact dz, signs,
   // angles by IK), for writing truth.json in the poses.json format.
   std::vector<LiftedFrame> TruthFrames() const;
+  // The same with its summary (frames, the first frame's root scale; no
+  // joint clamped or missing), as truth.json's metadata.summary says.
+  LiftResult TruthResult() const;
 };
 
 // Mean length of every segment over the frames (mocap segments stretch a

@@ -63,8 +63,7 @@ void RunDemo(const DemoFlags& f) {
   truth_meta.root_scale_mode = "truth";
   truth_meta.fps = motion.fps;
   truth_meta.extra["ground_truth"] = true;
-  LiftResult truth;
-  truth.frames = pm.TruthFrames();
+  const LiftResult truth = pm.TruthResult();
   WritePosesJson(dir / "truth.json", truth, truth_meta);
 
   // Lift as a user would: known focal length and lengths, the paper's

@@ -119,7 +119,7 @@ void KeypointFlags::Add(CLI::App& app, const std::string& help) {
   app.add_option("keypoints", path, help)->required();
   app.add_option("--format", format, "Keypoint format: auto, monocap, openpose, coco, mmpose, yolo, openpifpaf")
       ->capture_default_str();
-  app.add_option("--image-size", image_size, "Image size WxH (needed for OpenPose, MMPose, YOLO and COCO results input)");
+  app.add_option("--image-size", image_size, "Image size WxH (needed for OpenPose, MMPose, OpenPifPaf, YOLO and COCO results input)");
   app.add_option("--min-confidence", min_confidence,
                  "Joints below this confidence are treated as missing")
       ->capture_default_str();
@@ -129,7 +129,7 @@ void KeypointFlags::Add(CLI::App& app, const std::string& help) {
                  "How far outside the image a joint may be before it is an error")
       ->capture_default_str();
   app.add_option("--person", person,
-                 "OpenPose/COCO/MMPose/YOLO with several people: follow (the performer, followed from the "
+                 "OpenPose/COCO/MMPose/OpenPifPaf/YOLO with several people: follow (the performer, followed from the "
                  "first frame's largest person) or largest (each frame's largest on its own)")
       ->capture_default_str();
 }

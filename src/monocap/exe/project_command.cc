@@ -57,8 +57,7 @@ void RunProject(const ProjectFlags& f) {
   const std::filesystem::path dir(f.out_dir);
   WriteKeypointsJson(dir / "keypoints.json", pm.keypoints);
   WriteSkeletonFile(dir / "skeleton.json", pm.skeleton);
-  LiftResult truth;
-  truth.frames = pm.TruthFrames();
+  const LiftResult truth = pm.TruthResult();
   PosesMetadata meta;
   meta.source = f.bvh;
   meta.camera = pm.camera;

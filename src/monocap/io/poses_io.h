@@ -97,7 +97,7 @@ struct PosesFile {
 // Frames come out sorted by index; InputError "<source>: <place>: <what>"
 // (e.g. "poses.json: frames[2].joints.left_knee.camera: expected [X, Y, Z] of
 // finite numbers, got null") for malformed JSON, wrong types, missing fields
-// (frames, and per frame index and joints; per valid joint image, camera,
+// (frames, and per frame index and joints; per joint valid; per valid joint image, camera,
 // scale, dz, sign), unknown joint or segment names, non-finite numbers and a
 // negative or repeated frame index. A joint absent from a frame is invalid.
 PosesFile ReadPosesJson(const std::filesystem::path& path);

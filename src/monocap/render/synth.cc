@@ -261,8 +261,7 @@ SynthResult Synthesize(const SynthOptions& o, const std::filesystem::path& out_d
   for (int s = 0; s < kNumSegments; ++s) init.widths[s] = widths[s];
   WriteInitFile(out_dir / "init.json", init);
 
-  LiftResult truth;
-  truth.frames = pm.TruthFrames();
+  const LiftResult truth = pm.TruthResult();
   PosesMetadata meta;
   meta.source = motion.source;
   meta.camera = camera;
