@@ -627,6 +627,17 @@ TEST(Cli, TrackStartsFromAnotherDetectorsKeypoints) {
                             &log),
             3);
   EXPECT_NE(log.find("--min-confidence: 1.5"), std::string::npos) << log;
+  // An initialisation of another image size: the file and the video named
+  // (until session 20 neither was).
+  InitFile other = ReadInitFile(dir / "frame3.json");
+  other.width = 1080;
+  other.height = 1920;
+  WriteInitFile(dir / "other_size.json", other);
+  EXPECT_EQ(testing::RunCli(mark + " --from " + (dir / "other_size.json").string(), &log), 3);
+  EXPECT_NE(log.find("other_size.json: image_size 1080x1920 differs from " +
+                     (dir / "frames").string() + " (640x480)"),
+            std::string::npos)
+      << log;
   fs::remove_all(dir);
 }
 
@@ -720,7 +731,9 @@ TEST(Cli, TrackWritesOverlayFramesAsImages) {
   }
   EXPECT_FALSE(fs::exists(dir / "out" / "overlay_00001.png"));
   EXPECT_FALSE(fs::exists(dir / "out" / "overlay.mp4"));
-  EXPECT_NE(log.find("--overlay-frames: frame 99 is not among the 5 tracked frames"), std::string::npos)
+  EXPECT_NE(log.find("--overlay-frames: frame 99 is not among the frames in poses.json (0 to 4: "
+                     "the marked frame and the 4 tracked after it)"),
+            std::string::npos)
       << log;
   // The image is the frame with the overlay drawn on it, not the frame alone.
   const cv::Mat drawn = cv::imread((dir / "out" / "overlay_00003.png").string());

@@ -123,8 +123,11 @@ TEST_F(FaultsTest, NoCommandIsUsage) {
 }
 
 TEST_F(FaultsTest, UnknownCommandIsUsage) {
-  // CLI11 says "A subcommand is required" without naming the word given.
+  // Named, with the commands there are (CLI11 alone said "A subcommand is
+  // required" until session 20).
   EXPECT_EQ(Run("frobnicate"), kUsage) << output_;
+  EXPECT_THAT(output_, HasSubstr("unknown command \"frobnicate\"; expected one of: lift, "));
+  EXPECT_THAT(output_, HasSubstr("report"));
   EXPECT_THAT(output_, HasSubstr("--help"));
 }
 

@@ -62,6 +62,9 @@ void RunMark(const MarkFlags& f) {
       if (f.frame) from->frame = *f.frame;
     }
   }
+  if (from && (from->width != video->width() || from->height != video->height()))
+    ThrowInputError(f.from, ": image_size ", from->width, "x", from->height, " differs from ",
+                    f.video, " (", video->width(), "x", video->height(), ")");
   const int frame = from ? from->frame : f.frame.value_or(0);
   VideoFrame vf;
   bool found = false;

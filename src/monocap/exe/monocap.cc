@@ -2,6 +2,7 @@
 #include <cstdio>
 #include <exception>
 #include <iostream>
+#include <string>
 
 #include "commands.h"
 #include "monocap/util/error.h"
@@ -22,6 +23,20 @@ int main(int argc, char** argv) {
   RegisterBaselinesCommand(app);
   RegisterMarkCommand(app);
   RegisterReportCommand(app);
+  // An unknown command is named (CLI11 would say "A subcommand is required").
+  if (argc >= 2 && argv[1][0] != '-') {
+    std::string names;
+    bool known = false;
+    for (const CLI::App* command : app.get_subcommands({})) {
+      names += (names.empty() ? "" : ", ") + command->get_name();
+      known = known || command->check_name(argv[1]);
+    }
+    if (!known) {
+      std::cerr << "monocap: unknown command \"" << argv[1] << "\"; expected one of: " << names
+                << "\nRun with --help for more information.\n";
+      return kExitUsage;
+    }
+  }
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

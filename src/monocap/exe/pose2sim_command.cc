@@ -24,7 +24,7 @@ struct Pose2simFlags {
   std::string out_dir;
   Pose2simTruthOptions options;
   std::string trc;
-  bool check_image = true;
+  bool no_check_image = false;
 };
 
 void RunPose2simTruth(const Pose2simFlags& f) {
@@ -71,7 +71,7 @@ void RunPose2simTruth(const Pose2simFlags& f) {
       {"notes", truth.notes}};
   WritePosesJson(dir / "truth.json", truth.AsLiftResult(), meta);
 
-  if (f.check_image) {
+  if (!f.no_check_image) {
     const auto video = VideoSource::Open(truth.video_path);
     VideoFrame frame;
     bool found = false;
@@ -103,7 +103,7 @@ void RunPose2simTruth(const Pose2simFlags& f) {
             << truth.frame_indices.front() << ", " << std::lround(truth.height_px_max)
             << " px max over frames (head to the farther ankle)\n";
   for (const auto& note : truth.notes) std::cout << "note: " << note << "\n";
-  std::cout << "wrote init.json, truth.json" << (f.check_image ? ", frame0_check.png" : "")
+  std::cout << "wrote init.json, truth.json" << (f.no_check_image ? "" : ", frame0_check.png")
             << " in " << f.out_dir << "\n";
 }
 
@@ -119,7 +119,7 @@ void RegisterPose2simCommand(CLI::App& app) {
   cmd->add_option("--trc", f->trc,
                   "TRC file relative to the folder (default: the unfiltered pose-3d/*.trc)");
   cmd->add_option("-o,--out", f->out_dir, "Output folder")->required();
-  cmd->add_flag("!--no-check-image", f->check_image,
+  cmd->add_flag("--no-check-image", f->no_check_image,
                 "Do not draw the reprojection on the first frame (frame0_check.png)");
   cmd->callback([f] { RunPose2simTruth(*f); });
 }

@@ -244,9 +244,10 @@ void RunTrack(const TrackFlags& f) {
                           " overlay_NNNNN.png")
             << "\n";
   for (int i : r.overlay_pngs_missing)
-    std::cerr << "monocap: warning: --overlay-frames: frame " << i << " is not among the "
-              << r.frames << " tracked frames (from the marked frame " << input.init.frame
-              << " on); no image written for it\n";
+    std::cerr << "monocap: warning: --overlay-frames: frame " << i
+              << " is not among the frames in poses.json (" << input.init.frame << " to "
+              << input.init.frame + r.frames - 1 << ": the marked frame and the " << r.frames - 1
+              << " tracked after it); no image written for it\n";
   if (r.stopped)
     throw Interrupted("stopped after " + std::to_string(r.frames) +
                       " frames; partial results written (complete = false)");
