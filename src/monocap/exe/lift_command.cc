@@ -223,7 +223,7 @@ void RunLift(const LiftFlags& f) {
 void RegisterLiftCommand(CLI::App& app) {
   auto flags = std::make_shared<LiftFlags>();
   CLI::App* cmd = app.add_subcommand("lift", "Lift 2D keypoints to 3D motion (paper 3.3, 5.1)");
-  flags->keypoints.Add(*cmd, "Keypoints: our JSON, an OpenPose folder, COCO JSON, MMPose predictions or YOLO pose labels");
+  flags->keypoints.Add(*cmd, "Keypoints: our JSON, an OpenPose folder, COCO JSON, MMPose or OpenPifPaf predictions, or YOLO pose labels");
   flags->camera.Add(*cmd);
   flags->skeleton.Add(*cmd);
   cmd->add_option("-o,--out", flags->out_dir, "Output folder")->required();

@@ -119,7 +119,7 @@ void RegisterMarkCommand(CLI::App& app) {
                   "the first in which all 16 joints are detected)");
   cmd->add_option("--from", f->from,
                   "Start from this initialisation file, or from another detector's keypoints "
-                  "(OpenPose folder or file, COCO JSON, MMPose predictions, YOLO labels, monocap keypoints JSON), to correct it");
+                  "(OpenPose folder or file, COCO JSON, MMPose or OpenPifPaf predictions, YOLO labels, monocap keypoints JSON), to correct it");
   cmd->add_option("--min-confidence", f->min_confidence,
                   "Keypoints as --from: the detector confidence each joint needs (default 0.3)");
   cmd->add_option("--person", f->person,

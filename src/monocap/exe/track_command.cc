@@ -262,7 +262,7 @@ void RegisterTrackCommand(CLI::App& app) {
   cmd->add_option("video", f->video, "Video file or folder of numbered images")->required();
   cmd->add_option("--init", f->init,
                   "init.json: the joints marked on the first frame; or another detector's "
-                  "keypoints (OpenPose folder or file, COCO JSON, MMPose predictions, YOLO labels, monocap keypoints JSON) to "
+                  "keypoints (OpenPose folder or file, COCO JSON, MMPose or OpenPifPaf predictions, YOLO labels, monocap keypoints JSON) to "
                   "start from automatically")
       ->required();
   cmd->add_option("--init-frame", f->init_frame,

@@ -57,9 +57,10 @@ KeypointInit InitFromKeypoints(const KeypointSequence& keypoints,
 
 // Whether `path` holds keypoints rather than an initialisation file, by
 // content: a folder (per-frame files), a .txt file (YOLO pose labels), a
-// JSON array (COCO results, MMPose's predictions), or an object with
-// "frames", "people", "annotations", "images" or "instance_info" (MMPose's
-// demo scripts) and no "joints" is keypoints; anything else (also a file that cannot be
+// JSON array (COCO results, MMPose's and OpenPifPaf's predictions), or an
+// object with "frames", "people", "annotations", "images", "instance_info"
+// (MMPose's demo scripts) or "predictions" (the first of OpenPifPaf's video
+// lines) and no "joints" is keypoints; anything else (also a file that cannot be
 // read or parsed, whose reader then says why) is an initialisation file. The
 // file is scanned, not built in memory.
 bool IsKeypointInput(const std::filesystem::path& path);
