@@ -1207,6 +1207,13 @@ KeypointSequence ReadMmposeFolder(const fs::path& folder, const KeypointReadOpti
 
 constexpr std::string_view kOpenPifPafImageSuffix = ".predictions.json";
 
+bool StartsWithUtf8Bom(std::string_view text) { return text.starts_with("\xEF\xBB\xBF"); }
+
+// The line number (from 1) of byte `at` of `text`.
+long long CountLines(std::string_view text, size_t at) {
+  return 1 + std::count(text.begin(), text.begin() + static_cast<std::ptrdiff_t>(at), '\n');
+}
+
 bool IsOpenPifPafImageFile(const fs::path& path) {
   return path.filename().string().ends_with(kOpenPifPafImageSuffix);
 }
@@ -1255,7 +1262,7 @@ std::vector<DetectedPerson> OpenPifPafPeopleFromJson(const json& predictions,
 // frame n (from 1) the video's frame n - 1.
 KeypointSequence OpenPifPafVideoFromText(const std::string& text, const std::string& source,
                                          const KeypointReadOptions& options,
-                                         PersonChoiceSummary* summary) {
+                                         PersonChoiceSummary* summary, long long first_line = 1) {
   RequireImageSizeFor("OpenPifPaf files", options, source);
   KeypointSequence sequence;
   sequence.source = source;
@@ -1267,7 +1274,7 @@ KeypointSequence OpenPifPafVideoFromText(const std::string& text, const std::str
   std::vector<std::vector<DetectedPerson>> people;
   std::map<long long, long long> line_of_frame;
   size_t begin = 0;
-  for (long long line_number = 1; begin < text.size(); ++line_number) {
+  for (long long line_number = first_line; begin < text.size(); ++line_number) {
     size_t end = text.find('\n', begin);
     if (end == std::string::npos) end = text.size();
     std::string line = text.substr(begin, end - begin);
@@ -1275,7 +1282,13 @@ KeypointSequence OpenPifPafVideoFromText(const std::string& text, const std::str
     if (!line.empty() && line.back() == '\r') line.pop_back();
     if (line.find_first_not_of(" \t") == std::string::npos) continue;
     const std::string at = StrCat("line ", line_number);
-    const json frame = ParseJsonText(line, StrCat(source, ": ", at));
+    json frame;
+    try {
+      frame = ParseJsonText(line, StrCat(source, ": ", at));
+    } catch (const InputError& e) {
+      ThrowInputError(e.what(), " (OpenPifPaf's video output is one {\"frame\", \"predictions\"} "
+                      "object per line)");
+    }
     if (!frame.is_object())
       Fail(source, at, "expected a frame {\"frame\", \"predictions\"} (one per line, as "
            "openpifpaf.video --json-output writes), got ", Describe(frame));
@@ -1302,20 +1315,28 @@ KeypointSequence OpenPifPafVideoFromText(const std::string& text, const std::str
   return sequence;
 }
 
-// Whether a file's first line is one of OpenPifPaf's video lines: an
-// object with "frame" and "predictions" (read up to 4 MiB; a longer first
-// line is not taken for one).
+// Whether a file's first line (after a byte order mark and blank lines) is
+// one of OpenPifPaf's video lines: an object with "frame" and "predictions"
+// (read up to 4 MiB; a longer line is not taken for one).
 bool IsOpenPifPafVideoFile(const fs::path& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) return false;  // the reader says why
+  constexpr size_t kMaxRead = 4 << 20;
   std::string line;
-  constexpr size_t kMaxLine = 4 << 20;
-  char c = 0;
-  while (line.size() < kMaxLine && in.get(c) && c != '\n') line.push_back(c);
-  if (c != '\n' && !in.eof()) return false;
-  const size_t first = line.find_first_not_of(" \t\r");
-  if (first == std::string::npos || line[first] != '{') return false;
-  const json frame = json::parse(line, nullptr, /*allow_exceptions=*/false);
+  size_t read = 0;
+  for (char c = 0; read < kMaxRead && in.get(c); ++read) {
+    if (c != '\n') {
+      line.push_back(c);
+      continue;
+    }
+    if (line.find_first_not_of(" \t\r", StartsWithUtf8Bom(line) ? 3 : 0) != std::string::npos)
+      break;
+    line.clear();  // a blank line (or the mark alone)
+  }
+  const size_t first = line.find_first_not_of(" \t\r", StartsWithUtf8Bom(line) ? 3 : 0);
+  if (read >= kMaxRead || first == std::string::npos || line[first] != '{') return false;
+  const json frame = json::parse(line.begin() + static_cast<std::ptrdiff_t>(first), line.end(),
+                                 nullptr, /*allow_exceptions=*/false);
   return frame.is_object() && frame.contains("frame") && frame.contains("predictions");
 }
 
@@ -1336,9 +1357,17 @@ KeypointSequence OpenPifPafFromText(const std::string& text, const fs::path& pat
                                     const KeypointReadOptions& options,
                                     PersonChoiceSummary* summary) {
   const std::string source = path.string();
-  const size_t first = text.find_first_not_of(" \t\r\n");
-  if (first != std::string::npos && text[first] == '{')
-    return OpenPifPafVideoFromText(text, source, options, summary);
+  const size_t first = text.find_first_not_of(" \t\r\n", StartsWithUtf8Bom(text) ? 3 : 0);
+  if (first != std::string::npos && text[first] == '{') {
+    // One frame's object written over several lines (pretty-printed): as
+    // its one line.
+    const json whole = json::parse(text.begin() + static_cast<std::ptrdiff_t>(first), text.end(),
+                                   nullptr, /*allow_exceptions=*/false);
+    if (!whole.is_discarded() && whole.is_object())
+      return OpenPifPafVideoFromText(whole.dump(), source, options, summary);
+    return OpenPifPafVideoFromText(text.substr(first), source, options, summary,
+                                   CountLines(text, first));
+  }
   const json root = ParseJsonText(text, source);
   if (!root.is_array())
     Fail(source, "", "expected OpenPifPaf predictions: an image's array of annotations "

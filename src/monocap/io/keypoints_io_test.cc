@@ -1451,6 +1451,16 @@ TEST_F(KeypointsIoTest, OpenPifPafVideoLinesFollowThePerformer) {
   const KeypointSequence from_text = OpenPifPafKeypointsFromText(text, path, WithSize());
   ASSERT_EQ(from_text.frames.size(), 3u);
   ExpectCocoPerson(from_text.frames[2].joints, 10, 0.9);
+  // A UTF-8 byte order mark and leading blank lines; one frame's object
+  // written over several lines.
+  const KeypointSequence bom = ReadKeypoints(File("bom.json", "\xEF\xBB\xBF\r\n" + text), WithSize());
+  ASSERT_EQ(bom.frames.size(), 3u);
+  ExpectCocoPerson(bom.frames[1].joints, 5, 0.9);
+  const json one = {{"frame", 4}, {"predictions", {OpenPifPafAnnotation(1, 0.9)}}};
+  const KeypointSequence pretty = ReadKeypoints(File("pretty.openpifpaf.json", one.dump(2)), WithSize());
+  ASSERT_EQ(pretty.frames.size(), 1u);
+  EXPECT_EQ(pretty.frames[0].index, 3);
+  ExpectCocoPerson(pretty.frames[0].joints, 1, 0.9);
   // Errors name the file, the line and the place in it.
   const auto error = [&](const std::string& lines) {
     const fs::path bad = File("bad.openpifpaf.json", lines);
@@ -1468,7 +1478,10 @@ TEST_F(KeypointsIoTest, OpenPifPafVideoLinesFollowThePerformer) {
   EXPECT_THAT(error(ok + R"({"frame": 2, "predictions": [{"keypoints": [1, 2, 3]}]})"),
               AllOf(HasSubstr("line 2: predictions[0].keypoints"), HasSubstr("got 3 values")));
   EXPECT_THAT(error(ok + R"({"frame": 2, "predi)"),
-              AllOf(HasSubstr("bad.openpifpaf.json: line 2: malformed JSON")));
+              AllOf(HasSubstr("bad.openpifpaf.json: line 2: malformed JSON"),
+                    HasSubstr("one {\"frame\", \"predictions\"} object per line")));
+  EXPECT_THAT(error("\n\n" + ok + "{\"frame\": 0, \"predictions\": []}"),
+              HasSubstr("bad.openpifpaf.json: line 4: frame: frame 0"));
   EXPECT_THAT(error(ok + "[1]"), HasSubstr("line 2: expected a frame {\"frame\", \"predictions\"}"));
   json outside = OpenPifPafAnnotation(0, 0.9);
   outside["keypoints"][9 * 3] = 700;  // left wrist
