@@ -1218,6 +1218,11 @@ bool IsOpenPifPafImageFile(const fs::path& path) {
   return path.filename().string().ends_with(kOpenPifPafImageSuffix);
 }
 
+// openpifpaf.video's default name for its output: "<video>.openpifpaf.json".
+bool IsOpenPifPafVideoName(const fs::path& path) {
+  return path.filename().string().ends_with(".openpifpaf.json");
+}
+
 // The people of one image: annotations {"keypoints": [x, y, c] x 17 (COCO)
 // or x 133 (COCO-WholeBody, whose first 17 are COCO's), "bbox", "score",
 // "category_id", "id_" (a tracking decoder's identity)}. OpenPifPaf writes
@@ -2040,7 +2045,8 @@ KeypointSequence ReadKeypoints(const fs::path& path, const KeypointReadOptions& 
   // first line, which no other format's file is alone).
   if (options.format == KeypointFormat::kOpenPifPaf ||
       (options.format == KeypointFormat::kAuto &&
-       (IsOpenPifPafImageFile(path) || IsOpenPifPafVideoFile(path)))) {
+       (IsOpenPifPafImageFile(path) || IsOpenPifPafVideoName(path) ||
+        IsOpenPifPafVideoFile(path)))) {
     if (format_read) *format_read = KeypointFormat::kOpenPifPaf;
     return OpenPifPafFromText(ReadTextFile(path), path, options, people);
   }
