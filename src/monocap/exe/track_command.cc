@@ -245,8 +245,8 @@ void RunTrack(const TrackFlags& f) {
             << "\n";
   for (int i : r.overlay_pngs_missing)
     std::cerr << "monocap: warning: --overlay-frames: frame " << i
-              << " is not among the frames in poses.json (" << input.init.frame << " to "
-              << input.init.frame + r.frames - 1 << ": the marked frame and the " << r.frames - 1
+              << " is not among the frames in poses.json (" << r.first_index << " to "
+              << r.last_index << ": the marked frame and the " << r.frames - 1
               << " tracked after it); no image written for it\n";
   if (r.stopped)
     throw Interrupted("stopped after " + std::to_string(r.frames) +

@@ -364,6 +364,48 @@ std::pair<double, int> BoundingBoxSize(const SourcePoints& points) {
 // joint lies outside the image and an input point does too, the message
 // names the input point (a derived joint such as the chest, the shoulders'
 // midpoint, is not in the file).
+// The layout's points that joint `joint` was made from, as MapToOurJoints
+// chooses them for these points (the pelvis from the hips' midpoint where
+// the layout has no mid-hip point, the head from the ears, else the nose,
+// else the eyes, ...).
+std::vector<int> SourcePointsOf(const BodyLayout& l, const SourcePoints& points, int joint) {
+  const auto both = [&](int a, int b) {
+    return a >= 0 && b >= 0 && points[a] && points[b];
+  };
+  const auto pelvis = [&]() -> std::vector<int> {
+    return l.mid_hip >= 0 ? std::vector<int>{l.mid_hip} : std::vector<int>{l.r_hip, l.l_hip};
+  };
+  const auto neck = [&]() -> std::vector<int> {
+    return l.neck >= 0 ? std::vector<int>{l.neck} : std::vector<int>{l.r_shoulder, l.l_shoulder};
+  };
+  switch (joint) {
+    case kRightShoulder: return {l.r_shoulder};
+    case kRightElbow: return {l.r_elbow};
+    case kRightWrist: return {l.r_wrist};
+    case kLeftShoulder: return {l.l_shoulder};
+    case kLeftElbow: return {l.l_elbow};
+    case kLeftWrist: return {l.l_wrist};
+    case kRightHip: return {l.r_hip};
+    case kRightKnee: return {l.r_knee};
+    case kRightAnkle: return {l.r_ankle};
+    case kLeftHip: return {l.l_hip};
+    case kLeftKnee: return {l.l_knee};
+    case kLeftAnkle: return {l.l_ankle};
+    case kPelvis: return pelvis();
+    case kNeckBase: return neck();
+    case kChest: {
+      std::vector<int> out = pelvis();
+      for (int p : neck()) out.push_back(p);
+      return out;
+    }
+    case kHead:
+      if (both(l.r_ear, l.l_ear)) return {l.r_ear, l.l_ear};
+      if (l.nose >= 0 && points[l.nose]) return {l.nose};
+      return {l.r_eye, l.l_eye};
+  }
+  return {};
+}
+
 void CheckMappedFrameInsideImage(const KeypointFrame& frame, const BodyLayout& layout,
                                  const SourcePoints& points, int width, int height,
                                  double tolerance, const std::string& source,
@@ -371,8 +413,8 @@ void CheckMappedFrameInsideImage(const KeypointFrame& frame, const BodyLayout& l
   auto outside = [&](const Keypoint& k) { return OutsideImage(k, width, height, tolerance); };
   for (int j = 0; j < kNumJoints; ++j) {
     if (!frame.joints[j] || !outside(*frame.joints[j])) continue;
-    for (int p = 0; p < layout.num_points; ++p)
-      if (points[p] && outside(*points[p]))
+    for (int p : SourcePointsOf(layout, points, j))
+      if (p >= 0 && points[p] && outside(*points[p]))
         Fail(source, place, "frame ", frame.index, ", ", layout.name, " keypoint ",
              layout.point_names[p], " (used for joint ", JointName(j), "): point (",
              points[p]->px.x(), ", ", points[p]->px.y(), ") lies outside the ", width, "x",

@@ -1487,6 +1487,15 @@ TEST_F(KeypointsIoTest, OpenPifPafVideoLinesFollowThePerformer) {
   outside["keypoints"][9 * 3] = 700;  // left wrist
   EXPECT_THAT(error(json{{"frame", 4}, {"predictions", {outside}}}.dump()),
               AllOf(HasSubstr("bad.openpifpaf.json"), HasSubstr("700")));
+  // The point named is one the failing joint was made from: the pelvis from
+  // the hips, not the nose (outside too, but unused: the head is the ears').
+  json hips = OpenPifPafAnnotation(0, 0.9);
+  hips["keypoints"][11 * 3] = 700;  // left hip
+  hips["keypoints"][12 * 3] = 690;  // right hip
+  hips["keypoints"][0] = -50;       // nose
+  EXPECT_THAT(error(json{{"frame", 4}, {"predictions", {hips}}}.dump()),
+              AllOf(HasSubstr("right_hip (used for joint pelvis): point (690, 240)"),
+                    Not(HasSubstr("nose"))));
 }
 
 TEST_F(KeypointsIoTest, CocoDatasetSizeFromOptionsWhenImagesLackIt) {

@@ -227,7 +227,11 @@ TrackVideoResult TrackVideo(VideoSource& source, const TrackVideoInput& input,
     }
     tracking.Add(t);
     lift_summary.clamped_joints += t.lifted.NumClamped();
-    if (spill.size() == 0) lift_summary.root_scale_first = t.lifted.root_scale;
+    if (spill.size() == 0) {
+      lift_summary.root_scale_first = t.lifted.root_scale;
+      result.first_index = t.lifted.index;
+    }
+    result.last_index = t.lifted.index;
     spill.Add(t.lifted);
   };
   auto count = [&] { return static_cast<int>(spill.size()); };

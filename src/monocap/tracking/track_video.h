@@ -79,6 +79,7 @@ struct TrackVideoCallbacks {
 struct TrackVideoResult {
   TrackSummary tracking;     // over the frames returned
   int frames = 0;            // tracked, the marked one included
+  int first_index = -1, last_index = -1;  // the first (marked) and last frame numbers kept
   double tracking_seconds = 0;  // in the tracker only (decoding and writing excluded)
   double wall_seconds = 0;      // the whole call: skipping, building, tracking, writing
   bool stopped = false;         // by `stop`: the outputs are marked incomplete
