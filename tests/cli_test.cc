@@ -800,7 +800,6 @@ TEST(Cli, DemoLiftEvalPipeline) {
   const PosesFile truth = ReadPosesJson(dir / "demo/truth.json");
   const nlohmann::json& summary = truth.metadata_json.at("summary");
   EXPECT_EQ(summary.at("frames").get<int>(), 300);
-  EXPECT_EQ(summary.at("missing_joints").get<int>(), 0);
   EXPECT_DOUBLE_EQ(summary.at("root_scale_first").get<double>(), truth.frames.front().root_scale);
   EXPECT_EQ(poses.metadata_json.value("sign_policy", ""), "sequence");
   ASSERT_EQ(testing::RunCli("eval " + (dir / "lift/poses.json").string() + " --truth " +

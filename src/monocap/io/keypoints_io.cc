@@ -56,6 +56,9 @@ class FrameSink {
 // The deepest nesting of arrays and objects a JSON input may have.
 constexpr size_t kMaxJsonDepth = 1000;
 
+// A file parsed as it is read (below); `sink` may be null.
+json ParseJsonFileWith(const fs::path& path, const std::string& source, FrameSink* sink);
+
 class PathTrackingSax {
  public:
   using number_integer_t = json::number_integer_t;
@@ -1177,49 +1180,77 @@ bool FolderHasOpenPoseFiles(const fs::path& folder) {
   return false;
 }
 
-// The files of `folder` with extension `ext` whose stem names a number
-// (its last run of digits, NumberInImageId), sorted by it; others are
-// ignored (as OpenPose's stray files). InputError naming a file of the
-// number of another, or the folder when there is none.
-std::vector<NumberedFile> ListNumberedFiles(const fs::path& folder, const std::string& ext) {
+// OpenPifPaf's file names: an image's "<image>.predictions.json", a
+// video's "<video>.openpifpaf.json" (openpifpaf.video's default).
+constexpr std::string_view kOpenPifPafImageSuffix = ".predictions.json";
+constexpr std::string_view kOpenPifPafVideoSuffix = ".openpifpaf.json";
+
+bool IsOpenPifPafImageFile(const fs::path& path) {
+  return path.filename().string().ends_with(kOpenPifPafImageSuffix);
+}
+
+bool IsOpenPifPafName(const fs::path& path) {
+  return IsOpenPifPafImageFile(path) ||
+         path.filename().string().ends_with(kOpenPifPafVideoSuffix);
+}
+
+using NameFilter = bool (*)(const fs::path&);
+
+// The files of `folder` with extension `ext` (and, with `accept`, a name it
+// accepts) whose stem names a number (its last run of digits,
+// NumberInImageId), sorted by it; others are ignored (as OpenPose's stray
+// files). InputError naming a file of the number of another, or the folder
+// when there is none (`none`, else a message naming every format's files).
+std::vector<NumberedFile> ListNumberedFiles(const fs::path& folder, const std::string& ext,
+                                            NameFilter accept = nullptr,
+                                            const char* none = nullptr) {
   const std::string source = folder.string();
   std::vector<NumberedFile> entries;
   std::error_code ec;
   fs::directory_iterator it(folder, ec);
   if (ec) Fail(source, "", "cannot list the folder: ", ec.message());
   // A .json without a number is most likely a video's MMPose file (named
-  // after the video): the message says to pass it itself.
-  std::string unnumbered;
+  // after the video), a "*.openpifpaf.json" a video's OpenPifPaf file: the
+  // message says to pass it itself.
+  std::string unnumbered, pifpaf_video;
   for (const fs::directory_entry& entry : it) {
     std::error_code type_ec;
     if (!entry.is_regular_file(type_ec)) continue;
-    const auto number = entry.path().extension() == ext ? FileFrameNumber(entry.path())
-                                                        : std::nullopt;
-    if (number)
-      entries.push_back({*number, entry.path(), entry.path().stem().string()});
-    else if (unnumbered.empty() && entry.path().extension() == ".json")
-      unnumbered = entry.path().filename().string();
+    const fs::path& path = entry.path();
+    if (pifpaf_video.empty() && path.filename().string().ends_with(kOpenPifPafVideoSuffix))
+      pifpaf_video = path.filename().string();
+    if (path.extension() != ext || (accept && !accept(path))) continue;
+    if (const auto number = FileFrameNumber(path))
+      entries.push_back({*number, path, path.stem().string()});
+    else if (unnumbered.empty() && ext == ".json")
+      unnumbered = path.filename().string();
   }
   if (entries.empty()) {
+    if (none) Fail(source, "", none);
     Fail(source, "",
          "no keypoint files in this folder; expected OpenPose's, named <name>_<frame "
          "number>_keypoints.json (e.g. video_000000000000_keypoints.json), MMPose's, named "
          "after numbered images (e.g. 000012.json), OpenPifPaf's, named <image>.predictions.json "
          "(e.g. 000012.jpg.predictions.json), or YOLO's labels, named after numbered images or "
          "video frames (e.g. 000012.txt, video_12.txt)",
-         unnumbered.empty() ? std::string()
-                            : "; " + unnumbered + " has no number in its name (a video's MMPose "
-                              "predictions are one file: pass it, not its folder)");
+         !pifpaf_video.empty()
+             ? "; " + pifpaf_video + " is a video's OpenPifPaf predictions (one file: pass it, "
+               "not its folder)"
+         : unnumbered.empty() ? std::string()
+                              : "; " + unnumbered + " has no number in its name (a video's "
+                                "MMPose predictions are one file: pass it, not its folder)");
   }
   SortNumberedFiles(&entries);
   return entries;
 }
 
+bool IsNotOpenPifPafName(const fs::path& path) { return !IsOpenPifPafName(path); }
+
 // A folder of MMPose image files, "<image name>.json", each numbered by the
 // number its name names (000123.json: frame 123).
 KeypointSequence ReadMmposeFolder(const fs::path& folder, const KeypointReadOptions& options,
                                   PersonChoiceSummary* summary) {
-  const auto files = ListNumberedFiles(folder, ".json");
+  const auto files = ListNumberedFiles(folder, ".json", IsNotOpenPifPafName);
   return ReadNumberedFiles(folder, files, "MMPose files", options, summary,
                            [&](const fs::path& path) {
                              const std::string file = path.string();
@@ -1245,25 +1276,9 @@ KeypointSequence ReadMmposeFolder(const fs::path& folder, const KeypointReadOpti
 // OpenPifPaf: an image's predictions (`openpifpaf.predict --json-output`,
 // "<image>.predictions.json": an array of annotations), a folder of them, and
 // a video's (`openpifpaf.video --json-output`, "<video>.openpifpaf.json": one
-// {"frame", "predictions"} object per line, frames counted from 1).
-
-constexpr std::string_view kOpenPifPafImageSuffix = ".predictions.json";
+// {"frame", "predictions"} object per line, frames counted from 1, in order).
 
 bool StartsWithUtf8Bom(std::string_view text) { return text.starts_with("\xEF\xBB\xBF"); }
-
-// The line number (from 1) of byte `at` of `text`.
-long long CountLines(std::string_view text, size_t at) {
-  return 1 + std::count(text.begin(), text.begin() + static_cast<std::ptrdiff_t>(at), '\n');
-}
-
-bool IsOpenPifPafImageFile(const fs::path& path) {
-  return path.filename().string().ends_with(kOpenPifPafImageSuffix);
-}
-
-// openpifpaf.video's default name for its output: "<video>.openpifpaf.json".
-bool IsOpenPifPafVideoName(const fs::path& path) {
-  return path.filename().string().ends_with(".openpifpaf.json");
-}
 
 // The people of one image: annotations {"keypoints": [x, y, c] x 17 (COCO)
 // or x 133 (COCO-WholeBody, whose first 17 are COCO's), "bbox", "score",
@@ -1305,86 +1320,108 @@ std::vector<DetectedPerson> OpenPifPafPeopleFromJson(const json& predictions,
   return out;
 }
 
-// The lines of a video's file: each {"frame": n, "predictions": [...]},
-// frame n (from 1) the video's frame n - 1.
-KeypointSequence OpenPifPafVideoFromText(const std::string& text, const std::string& source,
-                                         const KeypointReadOptions& options,
-                                         PersonChoiceSummary* summary, long long first_line = 1) {
-  RequireImageSizeFor("OpenPifPaf files", options, source);
-  KeypointSequence sequence;
-  sequence.source = source;
-  sequence.width = options.image_width;
-  sequence.height = options.image_height;
-  sequence.fps = options.fps;
-  std::vector<json> ids;
-  std::vector<std::string> id_places;
-  std::vector<std::vector<DetectedPerson>> people;
-  std::map<long long, long long> line_of_frame;
-  size_t begin = 0;
-  for (long long line_number = first_line; begin < text.size(); ++line_number) {
-    size_t end = text.find('\n', begin);
-    if (end == std::string::npos) end = text.size();
-    std::string line = text.substr(begin, end - begin);
-    begin = end + 1;
+// A video's frames, line by line in frame order, each line's performer
+// chosen as it comes (the frames are never all held, as a long video's
+// people would be).
+class OpenPifPafLines {
+ public:
+  OpenPifPafLines(const std::string& source, const KeypointReadOptions& options)
+      : source_(source), options_(options), follower_(options.people) {
+    RequireImageSizeFor("OpenPifPaf files", options, source);
+    sequence_.source = source;
+    sequence_.width = options.image_width;
+    sequence_.height = options.image_height;
+    sequence_.fps = options.fps;
+  }
+
+  // One frame {"frame": n (from 1), "predictions": [...]} from line `line`.
+  void Add(const json& frame, long long line) {
+    const std::string at = StrCat("line ", line);
+    if (!frame.is_object())
+      Fail(source_, at, "expected a frame {\"frame\", \"predictions\"} (one per line, as "
+           "openpifpaf.video --json-output writes), got ", Describe(frame));
+    const auto id = frame.find("frame");
+    if (id == frame.end())
+      Fail(source_, at + ": frame", "missing; every line needs its frame number");
+    const auto number = AsInteger(*id);
+    if (!number)
+      Fail(source_, at + ": frame", "expected a frame number (an integer), got ", Describe(*id));
+    if (*number < 1 || *number - 1 > INT_MAX)
+      Fail(source_, at + ": frame", "frame ", *number, "; expected a frame number from 1 to ",
+           INT_MAX + 1LL, " (OpenPifPaf counts the frames it reads from 1)");
+    if (last_line_ > 0 && *number <= last_frame_)
+      Fail(source_, at + ": frame", "frame ", *number,
+           *number == last_frame_ ? StrCat(" repeats line ", last_line_)
+                                  : StrCat(" comes after frame ", last_frame_, " (line ",
+                                           last_line_, ")"),
+           "; expected increasing frame numbers, one line per frame, as openpifpaf.video writes "
+           "them");
+    const auto predictions = frame.find("predictions");
+    if (predictions == frame.end())
+      Fail(source_, at + ": predictions", "missing; expected the frame's array of annotations");
+    KeypointFrame out;
+    out.index = static_cast<int>(*number - 1);
+    ChooseAndMapPerson(OpenPifPafPeopleFromJson(*predictions, source_, at + ": predictions",
+                                                options_),
+                       source_, &follower_, options_, sequence_.width, sequence_.height, &out);
+    sequence_.frames.push_back(std::move(out));
+    last_frame_ = *number;
+    last_line_ = line;
+  }
+
+  KeypointSequence Finish(PersonChoiceSummary* summary) {
+    if (summary) *summary = follower_.summary();
+    return std::move(sequence_);
+  }
+
+ private:
+  std::string source_;
+  const KeypointReadOptions& options_;
+  PersonFollower follower_;
+  KeypointSequence sequence_;
+  long long last_frame_ = 0, last_line_ = 0;
+};
+
+// A video's lines read from `in`: blank lines skipped, a byte order mark
+// and Windows line ends accepted. A first line that is not JSON by itself
+// may be one frame's object written over several lines (pretty-printed):
+// `whole` parses the whole input for it.
+KeypointSequence OpenPifPafVideoFromLines(std::istream& in, const std::string& source,
+                                          const KeypointReadOptions& options,
+                                          PersonChoiceSummary* summary,
+                                          const std::function<json()>& whole) {
+  OpenPifPafLines lines(source, options);
+  std::string line;
+  long long number = 0;
+  bool first = true;
+  while (std::getline(in, line)) {
+    ++number;
+    if (number == 1 && StartsWithUtf8Bom(line)) line.erase(0, 3);
     if (!line.empty() && line.back() == '\r') line.pop_back();
     if (line.find_first_not_of(" \t") == std::string::npos) continue;
-    const std::string at = StrCat("line ", line_number);
     json frame;
     try {
-      frame = ParseJsonText(line, StrCat(source, ": ", at));
+      frame = ParseJsonText(line, StrCat(source, ": line ", number));
     } catch (const InputError& e) {
+      if (first) {
+        std::optional<json> one;
+        try {
+          one = whole();
+        } catch (const InputError&) {
+        }
+        if (one && one->is_object()) {
+          lines.Add(*one, number);
+          return lines.Finish(summary);
+        }
+      }
       ThrowInputError(e.what(), " (OpenPifPaf's video output is one {\"frame\", \"predictions\"} "
                       "object per line)");
     }
-    if (!frame.is_object())
-      Fail(source, at, "expected a frame {\"frame\", \"predictions\"} (one per line, as "
-           "openpifpaf.video --json-output writes), got ", Describe(frame));
-    const auto id = frame.find("frame");
-    if (id == frame.end()) Fail(source, at + ": frame", "missing; every line needs its frame number");
-    const auto number = AsInteger(*id);
-    if (!number)
-      Fail(source, at + ": frame", "expected a frame number (an integer), got ", Describe(*id));
-    if (*number < 1 || *number - 1 > INT_MAX)
-      Fail(source, at + ": frame", "frame ", *number, "; expected a frame number from 1 to ",
-           INT_MAX + 1LL, " (OpenPifPaf counts the frames it reads from 1)");
-    if (const auto [seen, fresh] = line_of_frame.emplace(*number, line_number); !fresh)
-      Fail(source, at + ": frame", "frame ", *number, " repeats line ", seen->second,
-           "; every frame number must be unique");
-    const auto predictions = frame.find("predictions");
-    if (predictions == frame.end())
-      Fail(source, at + ": predictions", "missing; expected the frame's array of annotations");
-    people.push_back(
-        OpenPifPafPeopleFromJson(*predictions, source, at + ": predictions", options));
-    ids.push_back(*number - 1);
-    id_places.push_back(at + ": frame");
+    lines.Add(frame, number);
+    first = false;
   }
-  MapChosenPeople(ids, id_places, {}, std::move(people), options, summary, &sequence);
-  return sequence;
-}
-
-// Whether a file's first line (after a byte order mark and blank lines) is
-// one of OpenPifPaf's video lines: an object with "frame" and "predictions"
-// (read up to 4 MiB; a longer line is not taken for one).
-bool IsOpenPifPafVideoFile(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return false;  // the reader says why
-  constexpr size_t kMaxRead = 4 << 20;
-  std::string line;
-  size_t read = 0;
-  for (char c = 0; read < kMaxRead && in.get(c); ++read) {
-    if (c != '\n') {
-      line.push_back(c);
-      continue;
-    }
-    if (line.find_first_not_of(" \t\r", StartsWithUtf8Bom(line) ? 3 : 0) != std::string::npos)
-      break;
-    line.clear();  // a blank line (or the mark alone)
-  }
-  const size_t first = line.find_first_not_of(" \t\r", StartsWithUtf8Bom(line) ? 3 : 0);
-  if (read >= kMaxRead || first == std::string::npos || line[first] != '{') return false;
-  const json frame = json::parse(line.begin() + static_cast<std::ptrdiff_t>(first), line.end(),
-                                 nullptr, /*allow_exceptions=*/false);
-  return frame.is_object() && frame.contains("frame") && frame.contains("predictions");
+  if (in.bad()) ThrowInputError("cannot read ", source, ": read error");
+  return lines.Finish(summary);
 }
 
 // Whether a parsed file is an OpenPifPaf image's array: annotations whose
@@ -1397,25 +1434,23 @@ bool IsOpenPifPafArray(const json& root) {
          !points->empty() && points->front().is_number();
 }
 
-// An OpenPifPaf file's text: an image's array (one frame, numbered by the
-// number its file name names: "000123.jpg.predictions.json": 123) or a
-// video's lines.
-KeypointSequence OpenPifPafFromText(const std::string& text, const fs::path& path,
+// Whether a parsed document is one frame of OpenPifPaf's video output.
+bool IsOpenPifPafFrame(const json& root) {
+  return root.is_object() && root.contains("frame") && root.contains("predictions");
+}
+
+// An OpenPifPaf document already parsed: an image's array of annotations
+// (one frame, numbered by the number its file name names:
+// "000123.jpg.predictions.json": 123) or one frame of a video's output.
+KeypointSequence OpenPifPafFromJson(const json& root, const fs::path& path,
                                     const KeypointReadOptions& options,
                                     PersonChoiceSummary* summary) {
   const std::string source = path.string();
-  const size_t first = text.find_first_not_of(" \t\r\n", StartsWithUtf8Bom(text) ? 3 : 0);
-  if (first != std::string::npos && text[first] == '{') {
-    // One frame's object written over several lines (pretty-printed): as
-    // its one line.
-    const json whole = json::parse(text.begin() + static_cast<std::ptrdiff_t>(first), text.end(),
-                                   nullptr, /*allow_exceptions=*/false);
-    if (!whole.is_discarded() && whole.is_object())
-      return OpenPifPafVideoFromText(whole.dump(), source, options, summary);
-    return OpenPifPafVideoFromText(text.substr(first), source, options, summary,
-                                   CountLines(text, first));
+  if (root.is_object()) {
+    OpenPifPafLines lines(source, options);
+    lines.Add(root, 1);
+    return lines.Finish(summary);
   }
-  const json root = ParseJsonText(text, source);
   if (!root.is_array())
     Fail(source, "", "expected OpenPifPaf predictions: an image's array of annotations "
          "{\"keypoints\", \"bbox\", \"score\"} or a video's lines {\"frame\", \"predictions\"}; "
@@ -1426,33 +1461,85 @@ KeypointSequence OpenPifPafFromText(const std::string& text, const fs::path& pat
                            });
 }
 
-// The image files of `folder` ("<image>.predictions.json" naming a number).
-std::vector<NumberedFile> ListOpenPifPafFiles(const fs::path& folder) {
-  std::vector<NumberedFile> files = ListNumberedFiles(folder, ".json");
-  std::erase_if(files, [](const NumberedFile& f) { return !IsOpenPifPafImageFile(f.path); });
-  if (files.empty())
-    Fail(folder.string(), "", "no OpenPifPaf files in this folder; expected images' "
-         "predictions named <image>.predictions.json after numbered images (e.g. "
-         "000012.jpg.predictions.json)");
-  return files;
-}
-
-// Whether a folder holds OpenPifPaf image files.
-bool FolderHasOpenPifPafFiles(const fs::path& folder) {
-  std::error_code ec;
-  for (const fs::directory_entry& entry : fs::directory_iterator(folder, ec)) {
-    std::error_code type_ec;
-    if (entry.is_regular_file(type_ec) && IsOpenPifPafImageFile(entry.path()) &&
-        entry.path().stem().string().find_first_of("0123456789") != std::string::npos)
-      return true;
+// The first character of `in` that is not white space (after a byte order
+// mark), left in the stream; EOF when there is none.
+int PeekPastSpace(std::istream& in) {
+  if (in.peek() == 0xEF) {
+    char bom[3];
+    if (in.read(bom, 3) && !StartsWithUtf8Bom(std::string_view(bom, 3))) in.seekg(0);
+    in.clear();
   }
-  return false;
+  while (in.peek() == ' ' || in.peek() == '\t' || in.peek() == '\r' || in.peek() == '\n')
+    in.get();
+  return in.peek();
 }
 
+// Whether a regular file's first line that is not blank (after a byte order
+// mark) is one of OpenPifPaf's video lines: an object with "frame" and
+// "predictions" (read up to 4 MiB, scanned without building it; a longer
+// line is not taken for one: pass --format openpifpaf).
+bool IsOpenPifPafVideoFile(const fs::path& path) {
+  std::error_code ec;
+  if (!fs::is_regular_file(path, ec)) return false;  // the reader says why
+  std::ifstream in(path, std::ios::binary);
+  if (!in || PeekPastSpace(in) != '{') return false;
+  constexpr size_t kMaxLine = 4 << 20;
+  std::string line;
+  for (char c = 0; line.size() < kMaxLine && in.get(c) && c != '\n';) line.push_back(c);
+  if (line.size() >= kMaxLine) return false;
+  // The top-level keys only, the nesting bounded (no document is built).
+  struct TopLevelKeys : nlohmann::json_sax<json> {
+    int depth = 0;
+    bool frame = false, predictions = false;
+    bool null() override { return true; }
+    bool boolean(bool) override { return true; }
+    bool number_integer(number_integer_t) override { return true; }
+    bool number_unsigned(number_unsigned_t) override { return true; }
+    bool number_float(number_float_t, const string_t&) override { return true; }
+    bool string(string_t&) override { return true; }
+    bool binary(binary_t&) override { return true; }
+    bool start_object(std::size_t) override { return ++depth <= static_cast<int>(kMaxJsonDepth); }
+    bool key(string_t& k) override {
+      if (depth == 1) {
+        frame = frame || k == "frame";
+        predictions = predictions || k == "predictions";
+      }
+      return true;
+    }
+    bool end_object() override { return --depth >= 0; }
+    bool start_array(std::size_t) override { return ++depth <= static_cast<int>(kMaxJsonDepth); }
+    bool end_array() override { return --depth >= 0; }
+    bool parse_error(std::size_t, const std::string&, const nlohmann::detail::exception&) override {
+      return false;
+    }
+  } keys;
+  return json::sax_parse(line, &keys) && keys.frame && keys.predictions;
+}
+
+// An OpenPifPaf file: a video's lines (streamed) or an image's array.
+KeypointSequence ReadOpenPifPafFile(const fs::path& path, const KeypointReadOptions& options,
+                                    PersonChoiceSummary* summary) {
+  const std::string source = path.string();
+  std::ifstream in = OpenFileForReading(path);
+  if (PeekPastSpace(in) == '{') {
+    in.clear();
+    in.seekg(0);
+    return OpenPifPafVideoFromLines(in, source, options, summary,
+                                    [&] { return ParseJsonFileWith(path, source, nullptr); });
+  }
+  in.close();
+  return OpenPifPafFromJson(ParseJsonFileWith(path, source, nullptr), path, options, summary);
+}
+
+// A folder of image files ("<image>.predictions.json" naming a number).
 KeypointSequence ReadOpenPifPafFolder(const fs::path& folder, const KeypointReadOptions& options,
                                       PersonChoiceSummary* summary) {
-  return ReadNumberedFiles(folder, ListOpenPifPafFiles(folder), "OpenPifPaf files", options,
-                           summary, [&](const fs::path& path) {
+  const auto files = ListNumberedFiles(
+      folder, ".json", IsOpenPifPafImageFile,
+      "no OpenPifPaf files in this folder; expected images' predictions named "
+      "<image>.predictions.json after numbered images (e.g. 000012.jpg.predictions.json)");
+  return ReadNumberedFiles(folder, files, "OpenPifPaf files", options, summary,
+                           [&](const fs::path& path) {
                              const std::string file = path.string();
                              const json root = ReadJsonFile(path);
                              if (!root.is_array())
@@ -1602,13 +1689,16 @@ KeypointSequence ReadYoloFiles(
                            offset);
 }
 
-// Whether a folder holds files with extension `ext` whose name has a
-// number (a stray classes.json does not make a folder MMPose's).
-bool FolderHasNumberedFiles(const fs::path& folder, const std::string& ext) {
+// Whether a folder holds files with extension `ext` (and, with `accept`, a
+// name it accepts) whose name has a number (a stray classes.json does not
+// make a folder MMPose's).
+bool FolderHasNumberedFiles(const fs::path& folder, const std::string& ext,
+                            NameFilter accept = nullptr) {
   std::error_code ec;
   for (const fs::directory_entry& entry : fs::directory_iterator(folder, ec)) {
     std::error_code type_ec;
     if (entry.is_regular_file(type_ec) && entry.path().extension() == ext &&
+        (!accept || accept(entry.path())) &&
         entry.path().stem().string().find_first_of("0123456789") != std::string::npos)
       return true;
   }
@@ -1634,8 +1724,8 @@ KeypointFormat DetectFormatOrNothing(const json& root) {
   if (IsOpenPifPafArray(root)) return KeypointFormat::kOpenPifPaf;
   if (root.is_array()) return KeypointFormat::kCoco;
   if (root.is_object()) {
-    // One line of OpenPifPaf's video output.
-    if (root.contains("predictions") && root.contains("frame")) return KeypointFormat::kOpenPifPaf;
+    // One frame of OpenPifPaf's video output (written over several lines).
+    if (IsOpenPifPafFrame(root)) return KeypointFormat::kOpenPifPaf;
     if (root.contains("instance_info")) return KeypointFormat::kMmpose;  // its demo scripts
     if (root.contains("annotations") || root.contains("images")) return KeypointFormat::kCoco;
     if (root.contains("frames") || root.contains("image_size")) return KeypointFormat::kMonocap;
@@ -2063,7 +2153,8 @@ KeypointSequence ReadKeypoints(const fs::path& path, const KeypointReadOptions& 
     KeypointFormat format = options.format;
     if (format == KeypointFormat::kAuto)
       format = FolderHasOpenPoseFiles(path)       ? KeypointFormat::kOpenPose
-               : FolderHasOpenPifPafFiles(path)   ? KeypointFormat::kOpenPifPaf
+               : FolderHasNumberedFiles(path, ".json", IsOpenPifPafImageFile)
+                   ? KeypointFormat::kOpenPifPaf
                : FolderHasNumberedFiles(path, ".json") ? KeypointFormat::kMmpose
                : FolderHasNumberedFiles(path, ".txt")  ? KeypointFormat::kYolo
                                                   : KeypointFormat::kAuto;
@@ -2083,14 +2174,12 @@ KeypointSequence ReadKeypoints(const fs::path& path, const KeypointReadOptions& 
     if (format_read) *format_read = KeypointFormat::kYolo;
     return ReadYoloFiles(path, SingleNumberedFile(path), options, people);
   }
-  // OpenPifPaf: an image's file (by its name) or a video's lines (by its
-  // first line, which no other format's file is alone).
+  // OpenPifPaf's video lines: told by the first line, which no other
+  // format's file is alone; read line by line.
   if (options.format == KeypointFormat::kOpenPifPaf ||
-      (options.format == KeypointFormat::kAuto &&
-       (IsOpenPifPafImageFile(path) || IsOpenPifPafVideoName(path) ||
-        IsOpenPifPafVideoFile(path)))) {
+      (options.format == KeypointFormat::kAuto && IsOpenPifPafVideoFile(path))) {
     if (format_read) *format_read = KeypointFormat::kOpenPifPaf;
-    return OpenPifPafFromText(ReadTextFile(path), path, options, people);
+    return ReadOpenPifPafFile(path, options, people);
   }
   // Our own format's frames are converted while the file is parsed
   // (StreamedFrames); any other format, or a file the conversion cannot
@@ -2113,8 +2202,13 @@ KeypointSequence ReadKeypoints(const fs::path& path, const KeypointReadOptions& 
   } else {
     root = ParseJsonFileWith(path, source, nullptr);
   }
-  const KeypointFormat format =
+  KeypointFormat format =
       options.format == KeypointFormat::kAuto ? DetectFormat(root, source) : options.format;
+  // An image without anyone: "[]" is COCO's empty results, or OpenPifPaf's
+  // image file by its name.
+  if (options.format == KeypointFormat::kAuto && root.is_array() && root.empty() &&
+      IsOpenPifPafImageFile(path))
+    format = KeypointFormat::kOpenPifPaf;
   if (format_read) *format_read = format == KeypointFormat::kAuto ? KeypointFormat::kMonocap : format;
   switch (format) {
     case KeypointFormat::kCoco:
@@ -2129,8 +2223,8 @@ KeypointSequence ReadKeypoints(const fs::path& path, const KeypointReadOptions& 
                                  return OpenPosePeopleFromJson(root, source, options);
                                });
     }
-    case KeypointFormat::kOpenPifPaf:  // an array of annotations not named as OpenPifPaf's
-      return OpenPifPafFromText(ReadTextFile(path), path, options, people);
+    case KeypointFormat::kOpenPifPaf:  // an image's array, or one frame over several lines
+      return OpenPifPafFromJson(root, path, options, people);
     case KeypointFormat::kYolo:  // read above
     case KeypointFormat::kMonocap:
     case KeypointFormat::kAuto:
@@ -2159,7 +2253,15 @@ KeypointSequence OpenPifPafKeypointsFromText(const std::string& text, const fs::
                                              const KeypointReadOptions& options,
                                              PersonChoiceSummary* people) {
   if (const std::string e = options.Check(); !e.empty()) ThrowInputError("keypoint options: ", e);
-  return OpenPifPafFromText(text, path, options, people);
+  const std::string source = path.string();
+  std::istringstream in(text);
+  if (PeekPastSpace(in) == '{') {
+    in.clear();
+    in.seekg(0);
+    return OpenPifPafVideoFromLines(in, source, options, people,
+                                    [&] { return ParseJsonText(text, source); });
+  }
+  return OpenPifPafFromJson(ParseJsonText(text, source), path, options, people);
 }
 
 KeypointSequence YoloKeypointsFromText(const std::string& text, const fs::path& path,

@@ -1402,14 +1402,41 @@ TEST_F(KeypointsIoTest, OpenPifPafImageFilesAndTheirFolder) {
   EXPECT_THAT(ErrorOf([&] { ReadKeypoints(folder); }),
               AllOf(HasSubstr("OpenPifPaf files carry no image size"),
                     HasSubstr("--image-size WxH")));
-  // A folder with OpenPose files is OpenPose's, one without numbered
-  // predictions files is not OpenPifPaf's.
+  // Other numbered .json files beside them (MMPose's of the same images, a
+  // video's OpenPifPaf lines) are ignored, also when their numbers repeat.
+  WriteText(folder / "000012.json", json::array({MmposeInstance(9, 0.7)}).dump());
+  WriteText(folder / "clip.mp4.openpifpaf.json", R"({"frame": 1, "predictions": []})");
+  EXPECT_EQ(ReadKeypoints(folder, WithSize(), &format).frames.size(), 3u);
+  EXPECT_EQ(format, KeypointFormat::kOpenPifPaf);
+  // A name is no format: COCO results and our own keypoints keep theirs.
+  const json coco = json::array({{{"image_id", 1}, {"category_id", 1}, {"score", 0.9},
+                                  {"keypoints", Coco17Keypoints(0, 0.9)}},
+                                 {{"image_id", 2}, {"category_id", 1}, {"score", 0.9},
+                                  {"keypoints", Coco17Keypoints(1, 0.9)}}});
+  EXPECT_EQ(ReadKeypoints(File("val.predictions.json", coco.dump()), WithSize(), &format)
+                .frames.size(),
+            2u);
+  EXPECT_EQ(format, KeypointFormat::kCoco);
+  WriteKeypointsJson(dir_ / "ours.openpifpaf.json", ExampleSequence());
+  EXPECT_EQ(ReadKeypoints(dir_ / "ours.openpifpaf.json", {}, &format).frames.size(), 3u);
+  EXPECT_EQ(format, KeypointFormat::kMonocap);
+  // A folder of a video's lines alone says to pass the file.
+  const fs::path video_folder = dir_ / "pifpaf_video";
+  fs::create_directory(video_folder);
+  WriteText(video_folder / "clip.mp4.openpifpaf.json", R"({"frame": 1, "predictions": []})");
+  EXPECT_THAT(ErrorOf([&] { ReadKeypoints(video_folder, WithSize()); }),
+              AllOf(HasSubstr("no keypoint files in this folder"),
+                    HasSubstr("clip.mp4.openpifpaf.json is a video's OpenPifPaf predictions "
+                              "(one file: pass it")));
+  // A folder without numbered predictions files is not OpenPifPaf's.
   const fs::path empty = dir_ / "pifpaf_none";
   fs::create_directory(empty);
   WriteText(empty / "summary.predictions.json", "[]");
   KeypointReadOptions pifpaf = WithSize();
   pifpaf.format = KeypointFormat::kOpenPifPaf;
   EXPECT_THAT(ErrorOf([&] { ReadKeypoints(empty, pifpaf); }),
+              HasSubstr("no OpenPifPaf files in this folder"));
+  EXPECT_THAT(ErrorOf([&] { ReadKeypoints(empty, WithSize()); }),
               HasSubstr("no keypoint files in this folder"));
   WriteText(empty / "7.json", "[]");
   EXPECT_THAT(ErrorOf([&] { ReadKeypoints(empty, pifpaf); }),
@@ -1419,9 +1446,9 @@ TEST_F(KeypointsIoTest, OpenPifPafImageFilesAndTheirFolder) {
 
 TEST_F(KeypointsIoTest, OpenPifPafVideoLinesFollowThePerformer) {
   // openpifpaf.video --json-output: "<video>.openpifpaf.json", one object
-  // per line, "frame" counted from 1 (video frame 0 is "frame": 1).
+  // per line, "frame" counted from 1 (video frame 0 is "frame": 1), in order.
   std::string text;
-  for (int f : {2, 1, 3}) {
+  for (int f : {1, 2, 3}) {
     json bystander = OpenPifPafAnnotation(200 + 5 * (f - 1), 0.8, 17, 7);
     // Smaller than the performer, but larger on frame 2 (index 1).
     const double scale = f == 2 ? 1.5 : 0.9;
@@ -1461,6 +1488,26 @@ TEST_F(KeypointsIoTest, OpenPifPafVideoLinesFollowThePerformer) {
   ASSERT_EQ(pretty.frames.size(), 1u);
   EXPECT_EQ(pretty.frames[0].index, 3);
   ExpectCocoPerson(pretty.frames[0].joints, 1, 0.9);
+  // Any name with --format openpifpaf; a first line of more than 4 MiB is
+  // not told by its content, but read when named.
+  const std::string pad(5 << 20, 'x');
+  const std::string long_first =
+      json{{"frame", 1}, {"predictions", json::array()}, {"pad", pad}}.dump() + "\n" + text;
+  const fs::path long_path = File("long.json", long_first);
+  EXPECT_THAT(ErrorOf([&] { ReadKeypoints(long_path, WithSize()); }),
+              HasSubstr("long.json: malformed JSON"));
+  KeypointReadOptions pifpaf = WithSize();
+  pifpaf.format = KeypointFormat::kOpenPifPaf;
+  EXPECT_THAT(ErrorOf([&] { ReadKeypoints(long_path, pifpaf); }),
+              HasSubstr("line 2: frame: frame 1 repeats line 1"));
+  EXPECT_EQ(ReadKeypoints(File("any_name.txt.json", text), pifpaf).frames.size(), 3u);
+  // Nesting beyond the limit, in a line or in a frame over several lines, is
+  // an input error (no stack overflow, no document built).
+  const std::string deep = std::string(100000, '[') + std::string(100000, ']');
+  for (const std::string& bad : {R"({"frame": 1, "predictions": [], "x": )" + deep + "}",
+                                 "{\n\"frame\": 1, \"predictions\": [], \"x\": " + deep + "}"})
+    EXPECT_THAT(ErrorOf([&] { ReadKeypoints(File("deep.json", bad), WithSize()); }),
+                HasSubstr("nested at most 1000 levels deep"));
   // Errors name the file, the line and the place in it.
   const auto error = [&](const std::string& lines) {
     const fs::path bad = File("bad.openpifpaf.json", lines);
@@ -1475,6 +1522,9 @@ TEST_F(KeypointsIoTest, OpenPifPafVideoLinesFollowThePerformer) {
   EXPECT_THAT(error(ok + R"({"predictions": []})"), HasSubstr("line 2: frame: missing"));
   EXPECT_THAT(error(ok + R"({"frame": 2})"), HasSubstr("line 2: predictions: missing"));
   EXPECT_THAT(error(ok + "\n" + ok), HasSubstr("line 3: frame: frame 1 repeats line 1"));
+  EXPECT_THAT(error(R"({"frame": 5, "predictions": []})" "\n" + ok),
+              AllOf(HasSubstr("line 2: frame: frame 1 comes after frame 5 (line 1)"),
+                    HasSubstr("expected increasing frame numbers")));
   EXPECT_THAT(error(ok + R"({"frame": 2, "predictions": [{"keypoints": [1, 2, 3]}]})"),
               AllOf(HasSubstr("line 2: predictions[0].keypoints"), HasSubstr("got 3 values")));
   EXPECT_THAT(error(ok + R"({"frame": 2, "predi)"),
