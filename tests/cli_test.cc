@@ -552,6 +552,10 @@ TEST(Cli, TrackStartsFromAnotherDetectorsKeypoints) {
   const nlohmann::json g = nlohmann::json::parse(ReadTextFile(dir / "given" / "poses.json"));
   EXPECT_EQ(g["metadata"]["tracking"]["init_from_keypoints"]["rule"], "given frame");
   EXPECT_EQ(g["frames"][0]["index"], 4);
+  // The console says which frame the tracking started from, and why.
+  EXPECT_NE(log.find("initialisation: frame 4 of the monocap keypoints (given frame, "),
+            std::string::npos)
+      << log;
 
   // --estimate-widths: the widths the keypoints lack measured on frame 3
   // (the figure's limbs are drawn 1.15 times the default proportions), so

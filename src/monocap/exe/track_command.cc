@@ -230,6 +230,11 @@ void RunTrack(const TrackFlags& f) {
     bar->Finish();
   }
 
+  if (const auto& k = init_source.from_keypoints)
+    std::cout << "initialisation: frame " << k->init.frame << " of the " << init_source.keypoint_format
+              << " keypoints (" << k->rule << ", " << k->complete_frames
+              << " frames with all 16 joints detected), written as "
+              << (std::filesystem::path(f.out_dir) / "init.json").string() << "\n";
   std::cout << r.tracking.BriefReport() << "\n"
             << "camera: f = " << input.camera.FocalPx() << " px (" << input.camera_source << ")\n"
             << "tracking: " << (r.frames - 1) << " frames in " << r.tracking_seconds << " s ("
