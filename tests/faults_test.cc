@@ -772,16 +772,23 @@ TEST_F(FaultsTest, VideoCommandsCheckBeforeTheLongRun) {
   EXPECT_FALSE(fs::exists(Out()));
 }
 
+// The COCO-17 point a detector writes for each of our joints it has (the
+// head at the nose; eyes and ears left unseen).
+const std::vector<std::pair<int, std::string>>& CocoPointsOfOurJoints() {
+  static const std::vector<std::pair<int, std::string>> points = {
+      {0, "head"},        {5, "left_shoulder"}, {6, "right_shoulder"}, {7, "left_elbow"},
+      {8, "right_elbow"}, {9, "left_wrist"},    {10, "right_wrist"},   {11, "left_hip"},
+      {12, "right_hip"},  {13, "left_knee"},    {14, "right_knee"},    {15, "left_ankle"},
+      {16, "right_ankle"}};
+  return points;
+}
+
 // --- MMPose predictions ---
 
 TEST_F(FaultsTest, MmposeVideoPredictionsAreLifted) {
   // The good sequence as MMPose's inferencer writes a video's predictions
   // (COCO-17 points as [x, y] with keypoint_scores; eyes and ears unseen).
-  static const std::vector<std::pair<int, std::string>> kCoco = {
-      {0, "head"},        {5, "left_shoulder"}, {6, "right_shoulder"}, {7, "left_elbow"},
-      {8, "right_elbow"}, {9, "left_wrist"},    {10, "right_wrist"},   {11, "left_hip"},
-      {12, "right_hip"},  {13, "left_knee"},    {14, "right_knee"},    {15, "left_ankle"},
-      {16, "right_ankle"}};
+  const auto& kCoco = CocoPointsOfOurJoints();
   json frames = json::array();
   const int n = static_cast<int>(projected_.keypoints.frames.size());
   for (int i = 0; i < n; ++i) {
@@ -822,11 +829,7 @@ TEST_F(FaultsTest, OpenPifPafVideoPredictionsAreLifted) {
   // The good sequence as openpifpaf.video --json-output writes it: one line
   // per frame, "frame" counted from 1, COCO-17 triples (eyes and ears not
   // found: 0, 0, 0).
-  static const std::vector<std::pair<int, std::string>> kCoco = {
-      {0, "head"},        {5, "left_shoulder"}, {6, "right_shoulder"}, {7, "left_elbow"},
-      {8, "right_elbow"}, {9, "left_wrist"},    {10, "right_wrist"},   {11, "left_hip"},
-      {12, "right_hip"},  {13, "left_knee"},    {14, "right_knee"},    {15, "left_ankle"},
-      {16, "right_ankle"}};
+  const auto& kCoco = CocoPointsOfOurJoints();
   const int n = static_cast<int>(projected_.keypoints.frames.size());
   std::vector<json> lines;
   for (int i = 0; i < n; ++i) {

@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "monocap/util/error.h"
+#include "monocap/util/format.h"
 
 namespace monocap {
 namespace {
@@ -20,12 +21,6 @@ std::vector<int> RowOrder() {
                 kLeftHip})
     rows.push_back(j);
   return rows;
-}
-
-std::string Fixed(double v, int digits) {
-  char buffer[64];
-  std::snprintf(buffer, sizeof(buffer), "%.*f", digits, v);
-  return buffer;
 }
 
 std::string Pretty(std::string_view name) {

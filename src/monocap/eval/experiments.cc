@@ -14,6 +14,7 @@
 #include "monocap/lifting/lifter.h"
 #include "monocap/lifting/sequence_lifter.h"
 #include "monocap/util/error.h"
+#include "monocap/util/format.h"
 
 namespace monocap {
 namespace {
@@ -54,12 +55,6 @@ std::unique_ptr<DepthSignPolicy> MakePolicy(const std::string& name, const Proje
   }
   MONOCAP_CHECK(false, "unknown sign policy ", name);
   return nullptr;
-}
-
-std::string Fixed(double v, int digits = 1) {
-  std::ostringstream o;
-  o << std::fixed << std::setprecision(digits) << v;
-  return o.str();
 }
 
 }  // namespace

@@ -20,6 +20,7 @@
 #include <nlohmann/json.hpp>
 
 #include "monocap/io/atomic_file.h"
+#include "monocap/io/json_scan.h"
 #include "monocap/io/json_util.h"
 #include "monocap/io/person_choice.h"
 #include "monocap/util/error.h"
@@ -1476,8 +1477,9 @@ int PeekPastSpace(std::istream& in) {
 
 // Whether a regular file's first line that is not blank (after a byte order
 // mark) is one of OpenPifPaf's video lines: an object with "frame" and
-// "predictions" (read up to 4 MiB, scanned without building it; a longer
-// line is not taken for one: pass --format openpifpaf).
+// "predictions" (read up to 4 MiB, scanned without building it,
+// ScanJsonTopLevel; a longer line is not taken for one: pass --format
+// openpifpaf).
 bool IsOpenPifPafVideoFile(const fs::path& path) {
   std::error_code ec;
   if (!fs::is_regular_file(path, ec)) return false;  // the reader says why
@@ -1487,33 +1489,8 @@ bool IsOpenPifPafVideoFile(const fs::path& path) {
   std::string line;
   for (char c = 0; line.size() < kMaxLine && in.get(c) && c != '\n';) line.push_back(c);
   if (line.size() >= kMaxLine) return false;
-  // The top-level keys only, the nesting bounded (no document is built).
-  struct TopLevelKeys : nlohmann::json_sax<json> {
-    int depth = 0;
-    bool frame = false, predictions = false;
-    bool null() override { return true; }
-    bool boolean(bool) override { return true; }
-    bool number_integer(number_integer_t) override { return true; }
-    bool number_unsigned(number_unsigned_t) override { return true; }
-    bool number_float(number_float_t, const string_t&) override { return true; }
-    bool string(string_t&) override { return true; }
-    bool binary(binary_t&) override { return true; }
-    bool start_object(std::size_t) override { return ++depth <= static_cast<int>(kMaxJsonDepth); }
-    bool key(string_t& k) override {
-      if (depth == 1) {
-        frame = frame || k == "frame";
-        predictions = predictions || k == "predictions";
-      }
-      return true;
-    }
-    bool end_object() override { return --depth >= 0; }
-    bool start_array(std::size_t) override { return ++depth <= static_cast<int>(kMaxJsonDepth); }
-    bool end_array() override { return --depth >= 0; }
-    bool parse_error(std::size_t, const std::string&, const nlohmann::detail::exception&) override {
-      return false;
-    }
-  } keys;
-  return json::sax_parse(line, &keys) && keys.frame && keys.predictions;
+  const JsonTopLevel top = ScanJsonTopLevel(line);
+  return top.complete && top.object && top.keys.count("frame") && top.keys.count("predictions");
 }
 
 // An OpenPifPaf file: a video's lines (streamed) or an image's array.

@@ -2,11 +2,11 @@
 
 #include <algorithm>
 #include <fstream>
-#include <set>
 #include <string>
 
 #include <nlohmann/json.hpp>
 
+#include "monocap/io/json_scan.h"
 #include "monocap/io/keypoints_io.h"
 #include "monocap/util/error.h"
 
@@ -112,66 +112,13 @@ KeypointInit InitFromKeypoints(const KeypointSequence& kp, const KeypointInitOpt
   return out;
 }
 
-namespace {
-
-// The top level of a JSON file, read without building it (SAX): whether it
-// is an array, and an object's keys. Stops at the first error (the readers
-// that follow report it).
-class JsonTopLevel : public nlohmann::json_sax<nlohmann::json> {
- public:
-  bool array = false, object = false;
-  std::set<std::string> keys;
-
-  bool null() override { return true; }
-  bool boolean(bool) override { return true; }
-  bool number_integer(number_integer_t) override { return true; }
-  bool number_unsigned(number_unsigned_t) override { return true; }
-  bool number_float(number_float_t, const string_t&) override { return true; }
-  bool string(string_t&) override { return true; }
-  bool binary(binary_t&) override { return true; }
-  bool start_object(std::size_t) override {
-    object = object || depth_ == 0;
-    ++depth_;
-    return true;
-  }
-  bool key(string_t& k) override {
-    if (depth_ == 1) keys.insert(k);
-    return true;
-  }
-  bool end_object() override {
-    --depth_;
-    return true;
-  }
-  bool start_array(std::size_t) override {
-    if (depth_ == 0) {
-      array = true;
-      return false;  // enough to tell
-    }
-    ++depth_;
-    return true;
-  }
-  bool end_array() override {
-    --depth_;
-    return true;
-  }
-  bool parse_error(std::size_t, const std::string&, const nlohmann::detail::exception&) override {
-    return false;
-  }
-
- private:
-  int depth_ = 0;
-};
-
-}  // namespace
-
 bool IsKeypointInput(const std::filesystem::path& path) {
   std::error_code ec;
   if (std::filesystem::is_directory(path, ec)) return true;
   if (path.extension() == ".txt") return true;  // YOLO pose labels
   std::ifstream in(path, std::ios::binary);
   if (!in) return false;  // the initialisation file's reader says why
-  JsonTopLevel top;
-  nlohmann::json::sax_parse(in, &top);
+  const JsonTopLevel top = ScanJsonTopLevel(in);
   if (top.array) return true;
   if (!top.object || top.keys.count("joints")) return false;
   for (const char* k : {"frames", "people", "annotations", "images", "instance_info", "predictions"})

@@ -11,6 +11,7 @@
 #include "monocap/eval/pose_evaluation.h"
 #include "monocap/render/overlay.h"
 #include "monocap/util/error.h"
+#include "monocap/util/format.h"
 
 namespace monocap {
 namespace {
@@ -81,14 +82,6 @@ PosesFile Scaled(const PosesFile& p, double k) {
   for (auto& f : out.frames)
     for (auto& j : f.joints) j.camera *= k;
   return out;
-}
-
-std::string Fixed(double v, int digits = 1) {
-  std::ostringstream o;
-  o.setf(std::ios::fixed);
-  o.precision(digits);
-  o << v;
-  return o.str();
 }
 
 nlohmann::json FramePositions(const LiftedFrame& f) {
