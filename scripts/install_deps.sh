@@ -5,7 +5,8 @@
 # (the independent three.js BVH check), clang and its sanitizer and libFuzzer
 # runtime (the sanitizer build and fuzz/), GNU time (bench/memory_bench.sh),
 # Xvfb and xdotool (the marking window's test drives a real window),
-# Chromium (the report page's test runs its script in a real browser).
+# Chromium (the report page's test runs its script in a real browser),
+# Blender (its own BVH importer reads our exports in a test, no display).
 set -euo pipefail
 packages=(
   build-essential cmake pkg-config
@@ -15,6 +16,7 @@ packages=(
   nodejs npm
   clang libclang-rt-14-dev time
   xvfb xdotool chromium
+  blender
 )
 missing=()
 for p in "${packages[@]}"; do

@@ -22,7 +22,10 @@ phase "release build, tests and demo done"
 # The evaluation on the real motion capture (the lifting table's targets)
 # runs in the Release phase above only: under the sanitizers it took three
 # minutes of the CI's twenty, and its code paths are the sequence lifter's,
-# which its unit tests run here.
+# which its unit tests run here. Blender's import of our BVH files runs in
+# the Release phase only too: the writer is the one BvhThreeJsEndToEnd runs
+# here, and its four exports made by the sanitized CLI (a tracking and a
+# 624-frame lifting among them) would only lengthen this phase.
 # ASan runs with its default stack checks: detect_stack_use_after_return
 # (fake stack frames) made the suite 23% slower (docs/ci.md), and nothing
 # here keeps a pointer to a returned frame (the parallel loops are
@@ -43,7 +46,7 @@ if [ "${MONOCAP_SKIP_SANITIZERS:-0}" != 1 ]; then
    LSAN_OPTIONS="suppressions=$here/tests/lsan.supp:print_suppressions=0" \
    UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 \
    ctest --output-on-failure -j"$jobs" \
-     -E '^(InstalledPackageConsumer|LiftingEvaluation\.TableMeetsTheDepthSignTargetsOnMotionCapture)$')
+     -E '^(InstalledPackageConsumer|BvhBlenderImportEndToEnd|LiftingEvaluation\.TableMeetsTheDepthSignTargetsOnMotionCapture)$')
   phase "sanitizer build and tests done"
 
   # Fuzzing: every parser's libFuzzer target (clang), a short bounded run

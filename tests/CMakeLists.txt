@@ -32,6 +32,12 @@ add_test(NAME BvhThreeJsEndToEnd
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/bvh_three_cli_test.sh $<TARGET_FILE:monocap_cli> ${PROJECT_SOURCE_DIR})
 set_tests_properties(BvhThreeJsEndToEnd PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
 
+# The same BVH files imported by Blender itself (its BVH importer, the
+# settings docs/bvh.md gives) put every joint where poses.json says.
+add_test(NAME BvhBlenderImportEndToEnd
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/bvh_blender_cli_test.sh $<TARGET_FILE:monocap_cli> ${PROJECT_SOURCE_DIR})
+set_tests_properties(BvhBlenderImportEndToEnd PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
+
 # The tracking example (library API alone) writes what `monocap track` writes.
 if(MONOCAP_BUILD_EXAMPLES)
   add_test(NAME ExampleTrackVideoMatchesTheCli
