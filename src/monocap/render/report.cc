@@ -393,24 +393,27 @@ cv::Mat DrawTrajectory(const PosesFile& input, int joint, const PosesFile* truth
   auto Y = [&](double v) { return h - pad - (h - 2.0 * pad) * (v - lo) / (hi - lo); };
   const cv::Scalar axis[3] = {{40, 40, 214}, {44, 160, 44}, {180, 119, 31}};
   for (int k = 0; k < 3; ++k) {
-    std::optional<cv::Point2d> prev, prev_t;
+    // The last point of each line, if the line goes on (a plain flag: GCC
+    // took std::optional<cv::Point2d> here for maybe-uninitialised).
+    cv::Point2d prev, prev_t;
+    bool has_prev = false, has_prev_t = false;
     for (int i = 0; i < n; ++i) {
       const auto v = value(poses.frames[i]);
+      has_prev = has_prev && v;
       if (v) {
         const cv::Point2d p(X(i), Y((*v)[k]));
-        if (prev) cv::line(img, *prev, p, axis[k], 2, cv::LINE_AA);
+        if (has_prev) cv::line(img, prev, p, axis[k], 2, cv::LINE_AA);
         prev = p;
-      } else {
-        prev.reset();
+        has_prev = true;
       }
       const LiftedFrame* t = FindIndex(truth, poses.frames[i].index);
       const auto tv = t ? value(*t) : std::nullopt;
+      has_prev_t = has_prev_t && tv;
       if (tv) {
         const cv::Point2d p(X(i), Y((*tv)[k]));
-        if (prev_t && i % 2 == 0) cv::line(img, *prev_t, p, cv::Scalar(150, 150, 150), 1, cv::LINE_AA);
+        if (has_prev_t && i % 2 == 0) cv::line(img, prev_t, p, cv::Scalar(150, 150, 150), 1, cv::LINE_AA);
         prev_t = p;
-      } else {
-        prev_t.reset();
+        has_prev_t = true;
       }
     }
   }
