@@ -260,12 +260,12 @@ TEST_F(FaultsTest, NonNumericCoordinate) {
 
 TEST_F(FaultsTest, JointOutsideTheImage) {
   ExpectInputError(Lift(WriteJson("outside.json", WithJoint(2, "left_wrist", {700.0, 20.0}))),
-                   {"outside.json", "left_wrist", "frame 2", "640x480"});
+                   {"outside.json", "left_wrist", "frame index 2", "640x480"});
 }
 
 TEST_F(FaultsTest, NegativeCoordinate) {
   ExpectInputError(Lift(WriteJson("neg.json", WithJoint(0, "right_ankle", {-5.0, 20.0}))),
-                   {"neg.json", "right_ankle", "frame 0"});
+                   {"neg.json", "right_ankle", "frame index 0"});
 }
 
 TEST_F(FaultsTest, UnknownJointName) {

@@ -236,7 +236,7 @@ void CheckInsideImage(const Keypoint& point, int width, int height, double toler
     return std::string(text);
   };
   if (OutsideImage(point, width, height, tolerance))
-    Fail(source, place, "frame ", frame_index, ", joint ", joint, ": point (", digits(x), ", ",
+    Fail(source, place, "frame index ", frame_index, ", joint ", joint, ": point (", digits(x), ", ",
          digits(y), ") lies outside the ", width, "x", height, " image by more than ", tolerance,
          " px (allowed: x in [0, ", width, "], y in [0, ", height, "])");
 }
@@ -419,7 +419,7 @@ void CheckMappedFrameInsideImage(const KeypointFrame& frame, const BodyLayout& l
     if (!frame.joints[j] || !outside(*frame.joints[j])) continue;
     for (int p : SourcePointsOf(layout, points, j))
       if (p >= 0 && points[p] && outside(*points[p]))
-        Fail(source, place, "frame ", frame.index, ", ", layout.name, " keypoint ",
+        Fail(source, place, "frame index ", frame.index, ", ", layout.name, " keypoint ",
              layout.point_names[p], " (used for joint ", JointName(j), "): point (",
              points[p]->px.x(), ", ", points[p]->px.y(), ") lies outside the ", width, "x",
              height, " image by more than ", tolerance, " px (allowed: x in [0, ", width,

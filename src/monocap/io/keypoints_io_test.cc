@@ -301,7 +301,7 @@ TEST_F(KeypointsIoTest, OwnFormatErrorJointOutsideImage) {
   const fs::path path = File("keys.json", R"({"image_size": [640, 480], "frames": [
       {"index": 4, "joints": {"pelvis": [320, 240], "right_wrist": [700, 20]}}]})");
   EXPECT_THAT(ErrorOf([&] { ReadKeypoints(path); }),
-              AllOf(HasSubstr("keys.json: frames[0].joints.right_wrist"), HasSubstr("frame 4"),
+              AllOf(HasSubstr("keys.json: frames[0].joints.right_wrist"), HasSubstr("frame index 4"),
                     HasSubstr("joint right_wrist"), HasSubstr("(700, 20)"),
                     HasSubstr("640x480 image")));
   // A low-confidence (dropped) joint is not checked.
@@ -687,7 +687,7 @@ TEST_F(KeypointsIoTest, OpenPoseErrorJointOutsideImage) {
   WriteText(folder / "x_000000000002_keypoints.json",
             OpenPoseFile({OpenPosePerson(25, Body25Points(0))}));
   EXPECT_THAT(ErrorOf([&] { ReadKeypoints(folder, WithSize(320, 480)); }),
-              AllOf(HasSubstr("x_000000000002_keypoints.json: people[0]"), HasSubstr("frame 2"),
+              AllOf(HasSubstr("x_000000000002_keypoints.json: people[0]"), HasSubstr("frame index 2"),
                     HasSubstr("joint left_shoulder"), HasSubstr("(350, 140)"),
                     HasSubstr("320x480 image")));
 }
@@ -1093,7 +1093,7 @@ TEST_F(KeypointsIoTest, MmposeErrorsNameTheFrameInstanceAndPoint) {
               AllOf(HasSubstr("[0].instances"), HasSubstr("expected an array of instances")));
   json outside = MmposeInstance(600, 0.9);
   EXPECT_THAT(error(video(outside)),
-              AllOf(HasSubstr("mm.json"), HasSubstr("frame 0"), HasSubstr("outside the 640x480 image")));
+              AllOf(HasSubstr("mm.json"), HasSubstr("frame index 0"), HasSubstr("outside the 640x480 image")));
   json three = MmposeInstance(0, 0.9);
   three["keypoints"][2] = {1.0, 2.0, 3.0};
   EXPECT_THAT(error(video(three)),
@@ -1595,7 +1595,7 @@ TEST_F(KeypointsIoTest, CocoDatasetErrors) {
               AllOf(HasSubstr("coco.json: annotations[0].image_id"), HasSubstr("missing")));
   EXPECT_THAT(error({{"images", {CocoImage(1, 320, 240)}},
                      {"annotations", {CocoAnnotation(1, Coco17Keypoints(0))}}}),
-              AllOf(HasSubstr("coco.json: annotations[0]"), HasSubstr("frame 1"),
+              AllOf(HasSubstr("coco.json: annotations[0]"), HasSubstr("frame index 1"),
                     HasSubstr("outside the 320x240 image")));
 }
 
