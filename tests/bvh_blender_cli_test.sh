@@ -9,19 +9,21 @@
 #   3. `monocap track` of a 60-frame synthetic spiral (`monocap synth`);
 #   4. with ../shared/data: `monocap lift` of CMU 131_02 (a walk toward the
 #      camera: the root moves) projected at 60 fps.
-# Then a joint moved by 5 mm must fail the check (it can fail).
+# The demo's motion through tools/blender/import_bvh.py, saved as a .blend,
+# holds the motion alone at the file's frames and rate. Then a joint moved by
+# 5 mm must fail the check (it can fail).
 # Exit 77 (skipped) when Blender is not installed.
 set -euo pipefail
 cli="$1"; source_dir="$2"
 if ! command -v blender > /dev/null; then
   echo "SKIP: blender is not installed (Debian's blender package; scripts/install_deps.sh)"; exit 77
 fi
-check="$source_dir/tools/blender_check/check_bvh_blender.py"
+check="$source_dir/tools/blender/check_bvh.py"
 tmp="$(mktemp -d)"; trap 'rm -rf "$tmp"' EXIT
 run_check() {  # motion.bvh poses.json
   blender --background --factory-startup --python-exit-code 2 --python "$check" -- "$1" "$2" \
     --tol-m 0.001 > "$tmp/blender.log" 2>&1 && rc=0 || rc=$?
-  grep -E '^(Blender .* BVH import|check_bvh_blender)' "$tmp/blender.log" || tail -20 "$tmp/blender.log"
+  grep -E '^(Blender .* BVH import|check_bvh)' "$tmp/blender.log" || tail -20 "$tmp/blender.log"
   return $rc
 }
 
@@ -61,6 +63,22 @@ if [ -f "$cmu" ]; then
 else
   echo "note: $cmu absent (../shared/data), the CMU walk is not checked"
 fi
+
+# tools/blender/import_bvh.py: the motion alone in a saved .blend, the
+# scene's range and rate the file's.
+blender --background --factory-startup --python-exit-code 2 \
+  --python "$source_dir/tools/blender/import_bvh.py" -- "$tmp/demo/motion.bvh" \
+  --save "$tmp/demo.blend" > "$tmp/import.log" 2>&1 || { cat "$tmp/import.log"; exit 1; }
+grep '^import_bvh' "$tmp/import.log"
+blender --background "$tmp/demo.blend" --python-exit-code 2 --python-expr '
+import bpy, sys
+s = bpy.context.scene
+objs = [(o.name, o.type) for o in bpy.data.objects]
+print("saved:", objs, s.frame_start, s.frame_end, s.render.fps / s.render.fps_base)
+sys.exit(0 if objs == [("motion", "ARMATURE")] and (s.frame_start, s.frame_end) == (1, 300)
+         and abs(s.render.fps / s.render.fps_base - 30) < 1e-6 else 1)' > "$tmp/saved.log" 2>&1 ||
+  { cat "$tmp/saved.log"; echo "FAIL: the saved .blend is not the motion alone, frames 1-300 at 30 fps"; exit 1; }
+grep '^saved:' "$tmp/saved.log"
 
 # The check can fail: a joint 5 mm off in poses.json.
 python3 - "$tmp/demo/poses.json" "$tmp/moved.json" <<'PY'
