@@ -1607,93 +1607,185 @@ LiftSummary LiftSequenceInChunks(const KeypointSequence& input, const Skeleton& 
                     " frames");
   if (o.signs == SequenceSignMode::kGiven && static_cast<int>(o.given_signs.size()) != n)
     ThrowInputError("given signs: ", o.given_signs.size(), " frames for ", n);
-  *rep = SequenceLiftReport{};
-  LiftSummary summary;
-  summary.frames = n;
-  SequenceLiftOptions co = o;
-  KeypointSequence part;
-  part.width = input.width;
-  part.height = input.height;
-  part.fps = input.fps;
-  part.source = input.source;
   RequireSomeoneToLift(input);
-  // The frames of chunks where nothing can set the root's depth (the
-  // performer away for longer than a chunk and its margins, or seen by a
-  // stray point): no joint, the root scale of the last lifted frame (given:
-  // its own); those before the first lifted chunk wait for its first frame
-  // with someone in it.
-  std::vector<LiftedFrame> waiting;
+  StreamingLifter lifter(StreamingLifter::Batch{}, skeleton, camera, o, input.width, input.height,
+                         input.fps, input.source, sink, rep);
+  for (const KeypointFrame& f : input.frames) lifter.Add(f);
+  return lifter.Finish();
+}
+
+std::string StreamingLifter::Check(const SequenceLiftOptions& o) {
+  if (std::string e = o.Check(); !e.empty()) return e;
+  if (o.chunk_frames < 1)
+    return internal::StrCat("chunk_frames is ", o.chunk_frames, "; a stream is lifted in chunks of at "
+                  "least 1 frame");
+  if (o.signs == SequenceSignMode::kContinuity)
+    return "continuity signs carry their choice through the whole sequence; a stream needs dp "
+           "or online";
+  if (o.signs == SequenceSignMode::kGiven) return "given signs cannot be streamed";
+  if (o.root == RootDepthMode::kGiven) return "given root scales cannot be streamed";
+  return "";
+}
+
+StreamingLifter::StreamingLifter(const Skeleton& skeleton, const Camera& camera,
+                                 const SequenceLiftOptions& options, int width, int height,
+                                 double fps, std::string source, Sink sink,
+                                 SequenceLiftReport* report)
+    : StreamingLifter(Batch{}, skeleton, camera, options, width, height, fps, std::move(source),
+                      std::move(sink), report) {
+  if (const std::string e = Check(options); !e.empty()) ThrowInputError("stream options: ", e);
+  streaming_ = true;
+}
+
+StreamingLifter::StreamingLifter(Batch, const Skeleton& skeleton, const Camera& camera,
+                                 const SequenceLiftOptions& options, int width, int height,
+                                 double fps, std::string source, Sink sink,
+                                 SequenceLiftReport* report)
+    : skeleton_(skeleton),
+      camera_(camera),
+      options_(options),
+      sink_(std::move(sink)),
+      report_(report ? report : &local_report_),
+      chunk_(options.chunk_frames),
+      margin_(options.ChunkContextFrames()) {
+  if (const std::string e = options.Check(); !e.empty()) ThrowInputError("lift options: ", e);
+  if (chunk_ < 1) ThrowInputError("lift options: chunk_frames must be at least 1 for chunks");
+  if (const std::string e = skeleton.Validate(); !e.empty()) ThrowInputError("skeleton: ", e);
+  if (const std::string e = camera.Validate(); !e.empty()) ThrowInputError("camera: ", e);
+  part_.width = width;
+  part_.height = height;
+  part_.fps = fps;
+  part_.source = std::move(source);
+  *report_ = SequenceLiftReport{};
+}
+
+void StreamingLifter::Add(KeypointFrame frame) {
+  MONOCAP_CHECK(!finished_, "StreamingLifter::Add after Finish");
+  if (streaming_ && !frames_.empty() && frame.index <= frames_.back().index)
+    ThrowInputError(part_.source, ": frame ", added_, " (index ", frame.index,
+                    ") does not come after the frame before it (index ", frames_.back().index,
+                    "); a stream's frames must come in increasing order");
+  any_joint_ = any_joint_ || HasAnyJoint(frame);
+  frames_.push_back(std::move(frame));
+  ++added_;
+  // Chunk [a, a + chunk) is lifted once its context after it has come.
+  while (added_ >= next_chunk_ + chunk_ + margin_) {
+    LiftChunk(next_chunk_, next_chunk_ + chunk_, next_chunk_ + chunk_ + margin_);
+    next_chunk_ += chunk_;
+    // Keep the context before the next chunk.
+    while (first_ < next_chunk_ - margin_) {
+      frames_.pop_front();
+      ++first_;
+    }
+  }
+}
+
+LiftSummary StreamingLifter::Finish() {
+  MONOCAP_CHECK(!finished_, "StreamingLifter::Finish twice");
+  finished_ = true;
+  const int n = added_;
+  for (int a = next_chunk_; a < n; a += chunk_) LiftChunk(a, std::min(n, a + chunk_), n);
+  next_chunk_ = n;
+  if (report_->root_scales.empty()) {
+    // No chunk could set the root (RequireSomeoneToLift's words).
+    if (n == 0)
+      ThrowInputError(part_.source, ": nobody to lift: the input holds no frame (a detector's "
+                                    "output with nobody in it may hold none)");
+    if (!any_joint_)
+      ThrowInputError(part_.source, ": nobody to lift: none of its ", n,
+                      n == 1 ? " frame has" : " frames has",
+                      " a joint (the detector found no one, or none of the points reached the "
+                      "minimum confidence)");
+    ThrowInputError(part_.source, ": nobody to lift: none of its ", n,
+                    n == 1 ? " frame has" : " frames has",
+                    " a segment that can set the root's depth (two joints of a long segment)");
+  }
+  summary_.frames = n;
+  return summary_;
+}
+
+void StreamingLifter::Hand(LiftedFrame&& f) {
+  ++handed_;
+  sink_(std::move(f));
+}
+
+// The frames of chunks where nothing can set the root's depth (the
+// performer away for longer than a chunk and its margins, or seen by a
+// stray point): no joint, the root scale of the last lifted frame (given:
+// its own); those before the first lifted chunk wait for its first frame
+// with someone in it.
+void StreamingLifter::LiftChunk(int a, int b, int hi) {
+  const SequenceLiftOptions& o = options_;
+  const int lo = std::max(0, a - margin_);
   const bool given = o.root == RootDepthMode::kGiven;
   const auto empty_frame = [&](int t, double root_scale) {
     LiftedFrame f;
-    f.index = input.frames[t].index;
+    f.index = Frame(t).index;
     f.root_scale = root_scale;
-    summary.missing_joints += kNumJoints;
+    summary_.missing_joints += kNumJoints;
     return f;
   };
-  for (int a = 0; a < n; a += chunk) {
-    const int b = std::min(n, a + chunk);
-    const int lo = std::max(0, a - margin), hi = std::min(n, b + margin);
-    if (std::none_of(input.frames.begin() + lo, input.frames.begin() + hi,
-                     given ? HasAnyJoint : HasRootEvidence)) {
-      for (int t = a; t < b; ++t) {
-        if (given) {
-          if (t == 0) summary.root_scale_first = o.given_root_scales[0];
-          rep->root_scales.push_back(o.given_root_scales[t]);
-          sink(empty_frame(t, o.given_root_scales[t]));
-        } else if (rep->root_scales.empty()) {
-          waiting.push_back(empty_frame(t, 0.0));
-        } else {
-          rep->root_scales.push_back(rep->root_scales.back());
-          sink(empty_frame(t, rep->root_scales.back()));
-        }
-      }
-      continue;
-    }
-    part.frames.assign(input.frames.begin() + lo, input.frames.begin() + hi);
-    if (given)
-      co.given_root_scales.assign(o.given_root_scales.begin() + lo,
-                                  o.given_root_scales.begin() + hi);
-    if (o.root == RootDepthMode::kConstantFirstFrame && !rep->root_scales.empty()) {
-      // The first chunk's constant for every later chunk.
-      co.root = RootDepthMode::kGiven;
-      co.given_root_scales.assign(hi - lo, summary.root_scale_first);
-    }
-    if (o.signs == SequenceSignMode::kGiven)
-      co.given_signs.assign(o.given_signs.begin() + lo, o.given_signs.begin() + hi);
-    SequenceLiftReport part_report;
-    LiftResult r = LiftSequenceRobust(part, skeleton, camera, co, &part_report);
-    if (rep->root_scales.empty()) {
-      summary.root_scale_first = r.summary.root_scale_first;
-      int seen = a;  // the first frame with someone in it from a on (in the context)
-      while (seen < hi - 1 && !HasAnyJoint(input.frames[seen])) ++seen;
-      if (!waiting.empty()) summary.root_scale_first = part_report.root_scales[seen - lo];
-      for (LiftedFrame& f : waiting) {
-        f.root_scale = part_report.root_scales[seen - lo];
-        rep->root_scales.push_back(f.root_scale);
-        sink(std::move(f));
-      }
-      waiting.clear();
-    }
-    rep->path_cost += part_report.path_cost;
+  bool evidence = false;
+  for (int t = lo; t < hi && !evidence; ++t)
+    evidence = given ? HasAnyJoint(Frame(t)) : HasRootEvidence(Frame(t));
+  if (!evidence) {
     for (int t = a; t < b; ++t) {
-      LiftedFrame& f = r.frames[t - lo];
-      rep->root_scales.push_back(part_report.root_scales[t - lo]);
-      summary.clamped_joints += f.NumClamped();
-      for (const JointEstimate& j : f.joints) {
-        summary.missing_joints += !j.valid;
-        if (!j.valid || j.rule == "root") continue;
-        if (j.rule == "clamped") {
-          ++rep->clamped;
-        } else {
-          ++rep->decisions;
-          rep->decided_by_anatomy += j.rule == "dp:anatomy";
-        }
+      if (given) {
+        if (t == 0) summary_.root_scale_first = o.given_root_scales[0];
+        report_->root_scales.push_back(o.given_root_scales[t]);
+        Hand(empty_frame(t, o.given_root_scales[t]));
+      } else if (report_->root_scales.empty()) {
+        waiting_.push_back(empty_frame(t, 0.0));
+      } else {
+        report_->root_scales.push_back(report_->root_scales.back());
+        Hand(empty_frame(t, report_->root_scales.back()));
       }
-      sink(std::move(f));
     }
+    return;
   }
-  return summary;
+  part_.frames.assign(frames_.begin() + (lo - first_), frames_.begin() + (hi - first_));
+  SequenceLiftOptions co = o;
+  if (given)
+    co.given_root_scales.assign(o.given_root_scales.begin() + lo, o.given_root_scales.begin() + hi);
+  if (o.root == RootDepthMode::kConstantFirstFrame && !report_->root_scales.empty()) {
+    // The first chunk's constant for every later chunk.
+    co.root = RootDepthMode::kGiven;
+    co.given_root_scales.assign(hi - lo, summary_.root_scale_first);
+  }
+  if (o.signs == SequenceSignMode::kGiven)
+    co.given_signs.assign(o.given_signs.begin() + lo, o.given_signs.begin() + hi);
+  SequenceLiftReport part_report;
+  LiftResult r = LiftSequenceRobust(part_, skeleton_, camera_, co, &part_report);
+  std::vector<KeypointFrame>().swap(part_.frames);
+  if (report_->root_scales.empty()) {
+    summary_.root_scale_first = r.summary.root_scale_first;
+    int seen = a;  // the first frame with someone in it from a on (in the context)
+    while (seen < hi - 1 && !HasAnyJoint(Frame(seen))) ++seen;
+    if (!waiting_.empty()) summary_.root_scale_first = part_report.root_scales[seen - lo];
+    for (LiftedFrame& f : waiting_) {
+      f.root_scale = part_report.root_scales[seen - lo];
+      report_->root_scales.push_back(f.root_scale);
+      Hand(std::move(f));
+    }
+    waiting_.clear();
+  }
+  report_->path_cost += part_report.path_cost;
+  for (int t = a; t < b; ++t) {
+    LiftedFrame& f = r.frames[t - lo];
+    report_->root_scales.push_back(part_report.root_scales[t - lo]);
+    summary_.clamped_joints += f.NumClamped();
+    for (const JointEstimate& j : f.joints) {
+      summary_.missing_joints += !j.valid;
+      if (!j.valid || j.rule == "root") continue;
+      if (j.rule == "clamped") {
+        ++report_->clamped;
+      } else {
+        ++report_->decisions;
+        report_->decided_by_anatomy += j.rule == "dp:anatomy";
+      }
+    }
+    Hand(std::move(f));
+  }
 }
 
 #undef MONOCAP_LOOKAHEAD_INLINE

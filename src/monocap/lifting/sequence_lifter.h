@@ -38,6 +38,7 @@
 //   path is, in cost units).
 #pragma once
 
+#include <deque>
 #include <functional>
 #include <string>
 #include <vector>
@@ -311,5 +312,74 @@ LiftSummary LiftSequenceInChunks(const KeypointSequence& keypoints, const Skelet
                                  const Camera& camera, const SequenceLiftOptions& options,
                                  const std::function<void(LiftedFrame&&)>& sink,
                                  SequenceLiftReport* report = nullptr);
+
+// The chunked lifting of LiftSequenceInChunks fed one frame at a time, for
+// streams (a detector's live output): each chunk of options.chunk_frames is
+// lifted as soon as its context of ChunkContextFrames() after it has come,
+// and its frames go to `sink`, in order, then. So a frame is final, and
+// handed over, at most LatencyFrames() = chunk_frames + context - 1 frames
+// after it came (a chunk of 30 with the defaults' context of 420: 449
+// frames, 15 s at 30 fps), and memory holds chunk_frames + 2 contexts of
+// input. For a sequence of more than chunk_frames + 2 contexts the frames
+// are those of LiftSequenceInChunks with the same options (which uses this
+// class; a shorter one LiftSequenceInChunks lifts at once, which a stream
+// cannot know to do). Frames are numbered by the order they come (their
+// `index` is kept but must increase). Not for the policies that need the
+// whole sequence: continuity signs, given signs or root scales, and lengths
+// from the video (estimate them beforehand; Check says what is wrong).
+class StreamingLifter {
+ public:
+  using Sink = std::function<void(LiftedFrame&&)>;
+  // `source` names the stream in errors; `width` x `height` and `fps` are
+  // the stream's image size and frame rate.
+  StreamingLifter(const Skeleton& skeleton, const Camera& camera, const SequenceLiftOptions& options,
+                  int width, int height, double fps, std::string source, Sink sink,
+                  SequenceLiftReport* report = nullptr);
+  StreamingLifter(const StreamingLifter&) = delete;
+  StreamingLifter& operator=(const StreamingLifter&) = delete;
+
+  // Why `options` cannot be streamed, or empty.
+  static std::string Check(const SequenceLiftOptions& options);
+
+  // The next frame of the stream; may hand earlier frames to the sink.
+  void Add(KeypointFrame frame);
+  // The end of the stream: the frames still held are lifted (with the
+  // context there is) and handed over. InputError if no frame had anyone.
+  LiftSummary Finish();
+
+  int LatencyFrames() const { return chunk_ + margin_ - 1; }
+  int frames_added() const { return added_; }
+  int frames_handed_over() const { return handed_; }
+
+ private:
+  friend LiftSummary LiftSequenceInChunks(const KeypointSequence&, const Skeleton&, const Camera&,
+                                          const SequenceLiftOptions&,
+                                          const std::function<void(LiftedFrame&&)>&,
+                                          SequenceLiftReport*);
+  struct Batch {};  // LiftSequenceInChunks: given signs and root scales allowed
+  StreamingLifter(Batch, const Skeleton& skeleton, const Camera& camera,
+                  const SequenceLiftOptions& options, int width, int height, double fps,
+                  std::string source, Sink sink, SequenceLiftReport* report);
+  // Lifts chunk [a, b) with the context up to frame hi (exclusive).
+  void LiftChunk(int a, int b, int hi);
+  const KeypointFrame& Frame(int t) const { return frames_[t - first_]; }
+  void Hand(LiftedFrame&& f);
+
+  Skeleton skeleton_;
+  Camera camera_;
+  SequenceLiftOptions options_;
+  KeypointSequence part_;  // the stream's size, rate and source; frames per chunk
+  Sink sink_;
+  SequenceLiftReport local_report_;
+  SequenceLiftReport* report_;
+  LiftSummary summary_;
+  int chunk_ = 0, margin_ = 0;
+  std::deque<KeypointFrame> frames_;  // frames [first_, added_)
+  int first_ = 0, added_ = 0, next_chunk_ = 0, handed_ = 0;
+  bool finished_ = false;
+  bool streaming_ = false;  // frames must come in increasing index order
+  bool any_joint_ = false;
+  std::vector<LiftedFrame> waiting_;  // before the first chunk that could set the root
+};
 
 }  // namespace monocap
