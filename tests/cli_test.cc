@@ -901,5 +901,86 @@ TEST(Cli, CalibrateRecoversTheFocalLength) {
   fs::remove_all(dir);
 }
 
+
+// The demo's keypoints as a stream: one frame object per line.
+void WriteKeypointLines(const fs::path& keypoints_json, const fs::path& lines, int count,
+                        const std::string& bad_line_at_end = "") {
+  const nlohmann::json k = nlohmann::json::parse(ReadTextFile(keypoints_json));
+  std::ofstream out(lines);
+  for (int i = 0; i < count; ++i) out << k["frames"][i].dump() << "\n";
+  if (!bad_line_at_end.empty()) out << bad_line_at_end << "\n";
+}
+
+TEST(Cli, LiftStreamWritesEachFrameOnceFinalAndTheUsualOutputsAtTheEnd) {
+  const fs::path dir = testing::MakeTempDir("monocap-cli-stream");
+  std::string log;
+  ASSERT_EQ(testing::RunCli("demo -o " + (dir / "demo").string(), &log), 0) << log;
+  WriteKeypointLines(dir / "demo" / "keypoints.json", dir / "in.jsonl", 300);
+  const std::string common = " --stream --stream-chunk 20 --image-size 640x480 --skeleton " +
+                             (dir / "demo" / "skeleton.json").string() + " --focal-px 850";
+  // From the standard input ("-").
+  ASSERT_EQ(testing::RunCli("lift -" + common + " -o " + (dir / "out").string() + " < " +
+                                (dir / "in.jsonl").string(), &log), 0) << log;
+  EXPECT_NE(log.find("at most 439 frames after it comes"), std::string::npos) << log;
+  const nlohmann::json poses = nlohmann::json::parse(ReadTextFile(dir / "out" / "poses.json"));
+  ASSERT_EQ(poses["frames"].size(), 300u);
+  EXPECT_TRUE(poses["metadata"]["complete"].get<bool>());
+  EXPECT_EQ(poses["metadata"]["stream"]["latency_frames"], 439);
+  EXPECT_EQ(poses["metadata"]["stream"]["format"], "monocap");
+  std::ifstream lines(dir / "out" / "poses.jsonl");
+  std::string line;
+  size_t i = 0;
+  for (; std::getline(lines, line); ++i) {
+    ASSERT_LT(i, 300u);
+    EXPECT_EQ(nlohmann::json::parse(line), poses["frames"][i]) << "line " << i + 1;
+  }
+  EXPECT_EQ(i, 300u);
+  // A bad line: an input error naming it; the frames final before it kept
+  // as poses.partial.jsonl, and no poses.json.
+  WriteKeypointLines(dir / "demo" / "keypoints.json", dir / "bad.jsonl", 280,
+                     R"({"index": 280, "joints": {"head": [1, "a"]}})");
+  EXPECT_EQ(testing::RunCli("lift " + (dir / "bad.jsonl").string() + common + " -o " +
+                                (dir / "bad").string(), &log), 3) << log;
+  EXPECT_NE(log.find("line 281"), std::string::npos) << log;
+  EXPECT_NE(log.find("frames were final before it"), std::string::npos) << log;
+  EXPECT_TRUE(fs::exists(dir / "bad" / "poses.partial.jsonl"));
+  EXPECT_FALSE(fs::exists(dir / "bad" / "poses.jsonl"));
+  EXPECT_FALSE(fs::exists(dir / "bad" / "poses.json"));
+  // What a stream cannot do.
+  EXPECT_EQ(testing::RunCli("lift " + (dir / "in.jsonl").string() + common +
+                                " --lengths-from-video -o " + (dir / "x").string(), &log), 3);
+  EXPECT_NE(log.find("--lengths-from-video needs the whole video"), std::string::npos) << log;
+  EXPECT_EQ(testing::RunCli("lift " + (dir / "in.jsonl").string() + common +
+                                " --format coco -o " + (dir / "x").string(), &log), 3);
+  EXPECT_NE(log.find("has no line form"), std::string::npos) << log;
+  fs::remove_all(dir);
+}
+
+TEST(Cli, LiftStreamEndedByCtrlCLiftsWhatCameAndMarksItIncomplete) {
+  // A detector still writing (a FIFO held open): Ctrl-C ends the stream;
+  // every frame that came is lifted and written, exit 130.
+  const fs::path dir = testing::MakeTempDir("monocap-cli-stream-sigint");
+  std::string log;
+  ASSERT_EQ(testing::RunCli("demo -o " + (dir / "demo").string(), &log), 0) << log;
+  WriteKeypointLines(dir / "demo" / "keypoints.json", dir / "first.jsonl", 120);
+  const std::string script =
+      "set -m; cd '" + dir.string() + "' && mkfifo live && { '" MONOCAP_CLI "' lift live "
+      "--stream --stream-chunk 20 --image-size 640x480 --skeleton demo/skeleton.json "
+      "--focal-px 850 -o out > log 2>&1 & p=$!; exec 3> live; cat first.jsonl >&3; "
+      "for i in $(seq 1000); do [ -d out ] && break; sleep 0.01; done; sleep 1.5; "
+      "kill -INT $p; wait $p; echo $? > rc; exec 3>&-; }";
+  std::ofstream(dir / "run.sh") << script << "\n";
+  ASSERT_EQ(std::system(("bash '" + (dir / "run.sh").string() + "'").c_str()), 0);
+  log = ReadTextFile(dir / "log");
+  ASSERT_EQ(ReadTextFile(dir / "rc"), "130\n") << log;
+  EXPECT_NE(log.find("stream ended by Ctrl-C after 120 frames"), std::string::npos) << log;
+  const nlohmann::json poses = nlohmann::json::parse(ReadTextFile(dir / "out" / "poses.json"));
+  EXPECT_EQ(poses["frames"].size(), 120u);
+  EXPECT_FALSE(poses["metadata"]["complete"].get<bool>());
+  EXPECT_EQ(poses["metadata"]["stream"]["ended"], "interrupted (Ctrl-C)");
+  EXPECT_TRUE(fs::exists(dir / "out" / "motion.bvh"));
+  fs::remove_all(dir);
+}
+
 }  // namespace
 }  // namespace monocap

@@ -1,5 +1,13 @@
-// monocap lift KEYPOINTS [--skeleton S] [--focal-px F | --fov-deg D] -o OUTDIR
+// monocap lift KEYPOINTS [--skeleton S] [--focal-px F | --fov-deg D] -o OUTDIR [--stream]
+#include <fcntl.h>
+#include <poll.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <csignal>
+#include <cstring>
 #include <filesystem>
+#include <fstream>
 #include <iostream>
 #include <memory>
 #include <optional>
@@ -7,7 +15,9 @@
 
 #include "commands.h"
 #include "monocap/io/frame_spill.h"
+#include "monocap/io/keypoints_io.h"
 #include "monocap/io/motion_outputs.h"
+#include "monocap/io/poses_io.h"
 #include "monocap/lifting/lifter.h"
 #include "monocap/lifting/sequence_lifter.h"
 #include "monocap/util/error.h"
@@ -33,6 +43,8 @@ struct LiftFlags {
   double torso_lean_weight = SequenceLiftOptions{}.torso_lean_weight;
   int torso_lean_window = SequenceLiftOptions{}.torso_lean_half_window;
   bool lengths_from_video = false;
+  bool stream = false;
+  int stream_chunk = 30;
   std::vector<std::string> nearer, farther;
 };
 
@@ -54,7 +66,235 @@ std::array<std::optional<int>, kNumSegments> SignHints(const LiftFlags& f) {
   return hints;
 }
 
+// The sequence lifter's options the flags give (InputError naming a bad
+// flag value; not yet checked as a whole).
+SequenceLiftOptions SequenceOptionsFromFlags(const LiftFlags& f, ProjectionModel model) {
+  SequenceLiftOptions so =
+      f.signs == "online" ? SequenceLiftOptions::Online(f.online_lag) : SequenceLiftOptions{};
+  so.model = model;
+  if (f.root == "per-frame") so.root = RootDepthMode::kPerFrame;
+  else if (f.root == "first-frame") so.root = RootDepthMode::kConstantFirstFrame;
+  else
+    ThrowInputError("--root: expected per-frame, first-frame, first-frame-reference or "
+                    "first-frame-all, got '", f.root, "'");
+  if (f.signs == "dp") so.signs = SequenceSignMode::kSequence;
+  else if (f.signs == "online") so.signs = SequenceSignMode::kOnline;
+  else if (f.signs == "continuity") so.signs = SequenceSignMode::kContinuity;
+  else ThrowInputError("--signs: expected dp, online, continuity or paper, got '", f.signs, "'");
+  so.online_lag = f.online_lag;
+  so.online_refinement_lag = f.online_refinement_lag;
+  so.num_threads = f.threads;
+  so.noise_px = f.noise_px;
+  so.torso_lean_weight = f.torso_lean_weight;
+  so.torso_lean_half_window = f.torso_lean_window;
+  const std::string smooth =
+      f.smooth_2d == "auto" ? "gaussian" : f.smooth_2d;
+  so.smoothing_2d.method = SmoothingMethodFromName(smooth);
+  so.smoothing_2d.gaussian_sigma_frames = f.smooth_sigma;
+  return so;
+}
+
+ProjectionModel ModelFromFlag(const std::string& name) {
+  if (name == "perspective") return ProjectionModel::kPerspective;
+  if (name == "orthographic") return ProjectionModel::kScaledOrthographic;
+  ThrowInputError("--model: expected perspective or orthographic, got '", name, "'");
+}
+
+// Ctrl-C ends a stream: the frames held are lifted and every output written
+// (metadata.complete false).
+volatile std::sig_atomic_t g_stream_interrupted = 0;
+void OnStreamSigint(int) { g_stream_interrupted = 1; }
+
+// The bytes of a file descriptor (the standard input, a FIFO, a file) as a
+// stream that ends when they end or when Ctrl-C comes: it waits for data
+// in slices of 0.2 s (poll), checking for the signal between them, since a
+// read waiting on a pipe is resumed after the signal, not ended.
+class InterruptibleInput : public std::streambuf {
+ public:
+  explicit InterruptibleInput(int fd) : fd_(fd) {}
+  bool failed() const { return failed_; }
+
+ protected:
+  int_type underflow() override {
+    if (gptr() < egptr()) return traits_type::to_int_type(*gptr());
+    while (!g_stream_interrupted) {
+      pollfd p{fd_, POLLIN, 0};
+      const int ready = poll(&p, 1, 200);
+      if (ready < 0 && errno == EINTR) continue;
+      if (ready == 0) continue;
+      const ssize_t n = ready < 0 ? -1 : read(fd_, buffer_, sizeof buffer_);
+      if (n < 0 && errno == EINTR) continue;
+      if (n <= 0) {
+        failed_ = n < 0;
+        return traits_type::eof();
+      }
+      setg(buffer_, buffer_, buffer_ + n);
+      return traits_type::to_int_type(*gptr());
+    }
+    return traits_type::eof();
+  }
+
+ private:
+  int fd_;
+  bool failed_ = false;
+  char buffer_[1 << 16];
+};
+
+// monocap lift KEYPOINTS --stream: the keypoints read line by line as they
+// come (a file, or "-" for the standard input), each frame lifted once its
+// chunk's context has come and appended to OUT/poses.jsonl then; at the
+// stream's end the usual poses.json, poses.csv and motion.bvh.
+void RunLiftStream(const LiftFlags& f) {
+  if (f.root == "first-frame-reference" || f.root == "first-frame-all" || f.signs == "paper" ||
+      f.signs == "continuity")
+    ThrowInputError("--stream: the frame-by-frame policies (--root ", f.root, ", --signs ",
+                    f.signs, ") are not streamed; use --signs dp or online with --root "
+                    "per-frame or first-frame");
+  if (!f.nearer.empty() || !f.farther.empty())
+    ThrowInputError("--stream: --nearer/--farther are the paper's hints for frame 0, which a "
+                    "stream does not use");
+  if (f.lengths_from_video)
+    ThrowInputError("--stream: --lengths-from-video needs the whole video; estimate the "
+                    "lengths from a recording first (monocap lift --lengths-from-video writes "
+                    "them in poses.json's skeleton) or give --skeleton");
+  if (f.skeleton.lengths_from_frame)
+    ThrowInputError("--stream: --lengths-from-frame needs that frame before the stream starts; "
+                    "give --skeleton (and --height-m for metres)");
+  if (f.stream_chunk < 1)
+    ThrowInputError("--stream-chunk: ", f.stream_chunk, "; expected at least 1 frame");
+  const ProjectionModel model = ModelFromFlag(f.model);
+  SequenceLiftOptions so = SequenceOptionsFromFlags(f, model);
+  so.chunk_frames = f.stream_chunk;
+  if (const std::string e = StreamingLifter::Check(so); !e.empty())
+    ThrowInputError("lift options: ", e);
+  const KeypointReadOptions ro = f.keypoints.Options();
+  int fd = STDIN_FILENO;
+  std::string source = "standard input";
+  struct CloseFd {
+    int fd = -1;
+    ~CloseFd() {
+      if (fd >= 0) close(fd);
+    }
+  } owned;
+  if (f.keypoints.path != "-") {
+    if (std::filesystem::is_directory(f.keypoints.path))
+      ThrowInputError(f.keypoints.path, ": is a folder; --stream reads one file of JSON lines "
+                      "(or - for the standard input)");
+    // (A FIFO's open waits for its writer, as a stream's reader should.)
+    fd = owned.fd = open(f.keypoints.path.c_str(), O_RDONLY | O_CLOEXEC);
+    if (fd < 0)
+      ThrowInputError(f.keypoints.path, ": cannot open it for reading (", std::strerror(errno),
+                      ")");
+    source = f.keypoints.path;
+  }
+  InterruptibleInput input_buffer(fd);
+  std::istream in(&input_buffer);
+  KeypointLineReader reader(in, source, ro);
+  std::string camera_how, skeleton_how;
+  const Camera cam = f.camera.Make(reader.width(), reader.height(), &camera_how);
+  KeypointSequence no_frames;
+  no_frames.source = source;
+  const Skeleton sk = f.skeleton.Make(no_frames, &skeleton_how);
+
+  MakeOutputFolder(f.out_dir);
+  const std::filesystem::path lines_path = std::filesystem::path(f.out_dir) / "poses.jsonl";
+  std::ofstream lines(lines_path, std::ios::trunc);
+  if (!lines) ThrowInputError(lines_path.string(), ": cannot open it for writing");
+  LiftedFrameSpill spill(f.out_dir);
+  SequenceLiftReport report;
+  StreamingLifter lifter(sk, cam, so, reader.width(), reader.height(), reader.fps(), source,
+                         [&](LiftedFrame&& frame) {
+                           WritePosesFrameLine(lines, frame);
+                           lines.flush();
+                           spill.Add(frame);
+                         },
+                         &report);
+  std::cerr << "streaming: each frame is written to " << lines_path.string() << " at most "
+            << lifter.LatencyFrames() << " frames after it comes (chunks of " << f.stream_chunk
+            << " frames, " << so.ChunkContextFrames() << " frames of context)\n";
+
+  g_stream_interrupted = 0;
+  struct sigaction action {}, previous {};
+  action.sa_handler = OnStreamSigint;
+  sigemptyset(&action.sa_mask);
+  action.sa_flags = 0;
+  const bool handler = sigaction(SIGINT, &action, &previous) == 0;
+  struct Restore {
+    bool active;
+    struct sigaction* previous;
+    ~Restore() {
+      if (active) sigaction(SIGINT, previous, nullptr);
+    }
+  } restore{handler, &previous};
+  LiftSummary summary;
+  try {
+    while (!g_stream_interrupted) {
+      std::optional<KeypointFrame> frame;
+      try {
+        frame = reader.Next();
+      } catch (const InputError&) {
+        if (!g_stream_interrupted) throw;  // else the read the signal broke
+      }
+      if (!frame) break;
+      lifter.Add(std::move(*frame));
+    }
+    if (input_buffer.failed() && !g_stream_interrupted)
+      ThrowInputError(source, ": read error after ", reader.frames_read(), " frames (",
+                      std::strerror(errno), ")");
+    summary = lifter.Finish();
+  } catch (const std::exception& e) {
+    // What was final stays, under a name that says it is not the whole.
+    lines.close();
+    std::error_code ec;
+    const std::filesystem::path partial = std::filesystem::path(f.out_dir) / "poses.partial.jsonl";
+    std::filesystem::rename(lines_path, partial, ec);
+    ThrowInputError(e.what(), "; ", lifter.frames_handed_over(), " frames were final before it",
+                    ec ? "" : ", kept in " + partial.string());
+  }
+  lines.close();
+  const bool interrupted = g_stream_interrupted != 0;
+
+  PosesMetadata meta;
+  meta.source = source;
+  meta.camera = cam;
+  meta.skeleton = sk;
+  meta.projection_model = ProjectionModelName(model);
+  meta.sign_policy = SequenceSignModeName(so.signs);
+  meta.root_scale_mode = RootDepthModeName(so.root);
+  nlohmann::json method = so.ToJson();
+  method["decided_by_anatomy"] = report.decided_by_anatomy;
+  method["decisions"] = report.decisions;
+  meta.extra["method"] = method;
+  meta.fps = reader.fps();
+  meta.extra["camera_source"] = camera_how;
+  meta.extra["skeleton_source"] = skeleton_how;
+  meta.extra["stream"] = {{"chunk_frames", f.stream_chunk},
+                          {"context_frames", so.ChunkContextFrames()},
+                          {"latency_frames", lifter.LatencyFrames()},
+                          {"format", KeypointFormatName(reader.format())},
+                          {"ended", interrupted ? "interrupted (Ctrl-C)" : "end of input"}};
+  if (reader.people().frames > 0) meta.extra["people"] = reader.people().ToJson();
+  meta.extra["summary"] = {{"frames", summary.frames},
+                           {"clamped_joints", summary.clamped_joints},
+                           {"missing_joints", summary.missing_joints}};
+  if (interrupted) meta.complete = false;
+  const MotionOutputFiles files = WriteMotionOutputs(f.out_dir, spill.Source(), summary, meta);
+  std::cout << summary.BriefReport() << "\n"
+            << "camera: f = " << cam.FocalPx() << " px (" << camera_how << ")\n"
+            << "skeleton: " << skeleton_how << (sk.IsMetric() ? " [metres]" : " [relative units]")
+            << "\n"
+            << "stream: " << summary.frames << " frames, "
+            << (interrupted ? "stopped by Ctrl-C" : "to its end")
+            << "\nwrote " << lines_path.string() << ", " << files.poses_json.string() << ", "
+            << files.poses_csv.string() << ", " << files.motion_bvh.string() << "\n";
+  if (interrupted)
+    throw Interrupted("stream ended by Ctrl-C after " + std::to_string(summary.frames) +
+                      " frames: every frame read was lifted and written, poses.json marked "
+                      "incomplete");
+}
+
 void RunLiftInto(const LiftFlags& f) {
+  if (f.stream) return RunLiftStream(f);
   const bool frame_by_frame = f.root == "first-frame-reference" || f.root == "first-frame-all";
   // The flags are checked before any file is read.
   const auto hints = SignHints(f);
@@ -105,28 +345,7 @@ void RunLiftInto(const LiftFlags& f) {
     policy_name = lifter.sign_policy().Name();
     root_name = RootScaleModeName(lo.root_scale);
   } else {
-    SequenceLiftOptions so =
-        f.signs == "online" ? SequenceLiftOptions::Online(f.online_lag) : SequenceLiftOptions{};
-    so.model = model;
-    if (f.root == "per-frame") so.root = RootDepthMode::kPerFrame;
-    else if (f.root == "first-frame") so.root = RootDepthMode::kConstantFirstFrame;
-    else
-      ThrowInputError("--root: expected per-frame, first-frame, first-frame-reference or "
-                      "first-frame-all, got '", f.root, "'");
-    if (f.signs == "dp") so.signs = SequenceSignMode::kSequence;
-    else if (f.signs == "online") so.signs = SequenceSignMode::kOnline;
-    else if (f.signs == "continuity") so.signs = SequenceSignMode::kContinuity;
-    else ThrowInputError("--signs: expected dp, online, continuity or paper, got '", f.signs, "'");
-    so.online_lag = f.online_lag;
-    so.online_refinement_lag = f.online_refinement_lag;
-    so.num_threads = f.threads;
-    so.noise_px = f.noise_px;
-    so.torso_lean_weight = f.torso_lean_weight;
-    so.torso_lean_half_window = f.torso_lean_window;
-    const std::string smooth =
-        f.smooth_2d == "auto" ? "gaussian" : f.smooth_2d;
-    so.smoothing_2d.method = SmoothingMethodFromName(smooth);
-    so.smoothing_2d.gaussian_sigma_frames = f.smooth_sigma;
+    SequenceLiftOptions so = SequenceOptionsFromFlags(f, model);
     // Checked before the lengths are estimated and the output folder made.
     if (const std::string e = so.Check(); !e.empty()) ThrowInputError("lift options: ", e);
     Skeleton used = sk;
@@ -274,6 +493,14 @@ void RegisterLiftCommand(CLI::App& app) {
       ->capture_default_str();
   cmd->add_flag("--lengths-from-video", flags->lengths_from_video,
                 "Estimate the performer's proportions from the whole video (refined by one lifting)");
+  cmd->add_flag("--stream", flags->stream,
+                "Read the keypoints as they come, one JSON frame per line (a file, or - for "
+                "the standard input: our frames or OpenPifPaf's video lines), and append each "
+                "lifted frame to OUT/poses.jsonl once final; poses.json, poses.csv, motion.bvh "
+                "at the end (Ctrl-C ends the stream)");
+  cmd->add_option("--stream-chunk", flags->stream_chunk,
+                  "--stream: frames lifted together (latency = chunk + context - 1 frames)")
+      ->capture_default_str();
   cmd->callback([flags] { RunLift(*flags); });
 }
 

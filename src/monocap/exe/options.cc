@@ -134,7 +134,7 @@ void KeypointFlags::Add(CLI::App& app, const std::string& help) {
       ->capture_default_str();
 }
 
-KeypointSequence KeypointFlags::Read(PersonChoiceSummary* people) const {
+KeypointReadOptions KeypointFlags::Options() const {
   KeypointReadOptions o;
   o.format = KeypointFormatFromName(format);
   o.people.rule = PersonRuleFlag("--person", person);
@@ -158,6 +158,11 @@ KeypointSequence KeypointFlags::Read(PersonChoiceSummary* people) const {
     o.image_width = w;
     o.image_height = h;
   }
+  return o;
+}
+
+KeypointSequence KeypointFlags::Read(PersonChoiceSummary* people) const {
+  const KeypointReadOptions o = Options();
   KeypointSequence seq = ReadKeypoints(path, o, nullptr, people);
   // A file that gives its own image size keeps it: a different --image-size
   // is a contradiction, not an override.

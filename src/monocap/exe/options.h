@@ -50,6 +50,8 @@ struct KeypointFlags {
   void Add(CLI::App& app, const std::string& positional_help);
   // `people`, when given, receives what the choice of the performer did.
   KeypointSequence Read(PersonChoiceSummary* people = nullptr) const;
+  // The reader's options the flags give (InputError naming a bad flag).
+  KeypointReadOptions Options() const;
 };
 
 // The person rule a flag names (follow, largest); InputError naming `flag` otherwise.

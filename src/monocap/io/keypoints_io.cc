@@ -1336,7 +1336,10 @@ class OpenPifPafLines {
   }
 
   // One frame {"frame": n (from 1), "predictions": [...]} from line `line`.
-  void Add(const json& frame, long long line) {
+  void Add(const json& frame, long long line) { sequence_.frames.push_back(Make(frame, line)); }
+
+  // The same frame, returned instead of kept.
+  KeypointFrame Make(const json& frame, long long line) {
     const std::string at = StrCat("line ", line);
     if (!frame.is_object())
       Fail(source_, at, "expected a frame {\"frame\", \"predictions\"} (one per line, as "
@@ -1365,10 +1368,12 @@ class OpenPifPafLines {
     ChooseAndMapPerson(OpenPifPafPeopleFromJson(*predictions, source_, at + ": predictions",
                                                 options_),
                        source_, &follower_, options_, sequence_.width, sequence_.height, &out);
-    sequence_.frames.push_back(std::move(out));
     last_frame_ = *number;
     last_line_ = line;
+    return out;
   }
+
+  const PersonChoiceSummary& people() const { return follower_.summary(); }
 
   KeypointSequence Finish(PersonChoiceSummary* summary) {
     if (summary) *summary = follower_.summary();
@@ -1728,8 +1733,9 @@ KeypointFormat DetectFormat(const json& root, const std::string& source) {
 // One element of a monocap keypoint file's "frames" (position i), checked
 // against the width x height image.
 KeypointFrame KeypointFrameFromJson(const json& f, size_t i, const std::string& source,
-                                    const KeypointReadOptions& options, int width, int height) {
-  const std::string place = StrCat("frames[", i, "]");
+                                    const KeypointReadOptions& options, int width, int height,
+                                    const std::string& at = "") {
+  const std::string place = at.empty() ? StrCat("frames[", i, "]") : at;
   if (!f.is_object())
     Fail(source, place, "expected a frame object {\"index\": n, \"joints\": {...}}, got ",
          Describe(f));
@@ -2285,6 +2291,97 @@ void WriteKeypointsJson(const fs::path& path, const KeypointSequence& sequence) 
   }
   text += frames.empty() ? "]\n}\n" : "\n  ]\n}\n";
   WriteFileAtomically(path, text);
+}
+
+// ---------------------------------------------------------------------------
+// KeypointLineReader
+
+struct KeypointLineReader::Impl {
+  Impl(std::istream& in, std::string source, const KeypointReadOptions& options)
+      : in(in), source(std::move(source)), options(options) {}
+  std::istream& in;
+  std::string source;
+  KeypointReadOptions options;
+  KeypointFormat format = KeypointFormat::kAuto;
+  std::optional<OpenPifPafLines> pifpaf;
+  long long line = 0;
+  long long last_index = -1, last_index_line = 0;
+  int frames = 0;
+};
+
+KeypointLineReader::KeypointLineReader(std::istream& in, std::string source,
+                                       const KeypointReadOptions& options)
+    : impl_(std::make_unique<Impl>(in, std::move(source), options)) {
+  if (const std::string e = options.Check(); !e.empty()) ThrowInputError("keypoint options: ", e);
+  const KeypointFormat f = options.format;
+  if (f != KeypointFormat::kAuto && f != KeypointFormat::kMonocap &&
+      f != KeypointFormat::kOpenPifPaf)
+    ThrowInputError(impl_->source, ": a stream of lines is read as monocap's frames (one "
+                    "{\"index\", \"joints\"} per line) or OpenPifPaf's video output (one "
+                    "{\"frame\", \"predictions\"} per line); --format ", KeypointFormatName(f),
+                    " has no line form");
+  RequireImageSizeFor("keypoint lines", options, impl_->source);
+  impl_->format = f;
+}
+
+KeypointLineReader::~KeypointLineReader() = default;
+
+KeypointFormat KeypointLineReader::format() const { return impl_->format; }
+int KeypointLineReader::width() const { return impl_->options.image_width; }
+int KeypointLineReader::height() const { return impl_->options.image_height; }
+double KeypointLineReader::fps() const { return impl_->options.fps; }
+const std::string& KeypointLineReader::source() const { return impl_->source; }
+int KeypointLineReader::frames_read() const { return impl_->frames; }
+
+PersonChoiceSummary KeypointLineReader::people() const {
+  return impl_->pifpaf ? impl_->pifpaf->people() : PersonChoiceSummary{};
+}
+
+std::optional<KeypointFrame> KeypointLineReader::Next() {
+  Impl& m = *impl_;
+  std::string text;
+  while (std::getline(m.in, text)) {
+    ++m.line;
+    if (m.line == 1 && StartsWithUtf8Bom(text)) text.erase(0, 3);
+    if (!text.empty() && text.back() == '\r') text.pop_back();
+    if (text.find_first_not_of(" \t") == std::string::npos) continue;
+    const std::string at = StrCat("line ", m.line);
+    json frame;
+    try {
+      frame = ParseJsonText(text, StrCat(m.source, ": ", at));
+    } catch (const InputError& e) {
+      ThrowInputError(e.what(), " (a stream holds one frame's JSON object per line)");
+    }
+    if (m.format == KeypointFormat::kAuto) {
+      if (frame.is_object() && (frame.contains("predictions") || frame.contains("frame")))
+        m.format = KeypointFormat::kOpenPifPaf;
+      else if (frame.is_object() && frame.contains("joints"))
+        m.format = KeypointFormat::kMonocap;
+      else
+        Fail(m.source, at, "expected a frame: monocap's {\"index\": n, \"joints\": {...}} or "
+             "OpenPifPaf's {\"frame\": n, \"predictions\": [...]}, got ", Describe(frame));
+    }
+    ++m.frames;
+    if (m.format == KeypointFormat::kOpenPifPaf) {
+      if (!m.pifpaf) m.pifpaf.emplace(m.source, m.options);
+      return m.pifpaf->Make(frame, m.line);
+    }
+    // monocap's frame; its index optional (the one after the last, from 0).
+    KeypointFrame out = KeypointFrameFromJson(frame, static_cast<size_t>(m.last_index + 1),
+                                              m.source, m.options, m.options.image_width,
+                                              m.options.image_height, at);
+    if (out.index <= m.last_index)
+      Fail(m.source, at + ".index", "frame ", out.index,
+           out.index == m.last_index ? StrCat(" repeats line ", m.last_index_line)
+                                     : StrCat(" comes after frame ", m.last_index, " (line ",
+                                              m.last_index_line, ")"),
+           "; expected increasing frame indices, one line per frame");
+    m.last_index = out.index;
+    m.last_index_line = m.line;
+    return out;
+  }
+  if (m.in.bad()) ThrowInputError(m.source, ": read error after line ", m.line);
+  return std::nullopt;
 }
 
 }  // namespace monocap

@@ -12,6 +12,9 @@
 #pragma once
 
 #include <filesystem>
+#include <istream>
+#include <memory>
+#include <optional>
 #include <string>
 
 #include <nlohmann/json_fwd.hpp>
@@ -64,6 +67,43 @@ KeypointSequence ReadKeypoints(const std::filesystem::path& path,
                                const KeypointReadOptions& options = {},
                                KeypointFormat* format_read = nullptr,
                                PersonChoiceSummary* people = nullptr);
+
+// Keypoint frames read from a stream as its lines come, one JSON object per
+// line (JSON Lines; `monocap lift --stream`): monocap's own frames
+// {"index": i, "joints": {"<joint>": [x, y(, c)], ...}} (the elements of
+// keypoints.json's "frames"; without "index", the one after the last, from
+// 0) or OpenPifPaf's video output {"frame": n, "predictions": [...]} (frame
+// n is index n - 1, the performer followed as in ReadKeypoints), told apart
+// by the first frame's keys (options.format kAuto) or given by
+// options.format. The stream carries no image size: options.image_width
+// and image_height are required; options.fps is its frame rate. Blank lines
+// are skipped, a byte order mark and Windows line ends accepted; frames
+// must come in increasing order. Errors (InputError) name the line.
+class KeypointLineReader {
+ public:
+  KeypointLineReader(std::istream& in, std::string source, const KeypointReadOptions& options);
+  ~KeypointLineReader();
+  KeypointLineReader(const KeypointLineReader&) = delete;
+  KeypointLineReader& operator=(const KeypointLineReader&) = delete;
+
+  // The next frame, or nothing at the end of the stream (blocks until a
+  // line or the end comes).
+  std::optional<KeypointFrame> Next();
+
+  // kAuto until the first frame has been read.
+  KeypointFormat format() const;
+  int width() const;
+  int height() const;
+  double fps() const;
+  const std::string& source() const;
+  int frames_read() const;
+  // What following the performer did (OpenPifPaf lines; empty for ours).
+  PersonChoiceSummary people() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
 
 // The project's own format (docs/formats.md), written atomically.
 void WriteKeypointsJson(const std::filesystem::path& path, const KeypointSequence& sequence);

@@ -5,6 +5,7 @@
 #include <fstream>
 #include <limits>
 #include <map>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -1442,6 +1443,75 @@ TEST_F(KeypointsIoTest, OpenPifPafImageFilesAndTheirFolder) {
   EXPECT_THAT(ErrorOf([&] { ReadKeypoints(empty, pifpaf); }),
               AllOf(HasSubstr("no OpenPifPaf files in this folder"),
                     HasSubstr("000012.jpg.predictions.json")));
+}
+
+TEST_F(KeypointsIoTest, LineReaderGivesEachFrameAsItsLineComes) {
+  // monocap's frames, one per line: a byte order mark, CRLF, a blank line,
+  // an index left out (the one after the last).
+  std::istringstream ours(
+      "\xEF\xBB\xBF{\"index\": 4, \"joints\": {\"pelvis\": [320, 240], \"head\": [321, 100, 0.9]}}\r\n"
+      "\n"
+      "{\"joints\": {\"pelvis\": [322, 241]}}\n"
+      "{\"index\": 9, \"joints\": {\"pelvis\": [323, 242, 0.01]}}\n");
+  KeypointLineReader reader(ours, "live", WithSize());
+  EXPECT_EQ(reader.format(), KeypointFormat::kAuto);
+  std::optional<KeypointFrame> f = reader.Next();
+  ASSERT_TRUE(f);
+  EXPECT_EQ(reader.format(), KeypointFormat::kMonocap);
+  EXPECT_EQ(f->index, 4);
+  EXPECT_EQ(f->joints[kHead]->px, Eigen::Vector2d(321, 100));
+  f = reader.Next();
+  ASSERT_TRUE(f);
+  EXPECT_EQ(f->index, 5);
+  EXPECT_EQ(f->joints[kPelvis]->px, Eigen::Vector2d(322, 241));
+  f = reader.Next();
+  ASSERT_TRUE(f);
+  EXPECT_EQ(f->index, 9);
+  EXPECT_FALSE(f->joints[kPelvis]) << "below the minimum confidence";
+  EXPECT_FALSE(reader.Next());
+  EXPECT_EQ(reader.frames_read(), 3);
+
+  // OpenPifPaf's video lines: frame n is index n - 1.
+  std::string text;
+  for (int n : {1, 2})
+    text += json{{"frame", n}, {"predictions", {OpenPifPafAnnotation(5 * n, 0.9)}}}.dump() + "\n";
+  std::istringstream pifpaf(text);
+  KeypointLineReader pp(pifpaf, "pp", WithSize());
+  f = pp.Next();
+  ASSERT_TRUE(f);
+  EXPECT_EQ(pp.format(), KeypointFormat::kOpenPifPaf);
+  EXPECT_EQ(f->index, 0);
+  ExpectCocoPerson(f->joints, 5, 0.9);
+  ASSERT_TRUE(pp.Next());
+  EXPECT_FALSE(pp.Next());
+
+  // Errors name the line.
+  const auto error = [&](const std::string& lines, KeypointReadOptions o = {}) {
+    if (o.image_width == 0) o = WithSize();
+    std::istringstream in(lines);
+    return ErrorOf([&] {
+      KeypointLineReader r(in, "s.jsonl", o);
+      while (r.Next()) {
+      }
+    });
+  };
+  EXPECT_THAT(error("{\"index\": 3, \"joints\": {}}\n{\"index\": 2, \"joints\": {}}\n"),
+              AllOf(HasSubstr("s.jsonl: line 2.index"), HasSubstr("comes after frame 3 (line 1)")));
+  EXPECT_THAT(error("{\"index\": 3, \"joints\": {}}\n{\"index\": 3, \"joints\": {}}\n"),
+              HasSubstr("repeats line 1"));
+  EXPECT_THAT(error("{\"joints\": {}}\n{\"joints\": {\"head\": [1, \"a\"]}}\n"),
+              AllOf(HasSubstr("s.jsonl: line 2.joints.head"), HasSubstr("finite numbers")));
+  EXPECT_THAT(error("{\"joints\": {}}\n{\"joints\": \n"),
+              AllOf(HasSubstr("s.jsonl: line 2"), HasSubstr("one frame's JSON object per line")));
+  EXPECT_THAT(error("[1, 2]\n"), HasSubstr("line 1: expected a frame: monocap's"));
+  EXPECT_THAT(error("{\"joints\": {\"head\": [900, 10]}}\n"),
+              AllOf(HasSubstr("line 1.joints.head"), HasSubstr("outside the 640x480 image")));
+  KeypointReadOptions coco = WithSize();
+  coco.format = KeypointFormat::kCoco;
+  EXPECT_THAT(error("", coco), HasSubstr("--format coco has no line form"));
+  std::istringstream none("");
+  EXPECT_THAT(ErrorOf([&] { KeypointLineReader r(none, "s.jsonl", KeypointReadOptions{}); }),
+              HasSubstr("--image-size"));
 }
 
 TEST_F(KeypointsIoTest, OpenPifPafVideoLinesFollowThePerformer) {

@@ -363,6 +363,11 @@ void WritePosesJson(const std::filesystem::path& path, const LiftedFrameSource& 
   });
 }
 
+void WritePosesFrameLine(std::ostream& out, const LiftedFrame& frame) {
+  DumpJson(out, FrameJson(frame), -1, 0);
+  out << '\n';
+}
+
 namespace {
 
 // The header row of poses.csv.

@@ -35,6 +35,7 @@
 #include <cstddef>
 #include <filesystem>
 #include <functional>
+#include <ostream>
 #include <string>
 #include <vector>
 
@@ -78,6 +79,11 @@ void WritePosesJson(const std::filesystem::path& path, const LiftResult& result,
 // frames.size, metadata.summary `summary`).
 void WritePosesJson(const std::filesystem::path& path, const LiftedFrameSource& frames,
                     const LiftSummary& summary, const PosesMetadata& metadata);
+// One frame as one line of JSON Lines (`monocap lift --stream`'s
+// poses.jsonl): the object poses.json's "frames" holds for it, written
+// compactly as poses.json writes it, then a newline.
+void WritePosesFrameLine(std::ostream& out, const LiftedFrame& frame);
+
 // One row per frame: index, then per joint image_x, image_y, X, Y, Z, scale,
 // dz, sign, clamped; then per segment alpha, beta, gamma in degrees. The
 // header row names every column "<joint>.<field>" / "<segment>.<angle>_deg".

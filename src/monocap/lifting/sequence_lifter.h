@@ -350,6 +350,8 @@ class StreamingLifter {
   int LatencyFrames() const { return chunk_ + margin_ - 1; }
   int frames_added() const { return added_; }
   int frames_handed_over() const { return handed_; }
+  // Input frames held now (at most chunk_frames + 2 contexts).
+  int frames_held() const { return static_cast<int>(frames_.size()); }
 
  private:
   friend LiftSummary LiftSequenceInChunks(const KeypointSequence&, const Skeleton&, const Camera&,

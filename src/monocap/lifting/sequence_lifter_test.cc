@@ -416,6 +416,128 @@ TEST(SequenceLifter, ChunkedLiftingMatchesTheWholeSequence) {
   }
 }
 
+TEST(StreamingLifter, HandsOverTheChunkedLiftingsFramesAsSoonAsTheirContextHasCome) {
+  // A stream of frames gives, frame by frame and bit for bit, the frames of
+  // LiftSequenceInChunks with the same options, each handed over once its
+  // chunk's context after it has come (at most LatencyFrames() late), with
+  // no more input held than a chunk and two contexts; with nobody in some
+  // chunks (left empty) and the first chunks waiting for a root.
+  const Skeleton sk;
+  const Camera cam = Camera::FromFocalPx(640, 480, 850);
+  const int n = 520;
+  Synthetic s = LongMotion(sk, cam, n);
+  for (int t = 0; t < 90; ++t) s.keypoints.frames[t].joints = Keypoints2D{};
+  for (int t = 300; t < 390; ++t) s.keypoints.frames[t].joints = Keypoints2D{};
+  for (SequenceLiftOptions o : {SequenceLiftOptions{}, SequenceLiftOptions::Online()}) {
+    SCOPED_TRACE(SequenceSignModeName(o.signs));
+    o.torso_lean_half_window = 10;
+    o.chunk_frames = 30;
+    o.chunk_margin_frames = 20;  // context 20 + 3 x 10 = 50 frames
+    const int context = o.ChunkContextFrames();
+    ASSERT_EQ(context, 50);
+    LiftSummary batch_summary;
+    SequenceLiftReport batch_report;
+    const std::vector<LiftedFrame> batch =
+        LiftInChunks(s, sk, cam, o, &batch_summary, &batch_report);
+    ASSERT_EQ(batch.size(), static_cast<size_t>(n));
+
+    std::vector<LiftedFrame> streamed;
+    std::vector<int> handed_at;  // frames added when each frame came out
+    int added = 0;
+    SequenceLiftReport report;
+    StreamingLifter lifter(sk, cam, o, 640, 480, 30.0, "stream", [&](LiftedFrame&& f) {
+      streamed.push_back(std::move(f));
+      handed_at.push_back(added);
+    }, &report);
+    EXPECT_EQ(lifter.LatencyFrames(), 30 + 50 - 1);
+    int most_held = 0;
+    for (const KeypointFrame& f : s.keypoints.frames) {
+      ++added;
+      lifter.Add(f);
+      most_held = std::max(most_held, lifter.frames_held());
+      // Every chunk whose context has come is out (the waiting ones with
+      // the first lifted chunk).
+      const int complete = std::max(0, (added - context) / 30) * 30;
+      if (complete >= 150) EXPECT_EQ(lifter.frames_handed_over(), complete) << added;
+    }
+    const LiftSummary summary = lifter.Finish();
+    EXPECT_LE(most_held, 30 + 2 * context);
+    ASSERT_EQ(streamed.size(), static_cast<size_t>(n));
+    for (int t = 0; t < n; ++t) {
+      ASSERT_EQ(streamed[t].index, batch[t].index);
+      ASSERT_EQ(streamed[t].root_scale, batch[t].root_scale) << t;
+      for (int j = 0; j < kNumJoints; ++j) {
+        const JointEstimate& a = batch[t].joints[j];
+        const JointEstimate& b = streamed[t].joints[j];
+        ASSERT_EQ(a.valid, b.valid) << t << " " << JointName(j);
+        ASSERT_EQ(a.rule, b.rule) << t << " " << JointName(j);
+        ASSERT_EQ(a.camera, b.camera) << t << " " << JointName(j);
+      }
+      // Frames after the first lifted chunk come out within the latency
+      // (the ones before it wait for a root: the performer is away).
+      if (t >= 90) EXPECT_LE(handed_at[t] - 1 - t, lifter.LatencyFrames()) << t;
+    }
+    EXPECT_EQ(summary.frames, batch_summary.frames);
+    EXPECT_EQ(summary.missing_joints, batch_summary.missing_joints);
+    EXPECT_EQ(summary.clamped_joints, batch_summary.clamped_joints);
+    EXPECT_EQ(summary.root_scale_first, batch_summary.root_scale_first);
+    EXPECT_EQ(report.decisions, batch_report.decisions);
+    EXPECT_EQ(report.root_scales, batch_report.root_scales);
+    EXPECT_GT(report.decisions, 1000);  // it did lift
+  }
+}
+
+TEST(StreamingLifter, RefusesWhatCannotBeStreamedAndFramesOutOfOrder) {
+  const Skeleton sk;
+  const Camera cam = Camera::FromFocalPx(640, 480, 850);
+  const auto sink = [](LiftedFrame&&) {};
+  SequenceLiftOptions continuity;
+  continuity.signs = SequenceSignMode::kContinuity;
+  EXPECT_THAT(StreamingLifter::Check(continuity), ::testing::HasSubstr("continuity"));
+  SequenceLiftOptions given;
+  given.root = RootDepthMode::kGiven;
+  given.given_root_scales.assign(10, 0.2);
+  EXPECT_THAT(StreamingLifter::Check(given), ::testing::HasSubstr("given root"));
+  SequenceLiftOptions no_chunk;
+  no_chunk.chunk_frames = 0;
+  EXPECT_THAT(StreamingLifter::Check(no_chunk), ::testing::HasSubstr("chunk_frames"));
+  EXPECT_EQ(StreamingLifter::Check(SequenceLiftOptions{}), "");
+  EXPECT_THROW(StreamingLifter(sk, cam, continuity, 640, 480, 30, "s", sink), InputError);
+
+  const Synthetic s = LongMotion(sk, cam, 10);
+  StreamingLifter lifter(sk, cam, SequenceLiftOptions{}, 640, 480, 30, "live", sink);
+  lifter.Add(s.keypoints.frames[5]);
+  try {
+    lifter.Add(s.keypoints.frames[3]);
+    FAIL() << "a frame out of order was taken";
+  } catch (const InputError& e) {
+    EXPECT_THAT(e.what(), ::testing::AllOf(::testing::HasSubstr("live"),
+                                           ::testing::HasSubstr("index 3"),
+                                           ::testing::HasSubstr("index 5")));
+  }
+}
+
+TEST(StreamingLifter, AStreamWithNobodyInItIsAnInputError) {
+  const Skeleton sk;
+  const Camera cam = Camera::FromFocalPx(640, 480, 850);
+  const auto sink = [](LiftedFrame&&) { FAIL() << "a frame was handed over"; };
+  {
+    StreamingLifter lifter(sk, cam, SequenceLiftOptions{}, 640, 480, 30, "empty", sink);
+    EXPECT_THAT([&] { lifter.Finish(); },
+                ::testing::ThrowsMessage<InputError>(::testing::HasSubstr("holds no frame")));
+  }
+  StreamingLifter lifter(sk, cam, SequenceLiftOptions{}, 640, 480, 30, "nobody", sink);
+  for (int t = 0; t < 700; ++t) {
+    KeypointFrame f;
+    f.index = t;
+    lifter.Add(f);
+  }
+  EXPECT_THAT([&] { lifter.Finish(); },
+              ::testing::ThrowsMessage<InputError>(::testing::AllOf(
+                  ::testing::HasSubstr("nobody: nobody to lift"),
+                  ::testing::HasSubstr("700 frames has a joint"))));
+}
+
 TEST(SequenceLifter, ChunksWithNobodyInThemAreLeftEmpty) {
   // The performer away for longer than a chunk and its context (at the
   // start, and in the middle): those chunks' frames come out without joints
