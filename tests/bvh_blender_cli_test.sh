@@ -4,8 +4,9 @@
 # every joint where poses.json says, within 1 mm, at the file's frame rate:
 #   1. `monocap demo` (the arm spiral, metric skeleton);
 #   2. `monocap lift` of the demo's keypoints with the left wrist missing in
-#      frames 100-119 and the performer missing in frames 150-154 (the BVH
-#      holds the last estimate there; poses.json marks them invalid);
+#      frames 100-119, the performer missing in frames 150-154 (the BVH
+#      holds the last estimate there; poses.json marks them invalid) and
+#      frames 200-209 absent (the BVH fills them: 300 frames, in time);
 #   3. `monocap track` of a 60-frame synthetic spiral (`monocap synth`);
 #   4. with ../shared/data: `monocap lift` of CMU 131_02 (a walk toward the
 #      camera: the root moves) projected at 60 fps.
@@ -38,6 +39,8 @@ for f in k["frames"]:
         f["joints"].pop("left_wrist", None)
     if 150 <= f["index"] < 155:
         f["joints"] = {}
+# Frames 200-209 absent (a detector's files missing): the BVH fills them.
+k["frames"] = [f for f in k["frames"] if not 200 <= f["index"] < 210]
 json.dump(k, open(sys.argv[2], "w"))
 PY
 "$cli" lift "$tmp/gaps.json" --skeleton "$tmp/demo/skeleton.json" --focal-px 850 -o "$tmp/gaps" > /dev/null
@@ -46,6 +49,7 @@ import json, sys
 f = json.load(open(sys.argv[1]))["frames"]
 assert not f[110]["joints"]["left_wrist"]["valid"], "left wrist of frame 110 should be invalid"
 assert not f[152]["joints"]["pelvis"]["valid"], "pelvis of frame 152 should be invalid"
+assert len(f) == 290 and f[200]["index"] == 210, "frames 200-209 should be absent"
 PY
 run_check "$tmp/gaps/motion.bvh" "$tmp/gaps/poses.json"
 

@@ -14,3 +14,13 @@ tmp="$(mktemp -d)"; trap 'rm -rf "$tmp"' EXIT
 node "$source_dir/tools/bvh_check/check_bvh.mjs" "$tmp/demo/motion.bvh" "$tmp/demo/poses.json" --tol-m 0.001
 "$cli" lift "$tmp/demo/keypoints.json" --skeleton "$tmp/demo/skeleton.json" --focal-px 850 -o "$tmp/lift" > /dev/null
 node "$source_dir/tools/bvh_check/check_bvh.mjs" "$tmp/lift/motion.bvh" "$tmp/lift/poses.json" --tol-m 0.001
+# Frames 200-209 absent from the input: the BVH fills them (metadata.bvh maps the frames).
+python3 - "$tmp/demo/keypoints.json" "$tmp/sparse.json" <<'PY'
+import json, sys
+k = json.load(open(sys.argv[1]))
+k["frames"] = [f for f in k["frames"] if not 200 <= f["index"] < 210]
+json.dump(k, open(sys.argv[2], "w"))
+PY
+"$cli" lift "$tmp/sparse.json" --skeleton "$tmp/demo/skeleton.json" --focal-px 850 -o "$tmp/sparse" > /dev/null
+node "$source_dir/tools/bvh_check/check_bvh.mjs" "$tmp/sparse/motion.bvh" "$tmp/sparse/poses.json" --tol-m 0.001
+grep -q '^Frames: 300$' "$tmp/sparse/motion.bvh" || { echo "FAIL: the BVH should have 300 frames"; exit 1; }

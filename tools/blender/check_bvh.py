@@ -80,9 +80,18 @@ def main():
     num_frames = len(poses["frames"])
     first, last = (int(round(v)) for v in arm.animation_data.action.frame_range)
     bvh_frames = last - first + 1
+    # Which BVH frame each poses.json frame is (metadata.bvh: the BVH fills
+    # the frames absent from the input, so frame k is index first_index + k).
+    timeline = (poses.get("metadata") or {}).get("bvh") or {}
+    expected_frames = timeline.get("frames", num_frames)
+    if timeline.get("gaps_filled"):
+        base = timeline.get("first_index", 0)
+        bvh_frame_of = [f["index"] - base for f in poses["frames"]]
+    else:
+        bvh_frame_of = list(range(num_frames))
     # (A one-frame action's range is two frames wide in Blender.)
-    if num_frames > 1 and bvh_frames != num_frames:
-        fail(f"{bvh_path} imports as {bvh_frames} frames but {poses_path} has {num_frames}")
+    if expected_frames > 1 and bvh_frames != expected_frames:
+        fail(f"{bvh_path} imports as {bvh_frames} frames but {poses_path} says {expected_frames}")
     scene_fps = scene.render.fps / scene.render.fps_base
     fps_ok = abs(scene_fps - fps) <= 1e-3 * fps
 
@@ -90,7 +99,7 @@ def main():
     worst = "none"
     compared = 0
     for i in range(num_frames):
-        scene.frame_set(first + i)
+        scene.frame_set(first + bvh_frame_of[i])
         joints = poses["frames"][i].get("joints") or {}
         for name in mb.JOINTS:
             expected = joints.get(name)
@@ -109,7 +118,7 @@ def main():
     if not fps_ok:
         print(f"check_bvh: scene frame rate {scene_fps:g} after the import, "
               f"the file's is {fps:g}", file=sys.stderr)
-    print(f"Blender {bpy.app.version_string} BVH import: {num_frames} frames at {scene_fps:g} fps, "
+    print(f"Blender {bpy.app.version_string} BVH import: {bvh_frames} frames at {scene_fps:g} fps, "
           f"{compared} joint positions compared, max error {max_error:.3e} ({worst}), "
           f"tolerance {tolerance}: {'ok' if ok else 'FAILED'}")
     sys.stdout.flush()

@@ -85,19 +85,27 @@ function main() {
     else if (numFrames !== track.times.length) fail(`${bvhPath}: tracks of different lengths`);
   }
   if (numFrames < 0) numFrames = 0;
-  if (numFrames !== poses.frames.length) {
-    fail(`${bvhPath} has ${numFrames} frames but ${posesPath} has ${poses.frames.length}`);
+  // Which BVH frame each poses.json frame is (metadata.bvh: the BVH fills the
+  // frames absent from the input, so frame k is index first_index + k).
+  const timeline = (poses.metadata && poses.metadata.bvh) || {};
+  const expectedFrames = timeline.frames ?? poses.frames.length;
+  if (numFrames !== expectedFrames) {
+    fail(`${bvhPath} has ${numFrames} frames but ${posesPath} says ${expectedFrames}`);
   }
+  const bvhFrameOf = poses.frames.map((f, i) =>
+    timeline.gaps_filled ? f.index - (timeline.first_index ?? 0) : i);
 
   const root = skeleton.bones[0];
   const world = new Vector3();
   let maxError = 0;
   let worst = 'none';
   let compared = 0;
-  for (let i = 0; i < numFrames; i++) {
+  for (let i = 0; i < poses.frames.length; i++) {
+    const k = bvhFrameOf[i];
+    if (!(k >= 0 && k < numFrames)) fail(`${posesPath}: frame ${i} maps to BVH frame ${k}`);
     for (const { bone, property, values } of tracks) {
-      if (property === 'position') bone.position.fromArray(values, 3 * i);
-      else bone.quaternion.fromArray(values, 4 * i);
+      if (property === 'position') bone.position.fromArray(values, 3 * k);
+      else bone.quaternion.fromArray(values, 4 * k);
     }
     root.updateMatrixWorld(true);
     const joints = poses.frames[i].joints || {};

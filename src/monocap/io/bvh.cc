@@ -822,10 +822,23 @@ std::vector<double> LiftedBvhFrame(const LiftedFrame& lifted, int num_channels,
 // yet estimated has zero angles. Each finished frame goes to `emit`.
 class LiftedBvhFrames {
  public:
-  LiftedBvhFrames(int num_channels, std::function<void(const std::vector<double>&)> emit)
+  // `fill_gaps`: an index skipped between two frames gives BVH frames that
+  // hold the last values (BvhTimeline).
+  LiftedBvhFrames(int num_channels, std::function<void(const std::vector<double>&)> emit,
+                  bool fill_gaps = false)
       : channels_(num_channels), emit_(std::move(emit)),
-        held_(static_cast<size_t>(num_channels), 0.0) {}
+        held_(static_cast<size_t>(num_channels), 0.0), fill_gaps_(fill_gaps) {}
   void Add(const LiftedFrame& lifted) {
+    const long long gap = fill_gaps_ && any_frame_ ? lifted.index - last_index_ - 1 : 0;
+    any_frame_ = true;
+    last_index_ = lifted.index;
+    if (gap > 0) {
+      if (any_pelvis_) {
+        for (long long k = 0; k < gap; ++k) emit_(held_);
+      } else {
+        waiting_ += gap;
+      }
+    }
     std::vector<double> values = LiftedBvhFrame(lifted, channels_, &estimated_);
     if (!lifted.joints[kPelvis].valid && !any_pelvis_) {
       ++waiting_;
@@ -852,6 +865,9 @@ class LiftedBvhFrames {
   std::vector<bool> estimated_;
   bool any_pelvis_ = false;
   long long waiting_ = 0;
+  bool fill_gaps_ = false;
+  bool any_frame_ = false;
+  long long last_index_ = 0;
 };
 
 }  // namespace
@@ -887,16 +903,22 @@ void WriteLiftedBvh(const std::filesystem::path& path, const std::vector<LiftedF
 
 void WriteLiftedBvh(const std::filesystem::path& path, const LiftedFrameSource& frames,
                     const Skeleton& skeleton, double fps) {
+  WriteLiftedBvh(path, frames, skeleton, fps, PlanBvhTimeline(frames));
+}
+
+void WriteLiftedBvh(const std::filesystem::path& path, const LiftedFrameSource& frames,
+                    const Skeleton& skeleton, double fps, const BvhTimeline& timeline) {
   const BvhMotion hierarchy = LiftedBvhHierarchy(skeleton, fps);
   std::string text;
-  const int channels = FormatBvhHeader(hierarchy, frames.size, &text);
+  const int channels =
+      FormatBvhHeader(hierarchy, static_cast<size_t>(timeline.frames), &text);
   WriteFileAtomically(path, [&](std::ostream& out) {
     out << text;
     LiftedBvhFrames converter(channels, [&](const std::vector<double>& values) {
       text.clear();
       AppendBvhFrame(values, channels, &text);
       out << text;
-    });
+    }, timeline.gaps_filled);
     frames.for_each([&](const LiftedFrame& lifted) { converter.Add(lifted); });
     converter.Finish();
   });
@@ -991,14 +1013,44 @@ BvhMotion LiftedBvhHierarchy(const Skeleton& skeleton, double fps) {
 
 }  // namespace
 
+nlohmann::json BvhTimeline::ToJson() const {
+  return {{"first_index", first_index}, {"frames", frames}, {"filled_frames", filled},
+          {"gaps_filled", gaps_filled}};
+}
+
+BvhTimeline PlanBvhTimeline(const LiftedFrameSource& frames) {
+  BvhTimeline t;
+  t.frames = static_cast<long long>(frames.size);
+  bool any = false, increasing = true;
+  long long first = 0, last = 0;
+  frames.for_each([&](const LiftedFrame& f) {
+    if (any && f.index <= last) increasing = false;
+    if (!any) first = f.index;
+    any = true;
+    last = f.index;
+  });
+  if (!any) return t;
+  t.first_index = first;
+  const long long span = last - first + 1;
+  if (increasing && span > t.frames && span <= 10 * t.frames) {
+    t.filled = span - t.frames;
+    t.frames = span;
+    t.gaps_filled = true;
+  } else {
+    t.gaps_filled = increasing && span == t.frames;
+  }
+  return t;
+}
+
 BvhMotion BvhFromLifted(const std::vector<LiftedFrame>& frames, const Skeleton& skeleton,
                         double fps) {
   BvhMotion motion = LiftedBvhHierarchy(skeleton, fps);
   const int channels = motion.NumChannels();
-  motion.frames.reserve(frames.size());
+  const BvhTimeline timeline = PlanBvhTimeline(LiftedFrameSource::Of(frames));
+  motion.frames.reserve(static_cast<size_t>(timeline.frames));
   LiftedBvhFrames converter(channels, [&](const std::vector<double>& values) {
     motion.frames.push_back(values);
-  });
+  }, timeline.gaps_filled);
   for (const LiftedFrame& lifted : frames) converter.Add(lifted);
   converter.Finish();
   return motion;

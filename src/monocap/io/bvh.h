@@ -20,6 +20,8 @@
 #include <string>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
 #include <Eigen/Core>
 
 #include "monocap/io/frame_spill.h"
@@ -83,6 +85,21 @@ JointPositions MappedJointPositions(const BvhMotion& motion, const BvhSkeletonMa
 // the first with a pelvis take that frame's values; a segment not yet
 // estimated has zero angles (its rest direction); no pelvis in any frame:
 // zeros.
+// The BVH's frames follow the video's: frames absent from the input (an
+// index skipped: a detector's file missing, a frame with nobody left out)
+// are filled, holding the last estimate, so that BVH frame k is input frame
+// first_index + k and the motion keeps its timing (BvhTimeline). Not when
+// filling would make the file more than ten times longer than the frames
+// it has (ids that are not a video's frame numbers), nor when the indices
+// do not increase: then one BVH frame per lifted frame, as before 24 Dec.
+struct BvhTimeline {
+  long long first_index = 0;
+  long long frames = 0;      // BVH frames
+  long long filled = 0;      // of them, frames absent from the input
+  bool gaps_filled = false;  // false: one BVH frame per lifted frame
+  nlohmann::json ToJson() const;
+};
+BvhTimeline PlanBvhTimeline(const LiftedFrameSource& frames);
 BvhMotion BvhFromLifted(const std::vector<LiftedFrame>& frames, const Skeleton& skeleton,
                         double fps);
 // WriteBvh(path, BvhFromLifted(frames, skeleton, fps)), the same bytes,
@@ -91,6 +108,9 @@ void WriteLiftedBvh(const std::filesystem::path& path, const std::vector<LiftedF
                     const Skeleton& skeleton, double fps);
 void WriteLiftedBvh(const std::filesystem::path& path, const LiftedFrameSource& frames,
                     const Skeleton& skeleton, double fps);
+// The same with the timeline planned beforehand (PlanBvhTimeline(frames)).
+void WriteLiftedBvh(const std::filesystem::path& path, const LiftedFrameSource& frames,
+                    const Skeleton& skeleton, double fps, const BvhTimeline& timeline);
 // Camera-axis joint positions of our exported BVH's frame (undoing the axis
 // change), by our joint names.
 JointPositions LiftedPositionsFromBvh(const BvhMotion& motion, int frame);

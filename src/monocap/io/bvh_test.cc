@@ -312,6 +312,46 @@ TEST(Bvh, ExportWritesZeroAnglesForMissingJoints) {
   for (int j = 0; j < kNumJoints; ++j) EXPECT_LT((got[j] - expected[j]).norm(), 1e-9);
 }
 
+TEST(Bvh, FramesAbsentFromTheInputKeepTheMotionsTiming) {
+  // Indices 3, 4, 7, 8 (a detector's files for 5 and 6 missing; nobody in
+  // frame 3): BVH frame k is index 3 + k, the absent frames holding frame
+  // 4's values, so the motion plays in time with the video.
+  std::mt19937 rng(9);
+  const Skeleton skeleton = Skeleton().WithHeightMetres(1.7);
+  std::vector<LiftedFrame> frames = RandomLiftedMotion(rng, skeleton, 4);
+  const int indices[] = {3, 4, 7, 8};
+  for (int i = 0; i < 4; ++i) frames[i].index = indices[i];
+  for (JointEstimate& j : frames[0].joints) j.valid = false;
+  const BvhTimeline plan = PlanBvhTimeline(LiftedFrameSource::Of(frames));
+  EXPECT_TRUE(plan.gaps_filled);
+  EXPECT_EQ(plan.first_index, 3);
+  EXPECT_EQ(plan.frames, 6);
+  EXPECT_EQ(plan.filled, 2);
+  const BvhMotion m = BvhFromLifted(frames, skeleton, 30.0);
+  ASSERT_EQ(m.frames.size(), 6u);
+  EXPECT_EQ(m.frames[0], m.frames[1]);  // nobody in frame 3: frame 4's values
+  EXPECT_EQ(m.frames[2], m.frames[1]);  // index 5 absent
+  EXPECT_EQ(m.frames[3], m.frames[1]);  // index 6 absent
+  EXPECT_NE(m.frames[4], m.frames[3]);
+  const JointPositions got = LiftedPositionsFromBvh(ParseBvh(FormatBvh(m), "t.bvh"), 5);
+  const JointPositions expected =
+      ForwardKinematics(frames[3].joints[kPelvis].camera, frames[3].angles, skeleton);
+  for (int j = 0; j < kNumJoints; ++j) EXPECT_LT((got[j] - expected[j]).norm(), 1e-9);
+  // The streamed writer gives the same bytes.
+  const std::filesystem::path dir = testing::MakeTempDir("monocap-bvh-timeline");
+  WriteLiftedBvh(dir / "m.bvh", frames, skeleton, 30.0);
+  EXPECT_EQ(ReadTextFile(dir / "m.bvh"), FormatBvh(m));
+  std::filesystem::remove_all(dir);
+  // Indices that are not a video's frames (more than ten times as many
+  // missing as present) or not increasing: one BVH frame per frame.
+  frames[3].index = 100;
+  EXPECT_FALSE(PlanBvhTimeline(LiftedFrameSource::Of(frames)).gaps_filled);
+  EXPECT_EQ(BvhFromLifted(frames, skeleton, 30.0).frames.size(), 4u);
+  frames[3].index = 2;
+  EXPECT_FALSE(PlanBvhTimeline(LiftedFrameSource::Of(frames)).gaps_filled);
+  EXPECT_EQ(BvhFromLifted(frames, skeleton, 30.0).frames.size(), 4u);
+}
+
 TEST(Bvh, ExportHoldsTheLastEstimateThroughGaps) {
   // Frames 0-1 without anyone, the left elbow missed on frame 4 (its
   // forearm and upper arm have no estimate), nobody on frame 5: a BVH has

@@ -14,9 +14,17 @@ MotionOutputFiles WriteMotionOutputs(const std::filesystem::path& folder,
                                      const LiftedFrameSource& frames, const LiftSummary& summary,
                                      const PosesMetadata& metadata) {
   MotionOutputFiles files{folder / "poses.json", folder / "poses.csv", folder / "motion.bvh"};
+  // An earlier run's poses.json goes first: a failure below must not leave
+  // it, looking complete, beside this run's other files.
+  std::error_code ec;
+  if (std::filesystem::is_regular_file(files.poses_json, ec))
+    std::filesystem::remove(files.poses_json, ec);
   WritePosesCsv(files.poses_csv, frames);
-  WriteLiftedBvh(files.motion_bvh, frames, metadata.skeleton, metadata.fps);
-  WritePosesJson(files.poses_json, frames, summary, metadata);
+  const BvhTimeline timeline = PlanBvhTimeline(frames);
+  WriteLiftedBvh(files.motion_bvh, frames, metadata.skeleton, metadata.fps, timeline);
+  PosesMetadata meta = metadata;
+  meta.extra["bvh"] = timeline.ToJson();
+  WritePosesJson(files.poses_json, frames, summary, meta);
   return files;
 }
 
