@@ -1292,6 +1292,18 @@ TEST_F(FaultsTest, DevicesAndPipesAreNotInputFiles) {
   ExpectInputError(Lift(k, "--calibration /dev/zero"), {"/dev/zero", "not a regular file"});
   EXPECT_EQ(Run("eval /dev/zero --truth '" + k.string() + "'"), kInput) << output_;
   EXPECT_THAT(output_, HasSubstr("/dev/zero: not a regular file"));
+  // A FIFO no one writes: refused at once, not waited on (pose2sim-truth's
+  // TRC and track's --init waited until session 21, the TRC on /dev/zero
+  // grew without bound).
+  const fs::path fifo = dir_ / "fifo";
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0644), 0);
+  const fs::path data = testing::SharedDataDir() / "video" / "pose2sim";
+  if (fs::exists(data)) {
+    for (const std::string trc : {fifo.string(), std::string("/dev/zero")})
+      ExpectInputError(Run("pose2sim-truth --data '" + data.string() + "' --camera cam01 --trc '" +
+                           trc + "' -o '" + Out().string() + "'"),
+                       {trc, "not a regular file", "the TRC file"});
+  }
 }
 
 TEST_F(FaultsTest, SymlinkLoopIsNotAMissingFile) {
@@ -1481,6 +1493,12 @@ TEST_F(TrackFaultsTest, InitWithAJointMissing) {
                    {"init_missing.json", "left_knee"});
 }
 
+TEST_F(TrackFaultsTest, InitThatIsAPipeIsRefusedNotWaitedOn) {
+  const fs::path fifo = dir_ / "init.fifo";
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0644), 0);
+  ExpectInputError(Track(Video(), fifo), {"init.fifo", "not a regular file"});
+}
+
 TEST_F(TrackFaultsTest, InitJointOutsideTheImage) {
   json j = InitJson();
   j["joints"]["head"] = {900, 10};
@@ -1629,6 +1647,19 @@ TEST_F(FaultsTest, FailedOutputLeavesNoPosesJson) {
   EXPECT_FALSE(fs::exists(Out() / "poses.json"));
   for (const auto& e : fs::directory_iterator(Out()))
     EXPECT_THAT(e.path().filename().string(), Not(HasSubstr(".partial-")));
+}
+
+TEST_F(FaultsTest, FailedRerunLeavesNoEarlierPosesJsonBesideItsFiles) {
+  // A folder with a complete earlier run; the next run into it fails while
+  // writing: the earlier poses.json must not stay beside the new poses.csv.
+  const fs::path k = WriteJson("keys.json", good_);
+  ASSERT_EQ(Lift(k), 0) << output_;
+  ASSERT_TRUE(fs::exists(Out() / "poses.json"));
+  fs::remove(Out() / "motion.bvh");
+  fs::create_directories(Out() / "motion.bvh" / "blocker");
+  EXPECT_EQ(Lift(k), kInput) << output_;
+  EXPECT_THAT(output_, HasSubstr("motion.bvh"));
+  EXPECT_FALSE(fs::exists(Out() / "poses.json"));
 }
 
 }  // namespace

@@ -14,6 +14,7 @@
 #include <toml++/toml.h>
 
 #include "monocap/eval/virtual_camera.h"
+#include "monocap/io/atomic_file.h"
 #include "monocap/util/error.h"
 #include "monocap/video/video_source.h"
 
@@ -25,12 +26,14 @@ using internal::StrCat;
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
+// A file on disk (ReadTextFile: not a pipe or a device, which would block
+// or never end), named as the `what` it should be.
 std::string ReadText(const fs::path& path, const char* what) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) ThrowInputError(path.string(), ": cannot open ", what);
-  std::ostringstream text;
-  text << in.rdbuf();
-  return text.str();
+  try {
+    return ReadTextFile(path);
+  } catch (const InputError& e) {
+    ThrowInputError(e.what(), " (expected the ", what, ")");
+  }
 }
 
 // ---------------------------------------------------------------------------

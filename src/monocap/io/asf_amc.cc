@@ -14,6 +14,7 @@
 
 #include <Eigen/Geometry>
 
+#include "monocap/io/atomic_file.h"
 #include "monocap/util/error.h"
 
 namespace monocap {
@@ -34,13 +35,8 @@ std::vector<std::string> Tokens(const std::string& line) {
   return out;
 }
 
-std::string ReadText(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) ThrowInputError(path.string(), ": cannot open");
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+// (ReadTextFile: a file on disk, not a pipe or a device.)
+std::string ReadText(const std::filesystem::path& path) { return ReadTextFile(path); }
 
 struct Where {
   const std::string& source;

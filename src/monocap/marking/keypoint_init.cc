@@ -116,6 +116,9 @@ bool IsKeypointInput(const std::filesystem::path& path) {
   std::error_code ec;
   if (std::filesystem::is_directory(path, ec)) return true;
   if (path.extension() == ".txt") return true;  // YOLO pose labels
+  // A pipe or a device is not opened here (a FIFO's open waits for a
+  // writer): the initialisation file's reader refuses it, saying why.
+  if (!std::filesystem::is_regular_file(path, ec)) return false;
   std::ifstream in(path, std::ios::binary);
   if (!in) return false;  // the initialisation file's reader says why
   const JsonTopLevel top = ScanJsonTopLevel(in);
