@@ -23,6 +23,7 @@
 #include "monocap/eval/virtual_camera.h"
 #include "monocap/io/bvh.h"
 #include "monocap/io/keypoints_io.h"
+#include "monocap/io/poses_io.h"
 #include "monocap/io/skeleton_io.h"
 #include "monocap/video/video_source.h"
 #include "monocap/video/video_writer.h"
@@ -1647,6 +1648,28 @@ TEST_F(FaultsTest, FailedOutputLeavesNoPosesJson) {
   EXPECT_FALSE(fs::exists(Out() / "poses.json"));
   for (const auto& e : fs::directory_iterator(Out()))
     EXPECT_THAT(e.path().filename().string(), Not(HasSubstr(".partial-")));
+}
+
+TEST_F(FaultsTest, AnOutputOverAnInputOrAnotherOutputIsRefused) {
+  // Until session 21 each was overwritten silently (exit 0).
+  const fs::path k = WriteJson("keys.json", good_);
+  ASSERT_EQ(Run("lift '" + k.string() + "' -o '" + (dir_ / "run").string() + "'"), 0) << output_;
+  const std::string poses = (dir_ / "run" / "poses.json").string();
+  ExpectInputError(Run("eval '" + poses + "' --truth '" + poses + "' -o '" + poses + "'"),
+                   {"--json", "is the poses file", "overwrite the input"});
+  ExpectInputError(Run("eval '" + poses + "' --truth '" + poses + "' -o '" + (dir_ / "a.json").string() +
+                       "' --markdown '" + (dir_ / "." / "a.json").string() + "'"),
+                   {"--markdown and --json both name"});
+  EXPECT_FALSE(fs::exists(dir_ / "a.json"));
+  ExpectInputError(Run("calibrate '" + k.string() + "' -o '" + k.string() + "'"),
+                   {"--out", "is the keypoint file"});
+  EXPECT_EQ(ReadPosesJson(poses).frames.size(), good_["frames"].size());
+}
+
+TEST_F(FaultsTest, ExperimentLevelGivenTwiceIsRefused) {
+  // A repeated level made a table whose rows had more cells than its header.
+  ExpectInputError(Run("experiment lifting --mocap /nonexistent --noise-px 0 1 0"),
+                   {"--noise-px", "0 is given twice"});
 }
 
 TEST_F(FaultsTest, FailedRerunLeavesNoEarlierPosesJsonBesideItsFiles) {

@@ -27,6 +27,8 @@ void RunCalibrate(const CalibrateFlags& f) {
   if (!(f.marking_sigma_px >= 0.01 && f.marking_sigma_px <= 100))
     ThrowInputError("--marking-sigma-px: ", f.marking_sigma_px,
                     "; expected the marking error per joint, 0.01 to 100 pixels");
+  RefuseOverlappingPaths({{f.out, "--out"}}, {{f.keypoints.path, "keypoint file"},
+                                               {f.skeleton.skeleton_file, "--skeleton file"}});
   const KeypointSequence seq = f.keypoints.Read();
   std::string skeleton_how;
   const Skeleton sk = f.skeleton.Make(seq, &skeleton_how);

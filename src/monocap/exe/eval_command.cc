@@ -30,6 +30,8 @@ std::optional<std::pair<double, double>> ImageSizeOf(const PosesFile& file) {
 }
 
 void RunEval(const EvalFlags& f) {
+  RefuseOverlappingPaths({{f.json_out, "--json"}, {f.markdown_out, "--markdown"}},
+                         {{f.poses, "poses file"}, {f.truth, "--truth file"}});
   const PosesFile poses = ReadPosesJson(f.poses);
   const PosesFile truth = ReadPosesJson(f.truth);
   // Pixel errors of another video's truth mean nothing.
@@ -77,6 +79,7 @@ std::vector<std::filesystem::path> MotionFilesIn(const std::string& folder) {
 }
 
 void RunExperiment(const ExperimentFlags& f) {
+  RefuseOverlappingPaths({{f.out, "--out"}, {f.json_out, "--json"}}, {});
   std::string md;
   nlohmann::json js;
   // Both experiments: each level a noise in pixels (nan, inf or -1 gave rows
@@ -84,6 +87,16 @@ void RunExperiment(const ExperimentFlags& f) {
   for (const double n : f.noise)
     if (!(std::isfinite(n) && n >= 0 && n <= 100))
       ThrowInputError("--noise-px: ", n, "; expected noise levels of 0 to 100 pixels");
+  // A level given twice made a table whose rows had more cells than its
+  // header (the columns are the levels).
+  const auto once = [](const std::vector<double>& values, const char* flag) {
+    for (size_t i = 0; i < values.size(); ++i)
+      for (size_t j = 0; j < i; ++j)
+        if (values[i] == values[j])
+          ThrowInputError(flag, ": ", values[i], " is given twice; expected each value once");
+  };
+  once(f.noise, "--noise-px");
+  once(f.azimuths, "--azimuth-deg");
   if (f.which == "lifting") {
     LiftingExperimentOptions o;
     if (!f.noise.empty()) o.noise_px = f.noise;

@@ -174,6 +174,29 @@ KeypointSequence KeypointFlags::Read(PersonChoiceSummary* people) const {
   return seq;
 }
 
+void RefuseOverlappingPaths(const std::vector<NamedPath>& outputs,
+                            const std::vector<NamedPath>& inputs) {
+  namespace fs = std::filesystem;
+  const auto resolved = [](const fs::path& p) {
+    std::error_code ec;
+    fs::path r = fs::weakly_canonical(fs::absolute(p, ec), ec);
+    return ec ? fs::absolute(p).lexically_normal() : r;
+  };
+  for (size_t i = 0; i < outputs.size(); ++i) {
+    if (outputs[i].first.empty()) continue;
+    const fs::path out = resolved(outputs[i].first);
+    for (const NamedPath& in : inputs)
+      if (!in.first.empty() && resolved(in.first) == out)
+        ThrowInputError(outputs[i].second, " ", outputs[i].first.string(), " is the ", in.second,
+                        " ", in.first.string(), ": writing it would overwrite the input; give "
+                        "another path");
+    for (size_t j = 0; j < i; ++j)
+      if (!outputs[j].first.empty() && resolved(outputs[j].first) == out)
+        ThrowInputError(outputs[i].second, " and ", outputs[j].second, " both name ",
+                        outputs[i].first.string(), "; give each output its own path");
+  }
+}
+
 PersonRule PersonRuleFlag(const char* flag, const std::string& value) {
   try {
     return PersonRuleFromName(value);

@@ -5,6 +5,8 @@
 
 #include <filesystem>
 #include <optional>
+#include <utility>
+#include <vector>
 #include <string>
 
 #include <CLI/CLI.hpp>
@@ -58,6 +60,14 @@ struct KeypointFlags {
 PersonRule PersonRuleFlag(const char* flag, const std::string& value);
 // InputError naming `flag` when a given detector confidence is outside [0, 1].
 void CheckDetectorConfidence(const char* flag, const std::optional<double>& value);
+
+// InputError when an output would overwrite an input or another output:
+// `outputs` and `inputs` are (path, what it is, e.g. "--json") pairs; empty
+// paths are skipped; paths are compared as the system resolves them
+// (through links and "..").
+using NamedPath = std::pair<std::filesystem::path, std::string>;
+void RefuseOverlappingPaths(const std::vector<NamedPath>& outputs,
+                            const std::vector<NamedPath>& inputs);
 
 // Writes a BGR image as PNG, atomically (io/atomic_file.h); InputError naming the path.
 void WritePngAtomically(const std::filesystem::path& path, const cv::Mat& image);

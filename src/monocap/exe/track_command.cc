@@ -161,6 +161,16 @@ void RunTrack(const TrackFlags& f) {
   const std::optional<PersonRule> init_person =
       f.init_person ? std::optional(PersonRuleFlag("--init-person", *f.init_person))
                     : std::nullopt;
+  {
+    // Every output in the folder against the inputs (the video may be an
+    // earlier run's overlay.mp4 in it).
+    const std::filesystem::path out(f.out_dir);
+    std::vector<NamedPath> outputs;
+    for (const char* name : {"poses.json", "poses.csv", "motion.bvh", "overlay.mp4"})
+      outputs.push_back({out / name, std::string("the output ") + name});
+    RefuseOverlappingPaths(outputs, {{f.video, "video"}, {f.init, "--init file"},
+                                     {f.skeleton_file, "--skeleton file"}});
+  }
   std::unique_ptr<VideoSource> source = VideoSource::Open(f.video);
   // --init: an initialisation file, or another detector's keypoints (the
   // video's size and rate for formats that lack them).
