@@ -1494,6 +1494,14 @@ TEST_F(TrackFaultsTest, InitWithAJointMissing) {
                    {"init_missing.json", "left_knee"});
 }
 
+TEST_F(TrackFaultsTest, CombinedMatcherTermsWithThePaperMatcherAreRefused) {
+  // They changed nothing there, and were recorded as applied (session 21).
+  for (const std::string flag :
+       {"--background", "--hip-segment-weight 2", "--hip-child-weight 2"})
+    ExpectInputError(Track(Video(), Init(), "--matcher paper " + flag),
+                     {flag.substr(0, flag.find(' ')), "combined matcher's cost"});
+}
+
 TEST_F(TrackFaultsTest, InitThatIsAPipeIsRefusedNotWaitedOn) {
   const fs::path fifo = dir_ / "init.fifo";
   ASSERT_EQ(::mkfifo(fifo.c_str(), 0644), 0);
@@ -1664,6 +1672,27 @@ TEST_F(FaultsTest, AnOutputOverAnInputOrAnotherOutputIsRefused) {
   ExpectInputError(Run("calibrate '" + k.string() + "' -o '" + k.string() + "'"),
                    {"--out", "is the keypoint file"});
   EXPECT_EQ(ReadPosesJson(poses).frames.size(), good_["frames"].size());
+}
+
+TEST_F(FaultsTest, ValuesThatMadeNonsenseAreRefused) {
+  // Session 21's robustness audit: each exited 0 with nonsense before.
+  const fs::path k = WriteJson("keys.json", good_);
+  ExpectInputError(Lift(k, "--outside-tolerance-px 1e308"),
+                   {"--outside-tolerance-px", "expected 0 to"});  // non-finite joints, "valid"
+  ExpectInputError(Lift(k, "--input-fps 1e300"), {"--input-fps", "up to"});  // Frame Time 1e-300
+  // A report of a run with no valid joint drew blank pictures with axes of 1e308.
+  ASSERT_EQ(Run("lift '" + k.string() + "' -o '" + (dir_ / "run").string() + "'"), 0) << output_;
+  json poses = json::parse(std::ifstream(dir_ / "run" / "poses.json"));
+  for (auto& f : poses["frames"])
+    for (auto& [name, j] : f["joints"].items()) j = {{"valid", false}};
+  const fs::path empty = WriteJson("empty_poses.json", poses);
+  ExpectInputError(Run("report '" + empty.string() + "' -o '" + (dir_ / "rep").string() + "'"),
+                   {"no joint is valid", "nothing to draw"});
+  EXPECT_FALSE(fs::exists(dir_ / "rep"));
+  // A report that cannot be written to stdout is not a success.
+  const std::string good_poses = (dir_ / "run" / "poses.json").string();
+  // (stderr goes to /dev/full too here, so only the exit code is seen.)
+  EXPECT_EQ(Run("eval '" + good_poses + "' --truth '" + good_poses + "' > /dev/full"), kInput);
 }
 
 TEST_F(FaultsTest, ExperimentLevelGivenTwiceIsRefused) {

@@ -52,5 +52,13 @@ int main(int argc, char** argv) {
     std::cerr << "monocap: internal error: " << e.what() << "\n";
     return kExitInternal;
   }
+  // A report that could not be written (stdout a full disk, /dev/full) is
+  // not a success: for eval and experiment without -o it is the output.
+  std::cout.flush();
+  if (!std::cout) {
+    std::cerr << "monocap: error: could not write the report to the standard output (disk "
+                 "full, or a closed file)\n";
+    return kExitInput;
+  }
   return kExitOk;
 }

@@ -1,5 +1,6 @@
 #include "options.h"
 
+#include <cmath>
 #include <filesystem>
 
 #include <nlohmann/json.hpp>
@@ -141,7 +142,14 @@ KeypointReadOptions KeypointFlags::Options() const {
   if (!(min_confidence >= 0 && min_confidence <= 1))
     ThrowInputError("--min-confidence: ", min_confidence, "; expected a confidence in [0, 1]");
   o.min_confidence = min_confidence;
+  if (!(std::isfinite(fps) && fps > 0 && fps <= kMaxKeypointFps))
+    ThrowInputError("--input-fps: ", fps, "; expected a frame rate above 0 and up to ",
+                    kMaxKeypointFps);
   o.fps = fps;
+  if (!(std::isfinite(outside_tolerance_px) && outside_tolerance_px >= 0 &&
+        outside_tolerance_px <= kMaxOutsideTolerancePx))
+    ThrowInputError("--outside-tolerance-px: ", outside_tolerance_px,
+                    "; expected 0 to ", kMaxOutsideTolerancePx, " pixels");
   o.outside_tolerance_px = outside_tolerance_px;
   if (!image_size.empty()) {
     // Exactly digits, 'x', digits ("640x480x3" and "+640x+480" were read).

@@ -1,4 +1,5 @@
 // monocap project MOTION.bvh -o OUTDIR [camera options]
+#include <algorithm>
 #include <cmath>
 #include <iostream>
 #include <memory>
@@ -30,6 +31,10 @@ void RunProject(const ProjectFlags& f) {
   if (f.first < 0) ThrowInputError("--first: ", f.first, "; expected a frame number >= 0");
   if (f.count < -1 || f.count == 0)
     ThrowInputError("--count: ", f.count, "; expected a number of frames >= 1");
+  // Detectors err by a few pixels; 1e6 px of noise put every joint outside
+  // the image and wrote empty frames as a success.
+  if (!(std::isfinite(f.camera.noise_px) && f.camera.noise_px >= 0 && f.camera.noise_px <= 100))
+    ThrowInputError("--noise-px: ", f.camera.noise_px, "; expected 0 to 100 pixels");
   GroundTruthMotion m = LoadMocapMotion(f.bvh);
   const int stride = SubsampleStride(m.fps, f.fps);
   m = Subsample(m, stride);
@@ -53,6 +58,11 @@ void RunProject(const ProjectFlags& f) {
           j.reset();
           ++outside;
         }
+  if (std::none_of(pm.keypoints.frames.begin(), pm.keypoints.frames.end(), HasAnyJoint))
+    ThrowInputError(f.bvh, ": no joint of any of the ", pm.keypoints.frames.size(),
+                    " frames falls inside the ", pm.keypoints.width, "x", pm.keypoints.height,
+                    " image; move the camera (--distance-m, --azimuth-deg, --elevation-deg), "
+                    "give a larger --width/--height or --keep-outside");
   MakeOutputFolder(f.out_dir);
   const std::filesystem::path dir(f.out_dir);
   WriteKeypointsJson(dir / "keypoints.json", pm.keypoints);

@@ -16,6 +16,7 @@ namespace {
 
 struct ReportFlags {
   std::string poses, truth, out_dir, joint = "left_wrist", title;
+  bool joint_given = false;  // --joint on the command line
   int views = 6;
   ReportOptions options;
 };
@@ -25,11 +26,44 @@ void RunReport(const ReportFlags& f) {
   constexpr int kMaxViews = 24;
   if (f.views < 1 || f.views > kMaxViews)
     ThrowInputError("--views: ", f.views, "; expected 1 to ", kMaxViews, " frames");
-  const int joint = JointFromName(f.joint);
+  int joint = JointFromName(f.joint);
   if (joint < 0)
     ThrowInputError("--joint: unknown joint '", f.joint, "'; expected one of ", JointNameList());
   const PosesFile poses = ReadPosesJson(f.poses);
   if (poses.frames.empty()) ThrowInputError(f.poses, ": no frames to report");
+  // Nothing estimated drew blank pictures with axes of +-1e308 (as eval,
+  // which has nothing to score then).
+  const auto valid = [&](int j) {
+    return std::any_of(poses.frames.begin(), poses.frames.end(),
+                       [&](const LiftedFrame& p) { return p.joints[j].valid; });
+  };
+  bool any = false;
+  for (int j = 0; j < kNumJoints && !any; ++j) any = valid(j);
+  if (!any)
+    ThrowInputError(f.poses, ": no joint is valid in any of its ", poses.frames.size(),
+                    " frames; nothing to draw");
+  std::string joint_name = f.joint;
+  if (!valid(joint)) {
+    if (f.joint_given)
+      ThrowInputError(f.poses, ": --joint ", f.joint, " is valid in none of its ",
+                      poses.frames.size(), " frames; choose a joint the run estimated");
+    // The default joint never estimated: the first limb joint that was.
+    for (int j : {kLeftWrist, kRightWrist, kLeftAnkle, kRightAnkle, kLeftElbow, kRightElbow,
+                  kLeftKnee, kRightKnee, kHead, kPelvis})
+      if (valid(j)) {
+        joint = j;
+        break;
+      }
+    if (!valid(joint))
+      for (int j = 0; j < kNumJoints; ++j)
+        if (valid(j)) {
+          joint = j;
+          break;
+        }
+    joint_name = std::string(JointName(joint));
+    std::cerr << "monocap report: " << f.joint << " is valid in no frame; trajectory.png shows "
+              << joint_name << "\n";
+  }
   if (!poses.complete)
     std::cerr << "monocap report: warning: " << f.poses
               << " is an incomplete run (metadata.complete = false); the report says so\n";
@@ -58,7 +92,7 @@ void RunReport(const ReportFlags& f) {
   WritePngAtomically(out / "views.png", DrawFrontSideViews(poses, chosen, truth.get()));
   WritePngAtomically(out / "trajectory.png", DrawTrajectory(poses, joint, truth.get()));
   std::cout << "wrote report.html, views.png (front and side views of " << k
-            << " frames), trajectory.png (" << f.joint << ") in " << f.out_dir << "\n";
+            << " frames), trajectory.png (" << joint_name << ") in " << f.out_dir << "\n";
 }
 
 }  // namespace
@@ -72,12 +106,16 @@ void RegisterReportCommand(CLI::App& app) {
   cmd->add_option("--truth", f->truth, "Ground truth in the poses.json format (truth.json)");
   cmd->add_option("-o,--out", f->out_dir, "Output folder")->required();
   cmd->add_option("--views", f->views, "Frames in views.png, evenly spaced")->capture_default_str();
-  cmd->add_option("--joint", f->joint, "Joint of trajectory.png")->capture_default_str();
+  CLI::Option* joint = cmd->add_option("--joint", f->joint, "Joint of trajectory.png")
+                           ->capture_default_str();
   cmd->add_option("--title", f->title, "Page title");
   cmd->add_option("--max-frames", f->options.max_frames,
                   "Longer runs are subsampled evenly in the page")
       ->capture_default_str();
-  cmd->callback([f] { RunReport(*f); });
+  cmd->callback([f, joint] {
+    f->joint_given = joint->count() > 0;
+    RunReport(*f);
+  });
 }
 
 }  // namespace monocap::cli

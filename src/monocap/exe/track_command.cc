@@ -78,6 +78,17 @@ TrackerOptions MakeOptions(const TrackFlags& f) {
   if (f.search_floor) o.search_floor_px = *f.search_floor;
   if (f.search_ceiling) o.search_ceiling_px = *f.search_ceiling;
   if (f.search_floor || f.search_ceiling) o.scale_search_to_body = false;
+  // Terms of the combined matcher's cost only: the paper's matcher scores the
+  // histogram distance alone, so they changed nothing there (and were
+  // recorded as applied until session 21).
+  const auto combined_only = [&](const char* flag) {
+    if (o.matcher != MatcherKind::kCombined)
+      ThrowInputError(flag, ": a term of the combined matcher's cost; --matcher paper scores the "
+                      "histogram distance alone");
+  };
+  if (f.hip_segment_weight) combined_only("--hip-segment-weight");
+  if (f.hip_child_weight) combined_only("--hip-child-weight");
+  if (f.background) combined_only("--background");
   if (f.hip_segment_weight) o.hip_segment_weight = *f.hip_segment_weight;
   if (f.hip_child_weight) o.hip_child_weight = *f.hip_child_weight;
   if (f.foreshortening_weight) {

@@ -2021,11 +2021,14 @@ std::string KeypointReadOptions::Check() const {
   if (image_width < 0 || image_height < 0 || (image_width == 0) != (image_height == 0))
     return StrCat("image size must be two positive integers (or both 0 when unknown), got ",
                   image_width, "x", image_height);
-  if (!(std::isfinite(fps) && fps > 0))
-    return StrCat("fps must be a positive number, got ", fps);
-  if (!(std::isfinite(outside_tolerance_px) && outside_tolerance_px >= 0))
-    return StrCat("outside_tolerance_px must be a finite number >= 0, got ",
-                  outside_tolerance_px);
+  // (A rate of 1e300 wrote "Frame Time: 1e-300" in the BVH; a tolerance of
+  // 1e308 let points of 1e308 through, which lifted to non-finite joints.)
+  if (!(std::isfinite(fps) && fps > 0 && fps <= kMaxKeypointFps))
+    return StrCat("fps must be a positive number up to ", kMaxKeypointFps, ", got ", fps);
+  if (!(std::isfinite(outside_tolerance_px) && outside_tolerance_px >= 0 &&
+        outside_tolerance_px <= kMaxOutsideTolerancePx))
+    return StrCat("outside_tolerance_px must be a number from 0 to ", kMaxOutsideTolerancePx,
+                  " pixels, got ", outside_tolerance_px);
   if (const std::string e = people.Check(); !e.empty()) return "people: " + e;
   return {};
 }
@@ -2055,9 +2058,9 @@ KeypointSequence KeypointsFromJsonImpl(const json& root, const std::string& sour
   ParseImageSize(*image_size, source, "image_size", &sequence.width, &sequence.height);
   sequence.fps = options.fps;
   if (const auto fps = root.find("fps"); fps != root.end() && !fps->is_null()) {
-    if (!IsFiniteNumber(*fps) || fps->get<double>() <= 0)
-      Fail(source, "fps", "expected a positive number of frames per second, got ",
-           Describe(*fps));
+    if (!IsFiniteNumber(*fps) || fps->get<double>() <= 0 || fps->get<double>() > kMaxKeypointFps)
+      Fail(source, "fps", "expected a positive number of frames per second (up to ",
+           kMaxKeypointFps, "), got ", Describe(*fps));
     sequence.fps = fps->get<double>();
   }
   const auto frames = root.find("frames");

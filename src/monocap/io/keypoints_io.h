@@ -30,6 +30,10 @@ enum class KeypointFormat { kAuto, kMonocap, kOpenPose, kCoco, kMmpose, kYolo, k
 KeypointFormat KeypointFormatFromName(const std::string& name);
 std::string KeypointFormatName(KeypointFormat format);
 
+// Bounds of KeypointReadOptions::fps and outside_tolerance_px (Check).
+inline constexpr double kMaxKeypointFps = 100000.0;
+inline constexpr double kMaxOutsideTolerancePx = 1e6;
+
 struct KeypointReadOptions {
   KeypointFormat format = KeypointFormat::kAuto;
   // Joints with a lower confidence are treated as missing.
