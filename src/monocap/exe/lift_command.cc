@@ -281,7 +281,9 @@ void RunLiftStream(const LiftFlags& f) {
   const MotionOutputFiles files = WriteMotionOutputs(f.out_dir, spill.Source(), summary, meta);
   std::cout << summary.BriefReport() << "\n"
             << "camera: f = " << cam.FocalPx() << " px (" << camera_how << ")\n"
-            << "skeleton: " << skeleton_how << (sk.IsMetric() ? " [metres]" : " [relative units]")
+            << "skeleton: " << skeleton_how << (sk.IsMetric() ? " [metres]"
+                               : " [relative units: give --height-m (or a skeleton in metres) "
+                                 "for metres]")
             << "\n"
             << "stream: " << summary.frames << " frames, "
             << (interrupted ? "stopped by Ctrl-C" : "to its end")
@@ -393,7 +395,9 @@ void RunLiftInto(const LiftFlags& f) {
             : WriteMotionOutputs(f.out_dir, result, meta);
   std::cout << result.summary.BriefReport() << "\n"
             << "camera: f = " << cam.FocalPx() << " px (" << camera_how << ")\n"
-            << "skeleton: " << skeleton_how << (sk.IsMetric() ? " [metres]" : " [relative units]");
+            << "skeleton: " << skeleton_how << (sk.IsMetric() ? " [metres]"
+                               : " [relative units: give --height-m (or a skeleton in metres) "
+                                 "for metres]");
   if (people.frames_with_several > 0)
     std::cout << "\npeople: several in " << people.frames_with_several << " of " << people.frames
               << " frames; "

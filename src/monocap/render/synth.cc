@@ -281,7 +281,16 @@ SynthResult Synthesize(const SynthOptions& o, const std::filesystem::path& out_d
                          {"video", "video.mp4"},
                          {"renderer", "monocap body renderer"}};
   WritePosesJson(out_dir / "truth.json", truth, meta);
-  WriteKeypointsJson(out_dir / "keypoints.json", pm.keypoints);
+  // As a detector, and `monocap project`, report them: joints outside the
+  // image left out (truth.json keeps them), so that `monocap lift` reads the
+  // file as it is (it refuses points outside the image).
+  KeypointSequence seen = pm.keypoints;
+  for (KeypointFrame& frame : seen.frames)
+    for (auto& j : frame.joints)
+      if (j && (j->px.x() < 0 || j->px.y() < 0 || j->px.x() > seen.width ||
+                j->px.y() > seen.height))
+        j.reset();
+  WriteKeypointsJson(out_dir / "keypoints.json", seen);
   WriteSkeletonFile(out_dir / "skeleton.json", pm.skeleton);
 
   SynthResult r;
