@@ -22,6 +22,7 @@
 #include "monocap/io/init_io.h"
 #include "monocap/io/keypoints_io.h"
 #include "monocap/io/poses_io.h"
+#include "monocap/io/skeleton_io.h"
 #include "monocap/kinematics/kinematics.h"
 #include "monocap/lifting/sequence_lifter.h"
 #include "monocap/tracking/ensemble_tracker.h"
@@ -979,6 +980,41 @@ TEST(Cli, LiftStreamEndedByCtrlCLiftsWhatCameAndMarksItIncomplete) {
   EXPECT_FALSE(poses["metadata"]["complete"].get<bool>());
   EXPECT_EQ(poses["metadata"]["stream"]["ended"], "interrupted (Ctrl-C)");
   EXPECT_TRUE(fs::exists(dir / "out" / "motion.bvh"));
+  fs::remove_all(dir);
+}
+
+
+TEST(Cli, TrackHeightGivesMetresAndTheSameImagePositions) {
+  // --height-m scales the lengths from the marked frame and the root's scale
+  // factor together: the 2D track is the same, the 3D in metres.
+  const fs::path dir = testing::MakeTempDir("monocap-cli-track-height");
+  WriteTrackInput(dir, 12);
+  const std::string common = "track " + (dir / "frames").string() + " --init " +
+                             (dir / "init.json").string() + " --focal-px 850 --no-overlay";
+  std::string log;
+  ASSERT_EQ(testing::RunCli(common + " -o " + (dir / "rel").string(), &log), 0) << log;
+  ASSERT_EQ(testing::RunCli(common + " --height-m 1.8 -o " + (dir / "m").string(), &log), 0)
+      << log;
+  const PosesFile rel = ReadPosesJson(dir / "rel" / "poses.json");
+  const PosesFile m = ReadPosesJson(dir / "m" / "poses.json");
+  EXPECT_FALSE(rel.metric);
+  EXPECT_TRUE(m.metric);
+  EXPECT_NEAR(SkeletonFromJson(m.metadata_json["skeleton"], "poses.json").StandingHeight(), 1.8,
+              1e-9);
+  ASSERT_EQ(rel.frames.size(), m.frames.size());
+  std::optional<double> ratio;
+  for (size_t t = 0; t < rel.frames.size(); ++t)
+    for (int j = 0; j < kNumJoints; ++j) {
+      const JointEstimate& a = rel.frames[t].joints[j];
+      const JointEstimate& b = m.frames[t].joints[j];
+      ASSERT_EQ(a.valid, b.valid);
+      if (!a.valid) continue;
+      EXPECT_LT((a.image - b.image).norm(), 1e-3) << t << " " << JointName(j);
+      if (!ratio) ratio = b.camera.z() / a.camera.z();
+      EXPECT_NEAR(b.camera.z() / a.camera.z(), *ratio, 1e-6) << t << " " << JointName(j);
+    }
+  EXPECT_EQ(testing::RunCli(common + " --height-m 175 -o " + (dir / "cm").string(), &log), 3);
+  EXPECT_NE(log.find("--height-m: 175"), std::string::npos) << log;
   fs::remove_all(dir);
 }
 

@@ -89,6 +89,12 @@ std::string InitialBodyOptions::Check() const {
   if (skeleton) {
     if (const std::string e = skeleton->Validate(); !e.empty()) return "skeleton: " + e;
   }
+  if (height_m) {
+    if (skeleton) return "height_m scales the lengths estimated from the marked frame; scale the "
+                         "skeleton file itself (its height_m)";
+    if (!(std::isfinite(*height_m) && *height_m >= 0.2 && *height_m <= 3.0))
+      return "height_m must be a standing height of 0.2 to 3 m, got " + std::to_string(*height_m);
+  }
   return {};
 }
 
@@ -125,6 +131,13 @@ InitialBody BodyFromInit(const InitFile& init, const Camera& camera,
                               init.joints[ParentJointOfSegment(options.reference_segment)])
                                  .norm();
     body.root_scale = DefaultRelativeLengths()[options.reference_segment] / ref_image;
+    if (options.height_m) {
+      // The same body in metres: every length and the root's scale factor
+      // (a length over its image length) by one factor.
+      const double before = body.skeleton.Length(options.reference_segment);
+      body.skeleton = body.skeleton.WithHeightMetres(*options.height_m);
+      body.root_scale *= body.skeleton.Length(options.reference_segment) / before;
+    }
     for (int j = 0; j < kNumJoints; ++j) {
       JointEstimate& e = f.joints[j];
       e.valid = true;

@@ -117,6 +117,10 @@ struct InitialBodyOptions {
   int reference_segment = kRightLowerArm;
   // Average left and right lengths (§4.1 variant; only without a skeleton).
   bool symmetric = false;
+  // The performer's standing height: the lengths estimated from the marked
+  // frame scaled to it (Skeleton::WithHeightMetres), so the 3D comes out in
+  // metres (only without a skeleton; scale a skeleton file itself).
+  std::optional<double> height_m;
   std::string Check() const;
 };
 

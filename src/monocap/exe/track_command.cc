@@ -27,6 +27,7 @@
 #include "monocap/tracking/track_video.h"
 #include "monocap/tracking/tracker.h"
 #include "monocap/util/error.h"
+#include "monocap/util/format.h"
 #include "monocap/video/video_source.h"
 #include "options.h"
 #include "progress.h"
@@ -49,6 +50,7 @@ struct TrackFlags {
   std::string model = "perspective";
   std::string matcher = "combined";
   std::string skeleton_file;
+  std::optional<double> height_m;
   std::optional<double> search_floor, search_ceiling;
   std::optional<double> hip_segment_weight, hip_child_weight;
   std::optional<double> foreshortening_weight;
@@ -217,6 +219,19 @@ void RunTrack(const TrackFlags& f) {
   input.skeleton_source =
       f.skeleton_file.empty() ? "estimated from the marked frame (paper 4.1)" : f.skeleton_file;
   if (!f.skeleton_file.empty()) to.body.skeleton = ReadSkeletonFile(f.skeleton_file);
+  if (f.height_m) {
+    // As lift's --height-m (a person's standing height; centimetres or
+    // millimetres are a unit mix-up).
+    if (!(*f.height_m >= 0.2 && *f.height_m <= 3.0))
+      ThrowInputError("--height-m: ", *f.height_m,
+                      "; expected the performer's standing height in metres, 0.2 to 3");
+    if (to.body.skeleton) {
+      to.body.skeleton = to.body.skeleton->WithHeightMetres(*f.height_m);
+    } else {
+      to.body.height_m = f.height_m;
+    }
+    input.skeleton_source += ", scaled to a height of " + Fixed(*f.height_m, 2) + " m";
+  }
 
   // Ctrl-C stops the run between frames (what is done is written, marked
   // incomplete; before the marked frame, nothing) until tracking ends; then
@@ -331,6 +346,9 @@ void RegisterTrackCommand(CLI::App& app) {
                   "free (each hip searched on its own); default: the matcher's");
   cmd->add_option("--max-frames", f->max_frames, "Stop after this many frames (0: all)")
       ->capture_default_str();
+  cmd->add_option("--height-m", f->height_m,
+                  "Performer's height in metres: the 3D comes out in metres (the lengths from "
+                  "the marked frame, or --skeleton's, scaled to it)");
   cmd->add_option("--skeleton", f->skeleton_file,
                   "Skeleton file with the performer's lengths (default: from the marked frame, "
                   "paper 4.1)");
