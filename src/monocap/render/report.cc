@@ -417,11 +417,22 @@ cv::Mat DrawTrajectory(const PosesFile& input, int joint, const PosesFile* truth
       }
     }
   }
-  cv::putText(img, std::string(JointName(joint)) + " relative to the pelvis: X red, Y green, Z blue" +
+  // The units, and the frames along the bottom; the values' range at the
+  // left (above and below the curves, not under them).
+  const std::string units = poses.metric ? "m" : "relative units";
+  cv::putText(img, std::string(JointName(joint)) + " relative to the pelvis (" + units +
+                       "; camera axes, Y down): X red, Y green, Z blue" +
                        (truth ? ", truth grey" : ""),
               {pad, 16}, cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(40, 40, 40), 1, cv::LINE_AA);
-  cv::putText(img, Fixed(hi, 2), {2, pad + 4}, cv::FONT_HERSHEY_SIMPLEX, 0.4, cv::Scalar(60, 60, 60));
-  cv::putText(img, Fixed(lo, 2), {2, h - pad + 4}, cv::FONT_HERSHEY_SIMPLEX, 0.4, cv::Scalar(60, 60, 60));
+  cv::putText(img, Fixed(hi, 2), {2, pad - 4}, cv::FONT_HERSHEY_SIMPLEX, 0.4, cv::Scalar(60, 60, 60));
+  cv::putText(img, Fixed(lo, 2), {2, h - pad + 14}, cv::FONT_HERSHEY_SIMPLEX, 0.4,
+              cv::Scalar(60, 60, 60));
+  const std::string frames = "frame " + std::to_string(poses.frames.front().index) + " to " +
+                             std::to_string(poses.frames.back().index);
+  int baseline = 0;
+  const cv::Size size = cv::getTextSize(frames, cv::FONT_HERSHEY_SIMPLEX, 0.4, 1, &baseline);
+  cv::putText(img, frames, {w - pad - size.width, h - 6}, cv::FONT_HERSHEY_SIMPLEX, 0.4,
+              cv::Scalar(60, 60, 60), 1, cv::LINE_AA);
   return img;
 }
 
