@@ -420,10 +420,10 @@ cv::Mat DrawTrajectory(const PosesFile& input, int joint, const PosesFile* truth
   // The units, and the frames along the bottom; the values' range at the
   // left (above and below the curves, not under them).
   const std::string units = poses.metric ? "m" : "relative units";
-  cv::putText(img, std::string(JointName(joint)) + " relative to the pelvis (" + units +
-                       "; camera axes, Y down): X red, Y green, Z blue" +
-                       (truth ? ", truth grey" : ""),
-              {pad, 16}, cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(40, 40, 40), 1, cv::LINE_AA);
+  cv::putText(img, std::string(JointName(joint)) + " - pelvis (" + units +
+                       ", Y down): X red, Y green, Z blue" + (truth ? ", truth grey" : ""),
+              {pad + 12, 16}, cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(40, 40, 40), 1,
+              cv::LINE_AA);
   cv::putText(img, Fixed(hi, 2), {2, pad - 4}, cv::FONT_HERSHEY_SIMPLEX, 0.4, cv::Scalar(60, 60, 60));
   cv::putText(img, Fixed(lo, 2), {2, h - pad + 14}, cv::FONT_HERSHEY_SIMPLEX, 0.4,
               cv::Scalar(60, 60, 60));
