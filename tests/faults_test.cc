@@ -929,6 +929,23 @@ TEST_F(FaultsTest, NobodyToLiftAndAnotherLayoutAreNamed) {
 
 // --- poses.json (monocap eval) ---
 
+TEST_F(FaultsTest, EvalOfATruthOfPartOfTheRunSaysWhatWasLeftOut) {
+  // A truth of some frames scored "3 frames." as if it were the whole run.
+  const fs::path k = WriteJson("keys.json", good_);
+  ASSERT_EQ(Run("lift '" + k.string() + "' -o '" + (dir_ / "run").string() + "'"), 0) << output_;
+  const fs::path poses = dir_ / "run" / "poses.json";
+  json truth = json::parse(std::ifstream(poses));
+  const size_t n = truth["frames"].size();
+  ASSERT_GE(n, 5u);
+  truth["frames"].erase(truth["frames"].begin() + 3, truth["frames"].end());
+  truth["frames"][1]["joints"]["head"] = {{"valid", false}};
+  const fs::path part = WriteJson("part_truth.json", truth);
+  ASSERT_EQ(Run("eval '" + poses.string() + "' --truth '" + part.string() + "'"), 0) << output_;
+  EXPECT_THAT(output_, HasSubstr("2 of the run's " + std::to_string(n) + " frames scored (" +
+                                 std::to_string(n - 3) + " without truth, 1 with a joint "
+                                 "invalid in either file)"));
+}
+
 TEST_F(FaultsTest, EvalOfTruncatedPoses) {
   const fs::path k = WriteJson("keys.json", good_);
   ASSERT_EQ(Lift(k), 0) << output_;

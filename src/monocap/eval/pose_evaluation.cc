@@ -66,6 +66,8 @@ PoseEvaluation EvaluatePoses(const PosesFile& est, const PosesFile& truth) {
   }
   PoseEvaluation r;
   r.frames = static_cast<int>(e3.size());
+  r.estimate_frames = static_cast<int>(est.frames.size());
+  r.common_frames = common;
   r.metric = truth.metric;
   if (est.metric != truth.metric) {
     double le = 0, lt = 0;
@@ -89,7 +91,15 @@ std::string PoseEvaluation::ToMarkdown() const {
   const std::string u = metric ? "mm" : "units";
   std::ostringstream o;
   o << std::fixed << std::setprecision(1);
-  o << frames << " frames. MPJPE " << error3d.mpjpe.mean * unit << " " << u << " (median "
+  if (frames == estimate_frames) {
+    o << frames << " frames.";
+  } else {
+    // Say what was left out: a truth of part of the run scored "10 frames."
+    o << frames << " of the run's " << estimate_frames << " frames scored ("
+      << estimate_frames - common_frames << " without truth, " << common_frames - frames
+      << " with a joint invalid in either file).";
+  }
+  o << " MPJPE " << error3d.mpjpe.mean * unit << " " << u << " (median "
     << error3d.mpjpe.median * unit << "), PA-MPJPE " << error3d.pa_mpjpe.mean * unit << " " << u
     << " (median " << error3d.pa_mpjpe.median * unit << ")"
     << (scale_aligned ? ", estimate scaled to the truth's segment lengths" : "") << ".\n\n";
@@ -107,6 +117,8 @@ std::string PoseEvaluation::ToMarkdown() const {
 nlohmann::json PoseEvaluation::ToJson() const {
   nlohmann::json j;
   j["frames"] = frames;
+  j["estimate_frames"] = estimate_frames;
+  j["common_frames"] = common_frames;
   j["units"] = metric ? "m" : "relative";
   j["scale_aligned"] = scale_aligned;
   j["mpjpe"] = {{"mean", error3d.mpjpe.mean}, {"median", error3d.mpjpe.median}, {"max", error3d.mpjpe.max}};

@@ -18,7 +18,9 @@
 namespace monocap {
 
 struct PoseEvaluation {
-  int frames = 0;
+  int frames = 0;           // scored: in both files, every joint valid in both
+  int estimate_frames = 0;  // the run's
+  int common_frames = 0;    // the run's with a frame of the truth
   bool scale_aligned = false;
   bool metric = false;  // 3D errors in metres (else the truth's units)
   PoseErrorReport error3d;
