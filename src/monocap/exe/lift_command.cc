@@ -4,6 +4,7 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <cmath>
 #include <csignal>
 #include <cstring>
 #include <filesystem>
@@ -195,6 +196,10 @@ void RunLiftStream(const LiftFlags& f) {
   KeypointSequence no_frames;
   no_frames.source = source;
   const Skeleton sk = f.skeleton.Make(no_frames, &skeleton_how);
+  // As without --stream: OpenPifPaf's chest where the skeleton file puts it.
+  const bool chest_differs = !f.skeleton.skeleton_file.empty() &&
+                             std::abs(ChestFraction(sk) - ChestFraction()) > 1e-9;
+  bool stream_chest = false;
 
   MakeOutputFolder(f.out_dir);
   const std::filesystem::path lines_path = std::filesystem::path(f.out_dir) / "poses.jsonl";
@@ -235,7 +240,9 @@ void RunLiftStream(const LiftFlags& f) {
       } catch (const InputError&) {
         if (!g_stream_interrupted) throw;  // else the read the signal broke
       }
+      stream_chest = chest_differs && reader.format() == KeypointFormat::kOpenPifPaf;
       if (!frame) break;
+      if (stream_chest) MoveDerivedChest(&*frame, ChestFraction(sk));
       lifter.Add(std::move(*frame));
     }
     if (input_buffer.failed() && !g_stream_interrupted)
@@ -274,6 +281,7 @@ void RunLiftStream(const LiftFlags& f) {
                           {"format", KeypointFormatName(reader.format())},
                           {"ended", interrupted ? "interrupted (Ctrl-C)" : "end of input"}};
   if (reader.people().frames > 0) meta.extra["people"] = reader.people().ToJson();
+  if (stream_chest) meta.extra["chest_fraction"] = ChestFraction(sk);
   meta.extra["summary"] = {{"frames", summary.frames},
                            {"clamped_joints", summary.clamped_joints},
                            {"missing_joints", summary.missing_joints}};
@@ -312,11 +320,19 @@ void RunLiftInto(const LiftFlags& f) {
                     "(--root per-frame or first-frame); with --root ", f.root,
                     " give the lengths with --skeleton");
   PersonChoiceSummary people;
-  KeypointSequence seq = f.keypoints.Read(&people);
+  KeypointFormat format = KeypointFormat::kAuto;
+  KeypointSequence seq = f.keypoints.Read(&people, &format);
   RequireSomeoneToLift(seq);  // before the lengths are estimated from it
   std::string camera_how, skeleton_how;
   const Camera cam = f.camera.Make(seq.width, seq.height, &camera_how);
   const Skeleton sk = f.skeleton.Make(seq, &skeleton_how);
+  // Another detector's chest was made at Table 2's 20/54 of the torso; a
+  // skeleton file that splits it otherwise puts it where its lengths do
+  // (129 -> 73 mm MPJPE on CMU 131_02's COCO keypoints, session 21).
+  const bool moved_chest = format != KeypointFormat::kMonocap && !f.skeleton.skeleton_file.empty() &&
+                           std::abs(ChestFraction(sk) - ChestFraction()) > 1e-9;
+  if (moved_chest)
+    for (KeypointFrame& frame : seq.frames) MoveDerivedChest(&frame, ChestFraction(sk));
   Skeleton sk_used = sk;
   const ProjectionModel model = f.model == "perspective"    ? ProjectionModel::kPerspective
                                 : f.model == "orthographic" ? ProjectionModel::kScaledOrthographic
@@ -387,6 +403,7 @@ void RunLiftInto(const LiftFlags& f) {
   meta.extra["camera_source"] = camera_how;
   meta.extra["skeleton_source"] = skeleton_how;
   if (people.frames > 0) meta.extra["people"] = people.ToJson();
+  if (moved_chest) meta.extra["chest_fraction"] = ChestFraction(sk);
   meta.extra["summary"] = {{"frames", result.summary.frames},
                            {"clamped_joints", result.summary.clamped_joints},
                            {"missing_joints", result.summary.missing_joints}};

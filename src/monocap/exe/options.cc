@@ -169,9 +169,9 @@ KeypointReadOptions KeypointFlags::Options() const {
   return o;
 }
 
-KeypointSequence KeypointFlags::Read(PersonChoiceSummary* people) const {
+KeypointSequence KeypointFlags::Read(PersonChoiceSummary* people, KeypointFormat* format) const {
   const KeypointReadOptions o = Options();
-  KeypointSequence seq = ReadKeypoints(path, o, nullptr, people);
+  KeypointSequence seq = ReadKeypoints(path, o, format, people);
   // A file that gives its own image size keeps it: a different --image-size
   // is a contradiction, not an override.
   if (o.image_width > 0 && (seq.width != o.image_width || seq.height != o.image_height))

@@ -51,7 +51,8 @@ struct KeypointFlags {
   std::string person = "follow";
   void Add(CLI::App& app, const std::string& positional_help);
   // `people`, when given, receives what the choice of the performer did.
-  KeypointSequence Read(PersonChoiceSummary* people = nullptr) const;
+  KeypointSequence Read(PersonChoiceSummary* people = nullptr,
+                        KeypointFormat* format = nullptr) const;
   // The reader's options the flags give (InputError naming a bad flag).
   KeypointReadOptions Options() const;
 };

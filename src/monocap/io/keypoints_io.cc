@@ -434,13 +434,6 @@ std::optional<Keypoint> Midpoint(const std::optional<Keypoint>& a,
   return Keypoint{0.5 * (a->px + b->px), std::min(a->confidence, b->confidence)};
 }
 
-// Table 2: the chest lies L1 / (L1 + L2) = 20/54 of the way from the pelvis
-// to the neck base.
-double ChestFraction() {
-  const auto& l = DefaultRelativeLengths();
-  return l[kLowerTorso] / (l[kLowerTorso] + l[kUpperTorso]);
-}
-
 Keypoints2D MapToOurJoints(const BodyLayout& layout, const SourcePoints& points) {
   const auto get = [&](int i) -> std::optional<Keypoint> {
     return i < 0 ? std::nullopt : points[i];
@@ -2385,6 +2378,25 @@ std::optional<KeypointFrame> KeypointLineReader::Next() {
   }
   if (m.in.bad()) ThrowInputError(m.source, ": read error after line ", m.line);
   return std::nullopt;
+}
+
+// Table 2: the chest lies L1 / (L1 + L2) = 20/54 of the way from the pelvis
+// to the neck base.
+double ChestFraction() {
+  const auto& l = DefaultRelativeLengths();
+  return l[kLowerTorso] / (l[kLowerTorso] + l[kUpperTorso]);
+}
+
+double ChestFraction(const Skeleton& skeleton) {
+  return skeleton.Length(kLowerTorso) /
+         (skeleton.Length(kLowerTorso) + skeleton.Length(kUpperTorso));
+}
+
+void MoveDerivedChest(KeypointFrame* frame, double fraction) {
+  auto& j = frame->joints;
+  if (!j[kPelvis] || !j[kNeckBase] || !j[kChest]) return;
+  const Eigen::Vector2d p = j[kPelvis]->px, n = j[kNeckBase]->px;
+  j[kChest]->px = (1 - fraction) * p + fraction * n;
 }
 
 }  // namespace monocap

@@ -21,6 +21,7 @@
 
 #include "monocap/io/person_choice.h"
 #include "monocap/skeleton/keypoints.h"
+#include "monocap/skeleton/skeleton.h"
 
 namespace monocap {
 
@@ -108,6 +109,15 @@ class KeypointLineReader {
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };
+
+// Keypoints of another detector carry no chest: it is made on the line from
+// the pelvis to the neck base, Table 2's 20/54 of the way (docs/formats.md).
+// For a performer whose skeleton splits the torso otherwise (a skeleton
+// file), ChestFraction(skeleton) puts it where those lengths do; applied to
+// frames whose chest lies on that line, with pelvis and neck base present.
+double ChestFraction();                         // Table 2's: 20 / 54
+double ChestFraction(const Skeleton& skeleton);  // lower torso / (lower + upper)
+void MoveDerivedChest(KeypointFrame* frame, double fraction);
 
 // The project's own format (docs/formats.md), written atomically.
 void WriteKeypointsJson(const std::filesystem::path& path, const KeypointSequence& sequence);

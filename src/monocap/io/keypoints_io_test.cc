@@ -1445,6 +1445,22 @@ TEST_F(KeypointsIoTest, OpenPifPafImageFilesAndTheirFolder) {
                     HasSubstr("000012.jpg.predictions.json")));
 }
 
+TEST(KeypointsIo, DerivedChestMovesToTheSkeletonsSplitOfTheTorso) {
+  EXPECT_DOUBLE_EQ(ChestFraction(), 20.0 / 54.0);
+  EXPECT_DOUBLE_EQ(ChestFraction(Skeleton()), 20.0 / 54.0);
+  KeypointFrame f;
+  f.joints[kPelvis] = Keypoint{Eigen::Vector2d(100, 300), 0.9};
+  f.joints[kNeckBase] = Keypoint{Eigen::Vector2d(100, 100), 0.8};
+  f.joints[kChest] = Keypoint{Eigen::Vector2d(100, 300 - 200 * 20.0 / 54.0), 0.8};
+  MoveDerivedChest(&f, 0.5);
+  EXPECT_NEAR((f.joints[kChest]->px - Eigen::Vector2d(100, 200)).norm(), 0, 1e-12);
+  EXPECT_EQ(f.joints[kChest]->confidence, 0.8);
+  KeypointFrame no_neck;
+  no_neck.joints[kPelvis] = f.joints[kPelvis];
+  MoveDerivedChest(&no_neck, 0.5);
+  EXPECT_FALSE(no_neck.joints[kChest]);
+}
+
 TEST_F(KeypointsIoTest, LineReaderGivesEachFrameAsItsLineComes) {
   // monocap's frames, one per line: a byte order mark, CRLF, a blank line,
   // an index left out (the one after the last).
