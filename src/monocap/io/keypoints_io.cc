@@ -1314,6 +1314,11 @@ std::vector<DetectedPerson> OpenPifPafPeopleFromJson(const json& predictions,
   return out;
 }
 
+}  // namespace
+
+// (Outside the anonymous namespace: KeypointLineReader's Impl holds one.)
+namespace keypoints_internal {
+
 // A video's frames, line by line in frame order, each line's performer
 // chosen as it comes (the frames are never all held, as a long video's
 // people would be).
@@ -1380,6 +1385,12 @@ class OpenPifPafLines {
   KeypointSequence sequence_;
   long long last_frame_ = 0, last_line_ = 0;
 };
+
+}  // namespace keypoints_internal
+
+namespace {
+
+using keypoints_internal::OpenPifPafLines;
 
 // A video's lines read from `in`: blank lines skipped, a byte order mark
 // and Windows line ends accepted. A first line that is not JSON by itself
@@ -2299,7 +2310,7 @@ struct KeypointLineReader::Impl {
   std::string source;
   KeypointReadOptions options;
   KeypointFormat format = KeypointFormat::kAuto;
-  std::optional<OpenPifPafLines> pifpaf;
+  std::optional<keypoints_internal::OpenPifPafLines> pifpaf;
   long long line = 0;
   long long last_index = -1, last_index_line = 0;
   int frames = 0;
