@@ -954,6 +954,11 @@ TEST(Cli, LiftStreamWritesEachFrameOnceFinalAndTheUsualOutputsAtTheEnd) {
   EXPECT_EQ(testing::RunCli("lift " + (dir / "in.jsonl").string() + common +
                                 " --format coco -o " + (dir / "x").string(), &log), 3);
   EXPECT_NE(log.find("has no line form"), std::string::npos) << log;
+  // Its own poses.jsonl as the input would be truncated: refused.
+  EXPECT_EQ(testing::RunCli("lift " + (dir / "out" / "poses.jsonl").string() + common + " -o " +
+                                (dir / "out").string(), &log), 3);
+  EXPECT_NE(log.find("is the keypoint stream"), std::string::npos) << log;
+  EXPECT_GT(fs::file_size(dir / "out" / "poses.jsonl"), 0u);
   fs::remove_all(dir);
 }
 

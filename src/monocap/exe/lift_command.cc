@@ -169,6 +169,14 @@ void RunLiftStream(const LiftFlags& f) {
   if (const std::string e = StreamingLifter::Check(so); !e.empty())
     ThrowInputError("lift options: ", e);
   const KeypointReadOptions ro = f.keypoints.Options();
+  // Reading its own poses.jsonl (or poses.json) would truncate the input.
+  if (f.keypoints.path != "-") {
+    const std::filesystem::path out(f.out_dir);
+    RefuseOverlappingPaths({{out / "poses.jsonl", "the output poses.jsonl"},
+                            {out / "poses.partial.jsonl", "the output poses.partial.jsonl"},
+                            {out / "poses.json", "the output poses.json"}},
+                           {{f.keypoints.path, "keypoint stream"}});
+  }
   int fd = STDIN_FILENO;
   std::string source = "standard input";
   struct CloseFd {
