@@ -33,8 +33,7 @@ USAGE = ("usage: blender -b --python tools/blender/check_bvh.py -- motion.bvh po
 
 
 def fail(message):
-    print(f"check_bvh: {message}", file=sys.stderr)
-    sys.exit(2)
+    mb.fail("check_bvh", message)
 
 
 def parse_args(argv):

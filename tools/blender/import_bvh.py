@@ -31,8 +31,7 @@ USAGE = ("usage: blender [--background] --python tools/blender/import_bvh.py -- 
 
 
 def fail(message):
-    print(f"import_bvh: {message}", file=sys.stderr)
-    sys.exit(2)
+    mb.fail("import_bvh", message)
 
 
 def body_bounds(arm, scene):

@@ -8,6 +8,7 @@
 
 import builtins
 import os
+import sys
 
 import bpy
 
@@ -79,6 +80,12 @@ def import_motion(path):
         raise BvhImportFailed(f"{path}: the import made no action")
     arm.name = os.path.splitext(os.path.basename(path))[0]
     return arm
+
+
+def fail(tool, message):
+    """Exit 2 (bad usage or input) with `tool: message` on stderr."""
+    print(f"{tool}: {message}", file=sys.stderr)
+    sys.exit(2)
 
 
 def script_args(sys_argv):

@@ -95,6 +95,15 @@ SequenceLiftOptions SequenceOptionsFromFlags(const LiftFlags& f, ProjectionModel
   return so;
 }
 
+// Another detector's chest was made at Table 2's 20/54 of the torso; a
+// skeleton file that splits it otherwise puts it where its lengths do
+// (MoveDerivedChest). The fraction to move it to, or nothing.
+std::optional<double> ChestFractionToUse(const LiftFlags& f, const Skeleton& sk) {
+  if (f.skeleton.skeleton_file.empty() || std::abs(ChestFraction(sk) - ChestFraction()) <= 1e-9)
+    return std::nullopt;
+  return ChestFraction(sk);
+}
+
 ProjectionModel ModelFromFlag(const std::string& name) {
   if (name == "perspective") return ProjectionModel::kPerspective;
   if (name == "orthographic") return ProjectionModel::kScaledOrthographic;
@@ -205,8 +214,7 @@ void RunLiftStream(const LiftFlags& f) {
   no_frames.source = source;
   const Skeleton sk = f.skeleton.Make(no_frames, &skeleton_how);
   // As without --stream: OpenPifPaf's chest where the skeleton file puts it.
-  const bool chest_differs = !f.skeleton.skeleton_file.empty() &&
-                             std::abs(ChestFraction(sk) - ChestFraction()) > 1e-9;
+  const std::optional<double> chest = ChestFractionToUse(f, sk);
   bool stream_chest = false;
 
   MakeOutputFolder(f.out_dir);
@@ -248,9 +256,9 @@ void RunLiftStream(const LiftFlags& f) {
       } catch (const InputError&) {
         if (!g_stream_interrupted) throw;  // else the read the signal broke
       }
-      stream_chest = chest_differs && reader.format() == KeypointFormat::kOpenPifPaf;
+      stream_chest = chest && reader.format() == KeypointFormat::kOpenPifPaf;
       if (!frame) break;
-      if (stream_chest) MoveDerivedChest(&*frame, ChestFraction(sk));
+      if (stream_chest) MoveDerivedChest(&*frame, *chest);
       lifter.Add(std::move(*frame));
     }
     if (input_buffer.failed() && !g_stream_interrupted)
@@ -289,7 +297,7 @@ void RunLiftStream(const LiftFlags& f) {
                           {"format", KeypointFormatName(reader.format())},
                           {"ended", interrupted ? "interrupted (Ctrl-C)" : "end of input"}};
   if (reader.people().frames > 0) meta.extra["people"] = reader.people().ToJson();
-  if (stream_chest) meta.extra["chest_fraction"] = ChestFraction(sk);
+  if (stream_chest) meta.extra["chest_fraction"] = *chest;
   meta.extra["summary"] = {{"frames", summary.frames},
                            {"clamped_joints", summary.clamped_joints},
                            {"missing_joints", summary.missing_joints}};
@@ -334,19 +342,12 @@ void RunLiftInto(const LiftFlags& f) {
   std::string camera_how, skeleton_how;
   const Camera cam = f.camera.Make(seq.width, seq.height, &camera_how);
   const Skeleton sk = f.skeleton.Make(seq, &skeleton_how);
-  // Another detector's chest was made at Table 2's 20/54 of the torso; a
-  // skeleton file that splits it otherwise puts it where its lengths do
-  // (129 -> 73 mm MPJPE on CMU 131_02's COCO keypoints, session 21).
-  const bool moved_chest = format != KeypointFormat::kMonocap && !f.skeleton.skeleton_file.empty() &&
-                           std::abs(ChestFraction(sk) - ChestFraction()) > 1e-9;
-  if (moved_chest)
-    for (KeypointFrame& frame : seq.frames) MoveDerivedChest(&frame, ChestFraction(sk));
+  const std::optional<double> chest =
+      format != KeypointFormat::kMonocap ? ChestFractionToUse(f, sk) : std::nullopt;
+  if (chest)
+    for (KeypointFrame& frame : seq.frames) MoveDerivedChest(&frame, *chest);
   Skeleton sk_used = sk;
-  const ProjectionModel model = f.model == "perspective"    ? ProjectionModel::kPerspective
-                                : f.model == "orthographic" ? ProjectionModel::kScaledOrthographic
-                                                            : ProjectionModel(-1);
-  if (static_cast<int>(model) < 0)
-    ThrowInputError("--model: expected perspective or orthographic, got '", f.model, "'");
+  const ProjectionModel model = ModelFromFlag(f.model);
   LiftResult result;
   std::optional<LiftedFrameSpill> spill;
   std::string policy_name, root_name;
@@ -411,7 +412,7 @@ void RunLiftInto(const LiftFlags& f) {
   meta.extra["camera_source"] = camera_how;
   meta.extra["skeleton_source"] = skeleton_how;
   if (people.frames > 0) meta.extra["people"] = people.ToJson();
-  if (moved_chest) meta.extra["chest_fraction"] = ChestFraction(sk);
+  if (chest) meta.extra["chest_fraction"] = *chest;
   meta.extra["summary"] = {{"frames", result.summary.frames},
                            {"clamped_joints", result.summary.clamped_joints},
                            {"missing_joints", result.summary.missing_joints}};

@@ -200,12 +200,17 @@ bool HasAnyJoint(const KeypointFrame& frame) {
 }
 
 void RequireSomeoneToLift(const KeypointSequence& sequence) {
-  if (sequence.frames.empty())
-    ThrowInputError(sequence.source, ": nobody to lift: the input holds no frame (a detector's "
-                                     "output with nobody in it may hold none)");
-  if (std::none_of(sequence.frames.begin(), sequence.frames.end(), HasAnyJoint))
-    ThrowInputError(sequence.source, ": nobody to lift: none of its ", sequence.frames.size(),
-                    sequence.frames.size() == 1 ? " frame has" : " frames has",
+  RequireSomeoneToLift(sequence.source, sequence.frames.size(),
+                       std::any_of(sequence.frames.begin(), sequence.frames.end(), HasAnyJoint));
+}
+
+void RequireSomeoneToLift(const std::string& source, size_t frames, bool any_joint) {
+  if (frames == 0)
+    ThrowInputError(source, ": nobody to lift: the input holds no frame (a detector's "
+                            "output with nobody in it may hold none)");
+  if (!any_joint)
+    ThrowInputError(source, ": nobody to lift: none of its ", frames,
+                    frames == 1 ? " frame has" : " frames has",
                     " a joint (the detector found no one, or none of the points reached the "
                     "minimum confidence)");
 }

@@ -156,6 +156,9 @@ JointEstimate PlaceRootJoint(const Keypoint& pelvis, double root_scale, const Ca
 // with any joint (a detector's output with nobody in it): what every
 // lifter checks first.
 void RequireSomeoneToLift(const KeypointSequence& sequence);
+// The same from what a stream saw: `frames` read from `source`, whether any
+// had a joint.
+void RequireSomeoneToLift(const std::string& source, size_t frames, bool any_joint);
 // Whether a frame has any joint.
 bool HasAnyJoint(const KeypointFrame& frame);
 

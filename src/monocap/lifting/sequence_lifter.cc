@@ -1687,15 +1687,8 @@ LiftSummary StreamingLifter::Finish() {
   for (int a = next_chunk_; a < n; a += chunk_) LiftChunk(a, std::min(n, a + chunk_), n);
   next_chunk_ = n;
   if (report_->root_scales.empty()) {
-    // No chunk could set the root (RequireSomeoneToLift's words).
-    if (n == 0)
-      ThrowInputError(part_.source, ": nobody to lift: the input holds no frame (a detector's "
-                                    "output with nobody in it may hold none)");
-    if (!any_joint_)
-      ThrowInputError(part_.source, ": nobody to lift: none of its ", n,
-                      n == 1 ? " frame has" : " frames has",
-                      " a joint (the detector found no one, or none of the points reached the "
-                      "minimum confidence)");
+    // No chunk could set the root.
+    RequireSomeoneToLift(part_.source, static_cast<size_t>(n), any_joint_);
     ThrowInputError(part_.source, ": nobody to lift: none of its ", n,
                     n == 1 ? " frame has" : " frames has",
                     " a segment that can set the root's depth (two joints of a long segment)");
