@@ -648,10 +648,13 @@ TEST(Cli, TrackStartsFromAnotherDetectorsKeypoints) {
 
 // Ctrl-C: the signal reaches a real run (the CLI's handler), which stops
 // between frames, writes the frames done marked incomplete, closes the
-// overlay and exits with 130.
-TEST(Cli, TrackStoppedByCtrlCWritesWhatIsDoneMarkedIncomplete) {
+// overlay and exits with 130; SIGTERM (kill, a scheduler's time limit) the
+// same, exit 143.
+void ExpectTrackStoppedBySignal(const std::string& signal, const std::string& rc,
+                                const std::string& name) {
+  SCOPED_TRACE("kill -" + signal);
   const int n = 120;
-  const fs::path dir = testing::MakeTempDir("monocap-cli-track-sigint");
+  const fs::path dir = testing::MakeTempDir("monocap-cli-track-sig" + signal);
   WriteTrackInput(dir, n);
   // The exhaustive search makes the run last seconds; the signal is sent
   // once the output folder exists (the model is built, tracking has begun).
@@ -661,12 +664,12 @@ TEST(Cli, TrackStoppedByCtrlCWritesWhatIsDoneMarkedIncomplete) {
       "set -m; cd '" + dir.string() + "' && { '" MONOCAP_CLI "' track frames --init init.json "
       "--focal-px 850 --exhaustive -o out > log 2>&1 & p=$!; "
       "for i in $(seq 1000); do [ -d out ] && break; sleep 0.01; done; "
-      "sleep 0.2; kill -INT $p; wait $p; echo $? > rc; }";
+      "sleep 0.2; kill -" + signal + " $p; wait $p; echo $? > rc; }";
   std::ofstream(dir / "run.sh") << script << "\n";
   ASSERT_EQ(std::system(("bash '" + (dir / "run.sh").string() + "'").c_str()), 0);
   const std::string log = ReadTextFile(dir / "log");
-  ASSERT_EQ(ReadTextFile(dir / "rc"), "130\n") << log;
-  EXPECT_NE(log.find("stopped after"), std::string::npos) << log;
+  ASSERT_EQ(ReadTextFile(dir / "rc"), rc + "\n") << log;
+  EXPECT_NE(log.find("stopped by " + name + " after"), std::string::npos) << log;
   const nlohmann::json j = nlohmann::json::parse(ReadTextFile(dir / "out" / "poses.json"));
   EXPECT_FALSE(j["metadata"]["complete"].get<bool>());
   const size_t done = j["frames"].size();
@@ -683,6 +686,14 @@ TEST(Cli, TrackStoppedByCtrlCWritesWhatIsDoneMarkedIncomplete) {
                                              "poses.json"}))
       << "no spill or temporary file left";
   fs::remove_all(dir);
+}
+
+TEST(Cli, TrackStoppedByCtrlCWritesWhatIsDoneMarkedIncomplete) {
+  ExpectTrackStoppedBySignal("INT", "130", "Ctrl-C");
+}
+
+TEST(Cli, TrackStoppedBySigtermWritesWhatIsDoneMarkedIncomplete) {
+  ExpectTrackStoppedBySignal("TERM", "143", "SIGTERM");
 }
 
 // The long-running commands draw a progress line on a terminal (script(1)
@@ -962,10 +973,13 @@ TEST(Cli, LiftStreamWritesEachFrameOnceFinalAndTheUsualOutputsAtTheEnd) {
   fs::remove_all(dir);
 }
 
-TEST(Cli, LiftStreamEndedByCtrlCLiftsWhatCameAndMarksItIncomplete) {
-  // A detector still writing (a FIFO held open): Ctrl-C ends the stream;
-  // every frame that came is lifted and written, exit 130.
-  const fs::path dir = testing::MakeTempDir("monocap-cli-stream-sigint");
+// A detector still writing (a FIFO held open): Ctrl-C ends the stream;
+// every frame that came is lifted and written, exit 130; SIGTERM the same,
+// exit 143.
+void ExpectLiftStreamEndedBySignal(const std::string& signal, const std::string& rc,
+                                   const std::string& name) {
+  SCOPED_TRACE("kill -" + signal);
+  const fs::path dir = testing::MakeTempDir("monocap-cli-stream-sig" + signal);
   std::string log;
   ASSERT_EQ(testing::RunCli("demo -o " + (dir / "demo").string(), &log), 0) << log;
   WriteKeypointLines(dir / "demo" / "keypoints.json", dir / "first.jsonl", 120);
@@ -974,20 +988,27 @@ TEST(Cli, LiftStreamEndedByCtrlCLiftsWhatCameAndMarksItIncomplete) {
       "--stream --stream-chunk 20 --image-size 640x480 --skeleton demo/skeleton.json "
       "--focal-px 850 -o out > log 2>&1 & p=$!; exec 3> live; cat first.jsonl >&3; "
       "for i in $(seq 1000); do [ -d out ] && break; sleep 0.01; done; sleep 1.5; "
-      "kill -INT $p; wait $p; echo $? > rc; exec 3>&-; }";
+      "kill -" + signal + " $p; wait $p; echo $? > rc; exec 3>&-; }";
   std::ofstream(dir / "run.sh") << script << "\n";
   ASSERT_EQ(std::system(("bash '" + (dir / "run.sh").string() + "'").c_str()), 0);
   log = ReadTextFile(dir / "log");
-  ASSERT_EQ(ReadTextFile(dir / "rc"), "130\n") << log;
-  EXPECT_NE(log.find("stream ended by Ctrl-C after 120 frames"), std::string::npos) << log;
+  ASSERT_EQ(ReadTextFile(dir / "rc"), rc + "\n") << log;
+  EXPECT_NE(log.find("stream ended by " + name + " after 120 frames"), std::string::npos) << log;
   const nlohmann::json poses = nlohmann::json::parse(ReadTextFile(dir / "out" / "poses.json"));
   EXPECT_EQ(poses["frames"].size(), 120u);
   EXPECT_FALSE(poses["metadata"]["complete"].get<bool>());
-  EXPECT_EQ(poses["metadata"]["stream"]["ended"], "interrupted (Ctrl-C)");
+  EXPECT_EQ(poses["metadata"]["stream"]["ended"], "interrupted (" + name + ")");
   EXPECT_TRUE(fs::exists(dir / "out" / "motion.bvh"));
   fs::remove_all(dir);
 }
 
+TEST(Cli, LiftStreamEndedByCtrlCLiftsWhatCameAndMarksItIncomplete) {
+  ExpectLiftStreamEndedBySignal("INT", "130", "Ctrl-C");
+}
+
+TEST(Cli, LiftStreamEndedBySigtermLiftsWhatCameAndMarksItIncomplete) {
+  ExpectLiftStreamEndedBySignal("TERM", "143", "SIGTERM");
+}
 
 TEST(Cli, TrackHeightGivesMetresAndTheSameImagePositions) {
   // --height-m scales the lengths from the marked frame and the root's scale

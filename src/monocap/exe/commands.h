@@ -2,7 +2,8 @@
 // whose callback parses nothing further and calls the library.
 //
 // Exit codes (docs/cli.md): 0 success, 1 internal error, 2 usage error,
-// 3 input error (a file, value or frame the user gave), 130 interrupted.
+// 3 input error (a file, value or frame the user gave), 128 + the signal's
+// number when a signal stopped the run (130 Ctrl-C, 143 SIGTERM, 129 SIGHUP).
 #pragma once
 
 #include <CLI/CLI.hpp>
@@ -13,7 +14,7 @@ inline constexpr int kExitOk = 0;
 inline constexpr int kExitInternal = 1;
 inline constexpr int kExitUsage = 2;
 inline constexpr int kExitInput = 3;
-inline constexpr int kExitInterrupted = 130;
+inline constexpr int kExitInterrupted = 130;  // Ctrl-C (SIGINT)
 
 void RegisterLiftCommand(CLI::App& app);
 void RegisterCalibrateCommand(CLI::App& app);

@@ -5,7 +5,6 @@
 
 #include <cerrno>
 #include <cmath>
-#include <csignal>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -23,6 +22,7 @@
 #include "monocap/lifting/sequence_lifter.h"
 #include "monocap/util/error.h"
 #include "options.h"
+#include "stop_signals.h"
 
 namespace monocap::cli {
 namespace {
@@ -110,24 +110,21 @@ ProjectionModel ModelFromFlag(const std::string& name) {
   ThrowInputError("--model: expected perspective or orthographic, got '", name, "'");
 }
 
-// Ctrl-C ends a stream: the frames held are lifted and every output written
-// (metadata.complete false).
-volatile std::sig_atomic_t g_stream_interrupted = 0;
-void OnStreamSigint(int) { g_stream_interrupted = 1; }
-
 // The bytes of a file descriptor (the standard input, a FIFO, a file) as a
-// stream that ends when they end or when Ctrl-C comes: it waits for data
-// in slices of 0.2 s (poll), checking for the signal between them, since a
-// read waiting on a pipe is resumed after the signal, not ended.
+// stream that ends when they end or when a stop signal comes (Ctrl-C,
+// SIGTERM, SIGHUP; once ListenTo has been called): it waits for data in
+// slices of 0.2 s (poll), checking for the signal between them, since a read
+// waiting on a pipe is resumed after the signal, not ended.
 class InterruptibleInput : public std::streambuf {
  public:
   explicit InterruptibleInput(int fd) : fd_(fd) {}
   bool failed() const { return failed_; }
+  void ListenTo(const StopSignals* stop) { stop_ = stop; }
 
  protected:
   int_type underflow() override {
     if (gptr() < egptr()) return traits_type::to_int_type(*gptr());
-    while (!g_stream_interrupted) {
+    while (!Stopped()) {
       pollfd p{fd_, POLLIN, 0};
       const int ready = poll(&p, 1, 200);
       if (ready < 0 && errno == EINTR) continue;
@@ -145,8 +142,11 @@ class InterruptibleInput : public std::streambuf {
   }
 
  private:
+  bool Stopped() const { return stop_ && stop_->Requested(); }
+
   int fd_;
   bool failed_ = false;
+  const StopSignals* stop_ = nullptr;
   char buffer_[1 << 16];
 };
 
@@ -234,34 +234,25 @@ void RunLiftStream(const LiftFlags& f) {
             << lifter.LatencyFrames() << " frames after it comes (chunks of " << f.stream_chunk
             << " frames, " << so.ChunkContextFrames() << " frames of context)\n";
 
-  g_stream_interrupted = 0;
-  struct sigaction action {}, previous {};
-  action.sa_handler = OnStreamSigint;
-  sigemptyset(&action.sa_mask);
-  action.sa_flags = 0;
-  const bool handler = sigaction(SIGINT, &action, &previous) == 0;
-  struct Restore {
-    bool active;
-    struct sigaction* previous;
-    ~Restore() {
-      if (active) sigaction(SIGINT, previous, nullptr);
-    }
-  } restore{handler, &previous};
+  // Ctrl-C, SIGTERM or SIGHUP ends the stream: the frames held are lifted
+  // and every output written (metadata.complete false).
+  StopSignals stop;
+  input_buffer.ListenTo(&stop);
   LiftSummary summary;
   try {
-    while (!g_stream_interrupted) {
+    while (!stop.Requested()) {
       std::optional<KeypointFrame> frame;
       try {
         frame = reader.Next();
       } catch (const InputError&) {
-        if (!g_stream_interrupted) throw;  // else the read the signal broke
+        if (!stop.Requested()) throw;  // else the read the signal broke
       }
       stream_chest = chest && reader.format() == KeypointFormat::kOpenPifPaf;
       if (!frame) break;
       if (stream_chest) MoveDerivedChest(&*frame, *chest);
       lifter.Add(std::move(*frame));
     }
-    if (input_buffer.failed() && !g_stream_interrupted)
+    if (input_buffer.failed() && !stop.Requested())
       ThrowInputError(source, ": read error after ", reader.frames_read(), " frames (",
                       std::strerror(errno), ")");
     summary = lifter.Finish();
@@ -275,7 +266,7 @@ void RunLiftStream(const LiftFlags& f) {
                     ec ? "" : ", kept in " + partial.string());
   }
   lines.close();
-  const bool interrupted = g_stream_interrupted != 0;
+  const bool interrupted = stop.Requested();
 
   PosesMetadata meta;
   meta.source = source;
@@ -295,7 +286,7 @@ void RunLiftStream(const LiftFlags& f) {
                           {"context_frames", so.ChunkContextFrames()},
                           {"latency_frames", lifter.LatencyFrames()},
                           {"format", KeypointFormatName(reader.format())},
-                          {"ended", interrupted ? "interrupted (Ctrl-C)" : "end of input"}};
+                          {"ended", interrupted ? "interrupted (" + stop.Name() + ")" : "end of input"}};
   if (reader.people().frames > 0) meta.extra["people"] = reader.people().ToJson();
   if (stream_chest) meta.extra["chest_fraction"] = *chest;
   meta.extra["summary"] = {{"frames", summary.frames},
@@ -310,13 +301,15 @@ void RunLiftStream(const LiftFlags& f) {
                                  "for metres]")
             << "\n"
             << "stream: " << summary.frames << " frames, "
-            << (interrupted ? "stopped by Ctrl-C" : "to its end")
+            << (interrupted ? "stopped by " + stop.Name() : "to its end")
             << "\nwrote " << lines_path.string() << ", " << files.poses_json.string() << ", "
             << files.poses_csv.string() << ", " << files.motion_bvh.string() << "\n";
   if (interrupted)
-    throw Interrupted("stream ended by Ctrl-C after " + std::to_string(summary.frames) +
-                      " frames: every frame read was lifted and written, poses.json marked "
-                      "incomplete");
+    throw Interrupted("stream ended by " + stop.Name() + " after " +
+                          std::to_string(summary.frames) +
+                          " frames: every frame read was lifted and written, poses.json marked "
+                          "incomplete",
+                      stop.ExitCode());
 }
 
 void RunLiftInto(const LiftFlags& f) {

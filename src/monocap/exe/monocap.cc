@@ -47,7 +47,7 @@ int main(int argc, char** argv) {
     return kExitInput;
   } catch (const monocap::Interrupted& e) {
     std::cerr << "monocap: interrupted: " << e.what() << "\n";
-    return kExitInterrupted;
+    return e.exit_code();
   } catch (const std::exception& e) {
     std::cerr << "monocap: internal error: " << e.what() << "\n";
     return kExitInternal;

@@ -9,7 +9,6 @@
 // metadata.complete = false and the exit code is 130. docs/tracking.md.
 #include <chrono>
 #include <cmath>
-#include <csignal>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
@@ -31,12 +30,10 @@
 #include "monocap/video/video_source.h"
 #include "options.h"
 #include "progress.h"
+#include "stop_signals.h"
 
 namespace monocap::cli {
 namespace {
-
-volatile std::sig_atomic_t g_interrupted = 0;
-extern "C" void OnSigint(int) { g_interrupted = 1; }
 
 struct TrackFlags {
   std::string video;
@@ -233,30 +230,25 @@ void RunTrack(const TrackFlags& f) {
     input.skeleton_source += ", scaled to a height of " + Fixed(*f.height_m, 2) + " m";
   }
 
-  // Ctrl-C stops the run between frames (what is done is written, marked
-  // incomplete; before the marked frame, nothing) until tracking ends; then
-  // the usual Ctrl-C again (the outputs are written atomically). The
-  // progress bar on stderr when it is a terminal.
-  g_interrupted = 0;
-  struct RestoreSigint {
-    void (*previous)(int);
-    void Restore() {
-      if (previous != SIG_ERR) std::signal(SIGINT, previous);
-      previous = SIG_ERR;
-    }
-    ~RestoreSigint() { Restore(); }
-  } restore{std::signal(SIGINT, OnSigint)};
+  // Ctrl-C, SIGTERM or SIGHUP stops the run between frames (what is done is
+  // written, marked incomplete; before the marked frame, nothing) until
+  // tracking ends; then the usual action again (the outputs are written
+  // atomically). The progress bar on stderr when it is a terminal.
+  StopSignals stop;
   std::optional<ProgressBar> bar;
   TrackVideoCallbacks callbacks;
   callbacks.progress = [&](int done, int total) {
     if (!bar) bar.emplace(total);
     bar->Update(done);
   };
-  callbacks.stop = [] { return g_interrupted != 0; };
-  callbacks.tracking_ended = [&] { restore.Restore(); };
+  callbacks.stop = [&] { return stop.Requested(); };
+  callbacks.tracking_ended = [&] { stop.Restore(); };
   TrackVideoResult r;
   try {
     r = TrackVideo(*source, input, to, f.out_dir, callbacks);
+  } catch (const Interrupted& e) {
+    if (bar) bar->Finish();
+    throw Interrupted(std::string(e.what()) + " (" + stop.Name() + ")", stop.ExitCode());
   } catch (...) {
     if (bar) bar->Finish();
     throw;
@@ -290,8 +282,9 @@ void RunTrack(const TrackFlags& f) {
               << r.last_index << ": the marked frame and the " << r.frames - 1
               << " tracked after it); no image written for it\n";
   if (r.stopped)
-    throw Interrupted("stopped after " + std::to_string(r.frames) +
-                      " frames; partial results written (complete = false)");
+    throw Interrupted("stopped by " + stop.Name() + " after " + std::to_string(r.frames) +
+                          " frames; partial results written (complete = false)",
+                      stop.ExitCode());
 }
 
 }  // namespace

@@ -19,10 +19,16 @@ class InputError : public std::runtime_error {
   explicit InputError(const std::string& message) : std::runtime_error(message) {}
 };
 
-// The run was stopped (signal) before it finished.
+// The run was stopped (signal) before it finished; the CLI exits with
+// exit_code (128 + the signal's number: 130 for Ctrl-C, 143 for SIGTERM).
 class Interrupted : public std::runtime_error {
  public:
-  explicit Interrupted(const std::string& message) : std::runtime_error(message) {}
+  explicit Interrupted(const std::string& message, int exit_code = 130)
+      : std::runtime_error(message), exit_code_(exit_code) {}
+  int exit_code() const { return exit_code_; }
+
+ private:
+  int exit_code_;
 };
 
 namespace internal {
