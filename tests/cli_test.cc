@@ -829,6 +829,23 @@ TEST(Cli, DemoLiftEvalPipeline) {
   // smoothing, and the 3D error is bounded.
   EXPECT_LT(ev["limb_pixel_error"].get<double>(), 2.0);
   EXPECT_LT(ev["mpjpe"]["median"].get<double>(), 0.25);
+  EXPECT_EQ(ev["estimate_fps"], 30.0);
+  EXPECT_EQ(ev["truth_fps"], 30.0);
+  EXPECT_EQ(out.find("Frame rates differ"), std::string::npos) << out;
+  // A truth of another frame rate: scored by index still, with a warning
+  // naming both rates.
+  nlohmann::json truth60 = nlohmann::json::parse(std::ifstream(dir / "demo/truth.json"));
+  truth60["metadata"]["fps"] = 60;
+  std::ofstream(dir / "truth60.json") << truth60.dump();
+  ASSERT_EQ(testing::RunCli("eval " + (dir / "lift/poses.json").string() + " --truth " +
+                                (dir / "truth60.json").string(),
+                            &out),
+            0)
+      << out;
+  EXPECT_NE(out.find("lift/poses.json is at 30.000 frames/s, " +
+                     (dir / "truth60.json").string() + " at 60.000"),
+            std::string::npos)
+      << out;
   fs::remove_all(dir);
 }
 

@@ -449,6 +449,20 @@ PosesFile PosesFromJson(const json& root, const std::string& source) {
     if (!metadata->is_object())
       Fail(source, "metadata", "expected an object, got ", Describe(*metadata));
     file.metadata_json = *metadata;
+    // Another kind of file (keypoints.json, an init.json with metadata) or a
+    // later version of this one is named rather than misread.
+    if (const auto format = metadata->find("format"); format != metadata->end()) {
+      if (!format->is_string() || *format != "monocap-poses")
+        Fail(source, "metadata.format", "expected \"monocap-poses\" (a poses.json written by "
+             "monocap lift, track, synth, project or pose2sim-truth), got ", Describe(*format));
+    }
+    if (const auto version = metadata->find("format_version"); version != metadata->end()) {
+      if (!version->is_number_integer() || *version != 1)
+        Fail(source, "metadata.format_version", "expected 1 (the version this monocap reads and "
+             "writes), got ", Describe(*version));
+    }
+    if (const auto fps = metadata->find("fps"); fps != metadata->end() && !fps->is_null())
+      file.fps = FiniteNumber(*fps, source, "metadata.fps");
     if (const auto units = metadata->find("units"); units != metadata->end()) {
       if (!units->is_string() || (*units != "m" && *units != "relative"))
         Fail(source, "metadata.units", "expected \"m\" or \"relative\", got ",

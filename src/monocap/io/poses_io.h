@@ -35,6 +35,7 @@
 #include <cstddef>
 #include <filesystem>
 #include <functional>
+#include <optional>
 #include <ostream>
 #include <string>
 #include <vector>
@@ -99,13 +100,16 @@ struct PosesFile {
   nlohmann::json metadata_json;
   bool metric = false;
   bool complete = true;  // metadata.complete: false for a run stopped early
+  std::optional<double> fps;  // metadata.fps, when the file has it
 };
 // Frames come out sorted by index; InputError "<source>: <place>: <what>"
 // (e.g. "poses.json: frames[2].joints.left_knee.camera: expected [X, Y, Z] of
 // finite numbers, got null") for malformed JSON, wrong types, missing fields
 // (frames, and per frame index and joints; per joint valid; per valid joint image, camera,
 // scale, dz, sign), unknown joint or segment names, non-finite numbers and a
-// negative or repeated frame index. A joint absent from a frame is invalid.
+// negative or repeated frame index, a metadata.format other than
+// "monocap-poses" or a format_version other than 1. A joint absent from a
+// frame is invalid.
 PosesFile ReadPosesJson(const std::filesystem::path& path);
 PosesFile PosesFromJson(const nlohmann::json& json, const std::string& source);
 

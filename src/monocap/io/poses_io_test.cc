@@ -386,6 +386,33 @@ TEST_F(PosesIoTest, ErrorStructure) {
               AllOf(HasSubstr("poses.json: frames[0].joints"), HasSubstr("missing")));
 }
 
+TEST_F(PosesIoTest, ReadsTheFrameRate) {
+  EXPECT_EQ(ReadPosesJson(WriteJson(Valid())).fps, 25.0);
+  json j = Valid();
+  j["metadata"].erase("fps");
+  EXPECT_FALSE(ReadPosesJson(WriteJson(j)).fps.has_value());
+  j["metadata"]["fps"] = "fast";
+  EXPECT_THAT(ReadError(j), HasSubstr("poses.json: metadata.fps"));
+}
+
+TEST_F(PosesIoTest, ErrorAnotherFormatOrVersion) {
+  // A keypoints.json-like document, or a poses.json of a later version.
+  json j = Valid();
+  j["metadata"]["format"] = "monocap-keypoints";
+  EXPECT_THAT(ReadError(j), AllOf(HasSubstr("poses.json: metadata.format"),
+                                  HasSubstr("expected \"monocap-poses\""),
+                                  HasSubstr("monocap-keypoints")));
+  j = Valid();
+  j["metadata"]["format_version"] = 2;
+  EXPECT_THAT(ReadError(j), AllOf(HasSubstr("poses.json: metadata.format_version"),
+                                  HasSubstr("expected 1"), HasSubstr("got 2")));
+  j["metadata"]["format_version"] = "1";
+  EXPECT_THAT(ReadError(j), HasSubstr("metadata.format_version"));
+  j["metadata"].erase("format_version");
+  j["metadata"].erase("format");
+  EXPECT_NO_THROW(ReadPosesJson(WriteJson(j))) << "both are optional";
+}
+
 TEST_F(PosesIoTest, ErrorFrameIndex) {
   json j = Valid();
   j["frames"][1]["index"] = -1;
