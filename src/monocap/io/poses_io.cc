@@ -443,6 +443,12 @@ PosesFile PosesFromJson(const json& root, const std::string& source) {
   if (!root.is_object())
     Fail(source, "", "expected a poses object {\"metadata\": {...}, \"frames\": [...]}, got ",
          Describe(root));
+  // monocap's keypoints.json and init.json have image_size at the top and no
+  // metadata: 2D input, not a poses file.
+  if (!root.contains("metadata") && root.contains("image_size"))
+    Fail(source, "", "a keypoints or initialisation file (image_size at the top, no metadata); "
+         "expected a poses file (poses.json or truth.json: monocap lift turns keypoints into "
+         "one)");
   PosesFile file;
   file.metadata_json = json::object();
   if (const auto metadata = root.find("metadata"); metadata != root.end()) {

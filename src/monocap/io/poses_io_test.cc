@@ -411,6 +411,10 @@ TEST_F(PosesIoTest, ErrorAnotherFormatOrVersion) {
   j["metadata"].erase("format_version");
   j["metadata"].erase("format");
   EXPECT_NO_THROW(ReadPosesJson(WriteJson(j))) << "both are optional";
+  // A keypoints.json (or init.json) given as poses.
+  EXPECT_THAT(ReadError({{"image_size", {640, 480}}, {"frames", json::array()}}),
+              AllOf(HasSubstr("poses.json: a keypoints or initialisation file"),
+                    HasSubstr("monocap lift turns keypoints into one")));
 }
 
 TEST_F(PosesIoTest, ErrorFrameIndex) {
