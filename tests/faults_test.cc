@@ -746,7 +746,15 @@ TEST_F(FaultsTest, VideoCommandsCheckBeforeTheLongRun) {
   EXPECT_EQ(baselines("--threads 70000", truth), kInput);  // was a segmentation fault
   EXPECT_THAT(output_, HasSubstr("--threads: expected 1 to 256"));
   EXPECT_EQ(baselines("--lk-window 100001", truth), kInput);  // was an internal error
-  EXPECT_THAT(output_, HasSubstr("lk_window_px must be odd and within 5..255"));
+  EXPECT_THAT(output_, HasSubstr("--lk-window: 100001; expected an odd number of pixels, 5 to 255"));
+  // The flags are named, not the library's fields (until session 22:
+  // "box_fraction must be in (0, 1]").
+  EXPECT_EQ(baselines("--box-fraction 2", truth), kInput);
+  EXPECT_THAT(output_, HasSubstr("--box-fraction: 2; expected a fraction of the person's height"));
+  EXPECT_EQ(baselines("--lk-levels 0", truth), kInput);
+  EXPECT_THAT(output_, HasSubstr("--lk-levels: 0; expected 1 to 8 pyramid levels"));
+  EXPECT_EQ(baselines("--dis-preset slow", truth), kInput);
+  EXPECT_THAT(output_, HasSubstr("--dis-preset: \"slow\"; expected medium, fast or ultrafast"));
   EXPECT_EQ(baselines("--lost-fraction -1", truth), kInput);  // after every tracker had run
   EXPECT_THAT(output_, HasSubstr("lost fraction must be positive"));
   std::ifstream in(truth);
@@ -1285,7 +1293,17 @@ TEST_F(BvhFaultsTest, ProjectFlagsOutOfRangeAndZeroOffsets) {
   EXPECT_EQ(Run("project '" + bvh.string() + "'" + o + " --first 100000"), kInput);
   EXPECT_THAT(output_, HasSubstr("expected a frame number below"));
   EXPECT_EQ(Run("project '" + bvh.string() + "'" + o + " --azimuth-deg 1e308"), kInput);
-  EXPECT_THAT(output_, HasSubstr("azimuth must be within [-360, 360]"));
+  EXPECT_THAT(output_, HasSubstr("--azimuth-deg: 1e+308; expected -360 to 360 degrees"));
+  // The camera's flags are named (until session 22: "virtual camera: focal
+  // length must be positive").
+  EXPECT_EQ(Run("project '" + bvh.string() + "'" + o + " --focal-px -5"), kInput);
+  EXPECT_THAT(output_, HasSubstr("--focal-px: -5; expected a positive focal length in pixels"));
+  EXPECT_EQ(Run("project '" + bvh.string() + "'" + o + " --distance-m 0"), kInput);
+  EXPECT_THAT(output_, HasSubstr("--distance-m: 0; expected a positive distance"));
+  EXPECT_EQ(Run("project '" + bvh.string() + "'" + o + " --elevation-deg 90"), kInput);
+  EXPECT_THAT(output_, HasSubstr("--elevation-deg: 90; expected more than -90"));
+  EXPECT_EQ(Run("project '" + bvh.string() + "'" + o + " --width 0"), kInput);
+  EXPECT_THAT(output_, HasSubstr("--width/--height: 0x480"));
   EXPECT_FALSE(fs::exists(Out() / "truth.json"));
   std::string text = GoodBvh();
   for (size_t at = text.find("OFFSET"); at != std::string::npos; at = text.find("OFFSET", at + 1))
@@ -1293,6 +1311,22 @@ TEST_F(BvhFaultsTest, ProjectFlagsOutOfRangeAndZeroOffsets) {
   EXPECT_EQ(Project(Write("flat.bvh", text)), kInput) << output_;
   EXPECT_THAT(output_, HasSubstr("flat.bvh: segment"));
   EXPECT_THAT(output_, HasSubstr("has length 0"));
+}
+
+TEST_F(FaultsTest, SynthFlagsOutOfRangeAreNamed) {
+  const std::string o = " -o '" + Out().string() + "'";
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {"--focal-px 0", "--focal-px: 0; expected a positive focal length"},
+      {"--frames 0", "--frames: 0; expected a number of frames >= 1"},
+      {"--frames 10 --lead-in-frames 10", "--lead-in-frames: 10; expected fewer than the 10"},
+      {"--lead-in-frames -1", "--lead-in-frames: -1; expected 0 frames or more"},
+      {"--supersampling 9", "--supersampling: 9; expected 1 to 8"},
+      {"--fps 0", "--fps: 0; expected a positive frame rate"}};
+  for (const auto& [flags, message] : cases) {
+    SCOPED_TRACE(flags);
+    ExpectInputError(Run("synth --spiral " + flags + o), {message});
+    EXPECT_FALSE(fs::exists(Out())) << "checked before the output folder is made";
+  }
 }
 
 TEST_F(FaultsTest, SynthImageTooLarge) {
@@ -1346,6 +1380,25 @@ TEST_F(FaultsTest, CalibrateFrameGivenTwice) {
             kInput)
       << output_;
   EXPECT_THAT(output_, HasSubstr("--frame 3: given more than once"));
+}
+
+TEST_F(FaultsTest, CalibrationThatCannotCalibrateNamesTheFileFrameAndSegments) {
+  // Frames 0 and 1 with the right elbow 150 px lower: the upper arm looks
+  // far longer than it is, so the default triple cannot calibrate (the file
+  // was not named until session 22).
+  json j = good_;
+  for (int i : {0, 1}) j["frames"][i]["joints"]["right_elbow"][1] =
+      j["frames"][i]["joints"]["right_elbow"][1].get<double>() + 150;
+  const fs::path k = WriteJson("keys.json", j);
+  const std::string o = " -o '" + (dir_ / "c.json").string() + "'";
+  ExpectInputError(Run("calibrate '" + k.string() + "' --frame 0" + o),
+                   {k.string() + ": frame 0 cannot calibrate with right_clavicle,"
+                    "right_upper_arm,right_lower_arm"});
+  ExpectInputError(Run("calibrate '" + k.string() + "' --frame 0 --frame 1" + o),
+                   {k.string() + ": no frame could calibrate k"});
+  ExpectInputError(Run("calibrate '" + k.string() + "' --segments a,b" + o),
+                   {"--segments a,b: calibration segments: unknown segment 'a'"});
+  EXPECT_FALSE(fs::exists(dir_ / "c.json"));
 }
 
 TEST_F(FaultsTest, SynthPersonTooSmall) {

@@ -47,6 +47,19 @@ void RunBaselinesCommand(const BaselinesFlags& f) {
   // OpenCV's pool crashed at 70000 threads; more than 256 is a typing error.
   if (f.threads < 1 || f.threads > 256)
     ThrowInputError("--threads: expected 1 to 256 OpenCV threads, got ", f.threads);
+  // The flags named before the library's checks, which name its fields.
+  const BaselineOptions& t = f.trackers;
+  if (!(t.box_fraction > 0 && t.box_fraction <= 1))
+    ThrowInputError("--box-fraction: ", t.box_fraction,
+                    "; expected a fraction of the person's height, more than 0 and at most 1");
+  if (t.lk_window_px < 5 || t.lk_window_px > 255 || t.lk_window_px % 2 == 0)
+    ThrowInputError("--lk-window: ", t.lk_window_px, "; expected an odd number of pixels, 5 to 255");
+  if (t.lk_levels < 1 || t.lk_levels > 8)
+    ThrowInputError("--lk-levels: ", t.lk_levels, "; expected 1 to 8 pyramid levels");
+  if (t.dis_preset != "medium" && t.dis_preset != "fast" && t.dis_preset != "ultrafast")
+    ThrowInputError("--dis-preset: \"", t.dis_preset, "\"; expected medium, fast or ultrafast");
+  if (f.max_frames == 0 || f.max_frames < -1)
+    ThrowInputError("--frames: ", f.max_frames, "; expected a number of frames >= 1");
   if (const std::string e = f.trackers.Check(); !e.empty()) ThrowInputError("baselines: ", e);
   cv::setNumThreads(f.threads);
   const InitFile init = ReadInitFile(f.init);

@@ -59,15 +59,31 @@ void RunCalibrate(const CalibrateFlags& f) {
   }
   std::vector<LinkedSegments> triples;
   if (f.all_triples) triples = AllLinkedTriples();
-  for (const auto& s : f.segments) triples.push_back(ParseLinkedSegments(s));
+  for (const auto& s : f.segments) {
+    try {
+      triples.push_back(ParseLinkedSegments(s));
+    } catch (const InputError& e) {
+      ThrowInputError("--segments ", s, ": ", e.what());
+    }
+  }
   if (triples.empty()) triples.push_back(LinkedSegments{});
 
   nlohmann::json out;
   out["source"] = seq.source;
   out["skeleton_source"] = skeleton_how;
   out["image_size"] = {seq.width, seq.height};
+  // The calibration's messages name the frame and the segments; the file is
+  // named here.
+  const auto in_source = [&](const auto& calibrate) {
+    try {
+      return calibrate();
+    } catch (const InputError& e) {
+      ThrowInputError(seq.source, ": ", e.what());
+    }
+  };
   if (frames.size() == 1 && triples.size() == 1) {
-    const KCalibration c = CalibrateK(frames[0], geometry, sk, triples[0], f.marking_sigma_px);
+    const KCalibration c = in_source(
+        [&] { return CalibrateK(frames[0], geometry, sk, triples[0], f.marking_sigma_px); });
     out["method"] = "three linked segments, one frame (paper 3.3.2)";
     out["frame"] = frames[0].index;
     out["segments"] = triples[0].Name();
@@ -83,7 +99,7 @@ void RunCalibrate(const CalibrateFlags& f) {
     RobustKOptions ro;
     ro.triples = triples;
     ro.marking_sigma_px = f.marking_sigma_px;
-    const RobustKSummary s = EstimateKRobust(frames, geometry, sk, ro);
+    const RobustKSummary s = in_source([&] { return EstimateKRobust(frames, geometry, sk, ro); });
     out["method"] = "robust combination of frames and segment triples";
     out["k"] = s.k;
     out["k_sigma"] = s.k_sigma;

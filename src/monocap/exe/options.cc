@@ -218,6 +218,26 @@ void CheckDetectorConfidence(const char* flag, const std::optional<double>& valu
     ThrowInputError(flag, ": ", *value, "; expected a detector confidence in [0, 1]");
 }
 
+void CheckVirtualCameraFlags(const VirtualCameraOptions& c) {
+  if (c.width <= 0 || c.height <= 0)
+    ThrowInputError("--width/--height: ", c.width, "x", c.height,
+                    "; expected an image size of at least 1x1 pixels");
+  if (!(std::isfinite(c.focal_px) && c.focal_px > 0))
+    ThrowInputError("--focal-px: ", c.focal_px, "; expected a positive focal length in pixels");
+  if (!(std::isfinite(c.distance_m) && c.distance_m > 0))
+    ThrowInputError("--distance-m: ", c.distance_m,
+                    "; expected a positive distance from the camera to the performer, metres");
+  if (!(std::abs(c.azimuth_deg) <= 360))
+    ThrowInputError("--azimuth-deg: ", c.azimuth_deg, "; expected -360 to 360 degrees");
+  if (!(std::abs(c.elevation_deg) < 90))
+    ThrowInputError("--elevation-deg: ", c.elevation_deg,
+                    "; expected more than -90 and less than 90 degrees");
+  if (!(std::isfinite(c.noise_px) && c.noise_px >= 0))
+    ThrowInputError("--noise-px: ", c.noise_px, "; expected 0 pixels or more");
+  // Anything else the library refuses (fields without a flag).
+  if (const std::string e = c.Check(); !e.empty()) ThrowInputError("camera: ", e);
+}
+
 void WritePngAtomically(const std::filesystem::path& path, const cv::Mat& image) {
   std::vector<uchar> png;
   if (!cv::imencode(".png", image, png)) ThrowInputError(path.string(), ": cannot encode the image");

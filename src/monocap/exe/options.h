@@ -13,6 +13,7 @@
 #include <opencv2/core.hpp>
 
 #include "monocap/camera/camera.h"
+#include "monocap/eval/virtual_camera.h"
 #include "monocap/io/atomic_file.h"
 #include "monocap/io/keypoints_io.h"
 #include "monocap/skeleton/keypoints.h"
@@ -61,6 +62,11 @@ struct KeypointFlags {
 PersonRule PersonRuleFlag(const char* flag, const std::string& value);
 // InputError naming `flag` when a given detector confidence is outside [0, 1].
 void CheckDetectorConfidence(const char* flag, const std::optional<double>& value);
+
+// InputError naming the flag (--width/--height, --focal-px, --distance-m,
+// --azimuth-deg, --elevation-deg, --noise-px) of project's and synth's
+// virtual camera whose value VirtualCameraOptions::Check would refuse.
+void CheckVirtualCameraFlags(const VirtualCameraOptions& camera);
 
 // InputError when an output would overwrite an input or another output:
 // `outputs` and `inputs` are (path, what it is, e.g. "--json") pairs; empty

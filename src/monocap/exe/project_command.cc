@@ -26,6 +26,7 @@ struct ProjectFlags {
 };
 
 void RunProject(const ProjectFlags& f) {
+  CheckVirtualCameraFlags(f.camera);
   if (!(std::isfinite(f.fps) && f.fps > 0))
     ThrowInputError("--fps: ", f.fps, "; expected a positive frame rate");
   if (f.first < 0) ThrowInputError("--first: ", f.first, "; expected a frame number >= 0");

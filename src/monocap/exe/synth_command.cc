@@ -1,11 +1,14 @@
 // monocap synth [MOTION.bvh | --spiral] -o OUTDIR [camera and timing options]:
 // a rendered test video of a clothed person with exact ground truth.
+#include <cmath>
 #include <iostream>
 #include <memory>
 #include <optional>
 
 #include "commands.h"
 #include "monocap/render/synth.h"
+#include "monocap/util/error.h"
+#include "options.h"
 #include "progress.h"
 
 namespace monocap::cli {
@@ -21,6 +24,20 @@ void RunSynth(SynthFlags& f) {
   if (f.options.motion_path.empty() && !f.options.spiral)
     throw CLI::RequiredError("a MOTION file or --spiral");
   f.options.contact_shadow = !f.no_shadow;
+  // The flags named before the library's checks, which name its fields.
+  CheckVirtualCameraFlags(f.options.camera);
+  const SynthOptions& o = f.options;
+  if (!(std::isfinite(o.fps) && o.fps > 0))
+    ThrowInputError("--fps: ", o.fps, "; expected a positive frame rate");
+  if (o.frames == 0 || o.frames < -1)
+    ThrowInputError("--frames: ", o.frames, "; expected a number of frames >= 1");
+  if (o.lead_in_frames < 0)
+    ThrowInputError("--lead-in-frames: ", o.lead_in_frames, "; expected 0 frames or more");
+  if (o.frames > 0 && o.lead_in_frames >= o.frames)
+    ThrowInputError("--lead-in-frames: ", o.lead_in_frames, "; expected fewer than the ",
+                    o.frames, " --frames asked for");
+  if (o.appearance.supersampling < 1 || o.appearance.supersampling > 8)
+    ThrowInputError("--supersampling: ", o.appearance.supersampling, "; expected 1 to 8");
   std::optional<ProgressBar> bar;
   const SynthResult result = Synthesize(f.options, f.out_dir, [&](int done, int total) {
     if (!bar) bar.emplace(total);
