@@ -849,6 +849,76 @@ TEST(Cli, DemoLiftEvalPipeline) {
   fs::remove_all(dir);
 }
 
+// A skeleton file whose proportions the video contradicts is named on
+// stderr and in metadata.skeleton_fit: motion capture's hips and torso (its
+// pelvis above the hips) against a detector's points, whose pelvis is the
+// hips' midpoint.
+TEST(Cli, LiftWarnsOfASkeletonFileThatDoesNotFitTheVideo) {
+  const fs::path dir = testing::MakeTempDir("monocap-cli-skeleton-fit");
+  std::string out;
+  ASSERT_EQ(testing::RunCli("demo -o " + (dir / "demo").string(), &out), 0) << out;
+  // The demo's keypoints as COCO results (the spiral's pelvis is its hips'
+  // midpoint, as a detector's).
+  const nlohmann::json keys = nlohmann::json::parse(std::ifstream(dir / "demo/keypoints.json"));
+  const std::vector<std::pair<int, std::string>> coco = {
+      {0, "head"},        {5, "left_shoulder"}, {6, "right_shoulder"}, {7, "left_elbow"},
+      {8, "right_elbow"}, {9, "left_wrist"},    {10, "right_wrist"},   {11, "left_hip"},
+      {12, "right_hip"},  {13, "left_knee"},    {14, "right_knee"},    {15, "left_ankle"},
+      {16, "right_ankle"}};
+  nlohmann::json results = nlohmann::json::array();
+  for (const auto& frame : keys["frames"]) {
+    std::vector<double> values(51, 0.0);
+    for (const auto& [index, name] : coco) {
+      if (!frame["joints"].contains(name)) continue;
+      values[3 * index] = frame["joints"][name][0].get<double>();
+      values[3 * index + 1] = frame["joints"][name][1].get<double>();
+      values[3 * index + 2] = 1.0;
+    }
+    results.push_back({{"image_id", frame["index"]}, {"category_id", 1}, {"keypoints", values},
+                       {"score", 1.0}});
+  }
+  std::ofstream(dir / "coco.json") << results.dump();
+  // CMU-like proportions: hips 1.7 times, the torso 0.55 times the demo's.
+  nlohmann::json mocap = nlohmann::json::parse(std::ifstream(dir / "demo/skeleton.json"));
+  for (const char* s : {"right_hip", "left_hip"}) mocap["lengths"][s] = mocap["lengths"][s].get<double>() * 1.7;
+  for (const char* s : {"lower_torso", "upper_torso"})
+    mocap["lengths"][s] = mocap["lengths"][s].get<double>() * 0.55;
+  std::ofstream(dir / "mocap.json") << mocap.dump();
+
+  const auto lift = [&](const std::string& input, const std::string& skeleton,
+                        const std::string& name) {
+    const int code = testing::RunCli("lift " + (dir / input).string() + " --skeleton " +
+                                         (dir / skeleton).string() +
+                                         " --image-size 640x480 --focal-px 850 -o " +
+                                         (dir / name).string(),
+                                     &out);
+    EXPECT_EQ(code, 0) << out;
+    return nlohmann::json::parse(std::ifstream(dir / name / "poses.json"))["metadata"]
+                                ["skeleton_fit"];
+  };
+  const nlohmann::json fits = lift("coco.json", "demo/skeleton.json", "fits");
+  EXPECT_EQ(out.find("do not fit"), std::string::npos) << out;
+  EXPECT_TRUE(fits["checked"].get<bool>());
+  EXPECT_EQ(fits["misfits"], nlohmann::json::array());
+
+  const nlohmann::json misfit = lift("coco.json", "mocap.json", "misfit");
+  EXPECT_NE(out.find("mocap.json: its proportions do not fit " + (dir / "coco.json").string() +
+                     "'s: lower_torso 0."),
+            std::string::npos)
+      << out;
+  EXPECT_NE(out.find("A detector's pelvis is the midpoint of its hips"), std::string::npos) << out;
+  EXPECT_NE(out.find("Give --lengths-from-video"), std::string::npos) << out;
+  EXPECT_EQ(misfit["misfits"],
+            nlohmann::json({"lower_torso", "upper_torso", "right_hip", "left_hip"}));
+  EXPECT_NEAR(misfit["ratios"]["right_hip"].get<double>(), 1.7, 0.2);
+
+  // monocap's own keypoints: the same finding, without the detector's reason.
+  lift("demo/keypoints.json", "mocap.json", "own");
+  EXPECT_NE(out.find("its proportions do not fit"), std::string::npos) << out;
+  EXPECT_EQ(out.find("A detector's pelvis"), std::string::npos) << out;
+  fs::remove_all(dir);
+}
+
 TEST(Cli, LiftTorsoLeanFlagsReachTheLifter) {
   // --torso-lean-weight / --torso-lean-window set the sequence lifter's lean
   // prior (metadata.method says so, and the look-ahead follows the window);

@@ -20,7 +20,9 @@
 #include "monocap/io/poses_io.h"
 #include "monocap/lifting/lifter.h"
 #include "monocap/lifting/sequence_lifter.h"
+#include "monocap/lifting/skeleton_fit.h"
 #include "monocap/util/error.h"
+#include "monocap/util/format.h"
 #include "options.h"
 #include "stop_signals.h"
 
@@ -102,6 +104,22 @@ std::optional<double> ChestFractionToUse(const LiftFlags& f, const Skeleton& sk)
   if (f.skeleton.skeleton_file.empty() || std::abs(ChestFraction(sk) - ChestFraction()) <= 1e-9)
     return std::nullopt;
   return ChestFraction(sk);
+}
+
+// What CompareSkeletonWithVideo found, for stderr, with the remedy.
+std::string SkeletonMisfitWarning(const SkeletonFit& fit, const std::string& skeleton_file,
+                                  const std::string& keypoints, bool detector) {
+  std::string w = "monocap lift: warning: " + skeleton_file + ": its proportions do not fit " +
+                  keypoints + "'s: " + fit.MisfitList() +
+                  " (the file's length over the video's, the limbs' median scaled to 1; "
+                  "expected " + Fixed(fit.options.low, 2) + " to " + Fixed(fit.options.high, 2) +
+                  ")";
+  if (detector)
+    w += ". A detector's pelvis is the midpoint of its hips and its neck base the midpoint of "
+         "its shoulders; a skeleton measured between motion capture's joints (CMU's pelvis lies "
+         "about 10 cm above the hips) does not fit them";
+  return w + ". Give --lengths-from-video (with --height-m for metres) or lengths measured "
+             "between the input's points (docs/formats.md, \"Skeleton file\")\n";
 }
 
 ProjectionModel ModelFromFlag(const std::string& name) {
@@ -339,6 +357,16 @@ void RunLiftInto(const LiftFlags& f) {
       format != KeypointFormat::kMonocap ? ChestFractionToUse(f, sk) : std::nullopt;
   if (chest)
     for (KeypointFrame& frame : seq.frames) MoveDerivedChest(&frame, *chest);
+  // A skeleton file whose proportions the video contradicts (typically one
+  // measured between motion capture's joints, lifting a detector's points)
+  // is worth a warning: it lifts several times worse than the video's own.
+  std::optional<SkeletonFit> fit;
+  if (!f.skeleton.skeleton_file.empty()) {
+    fit = CompareSkeletonWithVideo(seq, sk);
+    if (fit->checked && !fit->Fits())
+      std::cerr << SkeletonMisfitWarning(*fit, f.skeleton.skeleton_file, seq.source,
+                                         format != KeypointFormat::kMonocap);
+  }
   Skeleton sk_used = sk;
   const ProjectionModel model = ModelFromFlag(f.model);
   LiftResult result;
@@ -406,6 +434,7 @@ void RunLiftInto(const LiftFlags& f) {
   meta.extra["skeleton_source"] = skeleton_how;
   if (people.frames > 0) meta.extra["people"] = people.ToJson();
   if (chest) meta.extra["chest_fraction"] = *chest;
+  if (fit) meta.extra["skeleton_fit"] = fit->ToJson();
   meta.extra["summary"] = {{"frames", result.summary.frames},
                            {"clamped_joints", result.summary.clamped_joints},
                            {"missing_joints", result.summary.missing_joints}};
