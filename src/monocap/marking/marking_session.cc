@@ -35,6 +35,52 @@ std::string ShortLabel(int joint) {
 
 }  // namespace
 
+std::vector<cv::Rect> PlaceLabels(const std::vector<cv::Point2f>& points,
+                                  const std::vector<cv::Size>& sizes, const std::vector<int>& side,
+                                  const cv::Rect& canvas, int marker_radius) {
+  MONOCAP_CHECK(points.size() == sizes.size() && points.size() == side.size(),
+                "labels: one size and side per point");
+  const int gap = marker_radius + 3;
+  std::vector<cv::Rect> placed;
+  const auto overlap = [&](const cv::Rect& box, size_t self) {
+    long area = 0;
+    for (const cv::Rect& other : placed) area += (box & other).area();
+    for (size_t k = 0; k < points.size(); ++k) {
+      if (k == self) continue;
+      const cv::Rect disc(cvRound(points[k].x) - marker_radius, cvRound(points[k].y) - marker_radius,
+                          2 * marker_radius + 1, 2 * marker_radius + 1);
+      area += (box & disc).area();
+    }
+    area += box.area() - (box & canvas).area();  // off the canvas counts too
+    return area;
+  };
+  for (size_t i = 0; i < points.size(); ++i) {
+    const cv::Point p(cvRound(points[i].x), cvRound(points[i].y));
+    const cv::Size z = sizes[i];
+    const cv::Rect right(p.x + gap, p.y - gap - z.height / 2, z.width, z.height);
+    const cv::Rect left(p.x - gap - z.width, p.y - gap - z.height / 2, z.width, z.height);
+    const cv::Rect right_low(p.x + gap, p.y + gap - z.height / 2, z.width, z.height);
+    const cv::Rect left_low(p.x - gap - z.width, p.y + gap - z.height / 2, z.width, z.height);
+    const cv::Rect above(p.x - z.width / 2, p.y - gap - z.height, z.width, z.height);
+    const cv::Rect below(p.x - z.width / 2, p.y + gap, z.width, z.height);
+    const std::vector<cv::Rect> candidates =
+        side[i] < 0 ? std::vector<cv::Rect>{left, right, above, below, left_low, right_low}
+                    : std::vector<cv::Rect>{right, left, above, below, right_low, left_low};
+    cv::Rect best = candidates.front();
+    long best_overlap = -1;
+    for (const cv::Rect& c : candidates) {
+      const long o = overlap(c, i);
+      if (best_overlap < 0 || o < best_overlap) {
+        best = c;
+        best_overlap = o;
+      }
+      if (o == 0) break;
+    }
+    placed.push_back(best);
+  }
+  return placed;
+}
+
 std::string MarkingOptions::Check() const {
   if (!(grab_radius_px > 0)) return "grab radius must be positive";
   if (!(width_step > 1)) return "width step must be > 1";
@@ -245,22 +291,35 @@ cv::Mat MarkingSession::Draw(const cv::Mat& frame, double scale, bool rectangles
       }
     }
   }
+  std::vector<int> shown;
+  std::vector<cv::Point2f> at;
+  std::vector<cv::Size> sizes;
+  std::vector<int> sides;
   for (int j = 0; j < kNumJoints; ++j) {
     if (!joints_[j]) continue;
     const cv::Point2f p = ToDisplay(*joints_[j], scale);
     const bool grabbed = grabbed_ && *grabbed_ == j;
     cv::circle(out, p, grabbed ? 7 : 5, cv::Scalar(255, 255, 255), -1, cv::LINE_AA);
     cv::circle(out, p, grabbed ? 7 : 5, SideColour(j), 2, cv::LINE_AA);
-    const bool right_side = std::string(JointName(j)).rfind("right", 0) == 0;
     int base = 0;
     const cv::Size ts = cv::getTextSize(ShortLabel(j), cv::FONT_HERSHEY_SIMPLEX, 0.4, 1, &base);
+    shown.push_back(j);
+    at.push_back(p);
+    sizes.push_back({ts.width + 2, ts.height + base + 2});
     // Right-side labels to the left of the marker (the performer's right is
-    // the viewer's left when facing the camera), others to the right.
-    const cv::Point2f at = p + cv::Point2f(right_side ? -8.0f - ts.width : 8.0f, -6);
-    cv::putText(out, ShortLabel(j), at, cv::FONT_HERSHEY_SIMPLEX, 0.4, cv::Scalar(0, 0, 0), 3,
-                cv::LINE_AA);
-    cv::putText(out, ShortLabel(j), at, cv::FONT_HERSHEY_SIMPLEX, 0.4, cv::Scalar(255, 255, 255),
-                1, cv::LINE_AA);
+    // the viewer's left when facing the camera), left-side ones to the right.
+    sides.push_back(JointSide(j) == 1 ? -1 : JointSide(j) == 2 ? 1 : 0);
+  }
+  // Labels that overlap neither each other nor the markers (the neck base
+  // beside the left shoulder, the pelvis beside the left hip).
+  const std::vector<cv::Rect> boxes =
+      PlaceLabels(at, sizes, sides, cv::Rect(0, kBannerHeight, out.cols, out.rows - kBannerHeight), 7);
+  for (size_t k = 0; k < shown.size(); ++k) {
+    const cv::Point origin(boxes[k].x + 1, boxes[k].y + boxes[k].height - 1 - 3);
+    cv::putText(out, ShortLabel(shown[k]), origin, cv::FONT_HERSHEY_SIMPLEX, 0.4,
+                cv::Scalar(0, 0, 0), 3, cv::LINE_AA);
+    cv::putText(out, ShortLabel(shown[k]), origin, cv::FONT_HERSHEY_SIMPLEX, 0.4,
+                cv::Scalar(255, 255, 255), 1, cv::LINE_AA);
   }
   // Banner: the instruction and the status.
   cv::putText(out, Instruction(), {8, 18}, cv::FONT_HERSHEY_SIMPLEX, 0.5,

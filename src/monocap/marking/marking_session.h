@@ -25,6 +25,17 @@
 
 namespace monocap {
 
+// Where to draw labels beside points: each label's box (top-left corner and
+// size, display pixels), chosen among places around its point — beside it
+// on the preferred side (`side` -1 left, +1 right, 0 either, right first),
+// then on the other side, above, below — as the first that overlaps no box
+// already placed, no other point's marker (a disc of `marker_radius`) and
+// stays on `canvas`; when none does, the place of least overlap. Labels are
+// placed in the order given.
+std::vector<cv::Rect> PlaceLabels(const std::vector<cv::Point2f>& points,
+                                  const std::vector<cv::Size>& sizes, const std::vector<int>& side,
+                                  const cv::Rect& canvas, int marker_radius);
+
 struct MarkingOptions {
   double grab_radius_px = 12.0;  // a press this near a marked joint moves it
   double width_step = 1.1;       // factor per '[' / ']' key

@@ -123,5 +123,41 @@ TEST(MarkingSession, DrawShowsTheSkeletonScaled) {
   EXPECT_THROW(MarkingSession(0, 10, 0), InputError);
 }
 
+TEST(PlaceLabels, LabelsOfNearPointsNeitherOverlapNorCoverAMarker) {
+  // The neck base 30 px from the left shoulder, the pelvis 30 px from the
+  // left hip: a label 60 px wide to the right of each would run into the
+  // next (as "neck baseL shoulder" did until session 22).
+  const std::vector<cv::Point2f> points = {{100, 60}, {130, 60}, {70, 60}, {100, 200}, {130, 200}};
+  const std::vector<cv::Size> sizes(points.size(), cv::Size(60, 14));
+  const std::vector<int> sides = {0, 1, -1, 0, 1};
+  const cv::Rect canvas(0, 0, 320, 240);
+  const std::vector<cv::Rect> boxes = PlaceLabels(points, sizes, sides, canvas, 7);
+  ASSERT_EQ(boxes.size(), points.size());
+  for (size_t i = 0; i < boxes.size(); ++i) {
+    EXPECT_EQ((boxes[i] & canvas), boxes[i]) << "label " << i << " on the canvas";
+    for (size_t k = 0; k < boxes.size(); ++k) {
+      if (k == i) continue;
+      EXPECT_EQ((boxes[i] & boxes[k]).area(), 0) << "labels " << i << " and " << k;
+      const cv::Rect disc(cvRound(points[k].x) - 7, cvRound(points[k].y) - 7, 15, 15);
+      EXPECT_EQ((boxes[i] & disc).area(), 0) << "label " << i << " over marker " << k;
+    }
+  }
+  // The preferred side when it is free: the left shoulder's label to its
+  // right, the right shoulder's to its left.
+  EXPECT_GT(boxes[1].x, 130);
+  EXPECT_LT(boxes[2].x + boxes[2].width, 70);
+}
+
+TEST(PlaceLabels, CrowdedLabelsTakeThePlaceOfLeastOverlap) {
+  // Nine points 4 px apart: no free place for every label; each still gets
+  // a box of its size beside its point.
+  std::vector<cv::Point2f> points;
+  for (int i = 0; i < 9; ++i) points.push_back({100.0f + 4 * i, 100});
+  const std::vector<cv::Rect> boxes =
+      PlaceLabels(points, std::vector<cv::Size>(9, {50, 12}), std::vector<int>(9, 0),
+                  cv::Rect(0, 0, 300, 200), 5);
+  for (const cv::Rect& b : boxes) EXPECT_EQ(b.size(), cv::Size(50, 12));
+}
+
 }  // namespace
 }  // namespace monocap
