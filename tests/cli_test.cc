@@ -688,6 +688,25 @@ void ExpectTrackStoppedBySignal(const std::string& signal, const std::string& rc
   fs::remove_all(dir);
 }
 
+// The other commands end by the signal, as before, but leave no temporary
+// file: synth killed while it writes video.mp4 (through a .partial file).
+TEST(Cli, SynthEndedBySigtermLeavesNoPartialFile) {
+  const fs::path dir = testing::MakeTempDir("monocap-cli-synth-sigterm");
+  const std::string script =
+      "cd '" + dir.string() + "' && { '" MONOCAP_CLI "' synth --spiral -o out > log 2>&1 & p=$!; "
+      "for i in $(seq 2000); do ls out/*.partial-* > /dev/null 2>&1 && break; sleep 0.01; done; "
+      "ls out > seen; kill -TERM $p; wait $p; echo $? > rc; }";
+  std::ofstream(dir / "run.sh") << script << "\n";
+  ASSERT_EQ(std::system(("bash '" + (dir / "run.sh").string() + "'").c_str()), 0);
+  const std::string seen = ReadTextFile(dir / "seen");
+  ASSERT_NE(seen.find(".partial-"), std::string::npos) << "killed before writing: " << seen;
+  EXPECT_EQ(ReadTextFile(dir / "rc"), "143\n") << ReadTextFile(dir / "log");
+  std::vector<std::string> left;
+  for (const auto& entry : fs::directory_iterator(dir / "out")) left.push_back(entry.path().filename());
+  EXPECT_TRUE(left.empty()) << "left: " << left.front();
+  fs::remove_all(dir);
+}
+
 TEST(Cli, TrackStoppedByCtrlCWritesWhatIsDoneMarkedIncomplete) {
   ExpectTrackStoppedBySignal("INT", "130", "Ctrl-C");
 }

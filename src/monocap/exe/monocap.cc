@@ -1,4 +1,5 @@
 // monocap <command>: a thin dispatcher; every command lives in its own file.
+#include <csignal>
 #include <cstdio>
 #include <exception>
 #include <iostream>
@@ -6,9 +7,38 @@
 
 #include "commands.h"
 #include "monocap/util/error.h"
+#include "monocap/util/live_files.h"
+
+namespace {
+
+// A signal that ends the process removes the temporary files being written
+// (util/live_files.h), then ends it as the signal would have. track and
+// lift --stream replace this with their own stop (exe/stop_signals.h)
+// while they run.
+extern "C" void RemoveLiveFilesAndDie(int signal_number) {
+  monocap::RemoveLiveFiles();
+  std::signal(signal_number, SIG_DFL);
+  std::raise(signal_number);
+}
+
+void RemoveLiveFilesOnSignals() {
+  for (int s : {SIGINT, SIGTERM, SIGHUP}) {
+    struct sigaction current {};
+    // A signal ignored when we started (nohup's SIGHUP) stays ignored.
+    if (sigaction(s, nullptr, &current) == 0 && current.sa_handler == SIG_IGN) continue;
+    struct sigaction action {};
+    action.sa_handler = RemoveLiveFilesAndDie;
+    sigemptyset(&action.sa_mask);
+    action.sa_flags = SA_RESETHAND;
+    sigaction(s, &action, nullptr);
+  }
+}
+
+}  // namespace
 
 int main(int argc, char** argv) {
   using namespace monocap::cli;
+  RemoveLiveFilesOnSignals();
   CLI::App app{"monocap: 3D human motion from one uncalibrated camera (Zou et al. 2009)"};
   app.require_subcommand(1);
   app.set_version_flag("--version", "monocap 0.1.0");

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "monocap/util/error.h"
+#include "monocap/util/live_files.h"
 
 namespace monocap {
 namespace {
@@ -155,6 +156,7 @@ void WriteThroughTemporary(const fs::path& named, Fill&& fill) {
   const fs::path& path = named;
   const fs::path target = ResolveOutputFile(named);
   const fs::path temporary = TemporaryPathFor(target);
+  const LiveFile live(temporary);  // removed if a signal ends the run
   const int fd = ::open(temporary.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
   if (fd < 0) ThrowInputError("cannot write ", path.string(), ": ", ErrnoText(errno));
   std::error_code ec;

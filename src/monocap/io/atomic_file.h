@@ -4,7 +4,8 @@
 // ("<name>.partial-<pid>-<n>", n counting calls within the process), written,
 // fsync'ed and closed, then renamed over the target (std::filesystem::rename),
 // so a reader never sees a half-written file and a run stopped midway leaves
-// no file that looks complete (at worst a "*.partial-*" file). The folder
+// no file that looks complete (a signal's handler removes the temporary
+// file, util/live_files.h; after SIGKILL a "*.partial-*" file is left). The folder
 // must exist (it is not created). Errors throw InputError naming the path;
 // the temporary file is removed on failure.
 #pragma once

@@ -122,7 +122,8 @@ LiftedFrameSource LiftedFrameSource::Of(const std::vector<LiftedFrame>& frames) 
 }
 
 LiftedFrameSpill::LiftedFrameSpill(const fs::path& folder)
-    : path_(TemporaryPathBeside(folder / "frames.spill")) {
+    : path_(TemporaryPathBeside(folder / "frames.spill")),
+      live_(std::make_unique<LiveFile>(path_)) {
   file_ = std::fopen(path_.c_str(), "wbx");
   if (file_ == nullptr)
     ThrowInputError("cannot create the temporary file ", path_.string(), ": ", ErrnoText());

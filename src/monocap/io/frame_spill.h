@@ -16,9 +16,11 @@
 #include <cstdio>
 #include <filesystem>
 #include <functional>
+#include <memory>
 #include <vector>
 
 #include "monocap/lifting/lifter.h"
+#include "monocap/util/live_files.h"
 
 namespace monocap {
 
@@ -50,6 +52,7 @@ class LiftedFrameSpill {
   void Flush();
 
   std::filesystem::path path_;
+  std::unique_ptr<LiveFile> live_;  // removed if a signal ends the run
   std::FILE* file_ = nullptr;
   size_t size_ = 0;
   std::vector<char> record_;

@@ -10,6 +10,7 @@
 #include <unistd.h>
 
 #include <cmath>
+#include <memory>
 #include <system_error>
 
 #include <opencv2/imgproc.hpp>
@@ -17,6 +18,7 @@
 
 #include "monocap/io/atomic_file.h"
 #include "monocap/util/error.h"
+#include "monocap/util/live_files.h"
 
 namespace monocap {
 
@@ -25,6 +27,7 @@ namespace fs = std::filesystem;
 struct VideoWriter::Impl {
   fs::path target;
   fs::path temporary;
+  std::unique_ptr<LiveFile> live;  // removed if a signal ends the run
   cv::Size size;
   cv::VideoWriter writer;
   bool closed = false;
@@ -59,6 +62,7 @@ VideoWriter::VideoWriter(const fs::path& path, int width, int height, double fps
   impl_->temporary = target.parent_path() / (target.stem().string() + ".partial-" +
                                              std::to_string(::getpid()) +
                                              path.extension().string());
+  impl_->live = std::make_unique<LiveFile>(impl_->temporary);
   impl_->size = cv::Size(width, height);
   bool opened = false;
   try {
