@@ -24,7 +24,7 @@
 #include "monocap/util/error.h"
 #include "monocap/util/format.h"
 #include "options.h"
-#include "stop_signals.h"
+#include "monocap/util/stop_signals.h"
 
 namespace monocap::cli {
 namespace {

@@ -13,7 +13,7 @@ namespace {
 
 // A signal that ends the process removes the temporary files being written
 // (util/live_files.h), then ends it as the signal would have. track and
-// lift --stream replace this with their own stop (exe/stop_signals.h)
+// lift --stream replace this with their own stop (util/stop_signals.h)
 // while they run.
 extern "C" void RemoveLiveFilesAndDie(int signal_number) {
   monocap::RemoveLiveFiles();

@@ -30,7 +30,7 @@
 #include "monocap/video/video_source.h"
 #include "options.h"
 #include "progress.h"
-#include "stop_signals.h"
+#include "monocap/util/stop_signals.h"
 
 namespace monocap::cli {
 namespace {

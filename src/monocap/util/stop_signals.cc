@@ -1,13 +1,22 @@
-#include "stop_signals.h"
+#include "monocap/util/stop_signals.h"
 
-namespace monocap::cli {
+#include "monocap/util/live_files.h"
+
+namespace monocap {
 namespace {
 
 constexpr int kSignals[3] = {SIGINT, SIGTERM, SIGHUP};
 volatile std::sig_atomic_t g_stop_signal = 0;
 
 extern "C" void OnStopSignal(int signal_number) {
-  if (g_stop_signal == 0) g_stop_signal = signal_number;
+  if (g_stop_signal == 0) {
+    g_stop_signal = signal_number;
+    return;
+  }
+  // A second signal: the user will not wait for the run to wind down.
+  RemoveLiveFiles();
+  std::signal(signal_number, SIG_DFL);
+  std::raise(signal_number);
 }
 
 }  // namespace
@@ -50,4 +59,4 @@ void StopSignals::Restore() {
   }
 }
 
-}  // namespace monocap::cli
+}  // namespace monocap

@@ -4,7 +4,9 @@
 // scheduler's time limit) and SIGHUP (the terminal closed) all ask the run to
 // stop between frames; the command then writes what is done, marks it
 // incomplete (metadata.complete false) and exits with 128 + the signal's
-// number (130, 143, 129), as a shell reports a process the signal ended. The
+// number (130, 143, 129), as a shell reports a process the signal ended. A
+// second signal ends the process at once, by that signal, the temporary
+// files being written removed (util/live_files.h) and nothing more. The
 // handlers are installed without SA_RESTART, so a blocking read returns
 // EINTR. Only one StopSignals is active at a time (the handler's state is
 // process-wide); Restore() (or the destructor) puts the previous handlers back.
@@ -13,7 +15,7 @@
 #include <csignal>
 #include <string>
 
-namespace monocap::cli {
+namespace monocap {
 
 class StopSignals {
  public:
@@ -38,4 +40,4 @@ class StopSignals {
   bool installed_[3] = {false, false, false};
 };
 
-}  // namespace monocap::cli
+}  // namespace monocap
