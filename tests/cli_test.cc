@@ -1064,6 +1064,13 @@ TEST(Cli, LiftStreamWritesEachFrameOnceFinalAndTheUsualOutputsAtTheEnd) {
   EXPECT_TRUE(fs::exists(dir / "bad" / "poses.partial.jsonl"));
   EXPECT_FALSE(fs::exists(dir / "bad" / "poses.jsonl"));
   EXPECT_FALSE(fs::exists(dir / "bad" / "poses.json"));
+  // The same into the folder of a finished run: its poses.json, which says
+  // "complete", does not stay beside the failed stream's files (it did
+  // until session 22).
+  fs::copy_file(dir / "out" / "poses.json", dir / "bad" / "poses.json");
+  EXPECT_EQ(testing::RunCli("lift " + (dir / "bad.jsonl").string() + common + " -o " +
+                                (dir / "bad").string(), &log), 3) << log;
+  EXPECT_FALSE(fs::exists(dir / "bad" / "poses.json"));
   // What a stream cannot do.
   EXPECT_EQ(testing::RunCli("lift " + (dir / "in.jsonl").string() + common +
                                 " --lengths-from-video -o " + (dir / "x").string(), &log), 3);
@@ -1110,6 +1117,28 @@ void ExpectLiftStreamEndedBySignal(const std::string& signal, const std::string&
 
 TEST(Cli, LiftStreamEndedByCtrlCLiftsWhatCameAndMarksItIncomplete) {
   ExpectLiftStreamEndedBySignal("INT", "130", "Ctrl-C");
+}
+
+TEST(Cli, LiftStreamEndedBeforeAnyoneCameIsAnInterruptionWithNothingWritten) {
+  // A detector that has sent nothing yet (a FIFO held open): SIGTERM is an
+  // interruption (143), not the input error "nobody to lift" (3, until
+  // session 22), and leaves no empty poses.partial.jsonl.
+  const fs::path dir = testing::MakeTempDir("monocap-cli-stream-empty");
+  const std::string script =
+      "set -m; cd '" + dir.string() + "' && mkfifo live && { '" MONOCAP_CLI "' lift live "
+      "--stream --image-size 640x480 -o out > log 2>&1 & p=$!; exec 3> live; "
+      "for i in $(seq 1000); do [ -d out ] && break; sleep 0.01; done; sleep 0.5; "
+      "kill -TERM $p; wait $p; echo $? > rc; exec 3>&-; }";
+  std::ofstream(dir / "run.sh") << script << "\n";
+  ASSERT_EQ(std::system(("bash '" + (dir / "run.sh").string() + "'").c_str()), 0);
+  const std::string log = ReadTextFile(dir / "log");
+  ASSERT_EQ(ReadTextFile(dir / "rc"), "143\n") << log;
+  EXPECT_NE(log.find("stream ended by SIGTERM before anything could be lifted"),
+            std::string::npos)
+      << log;
+  EXPECT_FALSE(fs::exists(dir / "out" / "poses.partial.jsonl"));
+  EXPECT_FALSE(fs::exists(dir / "out" / "poses.jsonl"));
+  fs::remove_all(dir);
 }
 
 TEST(Cli, LiftStreamEndedBySigtermLiftsWhatCameAndMarksItIncomplete) {

@@ -773,11 +773,11 @@ TEST_F(FaultsTest, VideoCommandsCheckBeforeTheLongRun) {
   EXPECT_EQ(Run("synth --spiral --frames 8 --lead-in-frames 2 --width 641 --height 481 -o '" +
                 Out().string() + "'"),
             kInput);
-  EXPECT_THAT(output_, HasSubstr("expected even width and height"));
+  EXPECT_THAT(output_, HasSubstr("--width/--height: 641x481; expected even sizes"));
   EXPECT_EQ(Run("synth --spiral --frames 8 --lead-in-frames 2 --fps 1e9 -o '" +
                 Out().string() + "'"),
             kInput);
-  EXPECT_THAT(output_, HasSubstr("fps must be within 1 to 1000"));
+  EXPECT_THAT(output_, HasSubstr("--fps: 1e+09; expected 1 to 1000 frames per second"));
   EXPECT_FALSE(fs::exists(Out()));
 }
 
@@ -1297,13 +1297,20 @@ TEST_F(BvhFaultsTest, ProjectFlagsOutOfRangeAndZeroOffsets) {
   // The camera's flags are named (until session 22: "virtual camera: focal
   // length must be positive").
   EXPECT_EQ(Run("project '" + bvh.string() + "'" + o + " --focal-px -5"), kInput);
-  EXPECT_THAT(output_, HasSubstr("--focal-px: -5; expected a positive focal length in pixels"));
+  EXPECT_THAT(output_, HasSubstr("--focal-px: -5; expected a focal length of 1 to 1e6 pixels"));
   EXPECT_EQ(Run("project '" + bvh.string() + "'" + o + " --distance-m 0"), kInput);
-  EXPECT_THAT(output_, HasSubstr("--distance-m: 0; expected a positive distance"));
+  EXPECT_THAT(output_, HasSubstr("--distance-m: 0; expected a distance from the camera to the performer of more than 0"));
   EXPECT_EQ(Run("project '" + bvh.string() + "'" + o + " --elevation-deg 90"), kInput);
   EXPECT_THAT(output_, HasSubstr("--elevation-deg: 90; expected more than -90"));
   EXPECT_EQ(Run("project '" + bvh.string() + "'" + o + " --width 0"), kInput);
   EXPECT_THAT(output_, HasSubstr("--width/--height: 0x480"));
+  // Cameras that put the body on a pixel or two (exit 0 until session 22).
+  EXPECT_EQ(Run("project '" + bvh.string() + "'" + o + " --width 1"), kInput);
+  EXPECT_THAT(output_, HasSubstr("expected an image of at least 32x32 pixels"));
+  EXPECT_EQ(Run("project '" + bvh.string() + "'" + o + " --distance-m 1e9"), kInput);
+  EXPECT_THAT(output_, HasSubstr("--distance-m: 1e+09; expected a distance"));
+  EXPECT_EQ(Run("project '" + bvh.string() + "'" + o + " --distance-m 5000"), kInput);
+  EXPECT_THAT(output_, HasSubstr("a person 1.7 m tall would be 0.289 px tall"));
   EXPECT_FALSE(fs::exists(Out() / "truth.json"));
   std::string text = GoodBvh();
   for (size_t at = text.find("OFFSET"); at != std::string::npos; at = text.find("OFFSET", at + 1))
@@ -1316,12 +1323,18 @@ TEST_F(BvhFaultsTest, ProjectFlagsOutOfRangeAndZeroOffsets) {
 TEST_F(FaultsTest, SynthFlagsOutOfRangeAreNamed) {
   const std::string o = " -o '" + Out().string() + "'";
   const std::vector<std::pair<std::string, std::string>> cases = {
-      {"--focal-px 0", "--focal-px: 0; expected a positive focal length"},
-      {"--frames 0", "--frames: 0; expected a number of frames >= 1"},
+      {"--focal-px 0", "--focal-px: 0; expected a focal length of 1 to 1e6 pixels"},
+      {"--focal-px 1e308", "--focal-px: 1e+308; expected a focal length of 1 to 1e6"},
+      {"--frames 0", "--frames: 0; expected 1 to 100000 frames"},
+      {"--frames 2147483647", "--frames: 2147483647; expected 1 to 100000 frames"},
       {"--frames 10 --lead-in-frames 10", "--lead-in-frames: 10; expected fewer than the 10"},
-      {"--lead-in-frames -1", "--lead-in-frames: -1; expected 0 frames or more"},
+      {"--lead-in-frames -1", "--lead-in-frames: -1; expected 0 to 100000 frames"},
+      {"--lead-in-frames 2147483647", "--lead-in-frames: 2147483647; expected 0 to 100000"},
+      {"--lead-in-frames 300", "--lead-in-frames: 300; expected fewer than the 300 frames of the spiral"},
+      {"--width 641", "--width/--height: 641x480; expected even sizes"},
       {"--supersampling 9", "--supersampling: 9; expected 1 to 8"},
-      {"--fps 0", "--fps: 0; expected a positive frame rate"}};
+      {"--fps 0", "--fps: 0; expected 1 to 1000 frames per second"},
+      {"--fps 0.5", "--fps: 0.5; expected 1 to 1000 frames per second"}};
   for (const auto& [flags, message] : cases) {
     SCOPED_TRACE(flags);
     ExpectInputError(Run("synth --spiral " + flags + o), {message});
@@ -1333,7 +1346,7 @@ TEST_F(FaultsTest, SynthImageTooLarge) {
   EXPECT_EQ(Run("synth --spiral --frames 3 --lead-in-frames 1 --width 100000 --height 100000 -o '" +
                 Out().string() + "'"),
             kInput);
-  EXPECT_THAT(output_, HasSubstr("expected at most 8192 pixels a side"));
+  EXPECT_THAT(output_, HasSubstr("--width/--height: 100000x100000; expected even sizes of at most 8192 pixels"));
   EXPECT_THAT(output_, Not(HasSubstr("internal error")));
 }
 
@@ -1405,7 +1418,7 @@ TEST_F(FaultsTest, SynthPersonTooSmall) {
   EXPECT_EQ(Run("synth --spiral --frames 3 --lead-in-frames 1 --distance-m 1000 -o '" +
                 Out().string() + "'"),
             kInput);
-  EXPECT_THAT(output_, HasSubstr("is 1.445 px tall; expected at least 16 px"));
+  EXPECT_THAT(output_, HasSubstr("--distance-m 1000 with --focal-px 850: a person 1.7 m tall would be 1.445 px tall; expected at least 16 px"));
 }
 
 TEST_F(FaultsTest, ReportTooManyViews) {

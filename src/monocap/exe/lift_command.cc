@@ -236,6 +236,9 @@ void RunLiftStream(const LiftFlags& f) {
   bool stream_chest = false;
 
   MakeOutputFolder(f.out_dir);
+  // poses.jsonl grows from now on: an earlier run's poses.json must not
+  // stay beside it looking complete (if this stream fails or is killed).
+  RemoveEarlierPosesJson(f.out_dir);
   const std::filesystem::path lines_path = std::filesystem::path(f.out_dir) / "poses.jsonl";
   std::ofstream lines(lines_path, std::ios::trunc);
   if (!lines) ThrowInputError(lines_path.string(), ": cannot open it for writing");
@@ -275,9 +278,17 @@ void RunLiftStream(const LiftFlags& f) {
                       std::strerror(errno), ")");
     summary = lifter.Finish();
   } catch (const std::exception& e) {
-    // What was final stays, under a name that says it is not the whole.
     lines.close();
     std::error_code ec;
+    // Stopped before anything could be lifted (nobody seen yet): an
+    // interruption, not an input error, and nothing left behind.
+    if (stop.Requested() && lifter.frames_handed_over() == 0) {
+      std::filesystem::remove(lines_path, ec);
+      throw Interrupted("stream ended by " + stop.Name() + " before anything could be lifted (" +
+                            e.what() + "); nothing written",
+                        stop.ExitCode());
+    }
+    // What was final stays, under a name that says it is not the whole.
     const std::filesystem::path partial = std::filesystem::path(f.out_dir) / "poses.partial.jsonl";
     std::filesystem::rename(lines_path, partial, ec);
     ThrowInputError(e.what(), "; ", lifter.frames_handed_over(), " frames were final before it",

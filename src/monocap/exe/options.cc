@@ -219,14 +219,25 @@ void CheckDetectorConfidence(const char* flag, const std::optional<double>& valu
 }
 
 void CheckVirtualCameraFlags(const VirtualCameraOptions& c) {
-  if (c.width <= 0 || c.height <= 0)
+  // A detector or a tracker needs a few dozen pixels; the focal length and
+  // distance bounds are those of any real camera and room (1e308 overflowed,
+  // 1e9 m put the whole body on one pixel).
+  if (c.width < 32 || c.height < 32)
     ThrowInputError("--width/--height: ", c.width, "x", c.height,
-                    "; expected an image size of at least 1x1 pixels");
-  if (!(std::isfinite(c.focal_px) && c.focal_px > 0))
-    ThrowInputError("--focal-px: ", c.focal_px, "; expected a positive focal length in pixels");
-  if (!(std::isfinite(c.distance_m) && c.distance_m > 0))
+                    "; expected an image of at least 32x32 pixels");
+  if (!(std::isfinite(c.focal_px) && c.focal_px >= 1 && c.focal_px <= 1e6))
+    ThrowInputError("--focal-px: ", c.focal_px, "; expected a focal length of 1 to 1e6 pixels");
+  if (!(std::isfinite(c.distance_m) && c.distance_m > 0 && c.distance_m <= 1e4))
     ThrowInputError("--distance-m: ", c.distance_m,
-                    "; expected a positive distance from the camera to the performer, metres");
+                    "; expected a distance from the camera to the performer of more than 0 and "
+                    "at most 10000 metres");
+  // As synth's check: a person about 1.7 m tall must cover some pixels.
+  constexpr double kMinPersonPx = 16;
+  if (c.focal_px * 1.7 / c.distance_m < kMinPersonPx)
+    ThrowInputError("--distance-m ", c.distance_m, " with --focal-px ", c.focal_px,
+                    ": a person 1.7 m tall would be ", c.focal_px * 1.7 / c.distance_m,
+                    " px tall; expected at least ", kMinPersonPx,
+                    " px (a nearer camera or a longer focal length)");
   if (!(std::abs(c.azimuth_deg) <= 360))
     ThrowInputError("--azimuth-deg: ", c.azimuth_deg, "; expected -360 to 360 degrees");
   if (!(std::abs(c.elevation_deg) < 90))

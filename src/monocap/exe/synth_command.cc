@@ -27,15 +27,25 @@ void RunSynth(SynthFlags& f) {
   // The flags named before the library's checks, which name its fields.
   CheckVirtualCameraFlags(f.options.camera);
   const SynthOptions& o = f.options;
-  if (!(std::isfinite(o.fps) && o.fps > 0))
-    ThrowInputError("--fps: ", o.fps, "; expected a positive frame rate");
-  if (o.frames == 0 || o.frames < -1)
-    ThrowInputError("--frames: ", o.frames, "; expected a number of frames >= 1");
-  if (o.lead_in_frames < 0)
-    ThrowInputError("--lead-in-frames: ", o.lead_in_frames, "; expected 0 frames or more");
-  if (o.frames > 0 && o.lead_in_frames >= o.frames)
-    ThrowInputError("--lead-in-frames: ", o.lead_in_frames, "; expected fewer than the ",
-                    o.frames, " --frames asked for");
+  // FFmpeg's writer refuses frame rates far from any camera's; 100 000
+  // frames is 55 minutes at 30 fps, more a typing error (and memory).
+  constexpr int kMaxFrames = 100'000;
+  if (!(std::isfinite(o.fps) && o.fps >= 1 && o.fps <= 1000))
+    ThrowInputError("--fps: ", o.fps, "; expected 1 to 1000 frames per second");
+  if (o.frames == 0 || o.frames < -1 || o.frames > kMaxFrames)
+    ThrowInputError("--frames: ", o.frames, "; expected 1 to ", kMaxFrames, " frames");
+  if (o.lead_in_frames < 0 || o.lead_in_frames > kMaxFrames)
+    ThrowInputError("--lead-in-frames: ", o.lead_in_frames, "; expected 0 to ", kMaxFrames,
+                    " frames");
+  const int total = o.frames > 0 ? o.frames : o.spiral ? 300 : -1;
+  if (total > 0 && o.lead_in_frames >= total)
+    ThrowInputError("--lead-in-frames: ", o.lead_in_frames, "; expected fewer than the ", total,
+                    o.frames > 0 ? " --frames asked for" : " frames of the spiral");
+  if (o.camera.width % 2 != 0 || o.camera.height % 2 != 0 || o.camera.width > 8192 ||
+      o.camera.height > 8192)
+    ThrowInputError("--width/--height: ", o.camera.width, "x", o.camera.height,
+                    "; expected even sizes of at most 8192 pixels (the video codec needs even "
+                    "ones)");
   if (o.appearance.supersampling < 1 || o.appearance.supersampling > 8)
     ThrowInputError("--supersampling: ", o.appearance.supersampling, "; expected 1 to 8");
   std::optional<ProgressBar> bar;

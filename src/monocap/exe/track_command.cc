@@ -283,7 +283,8 @@ void RunTrack(const TrackFlags& f) {
               << " tracked after it); no image written for it\n";
   if (r.stopped)
     throw Interrupted("stopped by " + stop.Name() + " after " + std::to_string(r.frames) +
-                          " frames; partial results written (complete = false)",
+                          " frames (the marked frame and " + std::to_string(r.frames - 1) +
+                          " tracked); partial results written (complete = false)",
                       stop.ExitCode());
 }
 

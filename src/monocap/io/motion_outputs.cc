@@ -10,15 +10,19 @@ MotionOutputFiles WriteMotionOutputs(const std::filesystem::path& folder, const 
                             metadata);
 }
 
+void RemoveEarlierPosesJson(const std::filesystem::path& folder) {
+  std::error_code ec;
+  const std::filesystem::path poses = folder / "poses.json";
+  if (std::filesystem::is_regular_file(poses, ec)) std::filesystem::remove(poses, ec);
+}
+
 MotionOutputFiles WriteMotionOutputs(const std::filesystem::path& folder,
                                      const LiftedFrameSource& frames, const LiftSummary& summary,
                                      const PosesMetadata& metadata) {
   MotionOutputFiles files{folder / "poses.json", folder / "poses.csv", folder / "motion.bvh"};
   // An earlier run's poses.json goes first: a failure below must not leave
   // it, looking complete, beside this run's other files.
-  std::error_code ec;
-  if (std::filesystem::is_regular_file(files.poses_json, ec))
-    std::filesystem::remove(files.poses_json, ec);
+  RemoveEarlierPosesJson(folder);
   WritePosesCsv(files.poses_csv, frames);
   const BvhTimeline timeline = PlanBvhTimeline(frames);
   WriteLiftedBvh(files.motion_bvh, frames, metadata.skeleton, metadata.fps, timeline);

@@ -18,6 +18,12 @@ struct MotionOutputFiles {
   std::filesystem::path poses_json, poses_csv, motion_bvh;
 };
 
+// Removes an earlier run's poses.json from `folder` (written last, it is
+// what says a run is complete): WriteMotionOutputs does it first, and a run
+// that writes other files into the folder before its outputs (lift
+// --stream's poses.jsonl) does it when it starts.
+void RemoveEarlierPosesJson(const std::filesystem::path& folder);
+
 MotionOutputFiles WriteMotionOutputs(const std::filesystem::path& folder,
                                      const LiftResult& result, const PosesMetadata& metadata);
 // The same from frames streamed from `frames` (e.g. a LiftedFrameSpill),

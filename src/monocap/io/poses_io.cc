@@ -463,12 +463,17 @@ PosesFile PosesFromJson(const json& root, const std::string& source) {
              "monocap lift, track, synth, project or pose2sim-truth), got ", Describe(*format));
     }
     if (const auto version = metadata->find("format_version"); version != metadata->end()) {
-      if (!version->is_number_integer() || *version != 1)
+      if (!version->is_number() || version->get<double>() != 1.0)
         Fail(source, "metadata.format_version", "expected 1 (the version this monocap reads and "
              "writes), got ", Describe(*version));
     }
-    if (const auto fps = metadata->find("fps"); fps != metadata->end() && !fps->is_null())
+    if (const auto fps = metadata->find("fps"); fps != metadata->end() && !fps->is_null()) {
       file.fps = FiniteNumber(*fps, source, "metadata.fps");
+      // As the keypoint readers' bound (kMaxKeypointFps).
+      if (!(*file.fps > 0 && *file.fps <= 1e5))
+        Fail(source, "metadata.fps", "expected a frame rate above 0 and at most 100000, got ",
+             Describe(*fps));
+    }
     if (const auto units = metadata->find("units"); units != metadata->end()) {
       if (!units->is_string() || (*units != "m" && *units != "relative"))
         Fail(source, "metadata.units", "expected \"m\" or \"relative\", got ",

@@ -393,6 +393,11 @@ TEST_F(PosesIoTest, ReadsTheFrameRate) {
   EXPECT_FALSE(ReadPosesJson(WriteJson(j)).fps.has_value());
   j["metadata"]["fps"] = "fast";
   EXPECT_THAT(ReadError(j), HasSubstr("poses.json: metadata.fps"));
+  for (double bad : {0.0, -30.0, 1e300}) {
+    j["metadata"]["fps"] = bad;
+    EXPECT_THAT(ReadError(j), HasSubstr("poses.json: metadata.fps: expected a frame rate above 0"))
+        << bad;
+  }
 }
 
 TEST_F(PosesIoTest, ErrorAnotherFormatOrVersion) {
@@ -408,6 +413,8 @@ TEST_F(PosesIoTest, ErrorAnotherFormatOrVersion) {
                                   HasSubstr("expected 1"), HasSubstr("got 2")));
   j["metadata"]["format_version"] = "1";
   EXPECT_THAT(ReadError(j), HasSubstr("metadata.format_version"));
+  j["metadata"]["format_version"] = 1.0;  // JSON's 1.0 is 1
+  EXPECT_NO_THROW(ReadPosesJson(WriteJson(j)));
   j["metadata"].erase("format_version");
   j["metadata"].erase("format");
   EXPECT_NO_THROW(ReadPosesJson(WriteJson(j))) << "both are optional";

@@ -1416,10 +1416,17 @@ namespace {
 
 // Lengths from per-segment samples: the quantile of each, mirrored
 // segments averaged, rescaled to the reference's standing height.
+// `unseen`, when given, lends its length to a segment never seen (or seen
+// with zero length only) instead of the error.
 Skeleton LengthsFromSamples(const std::array<std::vector<double>, kNumSegments>& seen,
-                            const Skeleton& reference, double quantile, const std::string& source) {
+                            const Skeleton& reference, double quantile, const std::string& source,
+                            const Skeleton* unseen = nullptr) {
   std::array<double, kNumSegments> lengths{};
   for (int s = 0; s < kNumSegments; ++s) {
+    if (unseen && (seen[s].empty() || !(Quantile(seen[s], quantile) > 0))) {
+      lengths[s] = unseen->Length(s);
+      continue;
+    }
     if (seen[s].empty())
       ThrowInputError(source, ": cannot estimate the length of segment ", SegmentName(s),
                       ": its joints (", JointName(ParentJointOfSegment(s)), ", ",
@@ -1446,7 +1453,7 @@ Skeleton LengthsFromSamples(const std::array<std::vector<double>, kNumSegments>&
 }  // namespace
 
 Skeleton EstimateLengthsFromSequence(const KeypointSequence& kp, const Skeleton& reference,
-                                     double quantile) {
+                                     double quantile, UnseenSegments unseen) {
   // Start from the anthropometric proportions (Table 2) at the reference's
   // height; then alternate: each frame's scale factor from the current
   // lengths (the root estimator's bounds, robust over time), and each
@@ -1475,7 +1482,9 @@ Skeleton EstimateLengthsFromSequence(const KeypointSequence& kp, const Skeleton&
         if (a && b) lengths_seen[s].push_back((a->px - b->px).norm() * scale[t]);
       }
     }
-    est = LengthsFromSamples(lengths_seen, reference, quantile, kp.source);
+    const Skeleton current = est;
+    est = LengthsFromSamples(lengths_seen, reference, quantile, kp.source,
+                             unseen == UnseenSegments::kKeepProportion ? &current : nullptr);
   }
   return est;
 }

@@ -266,9 +266,14 @@ std::vector<double> EstimateRootScales(const KeypointSequence& keypoints, const 
 // (Table 2 by default, or a metric skeleton giving metres). The quantile
 // 0.97 (0.95 until session 8) lifted the lifting table's motions 1-3.5 mm
 // better over sixteen noise draws (docs/lifting.md).
+// A segment whose two joints are never seen together (or only at one
+// point) is an InputError naming it, or, with kKeepProportion, keeps the
+// starting proportion (Table 2 at the reference's height, then each round's).
+enum class UnseenSegments { kError, kKeepProportion };
 Skeleton EstimateLengthsFromSequence(const KeypointSequence& keypoints,
                                      const Skeleton& reference = Skeleton(),
-                                     double quantile = 0.97);
+                                     double quantile = 0.97,
+                                     UnseenSegments unseen = UnseenSegments::kError);
 
 // The lengths of EstimateLengthsFromSequence, corrected by lifting the
 // sequence with them (LiftSequenceInChunks with `options`): each joint put

@@ -61,7 +61,10 @@ SkeletonFit CompareSkeletonWithVideo(const KeypointSequence& keypoints, const Sk
       seen[s] += f.joints[ParentJointOfSegment(s)] && f.joints[ChildJoint(s)];
   Skeleton video;
   try {
-    video = EstimateLengthsFromSequence(keypoints, skeleton);
+    // A segment never seen (a detector that never reports the nose) keeps a
+    // proportion and is not compared (seen[s] below); the others are.
+    video = EstimateLengthsFromSequence(keypoints, skeleton, 0.97,
+                                        UnseenSegments::kKeepProportion);
   } catch (const InputError& e) {
     fit.why_not = std::string("the video's lengths could not be estimated: ") + e.what();
     return fit;

@@ -7,6 +7,8 @@
 
 #include "monocap/eval/synthetic_motion.h"
 #include "monocap/eval/virtual_camera.h"
+#include "monocap/lifting/sequence_lifter.h"
+#include "monocap/util/error.h"
 
 namespace monocap {
 namespace {
@@ -97,3 +99,27 @@ TEST(SkeletonFit, TheNeckAndClaviclesAreReportedNotChecked) {
 
 }  // namespace
 }  // namespace monocap
+
+namespace monocap {
+namespace {
+
+TEST(SkeletonFit, ASegmentNeverSeenIsLeftOutNotTheWholeCheck) {
+  // A detector that never reports the head (the nose): the neck is never
+  // seen; the torso and hips are still compared.
+  Projected p = SpiralAt1Px();
+  for (KeypointFrame& f : p.keypoints.frames) f.joints[kHead].reset();
+  std::array<double, kNumSegments> lengths = p.truth.Lengths();
+  lengths[kRightHipSegment] *= 1.7;
+  lengths[kLeftHipSegment] *= 1.7;
+  const SkeletonFit fit = CompareSkeletonWithVideo(p.keypoints, Skeleton(lengths, true));
+  ASSERT_TRUE(fit.checked) << fit.why_not;
+  EXPECT_TRUE(std::isnan(fit.ratio[kNeck]));
+  EXPECT_TRUE(fit.ToJson()["ratios"]["neck"].is_null());
+  EXPECT_THAT(fit.misfits, ElementsAre(kRightHipSegment, kLeftHipSegment));
+  // The lifting's own estimate still refuses such a sequence.
+  EXPECT_THROW(EstimateLengthsFromSequence(p.keypoints, p.truth), InputError);
+}
+
+}  // namespace
+}  // namespace monocap
+
