@@ -1782,6 +1782,10 @@ TEST_F(FaultsTest, ExperimentLevelGivenTwiceIsRefused) {
   // A repeated level made a table whose rows had more cells than its header.
   ExpectInputError(Run("experiment lifting --mocap /nonexistent --noise-px 0 1 0"),
                    {"--noise-px", "0 is given twice"});
+  // An output folder that does not exist is named before the sweep runs
+  // (until session 22, after all its work).
+  ExpectInputError(Run("experiment lifting --mocap /nonexistent -o /nonexistent/x.md"),
+                   {"cannot write /nonexistent/x.md: folder /nonexistent does not exist"});
 }
 
 TEST_F(FaultsTest, FailedRerunLeavesNoEarlierPosesJsonBesideItsFiles) {

@@ -34,6 +34,9 @@ std::optional<std::pair<double, double>> ImageSizeOf(const PosesFile& file) {
 void RunEval(const EvalFlags& f) {
   RefuseOverlappingPaths({{f.json_out, "--json"}, {f.markdown_out, "--markdown"}},
                          {{f.poses, "poses file"}, {f.truth, "--truth file"}});
+  // An output that cannot be written is said before the work, not after.
+  for (const std::string& path : {f.json_out, f.markdown_out})
+    if (!path.empty()) (void)ResolveOutputFile(path);
   const PosesFile poses = ReadPosesJson(f.poses);
   const PosesFile truth = ReadPosesJson(f.truth);
   // Pixel errors of another video's truth mean nothing.
@@ -97,6 +100,9 @@ std::vector<std::filesystem::path> MotionFilesIn(const std::string& folder) {
 
 void RunExperiment(const ExperimentFlags& f) {
   RefuseOverlappingPaths({{f.out, "--out"}, {f.json_out, "--json"}}, {});
+  // An output that cannot be written is said before the sweep, not after.
+  for (const std::string& path : {f.out, f.json_out})
+    if (!path.empty()) (void)ResolveOutputFile(path);
   std::string md;
   nlohmann::json js;
   // Both experiments: each level a noise in pixels (nan, inf or -1 gave rows
