@@ -865,6 +865,17 @@ TEST(Cli, DemoLiftEvalPipeline) {
                      (dir / "truth60.json").string() + " at 60.000"),
             std::string::npos)
       << out;
+  // report with that truth: the same warning on stderr.
+  ASSERT_EQ(testing::RunCli("report " + (dir / "lift/poses.json").string() + " --truth " +
+                                (dir / "truth60.json").string() + " -o " +
+                                (dir / "report").string(),
+                            &out),
+            0)
+      << out;
+  EXPECT_NE(out.find("monocap report: warning: " + (dir / "lift/poses.json").string() +
+                     " is at 30.000 frames/s"),
+            std::string::npos)
+      << out;
   fs::remove_all(dir);
 }
 

@@ -1,6 +1,5 @@
 // monocap eval POSES --truth TRUTH [-o report.json] [--markdown report.md]
 // monocap experiment lifting|calibration --mocap DIR -o OUT.md
-#include <algorithm>
 #include <cmath>
 #include <iostream>
 #include <memory>
@@ -12,7 +11,6 @@
 #include "monocap/eval/pose_evaluation.h"
 #include "monocap/io/atomic_file.h"
 #include "monocap/util/error.h"
-#include "monocap/util/format.h"
 
 namespace monocap::cli {
 namespace {
@@ -49,15 +47,9 @@ void RunEval(const EvalFlags& f) {
   // Frames are matched by index: with two frame rates an index may not be
   // the same instant in both (or only the label differs, as when keypoints
   // were lifted with the default --input-fps).
-  if (poses.fps && truth.fps &&
-      std::abs(*poses.fps - *truth.fps) > 1e-4 * std::max(*poses.fps, *truth.fps)) {
-    const std::string note = f.poses + " is at " + Fixed(*poses.fps, 3) + " frames/s, " +
-                             f.truth + " at " + Fixed(*truth.fps, 3) +
-                             "; frames are matched by index, so this compares the same instants "
-                             "only if both number the same video's frames (give the lifting "
-                             "--input-fps to record the right rate)";
-    md = "**Frame rates differ:** " + note + ".\n\n" + md;
-    std::cerr << "monocap eval: warning: " << note << "\n";
+  if (const auto note = FrameRateMismatch(f.poses, poses.fps, f.truth, truth.fps)) {
+    md = "**Frame rates differ:** " + *note + ".\n\n" + md;
+    std::cerr << "monocap eval: warning: " << *note << "\n";
   }
   // A run stopped early (Ctrl-C) is scored on what it has, and says so.
   if (!poses.complete) {

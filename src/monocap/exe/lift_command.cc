@@ -23,8 +23,8 @@
 #include "monocap/lifting/skeleton_fit.h"
 #include "monocap/util/error.h"
 #include "monocap/util/format.h"
-#include "options.h"
 #include "monocap/util/stop_signals.h"
+#include "options.h"
 
 namespace monocap::cli {
 namespace {

@@ -1,5 +1,6 @@
 #include "options.h"
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 
@@ -11,6 +12,7 @@
 #include "monocap/io/keypoints_io.h"
 #include "monocap/io/skeleton_io.h"
 #include "monocap/util/error.h"
+#include "monocap/util/format.h"
 
 namespace monocap::cli {
 
@@ -216,6 +218,20 @@ PersonRule PersonRuleFlag(const char* flag, const std::string& value) {
 void CheckDetectorConfidence(const char* flag, const std::optional<double>& value) {
   if (value && !(*value >= 0 && *value <= 1))
     ThrowInputError(flag, ": ", *value, "; expected a detector confidence in [0, 1]");
+}
+
+std::optional<std::string> FrameRateMismatch(const std::string& estimate_path,
+                                             const std::optional<double>& estimate_fps,
+                                             const std::string& truth_path,
+                                             const std::optional<double>& truth_fps) {
+  if (!estimate_fps || !truth_fps ||
+      std::abs(*estimate_fps - *truth_fps) <= 1e-4 * std::max(*estimate_fps, *truth_fps))
+    return std::nullopt;
+  return estimate_path + " is at " + Fixed(*estimate_fps, 3) + " frames/s, " + truth_path +
+         " at " + Fixed(*truth_fps, 3) +
+         "; frames are matched by index, so this compares the same instants only if both "
+         "number the same video's frames (give the lifting --input-fps to record the right "
+         "rate)";
 }
 
 void CheckVirtualCameraFlags(const VirtualCameraOptions& c) {

@@ -70,6 +70,8 @@ void RunReport(const ReportFlags& f) {
   std::unique_ptr<PosesFile> truth;
   if (!f.truth.empty()) {
     truth = std::make_unique<PosesFile>(ReadPosesJson(f.truth));
+    if (const auto note = FrameRateMismatch(f.poses, poses.fps, f.truth, truth->fps))
+      std::cerr << "monocap report: warning: " << *note << "\n";
     // As monocap eval: a truth of no frame of the run is another video's.
     std::set<int> indices;
     for (const LiftedFrame& t : truth->frames) indices.insert(t.index);

@@ -27,10 +27,10 @@
 #include "monocap/tracking/tracker.h"
 #include "monocap/util/error.h"
 #include "monocap/util/format.h"
+#include "monocap/util/stop_signals.h"
 #include "monocap/video/video_source.h"
 #include "options.h"
 #include "progress.h"
-#include "monocap/util/stop_signals.h"
 
 namespace monocap::cli {
 namespace {
