@@ -701,9 +701,9 @@ TEST(Cli, SynthEndedBySigtermLeavesNoPartialFile) {
   const std::string seen = ReadTextFile(dir / "seen");
   ASSERT_NE(seen.find(".partial-"), std::string::npos) << "killed before writing: " << seen;
   EXPECT_EQ(ReadTextFile(dir / "rc"), "143\n") << ReadTextFile(dir / "log");
-  std::vector<std::string> left;
-  for (const auto& entry : fs::directory_iterator(dir / "out")) left.push_back(entry.path().filename());
-  EXPECT_TRUE(left.empty()) << "left: " << left.front();
+  // Nothing was finished: the folder it made goes too (it stayed, empty,
+  // until session 22's audit).
+  EXPECT_FALSE(fs::exists(dir / "out"));
   fs::remove_all(dir);
 }
 

@@ -211,9 +211,20 @@ fs::path TemporaryPathBeside(const fs::path& path) { return TemporaryPathFor(pat
 void MakeOutputFolder(const fs::path& folder) {
   std::error_code ec;
   // A dangling link's folder is made where it points ("File exists" before).
-  fs::create_directories(FollowLinks(folder, "cannot create the output folder"), ec);
+  const fs::path target = FollowLinks(folder, "cannot create the output folder");
+  // The folders this creates, outermost first: a signal that ends the run
+  // before anything is written in them removes them again.
+  std::vector<fs::path> missing;
+  fs::path start = fs::absolute(target, ec).lexically_normal();
+  if (start.filename().empty()) start = start.parent_path();  // "out/"
+  for (fs::path p = start; !p.empty() && !fs::exists(p, ec); p = p.parent_path()) {
+    missing.insert(missing.begin(), p);
+    if (p == p.parent_path()) break;
+  }
+  fs::create_directories(target, ec);
   if (ec || !fs::is_directory(folder))
     ThrowInputError(folder.string(), ": cannot create the output folder: ", ec.message());
+  for (const fs::path& p : missing) RemoveFolderIfLeftEmpty(p);
 }
 
 std::ifstream OpenFileForReading(const fs::path& path) {

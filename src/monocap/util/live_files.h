@@ -30,7 +30,16 @@ class LiveFile {
   int slot_ = -1;
 };
 
-// Removes every live file; async-signal-safe.
+// A folder this run created (an output folder and the parents it lacked):
+// RemoveLiveFiles() also removes it if it is empty by then, so that a run
+// a signal ends early leaves no empty folder. Registered for the rest of
+// the process (a folder that holds outputs is not empty, so it stays); at
+// most kMaxLiveFolders, best effort as above.
+inline constexpr int kMaxLiveFolders = 16;
+void RemoveFolderIfLeftEmpty(const std::filesystem::path& folder);
+
+// Removes every live file, then every registered folder left empty (the
+// most recently registered first); async-signal-safe.
 void RemoveLiveFiles();
 // How many paths are tracked now (for tests).
 int LiveFileCount();

@@ -31,6 +31,21 @@ TEST(LiveFiles, RemovesTheFilesStillLiveAndForgetsTheOthers) {
   fs::remove_all(dir);
 }
 
+TEST(LiveFiles, FoldersLeftEmptyAreRemovedOthersStay) {
+  const fs::path dir = fs::temp_directory_path() / "monocap-live-folders-test";
+  fs::remove_all(dir);
+  fs::create_directories(dir / "empty" / "inner");
+  fs::create_directories(dir / "full");
+  std::ofstream(dir / "full" / "poses.json") << "{}";
+  RemoveFolderIfLeftEmpty(dir / "empty");
+  RemoveFolderIfLeftEmpty(dir / "empty" / "inner");  // newer: removed first
+  RemoveFolderIfLeftEmpty(dir / "full");
+  RemoveLiveFiles();
+  EXPECT_FALSE(fs::exists(dir / "empty"));
+  EXPECT_TRUE(fs::exists(dir / "full" / "poses.json"));
+  fs::remove_all(dir);
+}
+
 TEST(LiveFiles, MoreThanTheTableHoldsAreLeftUntracked) {
   const int before = LiveFileCount();
   std::vector<std::unique_ptr<LiveFile>> files;
