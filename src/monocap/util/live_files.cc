@@ -22,34 +22,39 @@ static_assert(std::atomic<int>::is_always_lock_free, "signal handlers need lock-
 
 }  // namespace
 
-LiveFile::LiveFile(const std::filesystem::path& path) {
+namespace {
+
+// Claims a free slot of `states` for `path`, copies it into `paths`, then
+// `publish(slot)` runs before the slot is published live; -1 when the path
+// is empty, too long or every slot is taken.
+template <typename Publish>
+int ClaimSlot(std::atomic<int>* states, char (*paths)[kMaxLivePath], int slots,
+              const std::filesystem::path& path, Publish&& publish) {
   const std::string& p = path.native();
-  if (p.empty() || p.size() >= static_cast<size_t>(kMaxLivePath)) return;
-  for (int i = 0; i < kMaxLiveFiles; ++i) {
+  if (p.empty() || p.size() >= static_cast<size_t>(kMaxLivePath)) return -1;
+  for (int i = 0; i < slots; ++i) {
     int expected = kFree;
-    if (!g_state[i].compare_exchange_strong(expected, kFilling)) continue;
-    std::memcpy(g_path[i], p.c_str(), p.size() + 1);
-    g_state[i].store(kLive);
-    slot_ = i;
-    return;
+    if (!states[i].compare_exchange_strong(expected, kFilling)) continue;
+    std::memcpy(paths[i], p.c_str(), p.size() + 1);
+    publish(i);
+    states[i].store(kLive);
+    return i;
   }
+  return -1;
 }
+
+}  // namespace
+
+LiveFile::LiveFile(const std::filesystem::path& path)
+    : slot_(ClaimSlot(g_state, g_path, kMaxLiveFiles, path, [](int) {})) {}
 
 LiveFile::~LiveFile() {
   if (slot_ >= 0) g_state[slot_].store(kFree);
 }
 
 void RemoveFolderIfLeftEmpty(const std::filesystem::path& folder) {
-  const std::string& p = folder.native();
-  if (p.empty() || p.size() >= static_cast<size_t>(kMaxLivePath)) return;
-  for (int i = 0; i < kMaxLiveFolders; ++i) {
-    int expected = kFree;
-    if (!g_folder_state[i].compare_exchange_strong(expected, kFilling)) continue;
-    std::memcpy(g_folder[i], p.c_str(), p.size() + 1);
-    g_folder_order[i].store(g_folder_count.fetch_add(1));
-    g_folder_state[i].store(kLive);
-    return;
-  }
+  ClaimSlot(g_folder_state, g_folder, kMaxLiveFolders, folder,
+            [](int slot) { g_folder_order[slot].store(g_folder_count.fetch_add(1)); });
 }
 
 void RemoveLiveFiles() {
