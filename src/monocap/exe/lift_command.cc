@@ -372,7 +372,8 @@ void RunLiftInto(const LiftFlags& f) {
   // measured between motion capture's joints, lifting a detector's points)
   // is worth a warning: it lifts several times worse than the video's own.
   std::optional<SkeletonFit> fit;
-  if (!f.skeleton.skeleton_file.empty()) {
+  // (Not with --lengths-from-video, which lifts with the video's lengths.)
+  if (!f.skeleton.skeleton_file.empty() && !f.lengths_from_video) {
     fit = CompareSkeletonWithVideo(seq, sk);
     if (fit->checked && !fit->Fits())
       std::cerr << SkeletonMisfitWarning(*fit, f.skeleton.skeleton_file, seq.source,
