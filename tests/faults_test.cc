@@ -1083,6 +1083,31 @@ TEST_F(FaultsTest, EvalAndReportOfPosesThatCannotBeScored) {
   for (auto& [name, joint] : same["frames"][2]["joints"].items()) joint["camera"] = {0, 0, 0};
   EXPECT_EQ(Run("eval '" + WriteJson("same.json", same).string() + "'" + truth), kInput);
   EXPECT_THAT(output_, HasSubstr("frame 2 of the estimate has every joint at one point"));
+  EXPECT_EQ(Run("eval '" + good.string() + "' --truth '" + dir_.string() + "/same.json'"), kInput);
+  EXPECT_THAT(output_, HasSubstr("frame 2 of the truth has every joint at one point"));
+
+  // A truth whose camera looks down -Z (OpenGL's convention) is named, not
+  // scored as it stands; so is an estimate with a joint behind the camera.
+  json behind = poses;
+  for (auto& frame : behind["frames"])
+    for (auto& [name, joint] : frame["joints"].items())
+      if (joint["valid"].get<bool>()) joint["camera"][2] = -joint["camera"][2].get<double>();
+  const fs::path b = WriteJson("behind.json", behind);
+  EXPECT_EQ(Run("eval '" + good.string() + "' --truth '" + b.string() + "'"), kInput);
+  EXPECT_THAT(output_, AllOf(HasSubstr("frame 0 of the truth: pelvis is at Z = -"),
+                             HasSubstr("not in front of the camera"),
+                             HasSubstr("must be converted first")));
+  EXPECT_EQ(Run("report '" + good.string() + "' --truth '" + b.string() + "' -o '" +
+                (dir_ / "report_behind").string() + "'"),
+            kInput);
+  EXPECT_THAT(output_, HasSubstr("not in front of the camera"));
+  EXPECT_FALSE(fs::exists(dir_ / "report_behind"))
+      << "a failed run leaves no empty output folder it made";
+  json one_behind = poses;
+  one_behind["frames"][3]["joints"]["left_wrist"]["camera"][2] = 0.0;
+  EXPECT_EQ(Run("eval '" + WriteJson("one_behind.json", one_behind).string() + "'" + truth),
+            kInput);
+  EXPECT_THAT(output_, HasSubstr("frame 3 of the estimate: left_wrist is at Z = 0"));
 
   json far = poses;
   far["frames"][1]["joints"]["pelvis"]["camera"] = {1e308, 1e308, 1e308};

@@ -10,6 +10,29 @@
 
 namespace monocap {
 
+namespace {
+
+// A pose with every joint at one point has no scale or orientation to align
+// (PA-MPJPE, the unit scaling below), and a joint at Z <= 0 is behind the
+// camera, where no joint seen in the image can be: a file in another axis
+// convention, whose errors would be scored as they stand. Input errors, not
+// NaNs or silent nonsense.
+void CheckScorable(const JointPositions& pose, int frame, const char* which) {
+  double spread = 0;
+  for (int j = 1; j < kNumJoints; ++j) spread = std::max(spread, (pose[j] - pose[0]).norm());
+  if (!(spread > 0))
+    ThrowInputError("evaluation: frame ", frame, " of the ", which, " has every joint at one "
+                    "point; expected a pose with nonzero segment lengths");
+  for (int j = 0; j < kNumJoints; ++j)
+    if (!(pose[j].z() > 0))
+      ThrowInputError("evaluation: frame ", frame, " of the ", which, ": ", JointName(j),
+                      " is at Z = ", pose[j].z(), ", not in front of the camera; expected "
+                      "camera axes X right, Y down, Z forward (docs/formats.md), so a file "
+                      "whose camera looks down -Z must be converted first");
+}
+
+}  // namespace
+
 PoseEvaluation EvaluatePoses(const PosesFile& est, const PosesFile& truth) {
   std::map<int, const LiftedFrame*> by_index;
   for (const auto& f : truth.frames) by_index[f.index] = &f;
@@ -32,14 +55,11 @@ PoseEvaluation EvaluatePoses(const PosesFile& est, const PosesFile& truth) {
     if (!all_valid) continue;
     // A pose with every joint at one point has no scale or orientation to
     // align (PA-MPJPE, the unit scaling below): an input error, not a NaN.
-    const JointPositions pe = f.Positions();
-    double spread = 0;
-    for (int j = 1; j < kNumJoints; ++j) spread = std::max(spread, (pe[j] - pe[0]).norm());
-    if (!(spread > 0))
-      ThrowInputError("evaluation: frame ", f.index, " of the estimate has every joint at one "
-                      "point; expected a pose with nonzero segment lengths");
+    const JointPositions pe = f.Positions(), pt = t.Positions();
+    CheckScorable(pe, f.index, "estimate");
+    CheckScorable(pt, t.index, "truth");
     e3.push_back(pe);
-    t3.push_back(t.Positions());
+    t3.push_back(pt);
     ImagePoints ei, ti;
     for (int j = 0; j < kNumJoints; ++j) {
       ei[j] = f.joints[j].image;

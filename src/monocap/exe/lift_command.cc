@@ -341,7 +341,7 @@ void RunLiftStream(const LiftFlags& f) {
                       stop.ExitCode());
 }
 
-void RunLiftInto(const LiftFlags& f) {
+void RunLift(const LiftFlags& f) {
   if (f.stream) return RunLiftStream(f);
   const bool frame_by_frame = f.root == "first-frame-reference" || f.root == "first-frame-all";
   // The flags are checked before any file is read.
@@ -475,30 +475,6 @@ void RunLiftInto(const LiftFlags& f) {
   std::cout
             << "\nwrote " << files.poses_json.string() << ", " << files.poses_csv.string() << ", "
             << files.motion_bvh.string() << "\n";
-}
-
-// A lifting that fails leaves no empty output folder it made (keypoints
-// with no joint, no long segment: found once the folder exists), nor the
-// empty parents it made for it (-o a/b/c).
-void RunLift(const LiftFlags& f) {
-  namespace fs = std::filesystem;
-  std::error_code ec;
-  // Every prefix of the output path that does not exist yet, as the system
-  // resolves it (through links and ".."), deepest last.
-  std::vector<fs::path> made;
-  fs::path prefix;
-  for (const fs::path& part : fs::absolute(f.out_dir, ec)) {
-    prefix /= part;
-    if (part.empty() || part == ".") continue;
-    if (!fs::exists(prefix, ec)) made.push_back(prefix);
-  }
-  try {
-    RunLiftInto(f);
-  } catch (...) {
-    for (auto p = made.rbegin(); p != made.rend(); ++p)
-      if (fs::is_directory(*p, ec) && fs::is_empty(*p, ec)) fs::remove(*p, ec);
-    throw;
-  }
 }
 
 }  // namespace

@@ -73,12 +73,17 @@ int main(int argc, char** argv) {
     const int code = app.exit(e);
     return code == 0 ? kExitOk : kExitUsage;
   } catch (const monocap::InputError& e) {
+    // A run that failed leaves no empty output folder it made (its
+    // temporaries are gone already: their owners removed them unwinding).
+    monocap::RemoveLiveFiles();
     std::cerr << "monocap: error: " << e.what() << "\n";
     return kExitInput;
   } catch (const monocap::Interrupted& e) {
+    monocap::RemoveLiveFiles();
     std::cerr << "monocap: interrupted: " << e.what() << "\n";
     return e.exit_code();
   } catch (const std::exception& e) {
+    monocap::RemoveLiveFiles();
     std::cerr << "monocap: internal error: " << e.what() << "\n";
     return kExitInternal;
   }

@@ -212,14 +212,16 @@ void MakeOutputFolder(const fs::path& folder) {
   std::error_code ec;
   // A dangling link's folder is made where it points ("File exists" before).
   const fs::path target = FollowLinks(folder, "cannot create the output folder");
-  // The folders this creates, outermost first: a signal that ends the run
-  // before anything is written in them removes them again.
+  // The folders this creates, outermost first: every prefix of the path
+  // that does not exist yet, as the system resolves it (through links and
+  // "..": "kept/q/r/.." makes kept/q/r too). A run that fails, or that a
+  // signal ends, before anything is written in them removes them again.
   std::vector<fs::path> missing;
-  fs::path start = fs::absolute(target, ec).lexically_normal();
-  if (start.filename().empty()) start = start.parent_path();  // "out/"
-  for (fs::path p = start; !p.empty() && !fs::exists(p, ec); p = p.parent_path()) {
-    missing.insert(missing.begin(), p);
-    if (p == p.parent_path()) break;
+  fs::path prefix;
+  for (const fs::path& part : fs::absolute(target, ec)) {
+    prefix /= part;
+    if (part.empty() || part == "." || part == "..") continue;
+    if (!fs::exists(prefix, ec)) missing.push_back(prefix);
   }
   fs::create_directories(target, ec);
   if (ec || !fs::is_directory(folder))

@@ -76,8 +76,20 @@ bool Boolean(const json& value, const std::string& source, const std::string& pl
   return value.get<bool>();
 }
 
+// Whether the file says it is a poses file (metadata.format "monocap-poses").
+bool DeclaresPosesFormat(const json& root) {
+  const auto metadata = root.find("metadata");
+  if (metadata == root.end() || !metadata->is_object()) return false;
+  const auto format = metadata->find("format");
+  return format != metadata->end() && format->is_string() && *format == "monocap-poses";
+}
+
 JointEstimate ParseJoint(const json& value, const std::string& source,
                          const std::string& place) {
+  if (value.is_array() && (value.size() == 2 || value.size() == 3))
+    Fail(source, place, "a 2D keypoint [x, y(, confidence)]: this is a keypoints file; expected "
+         "a poses file, whose joints are objects {\"valid\", \"image\", \"camera\", ...} "
+         "(monocap lift turns keypoints into one)");
   if (!value.is_object())
     Fail(source, place, "expected a joint object {\"valid\", \"image\", \"camera\", ...}, got ",
          Describe(value));
@@ -443,10 +455,11 @@ PosesFile PosesFromJson(const json& root, const std::string& source) {
   if (!root.is_object())
     Fail(source, "", "expected a poses object {\"metadata\": {...}, \"frames\": [...]}, got ",
          Describe(root));
-  // monocap's keypoints.json and init.json have image_size at the top and no
-  // metadata: 2D input, not a poses file.
-  if (!root.contains("metadata") && root.contains("image_size"))
-    Fail(source, "", "a keypoints or initialisation file (image_size at the top, no metadata); "
+  // monocap's keypoints.json and init.json have image_size at the top, which a
+  // poses file never has: 2D input, not a poses file, even when someone has
+  // added a metadata object to it (a poses file says so in metadata.format).
+  if (root.contains("image_size") && !DeclaresPosesFormat(root))
+    Fail(source, "", "a keypoints or initialisation file (image_size at the top); "
          "expected a poses file (poses.json or truth.json: monocap lift turns keypoints into "
          "one)");
   PosesFile file;

@@ -422,6 +422,21 @@ TEST_F(PosesIoTest, ErrorAnotherFormatOrVersion) {
   EXPECT_THAT(ReadError({{"image_size", {640, 480}}, {"frames", json::array()}}),
               AllOf(HasSubstr("poses.json: a keypoints or initialisation file"),
                     HasSubstr("monocap lift turns keypoints into one")));
+  // ... also when someone has added a metadata object to it,
+  EXPECT_THAT(ReadError({{"metadata", {{"fps", 30}}},
+                         {"image_size", {640, 480}},
+                         {"frames", json::array()}}),
+              HasSubstr("poses.json: a keypoints or initialisation file"));
+  // ... or when its joints are 2D keypoints without image_size at the top.
+  j = Valid();
+  j["frames"][1]["joints"]["left_knee"] = {320.5, 200.25, 0.9};
+  EXPECT_THAT(ReadError(j), AllOf(HasSubstr("poses.json: frames[1].joints.left_knee"),
+                                  HasSubstr("a 2D keypoint [x, y(, confidence)]"),
+                                  HasSubstr("this is a keypoints file")));
+  // A poses file that declares itself as such may carry image_size.
+  j = Valid();
+  j["image_size"] = {640, 480};
+  EXPECT_NO_THROW(ReadPosesJson(WriteJson(j)));
 }
 
 TEST_F(PosesIoTest, ErrorFrameIndex) {
