@@ -94,7 +94,8 @@ void RunReport(const ReportFlags& f) {
   WritePngAtomically(out / "views.png", DrawFrontSideViews(poses, chosen, truth.get()));
   WritePngAtomically(out / "trajectory.png", DrawTrajectory(poses, joint, truth.get()));
   std::cout << "wrote report.html, views.png (front and side views of " << k
-            << " frames), trajectory.png (" << joint_name << ") in " << f.out_dir << "\n";
+            << (k == 1 ? " frame" : " frames")
+            << "), trajectory.png (" << joint_name << ") in " << f.out_dir << "\n";
 }
 
 }  // namespace

@@ -32,6 +32,15 @@ const LiftedFrame* FindIndex(const PosesFile* file, int index) {
   return it != file->frames.end() && it->index == index ? &*it : nullptr;
 }
 
+// 1, 2 or 5 times a power of ten, the nearest at or above `rough` (> 0).
+double RoundStep(double rough) {
+  if (!(rough > 0)) return 1;
+  const double power = std::pow(10.0, std::floor(std::log10(rough)));
+  for (const double m : {1.0, 2.0, 5.0})
+    if (m * power >= rough * (1 - 1e-9)) return m * power;
+  return 10 * power;
+}
+
 double Extent(const PosesFile& poses, const std::vector<int>& frames) {
   double e = 0;
   for (int i : frames)
@@ -361,12 +370,46 @@ cv::Mat DrawFrontSideViews(const PosesFile& input, const std::vector<int>& frame
       if (t) DrawFigure(img, Relative(*t), horizontal, centre, ppu, true);
       DrawFigure(img, Relative(f), horizontal, centre, ppu, false);
     }
-    cv::putText(img, "frame " + std::to_string(f.index), {static_cast<int>(panel * c) + 6, 16},
-                cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(40, 40, 40), 1, cv::LINE_AA);
+    // In the panel's corner, which the figure (within 0.42 of the panel
+    // about its centre) leaves free.
+    cv::putText(img, "frame " + std::to_string(f.index),
+                {static_cast<int>(panel * c) + 6, label + 18}, cv::FONT_HERSHEY_SIMPLEX, 0.5,
+                cv::Scalar(40, 40, 40), 1, cv::LINE_AA);
     cv::line(img, {static_cast<int>(panel * c), label}, {static_cast<int>(panel * c), img.rows},
              cv::Scalar(220, 220, 220));
   }
   cv::line(img, {0, label + panel}, {img.cols, label + panel}, cv::Scalar(220, 220, 220));
+  // What the rows and colours are, in the first column and the title strip.
+  const auto small = [&](const std::string& text, cv::Point at, const cv::Scalar& colour) {
+    cv::putText(img, text, at, cv::FONT_HERSHEY_SIMPLEX, 0.4, colour, 1, cv::LINE_AA);
+    int baseline = 0;
+    return cv::getTextSize(text, cv::FONT_HERSHEY_SIMPLEX, 0.4, 1, &baseline).width;
+  };
+  const cv::Scalar text(90, 90, 90);
+  struct Key { const char* name; cv::Scalar colour; };
+  std::vector<Key> keys = {{"right", SideColour(kRightWrist)},
+                           {"left", SideColour(kLeftWrist)},
+                           {"trunk", SideColour(kChest)}};
+  if (truth) keys.push_back({"truth", cv::Scalar(150, 150, 150)});
+  int legend = 0;  // its width, to right-align it
+  for (const Key& k : keys) {
+    int baseline = 0;
+    legend += 16 + cv::getTextSize(k.name, cv::FONT_HERSHEY_SIMPLEX, 0.4, 1, &baseline).width + 10;
+  }
+  int x = std::max(6, img.cols - legend - 6);
+  for (const Key& k : keys) {
+    cv::line(img, {x, 11}, {x + 12, 11}, k.colour, 2, cv::LINE_AA);
+    x += 16 + small(k.name, {x + 16, 15}, text) + 10;
+  }
+  // The rows, where the strip has room left of the key.
+  for (const char* rows : {"front above, side below (the camera on its left)", "front / side"}) {
+    int baseline = 0;
+    if (cv::getTextSize(rows, cv::FONT_HERSHEY_SIMPLEX, 0.4, 1, &baseline).width + 20 <
+        img.cols - legend - 6) {
+      small(rows, {6, 15}, text);
+      break;
+    }
+  }
   return img;
 }
 
@@ -392,6 +435,31 @@ cv::Mat DrawTrajectory(const PosesFile& input, int joint, const PosesFile* truth
   auto X = [&](int i) { return pad + (w - 2.0 * pad) * (n > 1 ? double(i) / (n - 1) : 0.5); };
   auto Y = [&](double v) { return h - pad - (h - 2.0 * pad) * (v - lo) / (hi - lo); };
   const cv::Scalar axis[3] = {{40, 40, 214}, {44, 160, 44}, {180, 119, 31}};
+  cv::Scalar tint[3];
+  for (int k = 0; k < 3; ++k) tint[k] = 0.45 * axis[k] + 0.55 * cv::Scalar(255, 255, 255);
+  // Grid lines at round values (with their values at the left), the
+  // pelvis's level (0) darker, and round frame numbers along the bottom.
+  const double step = RoundStep((hi - lo) / 4);
+  for (double v = std::ceil(lo / step) * step; v <= hi + 1e-9 * step; v += step) {
+    const int y = static_cast<int>(std::lround(Y(v)));
+    const bool zero = std::abs(v) < 1e-9 * step;
+    cv::line(img, {pad, y}, {w - pad, y}, zero ? cv::Scalar(170, 170, 170) : cv::Scalar(232, 232, 232));
+    cv::putText(img, Fixed(zero ? 0.0 : v, step < 0.1 ? 2 : 1), {2, y + 4},
+                cv::FONT_HERSHEY_SIMPLEX, 0.35, cv::Scalar(90, 90, 90), 1, cv::LINE_AA);
+  }
+  if (n > 1) {
+    const int first = poses.frames.front().index, last = poses.frames.back().index;
+    const double frame_step = std::max(1.0, RoundStep((last - first) / 6.0));
+    for (double fv = std::ceil(first / frame_step) * frame_step; fv <= last; fv += frame_step) {
+      // The frame's position along the axis (by index, as the curves are by
+      // position in the file: the same when no frame is missing).
+      const double x = pad + (w - 2.0 * pad) * (fv - first) / std::max(1, last - first);
+      cv::line(img, {static_cast<int>(x), h - pad}, {static_cast<int>(x), h - pad + 4},
+               cv::Scalar(120, 120, 120));
+      cv::putText(img, std::to_string(static_cast<long>(fv)), {static_cast<int>(x) - 6, h - pad + 15},
+                  cv::FONT_HERSHEY_SIMPLEX, 0.35, cv::Scalar(90, 90, 90), 1, cv::LINE_AA);
+    }
+  }
   for (int k = 0; k < 3; ++k) {
     // The last point of each line, if the line goes on (a plain flag: GCC
     // took std::optional<cv::Point2d> here for maybe-uninitialised).
@@ -411,7 +479,8 @@ cv::Mat DrawTrajectory(const PosesFile& input, int joint, const PosesFile* truth
       has_prev_t = has_prev_t && tv;
       if (tv) {
         const cv::Point2d p(X(i), Y((*tv)[k]));
-        if (has_prev_t && i % 2 == 0) cv::line(img, prev_t, p, cv::Scalar(150, 150, 150), 1, cv::LINE_AA);
+        // Dashed, in a light tint of its axis's colour.
+        if (has_prev_t && i % 2 == 0) cv::line(img, prev_t, p, tint[k], 2, cv::LINE_AA);
         prev_t = p;
         has_prev_t = true;
       }
@@ -421,17 +490,12 @@ cv::Mat DrawTrajectory(const PosesFile& input, int joint, const PosesFile* truth
   // left (above and below the curves, not under them).
   const std::string units = poses.metric ? "m" : "relative units";
   cv::putText(img, std::string(JointName(joint)) + " - pelvis (" + units +
-                       ", Y down): X red, Y green, Z blue" + (truth ? ", truth grey" : ""),
+                       ", Y down): X red, Y green, Z blue" + (truth ? "; truth dashed" : ""),
               {pad + 12, 16}, cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(40, 40, 40), 1,
               cv::LINE_AA);
-  cv::putText(img, Fixed(hi, 2), {2, pad - 4}, cv::FONT_HERSHEY_SIMPLEX, 0.4, cv::Scalar(60, 60, 60));
-  cv::putText(img, Fixed(lo, 2), {2, h - pad + 14}, cv::FONT_HERSHEY_SIMPLEX, 0.4,
-              cv::Scalar(60, 60, 60));
-  const std::string frames = "frame " + std::to_string(poses.frames.front().index) + " to " +
-                             std::to_string(poses.frames.back().index);
   int baseline = 0;
-  const cv::Size size = cv::getTextSize(frames, cv::FONT_HERSHEY_SIMPLEX, 0.4, 1, &baseline);
-  cv::putText(img, frames, {w - pad - size.width, h - 6}, cv::FONT_HERSHEY_SIMPLEX, 0.4,
+  const cv::Size size = cv::getTextSize("frame", cv::FONT_HERSHEY_SIMPLEX, 0.4, 1, &baseline);
+  cv::putText(img, "frame", {w - pad - size.width, h - 4}, cv::FONT_HERSHEY_SIMPLEX, 0.4,
               cv::Scalar(60, 60, 60), 1, cv::LINE_AA);
   return img;
 }

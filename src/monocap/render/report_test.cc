@@ -3,6 +3,9 @@
 #include <gtest/gtest.h>
 
 #include <nlohmann/json.hpp>
+#include <opencv2/core.hpp>
+
+#include "monocap/render/overlay.h"
 
 #include "monocap/util/error.h"
 
@@ -80,6 +83,23 @@ TEST(Report, ViewsPutTheFrontAboveTheSide) {
     const cv::Vec3b c = v.at<cv::Vec3b>(label + panel * row + panel / 2, panel / 2);
     EXPECT_LT(c[0] + c[1] + c[2], 300) << "row " << row;
   }
+  // The key in the strip above: the performer's right in its colour, and
+  // "truth" (grey) only with a truth.
+  auto has_colour = [](const cv::Mat& strip, const cv::Scalar& colour) {
+    cv::Mat mask;
+    cv::inRange(strip, colour - cv::Scalar(10, 10, 10), colour + cv::Scalar(10, 10, 10), mask);
+    return cv::countNonZero(mask) > 5;
+  };
+  const cv::Rect strip(0, 0, v.cols, label);
+  EXPECT_TRUE(has_colour(v(strip), SideColour(kRightWrist)));
+  EXPECT_TRUE(has_colour(v(strip), SideColour(kLeftWrist)));
+  auto inked = [](const cv::Mat& strip) {
+    cv::Mat grey, mask;
+    cv::extractChannel(strip, grey, 0);
+    return cv::countNonZero(grey < 250);
+  };
+  const cv::Mat vt = DrawFrontSideViews(p, {0, 2}, &p, panel);
+  EXPECT_GT(inked(vt(strip)), inked(v(strip)) + 20) << "the truth's key";
   EXPECT_THROW(DrawFrontSideViews(p, {5}), InputError);
   EXPECT_THROW(DrawFrontSideViews(p, {}), InputError);
   const cv::Mat t = DrawTrajectory(p, kLeftWrist, nullptr, 400, 200);
