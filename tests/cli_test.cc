@@ -979,7 +979,7 @@ TEST(Cli, LiftTorsoLeanFlagsReachTheLifter) {
                                 (dir / "bad").string(),
                             &out),
             3);
-  EXPECT_NE(out.find("torso lean weight must be >= 0"), std::string::npos) << out;
+  EXPECT_NE(out.find("torso lean weight must be finite and >= 0, got -1"), std::string::npos) << out;
   EXPECT_FALSE(fs::exists(dir / "bad/poses.json"));
   fs::remove_all(dir);
 }

@@ -16,7 +16,7 @@ std::string ColorBinningOptions::Check() const {
   if (hue_bins < 1 || saturation_bins < 1 || value_bins < 1)
     return "colour bins: hue, saturation and value bins must each be at least 1";
   if (hue_bins * saturation_bins + value_bins + 1 > 255)
-    return internal::StrCat("colour bins: ", hue_bins, " x ", saturation_bins, " + ", value_bins,
+    return StrCat("colour bins: ", hue_bins, " x ", saturation_bins, " + ", value_bins,
                             " + 1 bins do not fit in 255");
   if (!(min_saturation >= 0 && min_saturation < 1)) return "min_saturation must be in [0, 1)";
   if (!(min_value >= 0 && min_value < 1)) return "min_value must be in [0, 1)";
@@ -92,8 +92,8 @@ std::string InitialBodyOptions::Check() const {
   if (height_m) {
     if (skeleton) return "height_m scales the lengths estimated from the marked frame; scale the "
                          "skeleton file itself (its height_m)";
-    if (!(std::isfinite(*height_m) && *height_m >= 0.2 && *height_m <= 3.0))
-      return "height_m must be a standing height of 0.2 to 3 m, got " + std::to_string(*height_m);
+    if (const std::string e = Skeleton::CheckHeightMetres(*height_m); !e.empty())
+      return "height_m " + e;
   }
   return {};
 }

@@ -93,16 +93,16 @@ std::string LinkedSegments::Check() const {
   for (int s : {ab, bc, cd})
     if (s < 0 || s >= kNumSegments) return "segment index out of range";
   if (ParentJointOfSegment(bc) != ChildJoint(ab))
-    return internal::StrCat(SegmentName(ab), " and ", SegmentName(bc), " are not linked (",
+    return StrCat(SegmentName(ab), " and ", SegmentName(bc), " are not linked (",
                             SegmentName(bc), " does not start where ", SegmentName(ab), " ends)");
   if (ParentJointOfSegment(cd) != ChildJoint(bc))
-    return internal::StrCat(SegmentName(bc), " and ", SegmentName(cd), " are not linked (",
+    return StrCat(SegmentName(bc), " and ", SegmentName(cd), " are not linked (",
                             SegmentName(cd), " does not start where ", SegmentName(bc), " ends)");
   return {};
 }
 
 std::string LinkedSegments::Name() const {
-  return internal::StrCat(SegmentName(ab), ",", SegmentName(bc), ",", SegmentName(cd));
+  return StrCat(SegmentName(ab), ",", SegmentName(bc), ",", SegmentName(cd));
 }
 
 LinkedSegments ParseLinkedSegments(const std::string& text) {

@@ -44,20 +44,20 @@ Eigen::Vector2d Camera::Project(const Eigen::Vector3d& point) const {
 
 std::string Camera::Validate() const {
   if (width <= 0 || height <= 0)
-    return internal::StrCat("image size must be positive, got ", width, "x", height);
+    return StrCat("image size must be positive, got ", width, "x", height);
   if (!(std::isfinite(k) && k > 0))
-    return internal::StrCat("k = 1/f must be positive and finite, got ", k);
+    return StrCat("k = 1/f must be positive and finite, got ", k);
   if (!std::isfinite(cx) || !std::isfinite(cy)) return "principal point is not finite";
   // A real lens: a horizontal field of view between about 0.06 and 179
   // degrees, and the principal point near the image (within one image size
   // of it); beyond these the projected body is a point or the 3D overflows.
   const double side = std::max(width, height), f = 1.0 / k;
   if (f > 1000 * side || f < 0.005 * side)
-    return internal::StrCat("focal length ", f, " px for a ", width, "x", height,
+    return StrCat("focal length ", f, " px for a ", width, "x", height,
                             " image; expected ", 0.005 * side, " to ", 1000 * side,
                             " px (a field of view between about 0.06 and 179 degrees)");
   if (cx < -width || cx > 2.0 * width || cy < -height || cy > 2.0 * height)
-    return internal::StrCat("principal point (", cx, ", ", cy, ") for a ", width, "x", height,
+    return StrCat("principal point (", cx, ", ", cy, ") for a ", width, "x", height,
                             " image; expected it within one image size of the image");
   return {};
 }

@@ -188,8 +188,86 @@ LiftResult LiftWithConfig(const LiftingConfig& config, const ProjectedMotion& pm
 
 }  // namespace
 
+namespace {
+
+// "" when each value is finite, within [lo, hi] and given once, else what
+// is wrong (a level given twice made a table whose rows had more cells than
+// its header: the columns are the levels).
+std::string CheckLevels(const std::vector<double>& values, const char* what, double lo,
+                        double hi, const char* unit) {
+  if (values.empty()) return StrCat("no ", what, " given");
+  for (size_t i = 0; i < values.size(); ++i) {
+    if (!(values[i] >= lo && values[i] <= hi))
+      return StrCat(what, " ", values[i], "; expected ", lo, " to ", hi, " ", unit);
+    for (size_t j = 0; j < i; ++j)
+      if (values[i] == values[j])
+        return StrCat(what, " ", values[i], " is given twice; expected each value once");
+  }
+  return {};
+}
+
+}  // namespace
+
+std::string LiftingConfig::Check() const {
+  static const std::vector<std::string> kFrameSigns = {"truth", "nearer", "paper", "continuity"};
+  const bool frame_signs =
+      std::find(kFrameSigns.begin(), kFrameSigns.end(), signs) != kFrameSigns.end();
+  const bool sequence_signs = signs == "dp" || signs == "online";
+  if (!frame_signs && !sequence_signs)
+    return StrCat("row '", name, "': signs '", signs,
+                  "'; expected truth, nearer, paper, continuity, dp or online");
+  const bool frame_root = root == "truth" || root == "truth-first" || root == "first-frame-all";
+  const bool sequence_root = root == "estimated" || root == "estimated-first";
+  if (!frame_root && !sequence_root)
+    return StrCat("row '", name, "': root '", root,
+                  "'; expected truth, truth-first, first-frame-all, estimated or estimated-first");
+  if (model != "perspective" && model != "orthographic")
+    return StrCat("row '", name, "': model '", model, "'; expected perspective or orthographic");
+  if (lengths != "true" && lengths != "estimated")
+    return StrCat("row '", name, "': lengths '", lengths, "'; expected true or estimated");
+  // The sequence lifter (its signs, its root, or estimated lengths) takes
+  // the sequence's sign modes (continuity among them) and its own roots,
+  // or the true root per frame.
+  const bool sequence = sequence_signs || sequence_root || lengths == "estimated";
+  if (sequence && !(sequence_signs || signs == "continuity"))
+    return StrCat("row '", name, "': signs '", signs,
+                  "' with the sequence lifter; expected dp, online or continuity");
+  if (sequence && !(sequence_root || root == "truth"))
+    return StrCat("row '", name, "': root '", root,
+                  "' with the sequence lifter; expected estimated, estimated-first or truth");
+  return {};
+}
+
+std::string LiftingExperimentOptions::Check() const {
+  if (std::string e = CheckLevels(noise_px, "noise level", 0, 100, "pixels"); !e.empty()) return e;
+  if (std::string e = CheckLevels(azimuths_deg, "azimuth", -360, 360, "degrees"); !e.empty())
+    return e;
+  if (!(target_fps > 0 && target_fps <= 1e5))
+    return StrCat("frame rate ", target_fps, "; expected more than 0 and at most 100000");
+  if (const std::string e = camera.Check(); !e.empty()) return "camera: " + e;
+  if (configs.empty()) return "no configuration (row) given";
+  for (const LiftingConfig& c : configs)
+    if (std::string e = c.Check(); !e.empty()) return e;
+  return {};
+}
+
+std::string CalibrationExperimentOptions::Check() const {
+  if (std::string e = CheckLevels(noise_px, "noise level", 0, 100, "pixels"); !e.empty()) return e;
+  if (trials < 1 || trials > 100000)
+    return StrCat("trials ", trials, "; expected 1 to 100000");
+  if (sequence_frames < 3 || sequence_frames > 100000)
+    return StrCat("sequence frames ", sequence_frames, "; expected 3 to 100000");
+  VirtualCameraOptions camera;
+  camera.focal_px = focal_px;
+  camera.distance_m = distance_m;
+  if (const std::string e = camera.Check(); !e.empty()) return "camera: " + e;
+  return {};
+}
+
 LiftingExperimentResult RunLiftingExperiment(const std::vector<std::filesystem::path>& files,
                                              const LiftingExperimentOptions& o) {
+  if (const std::string e = o.Check(); !e.empty())
+    ThrowInputError("lifting experiment: ", e);
   LiftingExperimentResult result;
   result.seed = o.seed;
   std::vector<GroundTruthMotion> motions;
@@ -378,6 +456,8 @@ KeypointFrame Mark(const JointPositions& p, const Camera& cam, std::mt19937& rng
 
 CalibrationExperimentResult RunCalibrationExperiment(const GroundTruthMotion& motion,
                                                      const CalibrationExperimentOptions& o) {
+  if (const std::string e = o.Check(); !e.empty())
+    ThrowInputError("calibration experiment: ", e);
   CalibrationExperimentResult result;
   result.test_motion = motion.source;
   const Camera true_cam = Camera::FromFocalPx(640, 480, o.focal_px);

@@ -37,6 +37,10 @@ struct LiftingConfig {
   std::string model;       // "perspective" / "orthographic"
   bool reference = false;  // takes signs and root from the truth
   std::string lengths = "true";  // "true" or "estimated" (from the video)
+  // "" when the names above make a row RunLiftingExperiment can lift, else
+  // what is wrong (an unknown name, or a frame-by-frame policy with the
+  // sequence lifter's root).
+  std::string Check() const;
 };
 // The rows for the depth-sign issue: the sequence policies.
 std::vector<LiftingConfig> SequenceLiftingConfigs();
@@ -51,6 +55,10 @@ struct LiftingExperimentOptions {
   // The 2D noise of motion i is drawn with seed `seed + i` (the committed
   // tables: 1000). Other seeds give other draws of the same noise level.
   unsigned seed = 1000;
+  // "" or what is wrong: noise levels of 0 to 100 px and azimuths, each
+  // finite and given once, the camera, a frame rate, the configurations.
+  // RunLiftingExperiment throws InputError with it.
+  std::string Check() const;
 };
 
 struct LiftingExperimentRow {
@@ -88,6 +96,8 @@ struct CalibrationExperimentOptions {
   double focal_px = 850.0;
   double distance_m = 3.5;
   unsigned seed = 1;
+  // "" or what is wrong; RunCalibrationExperiment throws InputError with it.
+  std::string Check() const;
 };
 struct CalibrationExperimentRow {
   double noise_px = 0;

@@ -1,12 +1,15 @@
 #include "monocap/eval/experiments.h"
 
+#include <cmath>
 #include <filesystem>
+#include <limits>
 #include <map>
 #include <string>
 
 #include <gtest/gtest.h>
 
 #include "monocap/eval/virtual_camera.h"
+#include "monocap/util/error.h"
 #include "test_support.h"
 
 namespace monocap {
@@ -63,6 +66,66 @@ TEST(Subsample, StrideNeverOverflows) {
   // 120 / 1e-8 = 1.2e10 overflowed an int: every frame was kept.
   EXPECT_EQ(SubsampleStride(120, 1e-8), 1'000'000'000);
   EXPECT_EQ(SubsampleStride(120, 0), 1'000'000'000);
+}
+
+
+// The options a library caller gives are checked as the CLI's flags are:
+// an unknown row name was an internal error (MONOCAP_CHECK), a typo in the
+// model silently perspective.
+TEST(ExperimentOptions, CheckSaysWhatIsWrong) {
+  EXPECT_EQ(LiftingExperimentOptions{}.Check(), "");
+  for (const LiftingConfig& c : DefaultLiftingConfigs()) EXPECT_EQ(c.Check(), "") << c.name;
+  for (const LiftingConfig& c : SequenceLiftingConfigs()) EXPECT_EQ(c.Check(), "") << c.name;
+  LiftingConfig bad = SequenceLiftingConfigs().front();
+  bad.model = "perspectiv";
+  EXPECT_NE(bad.Check().find("model 'perspectiv'"), std::string::npos) << bad.Check();
+  bad = {"dp", "dp", "estimated", "perspective"};
+  ASSERT_EQ(bad.Check(), "");
+  bad.root = "first-frame-all";  // a frame-by-frame root with the sequence lifter's signs
+  EXPECT_NE(bad.Check().find("with the sequence lifter"), std::string::npos) << bad.Check();
+  bad = SequenceLiftingConfigs().front();
+  bad.signs = "viterbi";
+  EXPECT_NE(bad.Check().find("signs 'viterbi'"), std::string::npos) << bad.Check();
+
+  LiftingExperimentOptions o;
+  o.noise_px = {1, 1};
+  EXPECT_NE(o.Check().find("given twice"), std::string::npos) << o.Check();
+  o.noise_px = {std::nan("")};
+  EXPECT_NE(o.Check().find("noise level"), std::string::npos) << o.Check();
+  o = {};
+  o.azimuths_deg = {};
+  EXPECT_NE(o.Check().find("no azimuth"), std::string::npos) << o.Check();
+  o = {};
+  o.configs = {bad};
+  EXPECT_NE(o.Check().find("viterbi"), std::string::npos);
+  EXPECT_THROW(RunLiftingExperiment({}, o), InputError);
+
+  CalibrationExperimentOptions c;
+  EXPECT_EQ(c.Check(), "");
+  c.trials = 0;
+  EXPECT_NE(c.Check().find("trials 0"), std::string::npos) << c.Check();
+  c = {};
+  c.distance_m = 1e9;
+  EXPECT_NE(c.Check().find("camera: distance"), std::string::npos) << c.Check();
+}
+
+TEST(VirtualCameraOptions, CheckHoldsTheBoundsOfARealCamera) {
+  EXPECT_EQ(VirtualCameraOptions{}.Check(), "");
+  VirtualCameraOptions o;
+  o.width = 16;
+  EXPECT_NE(o.Check().find("at least 32x32"), std::string::npos) << o.Check();
+  o = {};
+  o.focal_px = 1e308;
+  EXPECT_NE(o.Check().find("focal length"), std::string::npos) << o.Check();
+  o = {};
+  o.distance_m = 1000;  // 850 px * 1.7 m / 1000 m: 1.4 px tall
+  EXPECT_NE(o.Check().find("px tall"), std::string::npos) << o.Check();
+  o = {};
+  o.noise_px = 1e6;
+  EXPECT_NE(o.Check().find("noise"), std::string::npos) << o.Check();
+  o = {};
+  o.min_depth_m = std::numeric_limits<double>::infinity();
+  EXPECT_NE(o.Check().find("minimum depth"), std::string::npos) << o.Check();
 }
 
 }  // namespace

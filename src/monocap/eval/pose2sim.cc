@@ -22,7 +22,6 @@ namespace monocap {
 namespace {
 
 namespace fs = std::filesystem;
-using internal::StrCat;
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 

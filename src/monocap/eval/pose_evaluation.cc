@@ -76,9 +76,9 @@ PoseEvaluation EvaluatePoses(const PosesFile& est, const PosesFile& truth) {
     // Name the joints that keep every common frame out.
     std::string lacking;
     for (int j = 0; j < kNumJoints; ++j) {
-      if (est_invalid[j] == common) lacking += internal::StrCat(lacking.empty() ? "" : ", ",
+      if (est_invalid[j] == common) lacking += StrCat(lacking.empty() ? "" : ", ",
                                                                 JointName(j), " (the estimate)");
-      if (truth_invalid[j] == common) lacking += internal::StrCat(lacking.empty() ? "" : ", ",
+      if (truth_invalid[j] == common) lacking += StrCat(lacking.empty() ? "" : ", ",
                                                                   JointName(j), " (the truth)");
     }
     ThrowInputError("evaluation: none of the ", common, " frames in both files has every joint "

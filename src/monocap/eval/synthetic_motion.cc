@@ -17,7 +17,7 @@ std::string ArmSpiralOptions::Check() const {
   if (!(fps > 0)) return "fps must be positive";
   if (!(height_m > 0)) return "height must be positive";
   if (lead_in_frames < 0 || lead_in_frames >= frames)
-    return internal::StrCat("the lead-in of ", lead_in_frames, " frames (standing still before the arm moves) "
+    return StrCat("the lead-in of ", lead_in_frames, " frames (standing still before the arm moves) "
                   "must be shorter than the motion's ", frames, " frames; expected at least ",
                   std::max(2, lead_in_frames + 1), " frames");
   return {};

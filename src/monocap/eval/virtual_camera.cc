@@ -13,15 +13,32 @@
 namespace monocap {
 
 std::string VirtualCameraOptions::Check() const {
-  if (width <= 0 || height <= 0) return "image size must be positive";
-  if (!(focal_px > 0 && std::isfinite(focal_px))) return "focal length must be positive";
-  if (!(distance_m > 0 && std::isfinite(distance_m))) return "distance must be positive";
+  // A detector or a tracker needs a few dozen pixels; the focal length and
+  // distance bounds are those of any real camera and room (1e308
+  // overflowed, 1e9 m put the whole body on one pixel), and a person about
+  // 1.7 m tall must cover some pixels.
+  if (width < kMinSidePx || height < kMinSidePx)
+    return StrCat("image size ", width, "x", height, "; expected at least ", kMinSidePx, "x",
+                  kMinSidePx, " pixels");
+  if (!(std::isfinite(focal_px) && focal_px >= 1 && focal_px <= kMaxFocalPx))
+    return StrCat("focal length ", focal_px, " px; expected 1 to ", kMaxFocalPx, " pixels");
+  if (!(std::isfinite(distance_m) && distance_m > 0 && distance_m <= kMaxDistanceM))
+    return StrCat("distance ", distance_m, " m; expected more than 0 and at most ", kMaxDistanceM,
+                  " metres");
+  if (focal_px * 1.7 / distance_m < kMinPersonPx)
+    return StrCat("a person 1.7 m tall would be ", focal_px * 1.7 / distance_m,
+                  " px tall at ", distance_m, " m with a focal length of ", focal_px,
+                  " px; expected at least ", kMinPersonPx, " px");
   if (!(std::abs(azimuth_deg) <= 360)) return "azimuth must be within [-360, 360] degrees";
   if (!std::isfinite(azimuth_deg) || !std::isfinite(elevation_deg) ||
       std::abs(elevation_deg) >= 90)
     return "azimuth must be finite and elevation within (-90, 90) degrees";
-  if (!(noise_px >= 0 && std::isfinite(noise_px))) return "noise must be >= 0";
-  if (!(min_depth_m > 0)) return "minimum depth must be positive";
+  // Detectors err by a few pixels; 1e6 px of noise put every joint outside
+  // the image and wrote empty frames as a success.
+  if (!(noise_px >= 0 && noise_px <= kMaxNoisePx))
+    return StrCat("noise ", noise_px, " px; expected 0 to ", kMaxNoisePx, " pixels");
+  if (!(min_depth_m > 0 && std::isfinite(min_depth_m)))
+    return "minimum depth must be positive and finite";
   return {};
 }
 

@@ -52,6 +52,10 @@ struct VirtualCameraOptions {
   // error naming the frame, or, with drop_near_frames, left out and counted.
   double min_depth_m = 0.5;
   bool drop_near_frames = false;
+  // Bounds Check() holds the options to ("" or what is wrong).
+  static constexpr int kMinSidePx = 32;
+  static constexpr double kMaxFocalPx = 1e6, kMaxDistanceM = 1e4, kMinPersonPx = 16,
+                          kMaxNoisePx = 100;
   std::string Check() const;
 };
 

@@ -200,13 +200,13 @@ void RunBaselinesCommand(const BaselinesFlags& f) {
   table.title = "2D tracking baselines on " + std::filesystem::path(f.video).filename().string();
   table.decode_ms_per_frame = result.decode_ms_per_frame;
   table.decode_cpu_ms_per_frame = result.decode_cpu_ms_per_frame;
-  table.notes.push_back(internal::StrCat(
+  table.notes.push_back(StrCat(
       "Video ", result.width, "x", result.height, ", tracked at ", result.tracked_width, "x",
       result.tracked_height, " (scale ", f.scale, "), ", result.frames, " frames from frame ",
       init.frame, ", OpenCV threads ", f.threads, ". Errors in the video's pixels. ms/frame: ",
       "the 16 joints' update, decoding excluded (wall clock, and the tracking thread's CPU "
       "time)",
-      f.scale != 1.0 ? internal::StrCat(" (resizing: ", result.resize_ms_per_frame, " ms/frame)")
+      f.scale != 1.0 ? StrCat(" (resizing: ", result.resize_ms_per_frame, " ms/frame)")
                      : std::string(),
       "."));
   const BaselineReport report = EvaluateRuns(runs, truth_frames, truth, table);

@@ -12,6 +12,7 @@
 #include "monocap/marking/marking_window.h"
 #include "monocap/util/error.h"
 #include "monocap/video/video_source.h"
+#include "monocap/video/video_writer.h"
 #include "options.h"
 
 namespace monocap::cli {

@@ -107,11 +107,8 @@ Skeleton SkeletonFlags::Make(const KeypointSequence& keypoints, std::string* how
     *how = "estimated from frame " + std::to_string(*lengths_from_frame);
   }
   if (height_m) {
-    // A person's standing height: anything outside 0.2-3 m is a typo or a
-    // unit mix-up (centimetres, millimetres).
-    if (!(*height_m >= 0.2 && *height_m <= 3.0))
-      ThrowInputError("--height-m: ", *height_m,
-                      "; expected the performer's standing height in metres, 0.2 to 3");
+    if (const std::string e = Skeleton::CheckHeightMetres(*height_m); !e.empty())
+      ThrowInputError("--height-m: ", e);
     sk = sk.WithHeightMetres(*height_m);
     *how += ", scaled to a height of " + std::to_string(*height_m) + " m";
   }
@@ -235,40 +232,32 @@ std::optional<std::string> FrameRateMismatch(const std::string& estimate_path,
 }
 
 void CheckVirtualCameraFlags(const VirtualCameraOptions& c) {
-  // A detector or a tracker needs a few dozen pixels; the focal length and
-  // distance bounds are those of any real camera and room (1e308 overflowed,
-  // 1e9 m put the whole body on one pixel).
-  if (c.width < 32 || c.height < 32)
-    ThrowInputError("--width/--height: ", c.width, "x", c.height,
-                    "; expected an image of at least 32x32 pixels");
-  if (!(std::isfinite(c.focal_px) && c.focal_px >= 1 && c.focal_px <= 1e6))
+  // VirtualCameraOptions::Check's bounds, said with the flags' names.
+  using V = VirtualCameraOptions;
+  if (c.width < V::kMinSidePx || c.height < V::kMinSidePx)
+    ThrowInputError("--width/--height: ", c.width, "x", c.height, "; expected an image of at least ",
+                    V::kMinSidePx, "x", V::kMinSidePx, " pixels");
+  if (!(std::isfinite(c.focal_px) && c.focal_px >= 1 && c.focal_px <= V::kMaxFocalPx))
     ThrowInputError("--focal-px: ", c.focal_px, "; expected a focal length of 1 to 1e6 pixels");
-  if (!(std::isfinite(c.distance_m) && c.distance_m > 0 && c.distance_m <= 1e4))
+  static_assert(V::kMaxFocalPx == 1e6, "the message above");
+  if (!(std::isfinite(c.distance_m) && c.distance_m > 0 && c.distance_m <= V::kMaxDistanceM))
     ThrowInputError("--distance-m: ", c.distance_m,
                     "; expected a distance from the camera to the performer of more than 0 and "
-                    "at most 10000 metres");
-  // As synth's check: a person about 1.7 m tall must cover some pixels.
-  constexpr double kMinPersonPx = 16;
-  if (c.focal_px * 1.7 / c.distance_m < kMinPersonPx)
+                    "at most ", V::kMaxDistanceM, " metres");
+  if (c.focal_px * 1.7 / c.distance_m < V::kMinPersonPx)
     ThrowInputError("--distance-m ", c.distance_m, " with --focal-px ", c.focal_px,
                     ": a person 1.7 m tall would be ", c.focal_px * 1.7 / c.distance_m,
-                    " px tall; expected at least ", kMinPersonPx,
+                    " px tall; expected at least ", V::kMinPersonPx,
                     " px (a nearer camera or a longer focal length)");
   if (!(std::abs(c.azimuth_deg) <= 360))
     ThrowInputError("--azimuth-deg: ", c.azimuth_deg, "; expected -360 to 360 degrees");
   if (!(std::abs(c.elevation_deg) < 90))
     ThrowInputError("--elevation-deg: ", c.elevation_deg,
                     "; expected more than -90 and less than 90 degrees");
-  if (!(std::isfinite(c.noise_px) && c.noise_px >= 0))
-    ThrowInputError("--noise-px: ", c.noise_px, "; expected 0 pixels or more");
+  if (!(c.noise_px >= 0 && c.noise_px <= V::kMaxNoisePx))
+    ThrowInputError("--noise-px: ", c.noise_px, "; expected 0 to ", V::kMaxNoisePx, " pixels");
   // Anything else the library refuses (fields without a flag).
   if (const std::string e = c.Check(); !e.empty()) ThrowInputError("camera: ", e);
-}
-
-void WritePngAtomically(const std::filesystem::path& path, const cv::Mat& image) {
-  std::vector<uchar> png;
-  if (!cv::imencode(".png", image, png)) ThrowInputError(path.string(), ": cannot encode the image");
-  WriteFileAtomically(path, std::string_view(reinterpret_cast<const char*>(png.data()), png.size()));
 }
 
 }  // namespace monocap::cli

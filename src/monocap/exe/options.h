@@ -83,7 +83,4 @@ using NamedPath = std::pair<std::filesystem::path, std::string>;
 void RefuseOverlappingPaths(const std::vector<NamedPath>& outputs,
                             const std::vector<NamedPath>& inputs);
 
-// Writes a BGR image as PNG, atomically (io/atomic_file.h); InputError naming the path.
-void WritePngAtomically(const std::filesystem::path& path, const cv::Mat& image);
-
 }  // namespace monocap::cli

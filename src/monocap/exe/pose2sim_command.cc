@@ -14,6 +14,7 @@
 #include "monocap/io/poses_io.h"
 #include "monocap/util/error.h"
 #include "monocap/video/video_source.h"
+#include "monocap/video/video_writer.h"
 #include "options.h"
 
 namespace monocap::cli {
@@ -91,8 +92,7 @@ void RunPose2simTruth(const Pose2simFlags& f) {
     for (int j = 0; j < kNumJoints; ++j)
       cv::circle(frame.image, at(j), 6, cv::Scalar(0, 0, 255), cv::FILLED, cv::LINE_AA);
     const auto png = dir / "frame0_check.png";
-    if (!cv::imwrite(png.string(), frame.image))
-      ThrowInputError(png.string(), ": cannot write the image");
+    WritePngAtomically(png, frame.image);
   }
 
   std::cout << "pose2sim " << c.name << ": " << truth.image_points.size() << " frames at "

@@ -32,10 +32,6 @@ void RunProject(const ProjectFlags& f) {
   if (f.first < 0) ThrowInputError("--first: ", f.first, "; expected a frame number >= 0");
   if (f.count < -1 || f.count == 0)
     ThrowInputError("--count: ", f.count, "; expected a number of frames >= 1");
-  // Detectors err by a few pixels; 1e6 px of noise put every joint outside
-  // the image and wrote empty frames as a success.
-  if (!(std::isfinite(f.camera.noise_px) && f.camera.noise_px >= 0 && f.camera.noise_px <= 100))
-    ThrowInputError("--noise-px: ", f.camera.noise_px, "; expected 0 to 100 pixels");
   GroundTruthMotion m = LoadMocapMotion(f.bvh);
   const int stride = SubsampleStride(m.fps, f.fps);
   m = Subsample(m, stride);

@@ -217,11 +217,8 @@ void RunTrack(const TrackFlags& f) {
       f.skeleton_file.empty() ? "estimated from the marked frame (paper 4.1)" : f.skeleton_file;
   if (!f.skeleton_file.empty()) to.body.skeleton = ReadSkeletonFile(f.skeleton_file);
   if (f.height_m) {
-    // As lift's --height-m (a person's standing height; centimetres or
-    // millimetres are a unit mix-up).
-    if (!(*f.height_m >= 0.2 && *f.height_m <= 3.0))
-      ThrowInputError("--height-m: ", *f.height_m,
-                      "; expected the performer's standing height in metres, 0.2 to 3");
+    if (const std::string e = Skeleton::CheckHeightMetres(*f.height_m); !e.empty())
+      ThrowInputError("--height-m: ", e);
     if (to.body.skeleton) {
       to.body.skeleton = to.body.skeleton->WithHeightMetres(*f.height_m);
     } else {

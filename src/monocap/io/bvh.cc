@@ -296,7 +296,7 @@ class BvhReader {
       joint.channels.push_back(c);
     }
     if (static_cast<long long>(names.size()) != count) {
-      Fail(channels.line, internal::StrCat("channel count mismatch", context, ": CHANNELS ", count,
+      Fail(channels.line, StrCat("channel count mismatch", context, ": CHANNELS ", count,
                                            " lists ", names.size(), " channel names"));
     }
     joint.channel_offset = num_channels_;
@@ -340,7 +340,7 @@ class BvhReader {
       const std::string name = Quote(motion->joints[current].name);
       Token t;
       if (!Next(&t)) {
-        Fail(LastLine(), internal::StrCat("unexpected end of file; expected '}' closing joint ",
+        Fail(LastLine(), StrCat("unexpected end of file; expected '}' closing joint ",
                                           name, " (opened at line ", open.back().second, ")"));
       }
       if (t.text == "}") {
@@ -356,7 +356,7 @@ class BvhReader {
         ReadEndSite(t, &motion->joints[current]);
       } else if (EqualsNoCase(t.text, "MOTION") || EqualsNoCase(t.text, "ROOT")) {
         Fail(t.line,
-             internal::StrCat("missing '}': expected '}' closing joint ", name, " (opened at line ",
+             StrCat("missing '}': expected '}' closing joint ", name, " (opened at line ",
                               open.back().second, ") before ", t.text));
       } else {
         Fail(t.line, "unknown keyword " + Quote(t.text) + " in joint " + name +
@@ -426,11 +426,11 @@ class BvhReader {
     std::vector<double> values;
     for (long long f = 0; f < num_frames; ++f) {
       if (!LoadNextLine()) {
-        Fail(LastLine(), internal::StrCat("fewer frame lines than Frames: says: expected ",
+        Fail(LastLine(), StrCat("fewer frame lines than Frames: says: expected ",
                                           num_frames, " frames, found ", f));
       }
       if (tokens_.size() != static_cast<size_t>(n)) {
-        Fail(token_line_, internal::StrCat("frame ", f, " has ", tokens_.size(),
+        Fail(token_line_, StrCat("frame ", f, " has ", tokens_.size(),
                                            " values; expected ", n, " (one per channel)"));
       }
       values.assign(static_cast<size_t>(n), 0.0);
@@ -439,7 +439,7 @@ class BvhReader {
         const NumberStatus status = ParseDouble(tokens_[k], &v);
         if (status != NumberStatus::kOk) {
           Fail(token_line_,
-               internal::StrCat(
+               StrCat(
                    status == NumberStatus::kNonFinite ? "non-finite value " : "non-numeric value ",
                    Quote(tokens_[k]), " in frame ", f, ", value ", k + 1,
                    "; expected a finite number"));
@@ -449,7 +449,7 @@ class BvhReader {
         // every joint came out at one point.
         constexpr double kMaxValue = 1e9;
         if (std::abs(v) > kMaxValue)
-          Fail(token_line_, internal::StrCat("value ", Quote(tokens_[k]), " in frame ", f,
+          Fail(token_line_, StrCat("value ", Quote(tokens_[k]), " in frame ", f,
                                              ", value ", k + 1, " is beyond +-", kMaxValue,
                                              "; expected a position or an angle of a motion"));
         values[k] = v;
@@ -458,7 +458,7 @@ class BvhReader {
       motion->frames.push_back(values);
     }
     if (LoadNextLine()) {
-      Fail(token_line_, internal::StrCat("more frame lines than Frames: says (", num_frames,
+      Fail(token_line_, StrCat("more frame lines than Frames: says (", num_frames,
                                          "); expected the end of the file"));
     }
   }
@@ -947,7 +947,7 @@ BvhSkeletonMapping DetectBvhMapping(const BvhMotion& motion) {
         mapping.metres_per_unit = CmuFileMetresPerUnit(motion, mapping);
       return mapping;
     }
-    report += internal::StrCat("; ", candidate.name, " lacks ", missing);
+    report += StrCat("; ", candidate.name, " lacks ", missing);
   }
   ThrowInputError(motion.source,
                   ": no known BVH skeleton fits (monocap, CMU 3dsMax or CMU "

@@ -40,14 +40,14 @@ using json = nlohmann::json;
 
 
 std::string Pixels(const Eigen::Vector2d& p) {
-  return internal::StrCat("(", p.x(), ", ", p.y(), ")");
+  return StrCat("(", p.x(), ", ", p.y(), ")");
 }
 
 // Inside the image (edges included), finite.
 std::string CheckJoint(const Eigen::Vector2d& p, int width, int height) {
   if (!p.allFinite()) return "not finite";
   if (p.x() < 0 || p.y() < 0 || p.x() > width || p.y() > height)
-    return internal::StrCat(Pixels(p), " is outside the ", width, "x", height, " image");
+    return StrCat(Pixels(p), " is outside the ", width, "x", height, " image");
   return {};
 }
 

@@ -32,7 +32,6 @@ using namespace json_util;
 
 namespace fs = std::filesystem;
 using json = nlohmann::json;
-using internal::StrCat;
 
 // ---------------------------------------------------------------------------
 // Messages.

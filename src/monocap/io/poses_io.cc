@@ -25,7 +25,6 @@ namespace {
 using namespace json_util;
 
 using json = nlohmann::json;
-using internal::StrCat;
 
 constexpr double kDegPerRad = 180.0 / std::numbers::pi;
 

@@ -120,9 +120,8 @@ Skeleton SkeletonFromJson(const json& root, const std::string& source) {
   if (has_height) {
     const double h = PositiveNumber(*height, source, "height_m", "the performer's height in metres");
     // As --height-m: outside 0.2-3 m is a typo or a unit mix-up.
-    if (!(h >= 0.2 && h <= 3.0))
-      Fail(source, "height_m", "is ", h, "; expected the performer's standing height in metres, "
-           "0.2 to 3");
+    if (const std::string e = Skeleton::CheckHeightMetres(h); !e.empty())
+      Fail(source, "height_m", "is ", e);
     return checked(skeleton.WithHeightMetres(h), " after scaling to height_m");
   }
   if (has_scale) {

@@ -32,7 +32,7 @@ std::string LiftOptions::Check() const {
     if (root_scales.empty()) return "root scale mode 'given' needs root_scales, one per frame";
     for (size_t i = 0; i < root_scales.size(); ++i)
       if (!(std::isfinite(root_scales[i]) && root_scales[i] > 0))
-        return internal::StrCat("given root scale of frame ", i, " is ", root_scales[i],
+        return StrCat("given root scale of frame ", i, " is ", root_scales[i],
                                 "; expected a positive number");
   }
   return {};

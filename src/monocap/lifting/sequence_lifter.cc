@@ -945,9 +945,9 @@ std::string SequenceLiftOptions::Check() const {
         {torso_lean_half_window, "torso lean half window"}, {chunk_frames, "chunk frames"},
         {chunk_margin_frames, "chunk margin"}})
     if (value > kMaxFrames)
-      return internal::StrCat(name, " must be at most ", kMaxFrames, " frames, got ", value);
+      return StrCat(name, " must be at most ", kMaxFrames, " frames, got ", value);
   if (!(direction_smoothing_frames <= kMaxFrames))
-    return internal::StrCat("direction smoothing must be at most ", kMaxFrames, " frames");
+    return StrCat("direction smoothing must be at most ", kMaxFrames, " frames");
   if (root == RootDepthMode::kGiven && given_root_scales.empty())
     return "root mode 'given' needs given_root_scales";
   if (signs == SequenceSignMode::kGiven && given_signs.empty())
@@ -955,13 +955,19 @@ std::string SequenceLiftOptions::Check() const {
   if (signs == SequenceSignMode::kOnline && online_lag < 0) return "online lag must be >= 0";
   if (online_refinement_lag < -1)
     return "online refinement lag must be >= 0 (or -1: the online lag)";
-  if (!(acceleration_scale > 0 && velocity_scale > 0)) return "temporal scales must be positive";
-  if (!(velocity_weight >= 0 && anatomy_weight >= 0 && rest_prior_weight >= 0 &&
-        acceleration_weight >= 0))
-    return "weights must be >= 0";
+  if (!(acceleration_scale > 0 && velocity_scale > 0 && std::isfinite(acceleration_scale) &&
+        std::isfinite(velocity_scale)))
+    return "temporal scales must be positive and finite";
+  const std::pair<const char*, double> weights[] = {
+      {"velocity", velocity_weight},   {"anatomy", anatomy_weight},
+      {"rest prior", rest_prior_weight}, {"acceleration", acceleration_weight},
+      {"hip-spine", hip_spine_weight}, {"gait", gait_weight},
+      {"front", front_weight},         {"torso lean", torso_lean_weight}};
+  for (const auto& [name, weight] : weights)
+    if (!(weight >= 0 && std::isfinite(weight)))
+      return StrCat(name, " weight must be finite and >= 0, got ", weight);
   if (!(std::isfinite(noise_px) && noise_px >= 0))
     return "noise_px (the 2D noise the sign paths assume, pixels) must be finite and >= 0";
-  if (!(torso_lean_weight >= 0)) return "torso lean weight must be >= 0";
   if (torso_lean_half_window < 0) return "torso lean half window must be >= 0 frames";
   if (!(spine_tolerance_deg > 0 && spine_tolerance_deg < 90))
     return "spine tolerance must be within (0, 90) degrees";
@@ -1626,7 +1632,7 @@ LiftSummary LiftSequenceInChunks(const KeypointSequence& input, const Skeleton& 
 std::string StreamingLifter::Check(const SequenceLiftOptions& o) {
   if (std::string e = o.Check(); !e.empty()) return e;
   if (o.chunk_frames < 1)
-    return internal::StrCat("chunk_frames is ", o.chunk_frames, "; a stream is lifted in chunks of at "
+    return StrCat("chunk_frames is ", o.chunk_frames, "; a stream is lifted in chunks of at "
                   "least 1 frame");
   if (o.signs == SequenceSignMode::kContinuity)
     return "continuity signs carry their choice through the whole sequence; a stream needs dp "

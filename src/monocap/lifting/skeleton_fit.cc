@@ -51,7 +51,8 @@ nlohmann::json SkeletonFit::ToJson() const {
 
 SkeletonFit CompareSkeletonWithVideo(const KeypointSequence& keypoints, const Skeleton& skeleton,
                                      const SkeletonFitOptions& options) {
-  MONOCAP_CHECK(options.Check().empty(), "skeleton fit options: ", options.Check());
+  if (const std::string e = options.Check(); !e.empty())
+    ThrowInputError("skeleton fit options: ", e);
   SkeletonFit fit;
   fit.options = options;
   fit.ratio.fill(std::numeric_limits<double>::quiet_NaN());

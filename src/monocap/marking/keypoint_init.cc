@@ -19,11 +19,11 @@ std::string KeypointInitProblem(const Keypoints2D& frame, int j, int width, int 
   const std::optional<Keypoint>& k = frame[j];
   if (!k) return "missing";
   if (!(k->confidence >= min_confidence))
-    return internal::StrCat("confidence ", k->confidence, " below ", min_confidence);
+    return StrCat("confidence ", k->confidence, " below ", min_confidence);
   const Eigen::Vector2d& p = k->px;
   if (!p.allFinite()) return "not finite";
   if (p.x() < 0 || p.y() < 0 || p.x() > width || p.y() > height)
-    return internal::StrCat("(", p.x(), ", ", p.y(), ") outside the ", width, "x", height,
+    return StrCat("(", p.x(), ", ", p.y(), ") outside the ", width, "x", height,
                             " image");
   return {};
 }
@@ -43,9 +43,9 @@ std::string KeypointFrameProblems(const Keypoints2D& frame, int width, int heigh
 
 std::string KeypointInitOptions::Check() const {
   if (frame && *frame < 0)
-    return internal::StrCat("frame ", *frame, " is negative; expected a frame number >= 0");
+    return StrCat("frame ", *frame, " is negative; expected a frame number >= 0");
   if (!(min_confidence >= 0 && min_confidence <= 1))
-    return internal::StrCat("min_confidence ", min_confidence, " is not in [0, 1]");
+    return StrCat("min_confidence ", min_confidence, " is not in [0, 1]");
   return {};
 }
 
@@ -108,7 +108,7 @@ KeypointInit InitFromKeypoints(const KeypointSequence& kp, const KeypointInitOpt
   for (int k = 0; k < kNumJoints; ++k)
     joints[std::string(JointName(k))] = {chosen->joints[k]->px.x(), chosen->joints[k]->px.y()};
   j["joints"] = joints;
-  out.init = InitFromJson(j, internal::StrCat(src, " (frame ", chosen->index, ")"));
+  out.init = InitFromJson(j, StrCat(src, " (frame ", chosen->index, ")"));
   return out;
 }
 

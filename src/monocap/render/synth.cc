@@ -55,12 +55,12 @@ std::string SynthOptions::Check() const {
            ": expected even width and height (the video codec needs them)";
   // FFmpeg's writer refuses frame rates far from any camera's (1e9, 1e-7).
   if (!(std::isfinite(fps) && fps >= 1 && fps <= 1000))
-    return internal::StrCat("fps must be within 1 to 1000 frames per second, got ", fps);
+    return StrCat("fps must be within 1 to 1000 frames per second, got ", fps);
   // A person about 1.7 m tall must be big enough in the image to be drawn
   // and tracked.
   constexpr double kMinPersonPx = 16;
   if (camera.focal_px * 1.7 / camera.distance_m < kMinPersonPx)
-    return internal::StrCat("a person 1.7 m tall at ", camera.distance_m,
+    return StrCat("a person 1.7 m tall at ", camera.distance_m,
                             " m with a focal length of ", camera.focal_px, " px is ",
                             camera.focal_px * 1.7 / camera.distance_m, " px tall; expected at "
                             "least ", kMinPersonPx, " px (a nearer camera or a longer focal "

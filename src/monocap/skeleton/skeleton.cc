@@ -135,9 +135,16 @@ double Skeleton::StandingHeight() const {
   return lengths_[kLowerTorso] + lengths_[kUpperTorso] + lengths_[kNeck] + legs;
 }
 
+std::string Skeleton::CheckHeightMetres(double height_m) {
+  if (!(height_m >= kMinHeightM && height_m <= kMaxHeightM))
+    return StrCat(height_m, "; expected the performer's standing height in metres, ", kMinHeightM,
+                  " to ", kMaxHeightM);
+  return {};
+}
+
 Skeleton Skeleton::WithHeightMetres(double height_m) const {
-  if (!(std::isfinite(height_m) && height_m > 0))
-    ThrowInputError("performer height must be a positive number of metres, got ", height_m);
+  if (const std::string e = CheckHeightMetres(height_m); !e.empty())
+    ThrowInputError("performer height ", e);
   Skeleton out = *this;
   const double scale = height_m / StandingHeight();
   for (double& l : out.lengths_) l *= scale;
@@ -159,7 +166,7 @@ Skeleton Skeleton::WithSegmentMetres(int segment, double length_m) const {
 std::string Skeleton::Validate() const {
   for (int s = 0; s < kNumSegments; ++s) {
     if (!std::isfinite(lengths_[s]) || lengths_[s] <= 0)
-      return internal::StrCat("segment ", SegmentName(s), " has length ", lengths_[s],
+      return StrCat("segment ", SegmentName(s), " has length ", lengths_[s],
                               "; expected a finite positive number");
   }
   return {};

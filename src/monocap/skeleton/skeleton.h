@@ -119,7 +119,12 @@ class Skeleton {
   double StandingHeight() const;
 
   // Returns a copy rescaled so that lengths are in metres, given either the
-  // performer's standing height or one segment's length in metres.
+  // performer's standing height (kMinHeightM to kMaxHeightM: outside, a
+  // typo or a unit mix-up such as centimetres; InputError) or one segment's
+  // length in metres.
+  static constexpr double kMinHeightM = 0.2, kMaxHeightM = 3.0;
+  // "" when `height_m` is a standing height in metres, else what is wrong.
+  static std::string CheckHeightMetres(double height_m);
   Skeleton WithHeightMetres(double height_m) const;
   Skeleton WithSegmentMetres(int segment, double length_m) const;
 

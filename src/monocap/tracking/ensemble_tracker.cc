@@ -9,15 +9,15 @@
 namespace monocap {
 
 std::string EnsembleOptions::Check() const {
-  if (members < 1) return internal::StrCat("ensemble members: ", members, "; expected 1 or more");
+  if (members < 1) return StrCat("ensemble members: ", members, "; expected 1 or more");
   if (members == 2)
     return "ensemble members: 2; two members are always equally far from their median, so the "
            "median cannot choose between them: expected 1, or 3 or more";
   if (static_cast<int>(pixel_budgets.size()) < members)
-    return internal::StrCat("ensemble members: ", members, "; at most ", pixel_budgets.size(),
+    return StrCat("ensemble members: ", members, "; at most ", pixel_budgets.size(),
                             " (one coarse pixel budget each)");
   for (int b : pixel_budgets)
-    if (b < 1) return internal::StrCat("ensemble pixel budget ", b, "; expected 1 or more");
+    if (b < 1) return StrCat("ensemble pixel budget ", b, "; expected 1 or more");
   if (num_threads == 0 || num_threads < -1) return "ensemble threads must be -1 (every core) or >= 1";
   return {};
 }

@@ -220,8 +220,7 @@ TrackVideoResult TrackVideo(VideoSource& source, const TrackVideoInput& input,
         char name[32];
         std::snprintf(name, sizeof(name), "overlay_%05d.png", t.lifted.index);
         const std::filesystem::path file = dir / name;
-        if (!cv::imwrite(file.string(), canvas))
-          ThrowInputError(file.string(), ": cannot write the image");
+        WritePngAtomically(file, canvas);
         pngs_written.insert(t.lifted.index);
       }
     }

@@ -50,7 +50,7 @@ std::string TrackerOptions::Check() const {
   if (!(nonneg(search_floor_px) && nonneg(search_ceiling_px)))
     return "search floor and ceiling must be non-negative numbers of pixels";
   if (search_floor_px > search_ceiling_px)
-    return internal::StrCat("search floor (", search_floor_px, " px) exceeds the ceiling (",
+    return StrCat("search floor (", search_floor_px, " px) exceeds the ceiling (",
                             search_ceiling_px, " px)");
   if (search_ceiling_px > 200) return "search ceiling above 200 px";
   if (search_floor_px < 1) return "search floor below 1 px";

@@ -31,18 +31,18 @@ class Interrupted : public std::runtime_error {
   int exit_code_;
 };
 
-namespace internal {
+// The arguments as one string, each as `operator<<` writes it (the text of
+// error messages and of Check() results).
 template <typename... Args>
 std::string StrCat(const Args&... args) {
   std::ostringstream out;
   (out << ... << args);
   return out.str();
 }
-}  // namespace internal
 
 template <typename... Args>
 [[noreturn]] void ThrowInputError(const Args&... args) {
-  throw InputError(internal::StrCat(args...));
+  throw InputError(StrCat(args...));
 }
 
 }  // namespace monocap
@@ -50,7 +50,7 @@ template <typename... Args>
 #define MONOCAP_CHECK(cond, ...)                                                   \
   do {                                                                             \
     if (!(cond)) {                                                                 \
-      throw std::logic_error(::monocap::internal::StrCat(                         \
+      throw std::logic_error(::monocap::StrCat(                         \
           __FILE__, ":", __LINE__, ": check failed: " #cond " ", ##__VA_ARGS__));  \
     }                                                                              \
   } while (0)

@@ -13,6 +13,7 @@
 #include <memory>
 #include <system_error>
 
+#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
 
@@ -119,6 +120,13 @@ void VideoWriter::Close() {
     ThrowInputError("cannot write video ", impl_->target.string(), ": renaming ",
                     impl_->temporary.string(), " over it failed: ", ec.message());
   }
+}
+
+void WritePngAtomically(const std::filesystem::path& path, const cv::Mat& image) {
+  std::vector<uchar> png;
+  if (image.empty() || !cv::imencode(".png", image, png))
+    ThrowInputError(path.string(), ": cannot encode the image");
+  WriteFileAtomically(path, std::string_view(reinterpret_cast<const char*>(png.data()), png.size()));
 }
 
 }  // namespace monocap

@@ -1,6 +1,9 @@
-// Writing video (overlay.mp4, synth renders): MPEG-4 through OpenCV's FFmpeg
-// backend, written to a temporary file and renamed when closed, so a run
-// that stops midway leaves no video that looks complete.
+// Writing video (overlay.mp4, synth renders) and still images: MPEG-4
+// through OpenCV's FFmpeg backend, written to a temporary file and renamed
+// when closed, so a run that stops midway leaves no video that looks
+// complete. Frames have the size given when opened (another size is an
+// InputError), 8-bit BGR, grey or BGRA (converted to BGR). MPEG-4 stores
+// even sizes: an odd width or height comes out one pixel smaller.
 #pragma once
 
 #include <filesystem>
@@ -28,5 +31,9 @@ class VideoWriter {
   std::unique_ptr<Impl> impl_;
   int frames_ = 0;
 };
+
+// Writes a BGR (CV_8UC3) or grey image as PNG, atomically
+// (io/atomic_file.h); InputError naming the path.
+void WritePngAtomically(const std::filesystem::path& path, const cv::Mat& image);
 
 }  // namespace monocap
