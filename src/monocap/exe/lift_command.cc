@@ -16,6 +16,7 @@
 #include "commands.h"
 #include "monocap/io/frame_spill.h"
 #include "monocap/io/keypoints_io.h"
+#include "monocap/io/lift_run.h"
 #include "monocap/io/motion_outputs.h"
 #include "monocap/io/poses_io.h"
 #include "monocap/lifting/lifter.h"
@@ -345,7 +346,8 @@ void RunLift(const LiftFlags& f) {
   if (f.stream) return RunLiftStream(f);
   const bool frame_by_frame = f.root == "first-frame-reference" || f.root == "first-frame-all";
   // The flags are checked before any file is read.
-  const auto hints = SignHints(f);
+  LiftRunOptions options;
+  options.sign_hints = SignHints(f);
   if (!frame_by_frame && (!f.nearer.empty() || !f.farther.empty()))
     ThrowInputError("--nearer/--farther: the paper's hints for frame 0 apply with --root "
                     "first-frame-reference or first-frame-all; with --root ", f.root,
@@ -357,105 +359,46 @@ void RunLift(const LiftFlags& f) {
     ThrowInputError("--lengths-from-video: the lengths are estimated by the sequence lifter "
                     "(--root per-frame or first-frame); with --root ", f.root,
                     " give the lengths with --skeleton");
-  PersonChoiceSummary people;
-  KeypointFormat format = KeypointFormat::kAuto;
-  KeypointSequence seq = f.keypoints.Read(&people, &format);
-  RequireSomeoneToLift(seq);  // before the lengths are estimated from it
-  std::string camera_how, skeleton_how;
-  const Camera cam = f.camera.Make(seq.width, seq.height, &camera_how);
-  const Skeleton sk = f.skeleton.Make(seq, &skeleton_how);
-  const std::optional<double> chest =
-      format != KeypointFormat::kMonocap ? ChestFractionToUse(f, sk) : std::nullopt;
-  if (chest)
-    for (KeypointFrame& frame : seq.frames) MoveDerivedChest(&frame, *chest);
+  if (frame_by_frame && f.signs != "paper" && f.signs != "continuity")
+    ThrowInputError("--signs ", f.signs, " needs --root per-frame or first-frame; with --root ",
+                    f.root, " use paper or continuity");
+  options.model = ModelFromFlag(f.model);
+  if (frame_by_frame) {
+    options.pipeline = LiftPipeline::kFrameByFrame;
+    options.frame_root = f.root == "first-frame-reference" ? RootScaleMode::kFirstFrameReference
+                                                           : RootScaleMode::kFirstFrameAllSegments;
+    options.continuity_signs = f.signs == "continuity";
+  } else {
+    options.sequence = SequenceOptionsFromFlags(f, options.model);
+    options.lengths_from_video = f.lengths_from_video;
+    // Checked before the keypoints are read and the lengths estimated.
+    if (const std::string e = options.sequence.Check(); !e.empty())
+      ThrowInputError("lift options: ", e);
+  }
+  LiftRunInput input;
+  input.keypoints = f.keypoints.Read(&input.people, &input.format);
+  RequireSomeoneToLift(input.keypoints);  // before the lengths are estimated from it
+  input.camera = f.camera.Make(input.keypoints.width, input.keypoints.height,
+                               &input.camera_source);
+  input.skeleton = f.skeleton.Make(input.keypoints, &input.skeleton_source);
+  input.skeleton_from_file = !f.skeleton.skeleton_file.empty();
+  const std::string keypoints_source = input.keypoints.source;
+  const bool detector = input.format != KeypointFormat::kMonocap;
+  const PersonChoiceSummary people = input.people;
+  const bool metric = input.skeleton.IsMetric();
+  const double focal_px = input.camera.FocalPx();
+  const std::string camera_how = input.camera_source;
+  const LiftRunResult run = LiftToFiles(std::move(input), options, f.out_dir);
   // A skeleton file whose proportions the video contradicts (typically one
   // measured between motion capture's joints, lifting a detector's points)
   // is worth a warning: it lifts several times worse than the video's own.
-  std::optional<SkeletonFit> fit;
-  // (Not with --lengths-from-video, which lifts with the video's lengths.)
-  if (!f.skeleton.skeleton_file.empty() && !f.lengths_from_video) {
-    fit = CompareSkeletonWithVideo(seq, sk);
-    if (fit->checked && !fit->Fits())
-      std::cerr << SkeletonMisfitWarning(*fit, f.skeleton.skeleton_file, seq.source,
-                                         format != KeypointFormat::kMonocap);
-  }
-  Skeleton sk_used = sk;
-  const ProjectionModel model = ModelFromFlag(f.model);
-  LiftResult result;
-  std::optional<LiftedFrameSpill> spill;
-  std::string policy_name, root_name;
-  nlohmann::json method;
-  if (frame_by_frame) {
-    // The paper's pipeline (the core lifter): a constant root scale from
-    // frame 0 and a per-frame sign rule.
-    MakeOutputFolder(f.out_dir);
-    LiftOptions lo;
-    lo.model = model;
-    lo.root_scale = f.root == "first-frame-reference" ? RootScaleMode::kFirstFrameReference
-                                                      : RootScaleMode::kFirstFrameAllSegments;
-    std::unique_ptr<DepthSignPolicy> policy;
-    const PaperSignPolicy paper(hints);
-    if (f.signs == "paper") policy = std::make_unique<PaperSignPolicy>(paper);
-    else if (f.signs == "continuity") policy = std::make_unique<ContinuitySignPolicy>(paper);
-    else
-      ThrowInputError("--signs ", f.signs, " needs --root per-frame or first-frame; with --root ",
-                      f.root, " use paper or continuity");
-    Lifter lifter(sk, cam, lo, std::move(policy));
-    result = lifter.LiftSequence(seq);
-    policy_name = lifter.sign_policy().Name();
-    root_name = RootScaleModeName(lo.root_scale);
-  } else {
-    SequenceLiftOptions so = SequenceOptionsFromFlags(f, model);
-    // Checked before the lengths are estimated and the output folder made.
-    if (const std::string e = so.Check(); !e.empty()) ThrowInputError("lift options: ", e);
-    Skeleton used = sk;
-    if (f.lengths_from_video) {
-      used = EstimateLengthsByLifting(seq, sk, cam, so);
-      so.UseEstimatedLengths();
-      skeleton_how += "; proportions estimated from the video and refined by a lifting";
-    }
-    // The output folder once the lengths are known (an estimate that fails
-    // leaves no folder): the sequence lifter hands its frames to a spill
-    // file there (memory bounded by its chunk, not the sequence).
-    MakeOutputFolder(f.out_dir);
-    SequenceLiftReport report;
-    spill.emplace(f.out_dir);
-    result.summary = LiftSequenceInChunks(seq, used, cam, so,
-                                          [&](LiftedFrame&& frame) { spill->Add(frame); }, &report);
-    sk_used = used;
-    policy_name = SequenceSignModeName(so.signs);
-    root_name = RootDepthModeName(so.root);
-    method = so.ToJson();
-    method["decided_by_anatomy"] = report.decided_by_anatomy;
-    method["decisions"] = report.decisions;
-  }
-
-  // The 2D input is not needed any more: free it before the outputs are made.
-  std::vector<KeypointFrame>().swap(seq.frames);
-
-  PosesMetadata meta;
-  meta.source = seq.source;
-  meta.camera = cam;
-  meta.skeleton = sk_used;
-  meta.projection_model = ProjectionModelName(model);
-  meta.sign_policy = policy_name;
-  meta.root_scale_mode = root_name;
-  if (!method.is_null()) meta.extra["method"] = method;
-  meta.fps = seq.fps;
-  meta.extra["camera_source"] = camera_how;
-  meta.extra["skeleton_source"] = skeleton_how;
-  if (people.frames > 0) meta.extra["people"] = people.ToJson();
-  if (chest) meta.extra["chest_fraction"] = *chest;
-  if (fit) meta.extra["skeleton_fit"] = fit->ToJson();
-  meta.extra["summary"] = {{"frames", result.summary.frames},
-                           {"clamped_joints", result.summary.clamped_joints},
-                           {"missing_joints", result.summary.missing_joints}};
-  const MotionOutputFiles files =
-      spill ? WriteMotionOutputs(f.out_dir, spill->Source(), result.summary, meta)
-            : WriteMotionOutputs(f.out_dir, result, meta);
-  std::cout << result.summary.BriefReport() << "\n"
-            << "camera: f = " << cam.FocalPx() << " px (" << camera_how << ")\n"
-            << "skeleton: " << skeleton_how << (sk.IsMetric() ? " [metres]"
+  if (run.fit && run.fit->checked && !run.fit->Fits())
+    std::cerr << SkeletonMisfitWarning(*run.fit, f.skeleton.skeleton_file, keypoints_source,
+                                       detector);
+  const MotionOutputFiles& files = run.files;
+  std::cout << run.summary.BriefReport() << "\n"
+            << "camera: f = " << focal_px << " px (" << camera_how << ")\n"
+            << "skeleton: " << run.skeleton_source << (metric ? " [metres]"
                                : " [relative units: give --height-m (or a skeleton in metres) "
                                  "for metres]");
   if (people.frames_with_several > 0)
