@@ -756,7 +756,13 @@ TEST_F(FaultsTest, VideoCommandsCheckBeforeTheLongRun) {
   EXPECT_EQ(baselines("--dis-preset slow", truth), kInput);
   EXPECT_THAT(output_, HasSubstr("--dis-preset: \"slow\"; expected medium, fast or ultrafast"));
   EXPECT_EQ(baselines("--lost-fraction -1", truth), kInput);  // after every tracker had run
-  EXPECT_THAT(output_, HasSubstr("lost fraction must be positive"));
+  EXPECT_THAT(output_, HasSubstr("--lost-fraction: -1; expected a fraction of the person's "
+                                 "height, more than 0 and at most 1"));
+  EXPECT_EQ(baselines("--lost-fraction 1e308", truth), kInput);  // printed "inf%" (session 23)
+  EXPECT_EQ(baselines("--height-px 1e-300", truth), kInput);     // a 300-digit percentage
+  EXPECT_THAT(output_, HasSubstr("--height-px: 1e-300; expected the person's height in pixels, 16"));
+  EXPECT_EQ(baselines("--scale nan", truth), kInput);
+  EXPECT_THAT(output_, HasSubstr("--scale: nan; expected a resizing factor"));
   std::ifstream in(truth);
   json shifted = json::parse(in);
   for (auto& f : shifted["frames"]) f["index"] = f["index"].get<int>() + 1000;
@@ -1827,4 +1833,77 @@ TEST_F(FaultsTest, FailedRerunLeavesNoEarlierPosesJsonBesideItsFiles) {
 }
 
 }  // namespace
+// The audit of session 23: outputs that would overwrite inputs, a truth of
+// another video, flags a command ignored.
+TEST_F(FaultsTest, NoCommandWritesOverItsInputs) {
+  const fs::path s = dir_ / "s";
+  ASSERT_EQ(Run("synth --spiral --frames 8 --lead-in-frames 2 -o '" + s.string() + "'"), 0)
+      << output_;
+  const std::string video = (s / "video.mp4").string(), init = (s / "init.json").string(),
+                    truth = (s / "truth.json").string();
+  const auto size_of = [](const fs::path& p) { return fs::file_size(p); };
+  const auto video_bytes = size_of(video);
+  // mark --preview over the video turned it into a PNG.
+  EXPECT_EQ(Run("mark '" + video + "' --from '" + init + "' --preview '" + video + "' -o '" +
+                (dir_ / "m.json").string() + "'"),
+            kInput);
+  EXPECT_THAT(output_, HasSubstr("--preview " + video + " is the video"));
+  EXPECT_EQ(size_of(video), video_bytes);
+  EXPECT_EQ(Run("mark '" + video + "' --from '" + init + "' --preview '" +
+                (dir_ / "p.png").string() + "' -o '" + init + "'"),
+            kInput);
+  EXPECT_THAT(output_, HasSubstr("is the --from file"));
+  // baselines: a --truth where a method writes its run.
+  fs::create_directories(dir_ / "b" / "still");
+  fs::copy_file(truth, dir_ / "b" / "still" / "poses.json");
+  EXPECT_EQ(Run("baselines '" + video + "' --init '" + init + "' --truth '" +
+                (dir_ / "b" / "still" / "poses.json").string() + "' -o '" +
+                (dir_ / "b").string() + "' --methods still"),
+            kInput);
+  EXPECT_THAT(output_, HasSubstr("is the --truth file"));
+  // project: an output named as the motion.
+  const fs::path bvh = dir_ / "pj" / "truth.json";
+  fs::create_directories(bvh.parent_path());
+  std::ofstream(bvh) << "not read";
+  EXPECT_EQ(Run("project '" + bvh.string() + "' -o '" + bvh.parent_path().string() + "'"), kInput);
+  EXPECT_THAT(output_, HasSubstr("is the motion"));
+  // experiment: -o onto a motion of --mocap.
+  const fs::path mocap = dir_ / "mocap";
+  fs::create_directories(mocap);
+  std::ofstream(mocap / "a.bvh") << "HIERARCHY\n";
+  EXPECT_EQ(Run("experiment lifting --mocap '" + mocap.string() + "' -o '" +
+                (mocap / "a.bvh").string() + "'"),
+            kInput);
+  EXPECT_THAT(output_, HasSubstr("is the motion"));
+  EXPECT_EQ(size_of(mocap / "a.bvh"), 10u);
+}
+
+TEST_F(FaultsTest, FlagsThatDoNothingAreRefused) {
+  const fs::path mocap = dir_ / "mocap";
+  fs::create_directories(mocap);
+  std::ofstream(mocap / "a.bvh") << "HIERARCHY\n";
+  for (const char* flag : {"--azimuth-deg 90", "--seed 7", "--configs bogus"}) {
+    EXPECT_EQ(Run("experiment calibration --mocap '" + mocap.string() + "' " + flag), kInput)
+        << flag;
+    EXPECT_THAT(output_, HasSubstr("applies to experiment lifting")) << flag;
+  }
+  const fs::path k = WriteJson("keys.json", good_);
+  EXPECT_EQ(Run("calibrate '" + k.string() + "' --input-fps 5 -o '" + (dir_ / "c.json").string() +
+                "'"),
+            kUsage);
+  const std::string triple = "right_clavicle,right_upper_arm,right_lower_arm";
+  EXPECT_EQ(Run("calibrate '" + k.string() + "' --segments " + triple + " --segments " + triple +
+                " -o '" + (dir_ / "c.json").string() + "'"),
+            kInput);
+  EXPECT_THAT(output_, HasSubstr("given more than once"));
+  // One frame whose k is ill-conditioned (f = 37 488 px for a camera of 850,
+  // the uncertainty 82 times k) was written and used by lift --calibration.
+  ASSERT_EQ(Run("demo --frames 40 -o '" + (dir_ / "d").string() + "'"), 0) << output_;
+  EXPECT_EQ(Run("calibrate '" + (dir_ / "d" / "keypoints.json").string() + "' --frame 5 -o '" +
+                (dir_ / "c5.json").string() + "'"),
+            kInput);
+  EXPECT_THAT(output_, AllOf(HasSubstr("frame 5 cannot calibrate"), HasSubstr("ill-conditioned")));
+  EXPECT_FALSE(fs::exists(dir_ / "c5.json"));
+}
+
 }  // namespace monocap

@@ -2,7 +2,14 @@
 // Xvfb, driven by xdotool (mouse clicks at the joints, keys), compared with
 // the initialisation file the clicks came from. Skips when Xvfb or xdotool
 // is not installed (scripts/install_deps.sh installs both).
+#include <poll.h>
+#include <sys/socket.h>
+#include <sys/un.h>
+#include <unistd.h>
+
+#include <atomic>
 #include <chrono>
+#include <cstring>
 #include <cstdlib>
 #include <fstream>
 #include <sstream>
@@ -138,6 +145,64 @@ TEST_F(MarkWindowTest, EscapeCancelsAndWritesNothing) {
   EXPECT_EQ(rc, 130) << ReadText(dir_ / "mark.log");
   EXPECT_FALSE(fs::exists(out));
   EXPECT_NE(ReadText(dir_ / "mark.log").find("marking cancelled"), std::string::npos);
+}
+
+// Without a display the command says so and exits 3, whatever is wrong:
+// no DISPLAY, nothing listening there, or a server that refuses the client
+// (Qt aborted the process with SIGABRT there until session 23).
+TEST(MarkWithoutADisplay, SaysWhyAndExitsWithAnInputError) {
+  const fs::path dir = testing::MakeTempDir("mark_no_display");
+  std::string out;
+  ASSERT_EQ(testing::RunCli("synth --spiral --frames 4 --lead-in-frames 1 -o " +
+                                (dir / "sp").string(), &out),
+            0)
+      << out;
+  const std::string args = "mark " + (dir / "sp" / "video.mp4").string() + " -o " +
+                           (dir / "init.json").string();
+  const char* saved = std::getenv("DISPLAY");
+  const std::string saved_display = saved ? saved : "";
+  ::unsetenv("WAYLAND_DISPLAY");
+  ::unsetenv("DISPLAY");
+  EXPECT_EQ(testing::RunCli(args, &out), 3) << out;
+  EXPECT_NE(out.find("no display (DISPLAY is not set)"), std::string::npos) << out;
+  // A display number nobody uses, and a server there that accepts the
+  // socket and closes it at once.
+  fs::create_directories("/tmp/.X11-unix");
+  int number = 900;
+  while (number < 1000 && fs::exists("/tmp/.X11-unix/X" + std::to_string(number))) ++number;
+  ASSERT_LT(number, 1000);
+  const std::string socket_path = "/tmp/.X11-unix/X" + std::to_string(number);
+  ::setenv("DISPLAY", (":" + std::to_string(number)).c_str(), 1);
+  EXPECT_EQ(testing::RunCli(args, &out), 3) << out;
+  EXPECT_NE(out.find("nothing listens on " + socket_path), std::string::npos) << out;
+  const int server = ::socket(AF_UNIX, SOCK_STREAM, 0);
+  ASSERT_GE(server, 0);
+  sockaddr_un addr{};
+  addr.sun_family = AF_UNIX;
+  std::strncpy(addr.sun_path, socket_path.c_str(), sizeof(addr.sun_path) - 1);
+  ASSERT_EQ(::bind(server, reinterpret_cast<const sockaddr*>(&addr), sizeof(addr)), 0);
+  ASSERT_EQ(::listen(server, 8), 0);
+  std::atomic<bool> done{false};
+  std::thread refuse([&] {
+    while (!done) {
+      pollfd p{server, POLLIN, 0};
+      if (::poll(&p, 1, 50) > 0) {
+        const int client = ::accept(server, nullptr, nullptr);
+        if (client >= 0) ::close(client);
+      }
+    }
+  });
+  const int code = testing::RunCli(args, &out);
+  done = true;
+  refuse.join();
+  ::close(server);
+  fs::remove(socket_path);
+  if (saved) ::setenv("DISPLAY", saved_display.c_str(), 1);
+  else ::unsetenv("DISPLAY");
+  EXPECT_EQ(code, 3) << out;
+  EXPECT_NE(out.find("the X server refused the connection"), std::string::npos) << out;
+  EXPECT_FALSE(fs::exists(dir / "init.json"));
+  fs::remove_all(dir);
 }
 
 }  // namespace

@@ -73,7 +73,8 @@ NamedRun RunFromPoses(const std::string& name, const PosesFile& poses, const std
 std::string BaselineTableOptions::Check() const {
   if (!(person_height_px > 0 && std::isfinite(person_height_px)))
     return "person height in pixels must be positive";
-  if (!(lost_fraction > 0)) return "lost fraction must be positive";
+  if (!(lost_fraction > 0 && lost_fraction <= 1))
+    return "lost fraction must be more than 0 and at most 1 (of the person's height)";
   return "";
 }
 

@@ -42,11 +42,21 @@ void ToGrey(const cv::Mat& frame, cv::Mat* grey) {
   else cv::cvtColor(frame, *grey, cv::COLOR_BGR2GRAY);
 }
 
-void CheckInside(const ImagePoints& joints, const cv::Size& size) {
-  for (int j = 0; j < kNumJoints; ++j)
-    if (!Inside(joints[j], size))
-      ThrowInputError("baseline init: joint ", JointName(j), " at (", joints[j].x(), ", ",
-                      joints[j].y(), ") is outside the ", size.width, "x", size.height, " frame");
+// The marked joints as the trackers start from them: a joint on the image's
+// far edge (x = width, which an initialisation file may hold) is moved onto
+// its last pixel; one farther out, or not finite, is an InputError.
+ImagePoints InsideFrame(const ImagePoints& joints, const cv::Size& size) {
+  ImagePoints inside = joints;
+  for (int j = 0; j < kNumJoints; ++j) {
+    const Eigen::Vector2d& p = joints[j];
+    // (1 px of slack: the edge itself, and the rounding of a resized frame.)
+    if (!(p.allFinite() && p.x() >= 0 && p.y() >= 0 && p.x() <= size.width + 1 &&
+          p.y() <= size.height + 1))
+      ThrowInputError("baseline init: joint ", JointName(j), " at (", p.x(), ", ", p.y(),
+                      ") is outside the ", size.width, "x", size.height, " frame");
+    inside[j] = p.cwiseMin(Eigen::Vector2d(size.width - 1, size.height - 1));
+  }
+  return inside;
 }
 
 // ---------------------------------------------------------------------------
@@ -57,8 +67,8 @@ class BoxTrackers : public JointTracker {
   BoxTrackers(BaselineMethod method, const BaselineOptions& options)
       : method_(method), options_(options) {}
 
-  void Init(const cv::Mat& frame, const ImagePoints& joints) override {
-    CheckInside(joints, frame.size());
+  void Init(const cv::Mat& frame, const ImagePoints& marked) override {
+    const ImagePoints joints = InsideFrame(marked, frame.size());
     const double height = PersonHeightPx(joints);
     int side = std::max(options_.min_box_px,
                         static_cast<int>(std::lround(options_.box_fraction * height)));
@@ -114,8 +124,8 @@ class LucasKanade : public JointTracker {
  public:
   explicit LucasKanade(const BaselineOptions& options) : options_(options) {}
 
-  void Init(const cv::Mat& frame, const ImagePoints& joints) override {
-    CheckInside(joints, frame.size());
+  void Init(const cv::Mat& frame, const ImagePoints& marked) override {
+    const ImagePoints joints = InsideFrame(marked, frame.size());
     ToGrey(frame, &prev_);
     last_ = joints;
   }
@@ -159,8 +169,8 @@ class DisFlow : public JointTracker {
     dis_ = cv::DISOpticalFlow::create(preset);
   }
 
-  void Init(const cv::Mat& frame, const ImagePoints& joints) override {
-    CheckInside(joints, frame.size());
+  void Init(const cv::Mat& frame, const ImagePoints& marked) override {
+    const ImagePoints joints = InsideFrame(marked, frame.size());
     ToGrey(frame, &prev_);
     last_ = joints;
   }
@@ -204,8 +214,8 @@ class DisFlow : public JointTracker {
 
 class StandStill : public JointTracker {
  public:
-  void Init(const cv::Mat& frame, const ImagePoints& joints) override {
-    CheckInside(joints, frame.size());
+  void Init(const cv::Mat& frame, const ImagePoints& marked) override {
+    const ImagePoints joints = InsideFrame(marked, frame.size());
     joints_ = joints;
   }
   ImagePoints Update(const cv::Mat&, JointFlags* lost) override {

@@ -94,8 +94,13 @@ GroundTruthMotion LoadMocapMotion(const std::filesystem::path& path) {
 
 std::vector<std::filesystem::path> FindBvhFiles(const std::filesystem::path& folder) {
   std::vector<std::filesystem::path> out;
+  std::error_code ec;
+  if (!std::filesystem::exists(folder, ec))
+    ThrowInputError(folder.string(), ": no such folder; expected a folder of BVH (or ASF/AMC) "
+                    "motions");
   if (!std::filesystem::is_directory(folder))
-    ThrowInputError(folder.string(), ": not a folder of BVH files");
+    ThrowInputError(folder.string(), ": not a folder; expected a folder of BVH (or ASF/AMC) "
+                    "motions");
   for (const auto& e : std::filesystem::recursive_directory_iterator(folder)) {
     if (!e.is_regular_file()) continue;
     const auto& p = e.path();

@@ -143,6 +143,13 @@ fs::path DefaultTrc(const fs::path& data_dir) {
   if (ec) ThrowInputError(dir.string(), ": cannot list the folder (", ec.message(), ")");
   if (found.empty()) ThrowInputError(dir.string(), ": no unfiltered *.trc file");
   std::sort(found.begin(), found.end());
+  // Which of several is the truth is the user's choice, not the first name's.
+  if (found.size() > 1) {
+    std::string names;
+    for (const fs::path& p : found) names += (names.empty() ? "" : ", ") + p.filename().string();
+    ThrowInputError(dir.string(), ": ", found.size(), " unfiltered *.trc files (", names,
+                    "); give the one to use with --trc");
+  }
   return found.front();
 }
 
@@ -330,6 +337,14 @@ TrcFile ParseTrc(std::string_view text, const std::string& source) {
     trc.frames.push_back(std::move(frame));
   }
   if (trc.frames.empty()) ThrowInputError(source, ": no frames");
+  // A header that contradicts the rows: a truncated file, or rows of another.
+  if (const auto n = header.find("NumFrames"); n != header.end()) {
+    const double frames = Cell(n->second);
+    if (std::isfinite(frames) && frames != static_cast<double>(trc.frames.size()))
+      ThrowInputError(source, ": line 3: NumFrames is ", n->second, " but the file has ",
+                      trc.frames.size(), " frame rows; expected them to agree (a truncated "
+                      "file?)");
+  }
   return trc;
 }
 

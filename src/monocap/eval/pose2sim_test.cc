@@ -216,6 +216,46 @@ TEST(Pose2simTest, HeightIsHeadToFartherAnkle) {
   EXPECT_NEAR(PersonHeightPx(p), std::hypot(30.0, 740.0), 1e-9);
 }
 
+TEST(TrcTest, NumFramesMustAgreeWithTheRows) {
+  std::string text = MakeTrc(3);
+  const size_t header = text.find('\n', text.find('\n') + 1) + 1;  // line 3
+  const size_t tab = text.find('\t', text.find('\t', header) + 1) + 1;  // NumFrames, 3rd cell
+  text.replace(tab, text.find('\t', tab) - tab, "50");
+  try {
+    ParseTrc(text, "x.trc");
+    FAIL() << "expected InputError";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("x.trc: line 3: NumFrames is 50 but the file has 3"),
+              std::string::npos)
+        << e.what();
+  }
+}
+
+TEST(Pose2simTest, SeveralUnfilteredTrcFilesAreNotGuessedBetween) {
+  const fs::path dir = testing::MakeTempDir("monocap-pose2sim");
+  fs::create_directories(dir / "calibration");
+  fs::create_directories(dir / "pose-3d");
+  std::ofstream(dir / "calibration" / "Calib_qualisys.toml") << kToml;
+  std::ofstream(dir / "pose-3d" / "a.trc") << MakeTrc(4);
+  std::ofstream(dir / "pose-3d" / "b.trc") << MakeTrc(4);
+  Pose2simTruthOptions o;
+  o.camera = "cam01";
+  o.image_width = 1080;
+  o.image_height = 1920;
+  try {
+    MakePose2simTruth(dir, o);
+    FAIL() << "expected InputError";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("2 unfiltered *.trc files (a.trc, b.trc); give the one "
+                                         "to use with --trc"),
+              std::string::npos)
+        << e.what();
+  }
+  o.trc = "pose-3d/b.trc";
+  EXPECT_EQ(MakePose2simTruth(dir, o).trc_path.filename(), "b.trc");
+  fs::remove_all(dir);
+}
+
 TEST(Pose2simTest, SyntheticFolderEndToEnd) {
   const fs::path dir = testing::MakeTempDir("monocap-pose2sim");
   fs::create_directories(dir / "calibration");

@@ -60,10 +60,48 @@ void RunBaselinesCommand(const BaselinesFlags& f) {
     ThrowInputError("--dis-preset: \"", t.dis_preset, "\"; expected medium, fast or ultrafast");
   if (f.max_frames == 0 || f.max_frames < -1)
     ThrowInputError("--frames: ", f.max_frames, "; expected a number of frames >= 1");
+  if (!(f.scale > 0 && f.scale <= 4))
+    ThrowInputError("--scale: ", f.scale, "; expected a resizing factor more than 0 and at "
+                    "most 4");
   if (const std::string e = f.trackers.Check(); !e.empty()) ThrowInputError("baselines: ", e);
+  if (!(f.lost_fraction > 0 && f.lost_fraction <= 1))
+    ThrowInputError("--lost-fraction: ", f.lost_fraction, "; expected a fraction of the "
+                    "person's height, more than 0 and at most 1");
+  const std::vector<BaselineMethod> methods = ParseBaselineList(f.methods);
+  {
+    // No output may be an input (a --truth or --add at OUT/<method>/poses.json
+    // was overwritten by that method's run).
+    const std::filesystem::path dir(f.out_dir);
+    std::vector<NamedPath> outputs = {{dir / "baselines.md", "the output baselines.md"},
+                                      {dir / "baselines.json", "the output baselines.json"}};
+    for (BaselineMethod m : methods)
+      outputs.push_back({dir / BaselineName(m) / "poses.json",
+                         "the output " + BaselineName(m) + "/poses.json"});
+    std::vector<NamedPath> inputs = {{f.video, "video"}, {f.init, "--init file"},
+                                     {f.truth, "--truth file"}};
+    for (const std::string& item : f.add)
+      if (const size_t eq = item.find('='); eq != std::string::npos)
+        inputs.push_back({item.substr(eq + 1), "--add file"});
+    RefuseOverlappingPaths(outputs, inputs);
+  }
   cv::setNumThreads(f.threads);
   const InitFile init = ReadInitFile(f.init);
+  // A run (or a truth) of another video: its image size is not this one's.
+  const auto check_same_video = [&](const std::string& path, const PosesFile& poses) {
+    const auto camera = poses.metadata_json.find("camera");
+    if (camera == poses.metadata_json.end() || !camera->is_object() ||
+        !camera->contains("image_size"))
+      return;
+    const auto& wh = (*camera)["image_size"];
+    if (wh.is_array() && wh.size() == 2 && wh[0].is_number() && wh[1].is_number() &&
+        wh[0].get<double>() > 0 && wh[1].get<double>() > 0 &&
+        (wh[0].get<double>() != init.width || wh[1].get<double>() != init.height))
+      ThrowInputError(path, ": metadata.camera.image_size is ", wh.dump(), "; expected the "
+                      "video's ", init.width, "x", init.height, " (", f.init, "; a file of "
+                      "another video?)");
+  };
   const PosesFile truth_file = ReadPosesJson(f.truth);
+  check_same_video(f.truth, truth_file);
   std::vector<int> truth_frames;
   std::vector<ImagePoints> truth;
   for (const LiftedFrame& frame : truth_file.frames) {
@@ -80,10 +118,12 @@ void RunBaselinesCommand(const BaselinesFlags& f) {
   if (truth.empty()) ThrowInputError(f.truth, ": no frames");
 
   // Person height: the truth at the init frame (else its first frame).
-  if (!(std::isfinite(f.height_px) && f.height_px >= 0 &&
-        f.height_px <= 10.0 * std::max(init.width, init.height)))
-    ThrowInputError("--height-px: ", f.height_px, "; expected the person's height in pixels, "
-                    "at most 10 times the image's larger side (0: from the truth)");
+  constexpr double kMinPersonPx = VirtualCameraOptions::kMinPersonPx;
+  if (!(std::isfinite(f.height_px) &&
+        (f.height_px == 0 || (f.height_px >= kMinPersonPx &&
+                              f.height_px <= 10.0 * std::max(init.width, init.height)))))
+    ThrowInputError("--height-px: ", f.height_px, "; expected the person's height in pixels, ",
+                    kMinPersonPx, " to 10 times the image's larger side (0: from the truth)");
   // The trackers work on the frames resized by --scale: too small a frame has
   // no room for their boxes.
   constexpr int kMinScaledSide = 32;
@@ -125,16 +165,7 @@ void RunBaselinesCommand(const BaselinesFlags& f) {
     for (const NamedRun& r : extra)
       if (r.name == name) ThrowInputError("--add ", item, ": the name '", name, "' is given twice");
     const PosesFile poses = ReadPosesJson(path);
-    // A run of another video: its image size is not the truth's.
-    if (const auto size = poses.metadata_json.find("camera");
-        size != poses.metadata_json.end() && size->is_object() && size->contains("image_size")) {
-      const auto& wh = (*size)["image_size"];
-      if (wh.is_array() && wh.size() == 2 && wh[0].is_number() && wh[1].is_number() &&
-          wh[0].get<double>() > 0 && wh[1].get<double>() > 0 &&
-          (wh[0].get<double>() != init.width || wh[1].get<double>() != init.height))
-        ThrowInputError(path, ": metadata.camera.image_size is ", wh.dump(), "; expected the "
-                        "video's ", init.width, "x", init.height, " (a run of another video?)");
-    }
+    check_same_video(path, poses);
     extra.push_back(RunFromPoses(name, poses, path));
     // Scored on the frames it has: say so when that is fewer than the truth's.
     if (extra.back().frame_indices.size() < truth_frames.size())
@@ -144,7 +175,7 @@ void RunBaselinesCommand(const BaselinesFlags& f) {
   }
 
   BaselineRunOptions options;
-  options.methods = ParseBaselineList(f.methods);
+  options.methods = methods;
   options.trackers = f.trackers;
   options.scale = f.scale;
   options.max_frames = f.max_frames;
@@ -155,6 +186,9 @@ void RunBaselinesCommand(const BaselinesFlags& f) {
     // have one of them, else nothing could be scored after the long run.
     long long last = video->frame_count() > 0 ? video->frame_count() - 1 : INT_MAX;
     if (f.max_frames > 0) last = std::min<long long>(last, init.frame + f.max_frames - 1LL);
+    if (init.frame > last)
+      ThrowInputError(f.init, ": frame ", init.frame, " is beyond the video's last, ", last,
+                      " (", f.video, "); expected the initialisation of a frame of this video");
     if (std::none_of(truth_frames.begin(), truth_frames.end(),
                      [&](int t) { return t >= init.frame && t <= last; }))
       ThrowInputError(f.truth, ": no frame among those to be tracked (", init.frame, " to ",

@@ -65,6 +65,13 @@ void RunCalibrate(const CalibrateFlags& f) {
     } catch (const InputError& e) {
       ThrowInputError("--segments ", s, ": ", e.what());
     }
+    // A triple given twice (or also by --all-triples) would count its
+    // observations twice and shrink the reported uncertainty.
+    for (size_t k = 0; k + 1 < triples.size(); ++k)
+      if (triples[k].Name() == triples.back().Name())
+        ThrowInputError("--segments ", s, ": given more than once",
+                        f.all_triples ? " (--all-triples includes it)" : "",
+                        "; each triple counts once");
   }
   if (triples.empty()) triples.push_back(LinkedSegments{});
 
@@ -84,6 +91,20 @@ void RunCalibrate(const CalibrateFlags& f) {
   if (frames.size() == 1 && triples.size() == 1) {
     const KCalibration c = in_source(
         [&] { return CalibrateK(frames[0], geometry, sk, triples[0], f.marking_sigma_px); });
+    // As the robust estimate leaves such observations out: a k whose
+    // propagated marking error exceeds several times k says nothing (the
+    // middle segment nearly parallel to the image), and lift --calibration
+    // would take it without a word.
+    const double max_sigma = RobustKOptions{}.max_relative_sigma;
+    if (!(c.k_sigma <= max_sigma * c.k))
+      ThrowInputError(seq.source, ": frame ", frames[0].index, " cannot calibrate ",
+                      triples[0].Name(), ": ill-conditioned, k = ", c.k, " +- ", c.k_sigma,
+                      " (f = ", 1.0 / c.k, " px) for ", f.marking_sigma_px,
+                      " px of marking error, an uncertainty of ", c.k_sigma / c.k,
+                      " times k; expected at most ", max_sigma,
+                      " (the middle segment should point toward or away from the camera); "
+                      "mark another frame, or give several (--frame A B C ...) for the robust "
+                      "estimate");
     out["method"] = "three linked segments, one frame (paper 3.3.2)";
     out["frame"] = frames[0].index;
     out["segments"] = triples[0].Name();
@@ -126,6 +147,11 @@ void RegisterCalibrateCommand(CLI::App& app) {
       "calibrate", "Estimate k = 1/f from marked frames with three linked segments (paper 3.3.2)");
   flags->keypoints.Add(*cmd, "Keypoints with the calibration frame(s)");
   flags->skeleton.Add(*cmd);
+  // k depends on the frames' pixels and the lengths' ratios only: a frame
+  // rate or a height in metres changes nothing (they were accepted and
+  // ignored until session 23).
+  for (const char* unused : {"--input-fps", "--height-m"})
+    cmd->remove_option(cmd->get_option(unused));
   cmd->add_option("--frame", flags->frames, "Frame(s) to use (default: every frame)");
   cmd->add_option("--segments", flags->segments,
                   "Three linked segments a,b,c: a and c parallel to the image, b not (default "

@@ -79,6 +79,8 @@ struct ExperimentFlags {
   std::vector<double> azimuths;
   std::string configs = "all";
   unsigned seed = 1000;
+  // Flags given that only `experiment lifting` uses (refused by calibration).
+  std::vector<std::string> lifting_only;
 };
 
 // The motions of --mocap; none is an input error.
@@ -91,7 +93,11 @@ std::vector<std::filesystem::path> MotionFilesIn(const std::string& folder) {
 }
 
 void RunExperiment(const ExperimentFlags& f) {
-  RefuseOverlappingPaths({{f.out, "--out"}, {f.json_out, "--json"}}, {});
+  if (f.which != "lifting" && f.which != "calibration")
+    ThrowInputError("experiment: expected 'lifting' or 'calibration', got '", f.which, "'");
+  if (f.which == "calibration" && !f.lifting_only.empty())
+    ThrowInputError(f.lifting_only.front(), ": applies to experiment lifting; the calibration "
+                    "experiment has its own camera (azimuth 0), trials and seed");
   // An output that cannot be written is said before the sweep, not after.
   for (const std::string& path : {f.out, f.json_out})
     if (!path.empty()) (void)ResolveOutputFile(path);
@@ -112,6 +118,23 @@ void RunExperiment(const ExperimentFlags& f) {
   };
   once(f.noise, "--noise-px");
   once(f.azimuths, "--azimuth-deg");
+  for (const double a : f.azimuths)
+    if (!(std::abs(a) <= 360))
+      ThrowInputError("--azimuth-deg: ", a, "; expected azimuths of -360 to 360 degrees");
+  // No output may be a motion it reads (-o into the --mocap folder replaced
+  // the motion with the table), nor the other output.
+  const auto files = MotionFilesIn(f.mocap);
+  std::vector<NamedPath> inputs;
+  for (const std::filesystem::path& file : files) {
+    inputs.push_back({file, "motion"});
+    // An AMC motion's skeleton: an ASF beside it.
+    if (file.extension() == ".amc") {
+      std::error_code ec;
+      for (const auto& e : std::filesystem::directory_iterator(file.parent_path(), ec))
+        if (e.path().extension() == ".asf") inputs.push_back({e.path(), "skeleton"});
+    }
+  }
+  RefuseOverlappingPaths({{f.out, "--out"}, {f.json_out, "--json"}}, inputs);
   if (f.which == "lifting") {
     LiftingExperimentOptions o;
     if (!f.noise.empty()) o.noise_px = f.noise;
@@ -124,12 +147,10 @@ void RunExperiment(const ExperimentFlags& f) {
         if (!c.reference) o.configs.push_back(c);
     } else if (f.configs != "paper")
       ThrowInputError("--configs: expected paper, sequence or all, got '", f.configs, "'");
-    const auto files = MotionFilesIn(f.mocap);
     const auto r = RunLiftingExperiment(files, o);
     md = r.ToMarkdown();
     js = r.ToJson();
-  } else if (f.which == "calibration") {
-    const auto files = MotionFilesIn(f.mocap);
+  } else {
     GroundTruthMotion m = LoadMocapMotion(files.front());
     m = Subsample(m, SubsampleStride(m.fps, 30.0));
     CalibrationExperimentOptions o;
@@ -137,8 +158,6 @@ void RunExperiment(const ExperimentFlags& f) {
     const auto r = RunCalibrationExperiment(m, o);
     md = r.ToMarkdown();
     js = r.ToJson();
-  } else {
-    ThrowInputError("experiment: expected 'lifting' or 'calibration', got '", f.which, "'");
   }
   std::cout << md;
   for (const std::string& path : {f.out, f.json_out})
@@ -176,7 +195,12 @@ void RegisterEvalCommand(CLI::App& app) {
                  "lifting: the noise of motion i is drawn with seed + i (another seed, another "
                  "draw of the same noise)")
       ->capture_default_str();
-  ex->callback([e] { RunExperiment(*e); });
+  ex->callback([e, ex] {
+    e->lifting_only.clear();
+    for (const char* flag : {"--azimuth-deg", "--configs", "--seed"})
+      if (ex->count(flag) > 0) e->lifting_only.push_back(flag);
+    RunExperiment(*e);
+  });
 }
 
 }  // namespace monocap::cli

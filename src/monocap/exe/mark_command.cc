@@ -34,6 +34,13 @@ void RunMark(const MarkFlags& f) {
   if (f.frame && *f.frame < 0)
     ThrowInputError("--frame: ", *f.frame, "; expected a frame number >= 0");
   CheckDetectorConfidence("--min-confidence", f.min_confidence);
+  if (f.window.max_display_width < 100 || f.window.max_display_height < 100)
+    ThrowInputError("--max-display-width/--max-display-height: ", f.window.max_display_width, "x",
+                    f.window.max_display_height, "; expected at least 100x100 pixels");
+  // Neither output may be an input (--preview over the video turned it into
+  // a PNG) or the other output.
+  RefuseOverlappingPaths({{f.out, "--out"}, {f.preview, "--preview"}},
+                         {{f.video, "video"}, {f.from, "--from file"}});
   auto video = VideoSource::Open(f.video);
   // --from: an initialisation file (its own frame, or --frame to place its
   // joints on another), or keypoints, whose --frame (default: the first
@@ -94,6 +101,9 @@ void RunMark(const MarkFlags& f) {
       WriteInitFile(f.out, session.ToInit());
       std::cout << "wrote " << f.out << " (16 joints on frame " << frame << " of " << f.video
                 << ")\n";
+    } else {
+      std::cout << f.out << " not written: --preview without --from has no marking to write "
+                   "(mark in the window, or give --from)\n";
     }
     return;
   }

@@ -1,5 +1,8 @@
 // monocap <command>: a thin dispatcher; every command lives in its own file.
+#include <unistd.h>
+
 #include <csignal>
+#include <cstring>
 #include <cstdio>
 #include <exception>
 #include <iostream>
@@ -17,6 +20,15 @@ namespace {
 // while they run.
 extern "C" void RemoveLiveFilesAndDie(int signal_number) {
   monocap::RemoveLiveFiles();
+  // Said as the commands that stop cleanly say it (write(2): async-signal-safe).
+  const char* message =
+      signal_number == SIGINT
+          ? "monocap: interrupted: ended by SIGINT (Ctrl-C); unfinished outputs not written\n"
+      : signal_number == SIGTERM
+          ? "monocap: interrupted: ended by SIGTERM; unfinished outputs not written\n"
+          : "monocap: interrupted: ended by SIGHUP; unfinished outputs not written\n";
+  ssize_t ignored = ::write(STDERR_FILENO, message, std::strlen(message));
+  (void)ignored;
   std::signal(signal_number, SIG_DFL);
   std::raise(signal_number);
 }

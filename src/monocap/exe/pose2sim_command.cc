@@ -32,6 +32,13 @@ void RunPose2simTruth(const Pose2simFlags& f) {
   Pose2simTruthOptions o = f.options;
   o.trc = f.trc;
   const Pose2simTruth truth = MakePose2simTruth(f.data, o);
+  const std::filesystem::path dir(f.out_dir);
+  // The outputs may not be the files read (--trc truth.json into its own
+  // folder replaced the markers with the truth).
+  RefuseOverlappingPaths({{dir / "init.json", "the output init.json"},
+                          {dir / "truth.json", "the output truth.json"},
+                          {dir / "frame0_check.png", "the output frame0_check.png"}},
+                         {{truth.trc_path, "TRC file"}, {truth.video_path, "video"}});
   // The initialisation checked before the output folder is made: a joint
   // outside the image is the calibration's fault (its distortion, its
   // camera), not the output file's.
@@ -44,7 +51,6 @@ void RunPose2simTruth(const Pose2simFlags& f) {
                     "; expected the calibration of this video (its distortions, its camera)");
   }
   MakeOutputFolder(f.out_dir);
-  const std::filesystem::path dir(f.out_dir);
   WriteInitFile(dir / "init.json", init);
 
   PosesMetadata meta;
@@ -93,6 +99,10 @@ void RunPose2simTruth(const Pose2simFlags& f) {
       cv::circle(frame.image, at(j), 6, cv::Scalar(0, 0, 255), cv::FILLED, cv::LINE_AA);
     const auto png = dir / "frame0_check.png";
     WritePngAtomically(png, frame.image);
+  } else {
+    // An earlier run's check image is of another camera or truth.
+    std::error_code ec;
+    std::filesystem::remove(dir / "frame0_check.png", ec);
   }
 
   std::cout << "pose2sim " << c.name << ": " << truth.image_points.size() << " frames at "

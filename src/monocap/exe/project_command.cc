@@ -32,7 +32,16 @@ void RunProject(const ProjectFlags& f) {
   if (f.first < 0) ThrowInputError("--first: ", f.first, "; expected a frame number >= 0");
   if (f.count < -1 || f.count == 0)
     ThrowInputError("--count: ", f.count, "; expected a number of frames >= 1");
+  // The outputs may not be the motion read.
+  {
+    const std::filesystem::path dir(f.out_dir);
+    RefuseOverlappingPaths({{dir / "keypoints.json", "the output keypoints.json"},
+                            {dir / "truth.json", "the output truth.json"},
+                            {dir / "skeleton.json", "the output skeleton.json"}},
+                           {{f.bvh, "motion"}});
+  }
   GroundTruthMotion m = LoadMocapMotion(f.bvh);
+  if (m.world.empty()) ThrowInputError(f.bvh, ": the motion has no frames; expected at least one");
   const int stride = SubsampleStride(m.fps, f.fps);
   m = Subsample(m, stride);
   if (f.first > 0 || f.count >= 0) {

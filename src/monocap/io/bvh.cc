@@ -410,8 +410,13 @@ class BvhReader {
       Fail(time.line, "unknown keyword " + Quote(time.text) + "; expected Frame Time:");
     }
     double frame_time = 0.0;
-    if (ParseDouble(time_text, &frame_time) != NumberStatus::kOk || !(frame_time > 0.0)) {
-      Fail(time_line, "Frame Time must be a positive number of seconds, got " + Quote(time_text));
+    // At most 100000 frames a second (the keypoint readers' bound: 1e-300 s
+    // wrote "fps": 1e+291, which lift then refused) and at least one frame
+    // an hour.
+    if (ParseDouble(time_text, &frame_time) != NumberStatus::kOk ||
+        !(frame_time >= 1e-5 && frame_time <= 3600)) {
+      Fail(time_line, "Frame Time must be a number of seconds from 0.00001 (100000 frames a "
+                      "second) to 3600, got " + Quote(time_text));
     }
     motion->frame_time = frame_time;
     if (LineHasMore()) {

@@ -5,6 +5,7 @@
 #include <cstdlib>
 #include <cstring>
 
+#include <dlfcn.h>
 #include <netdb.h>
 #include <sys/socket.h>
 #include <sys/un.h>
@@ -95,6 +96,32 @@ static std::string XDisplayUnreachable(const std::string& display) {
   return ok ? std::string() : "nothing listens on " + host + ":" + port;
 }
 
+// Empty when the X server `display` names accepts a client as Qt will
+// connect (libxcb, loaded at run time as Qt's platform plugin loads it:
+// authorisation included), or when that cannot be tried; else why not. A
+// server that listens but refuses the client made Qt abort (SIGABRT).
+static std::string XDisplayRefuses(const std::string& display) {
+  void* xcb = ::dlopen("libxcb.so.1", RTLD_LAZY | RTLD_LOCAL);
+  if (!xcb) return {};
+  using Connect = void* (*)(const char*, int*);
+  using HasError = int (*)(void*);
+  using Disconnect = void (*)(void*);
+  const auto connect = reinterpret_cast<Connect>(::dlsym(xcb, "xcb_connect"));
+  const auto has_error = reinterpret_cast<HasError>(::dlsym(xcb, "xcb_connection_has_error"));
+  const auto disconnect = reinterpret_cast<Disconnect>(::dlsym(xcb, "xcb_disconnect"));
+  std::string why;
+  if (connect && has_error && disconnect) {
+    void* connection = connect(display.c_str(), nullptr);
+    // (xcb_connect returns an error object, never null, on failure.)
+    if (const int error = connection ? has_error(connection) : -1; error != 0)
+      why = "the X server refused the connection (xcb error " + std::to_string(error) +
+            "; its authorisation, XAUTHORITY, or a server that is not X)";
+    if (connection) disconnect(connection);
+  }
+  ::dlclose(xcb);
+  return why;
+}
+
 double DisplayScale(int width, int height, const MarkingWindowOptions& o) {
   return std::min({1.0, static_cast<double>(o.max_display_width) / width,
                    static_cast<double>(o.max_display_height - MarkingSession::kBannerHeight) /
@@ -112,11 +139,14 @@ MarkingOutcome RunMarkingWindow(const cv::Mat& frame, MarkingSession* session,
                     "under xvfb-run, or write the initialisation file by hand (docs/formats.md)");
   // Qt aborts the process when it cannot reach the X server DISPLAY names:
   // try its socket first and say so as an input error.
-  if (display && *display && (!wayland || !*wayland))
-    if (const std::string e = XDisplayUnreachable(display); !e.empty())
+  if (display && *display && (!wayland || !*wayland)) {
+    std::string e = XDisplayUnreachable(display);
+    if (e.empty()) e = XDisplayRefuses(display);
+    if (!e.empty())
       ThrowInputError("marking window: cannot reach the display DISPLAY=", display, " (", e,
                       "); run it on a desktop, under xvfb-run, or write the initialisation "
                       "file by hand (docs/formats.md)");
+  }
   MouseState mouse;
   mouse.session = session;
   mouse.scale = DisplayScale(frame.cols, frame.rows, o);
