@@ -28,6 +28,10 @@ struct Camera {
   static Camera FromFocalPx(int width, int height, double focal_px);
   // Horizontal field of view in degrees.
   static Camera FromFovDeg(int width, int height, double fov_deg);
+  // The field of view taken when nothing says what the camera is (monocap
+  // lift and track without --focal-px, --fov-deg or --calibration): a
+  // common phone or webcam lens.
+  static constexpr double kDefaultFovDeg = 60.0;
   static Camera FromK(int width, int height, double k);
 
   double FocalPx() const { return 1.0 / k; }

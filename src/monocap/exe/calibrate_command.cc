@@ -6,7 +6,7 @@
 
 #include "commands.h"
 #include "monocap/camera/calibration.h"
-#include "monocap/io/atomic_file.h"
+#include "monocap/io/calibration_io.h"
 #include "monocap/util/error.h"
 #include "options.h"
 
@@ -75,10 +75,12 @@ void RunCalibrate(const CalibrateFlags& f) {
   }
   if (triples.empty()) triples.push_back(LinkedSegments{});
 
-  nlohmann::json out;
-  out["source"] = seq.source;
-  out["skeleton_source"] = skeleton_how;
-  out["image_size"] = {seq.width, seq.height};
+  CalibrationSource from;
+  from.source = seq.source;
+  from.skeleton_source = skeleton_how;
+  from.width = seq.width;
+  from.height = seq.height;
+  from.marking_sigma_px = f.marking_sigma_px;
   // The calibration's messages name the frame and the segments; the file is
   // named here.
   const auto in_source = [&](const auto& calibrate) {
@@ -88,6 +90,7 @@ void RunCalibrate(const CalibrateFlags& f) {
       ThrowInputError(seq.source, ": ", e.what());
     }
   };
+  nlohmann::json out;
   if (frames.size() == 1 && triples.size() == 1) {
     const KCalibration c = in_source(
         [&] { return CalibrateK(frames[0], geometry, sk, triples[0], f.marking_sigma_px); });
@@ -105,14 +108,7 @@ void RunCalibrate(const CalibrateFlags& f) {
                       " (the middle segment should point toward or away from the camera); "
                       "mark another frame, or give several (--frame A B C ...) for the robust "
                       "estimate");
-    out["method"] = "three linked segments, one frame (paper 3.3.2)";
-    out["frame"] = frames[0].index;
-    out["segments"] = triples[0].Name();
-    out["k"] = c.k;
-    out["k_sigma"] = c.k_sigma;
-    out["dz"] = c.dz;
-    out["s_ab"] = c.s_ab;
-    out["s_cd"] = c.s_cd;
+    out = CalibrationToJson(c, frames[0].index, triples[0], from);
     std::cout << "k = " << c.k << " +- " << c.k_sigma << " for " << f.marking_sigma_px
               << " px marking error (f = " << 1.0 / c.k << " px), frame " << frames[0].index
               << ", " << triples[0].Name() << "\n";
@@ -121,21 +117,10 @@ void RunCalibrate(const CalibrateFlags& f) {
     ro.triples = triples;
     ro.marking_sigma_px = f.marking_sigma_px;
     const RobustKSummary s = in_source([&] { return EstimateKRobust(frames, geometry, sk, ro); });
-    out["method"] = "robust combination of frames and segment triples";
-    out["k"] = s.k;
-    out["k_sigma"] = s.k_sigma;
-    out["k_median"] = s.k_median;
-    out["spread_sigma"] = s.spread_sigma;
-    out["observations"] = s.observations;
-    out["inliers"] = s.inliers;
-    out["cannot_calibrate"] = s.cannot_calibrate;
-    out["ill_conditioned"] = s.ill_conditioned;
-    out["outliers"] = s.outliers;
+    out = CalibrationToJson(s, from);
     std::cout << s.BriefReport() << "\n";
   }
-  out["focal_px"] = 1.0 / out["k"].get<double>();
-  out["marking_sigma_px"] = f.marking_sigma_px;
-  WriteFileAtomically(f.out, out.dump(2) + "\n");
+  WriteCalibrationFile(f.out, out);
   std::cout << "wrote " << f.out << "\n";
 }
 

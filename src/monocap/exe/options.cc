@@ -8,7 +8,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "monocap/io/atomic_file.h"
-#include "monocap/io/json_util.h"
+#include "monocap/io/calibration_io.h"
 #include "monocap/io/keypoints_io.h"
 #include "monocap/io/skeleton_io.h"
 #include "monocap/util/error.h"
@@ -36,36 +36,10 @@ Camera CameraFlags::Make(int width, int height, std::string* how) const {
     cam = Camera::FromFovDeg(width, height, *fov_deg);
     *how = "field of view given";
   } else if (!calibration.empty()) {
-    // ReadJsonFile: malformed or too deeply nested JSON is an input error
-    // naming the file and the place.
-    const nlohmann::json j = ReadJsonFile(calibration);
-    if (!j.contains("k") || !j["k"].is_number())
-      ThrowInputError(calibration, ": expected a number \"k\" (from `monocap calibrate`)");
-    // The calibration's image: k is 1 / f in its pixels, so another size
-    // (or a resized video) would give another focal length.
-    if (const auto size = j.find("image_size"); size != j.end()) {
-      const auto w = size->is_array() && size->size() == 2 ? json_util::AsInteger((*size)[0])
-                                                           : std::nullopt;
-      const auto h = size->is_array() && size->size() == 2 ? json_util::AsInteger((*size)[1])
-                                                           : std::nullopt;
-      if (!w || !h || *w <= 0 || *h <= 0)
-        ThrowInputError(calibration, ": image_size: expected [width, height] of two positive "
-                        "integers, got ", size->dump());
-      if (*w != width || *h != height)
-        ThrowInputError(calibration, ": image_size: the calibration is of a ", *w, "x", *h,
-                        " image; expected the input's ", width, "x", height,
-                        " (calibrate on the same video size)");
-    }
-    try {
-      cam = Camera::FromK(width, height, j["k"].get<double>());
-    } catch (const InputError& e) {
-      ThrowInputError(calibration, ": k: ", e.what());
-    }
-    if (const std::string e = cam.Validate(); !e.empty())
-      ThrowInputError(calibration, ": k: ", e);
+    cam = ReadCalibrationCamera(calibration, width, height);
     *how = "calibrated (" + calibration + ")";
   } else {
-    cam = Camera::FromFovDeg(width, height, kDefaultFovDeg);
+    cam = Camera::FromFovDeg(width, height, Camera::kDefaultFovDeg);
     *how = "default field of view (60 deg): give --focal-px, --fov-deg or --calibration";
   }
   if (cx) cam.cx = *cx;

@@ -21,8 +21,7 @@
 
 namespace monocap::cli {
 
-// Default horizontal field of view when the user gives no camera options.
-inline constexpr double kDefaultFovDeg = 60.0;
+
 
 struct CameraFlags {
   std::optional<double> focal_px;
