@@ -42,6 +42,12 @@ std::string VirtualCameraOptions::Check() const {
   return {};
 }
 
+nlohmann::json VirtualCameraOptions::ToJson() const {
+  return {{"focal_px", focal_px},           {"distance_m", distance_m},
+          {"azimuth_deg", azimuth_deg},     {"elevation_deg", elevation_deg},
+          {"noise_px", noise_px},           {"seed", seed}};
+}
+
 Skeleton MeanSegmentLengths(const std::vector<JointPositions>& frames, const std::string& source) {
   if (frames.empty()) ThrowInputError(source, ": cannot measure segment lengths of an empty motion");
   std::array<double, kNumSegments> lengths{};
@@ -91,6 +97,20 @@ std::vector<LiftedFrame> ProjectedMotion::TruthFrames() const {
     out.push_back(f);
   }
   return out;
+}
+
+KeypointSequence ProjectedMotion::VisibleKeypoints(int* left_out) const {
+  KeypointSequence seen = keypoints;
+  int outside = 0;
+  for (KeypointFrame& frame : seen.frames)
+    for (auto& j : frame.joints)
+      if (j && !(j->px.x() >= 0 && j->px.y() >= 0 && j->px.x() <= seen.width &&
+                 j->px.y() <= seen.height)) {
+        j.reset();
+        ++outside;
+      }
+  if (left_out) *left_out = outside;
+  return seen;
 }
 
 LiftResult ProjectedMotion::TruthResult() const {

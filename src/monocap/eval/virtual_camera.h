@@ -20,6 +20,7 @@
 #include <vector>
 
 #include <Eigen/Core>
+#include <nlohmann/json.hpp>
 
 #include "monocap/camera/camera.h"
 #include "monocap/kinematics/kinematics.h"
@@ -57,6 +58,8 @@ struct VirtualCameraOptions {
   static constexpr double kMaxFocalPx = 1e6, kMaxDistanceM = 1e4, kMinPersonPx = 16,
                           kMaxNoisePx = 100;
   std::string Check() const;
+  // The camera as truth files record it (metadata.virtual_camera).
+  nlohmann::json ToJson() const;
 };
 
 struct ProjectedMotion {
@@ -76,6 +79,10 @@ struct ProjectedMotion {
   // The same with its summary (frames, the first frame's root scale; no
   // joint clamped or missing), as truth.json's metadata.summary says.
   LiftResult TruthResult() const;
+  // The keypoints as a camera (and a detector) reports them: joints outside
+  // the image left out (the truth keeps them), as `monocap lift` refuses
+  // points outside the image. `left_out`, when given, counts them.
+  KeypointSequence VisibleKeypoints(int* left_out = nullptr) const;
 };
 
 // Mean length of every segment over the frames (mocap segments stretch a

@@ -54,15 +54,8 @@ void RunDemo(const DemoFlags& f) {
   WriteKeypointsJson(dir / "keypoints.json", pm.keypoints);
   WriteSkeletonFile(dir / "skeleton.json", pm.skeleton);
 
-  PosesMetadata truth_meta;
-  truth_meta.source = motion.source;
-  truth_meta.camera = pm.camera;
-  truth_meta.skeleton = pm.skeleton;
-  truth_meta.projection_model = "perspective";
-  truth_meta.sign_policy = "truth";
-  truth_meta.root_scale_mode = "truth";
-  truth_meta.fps = motion.fps;
-  truth_meta.extra["ground_truth"] = true;
+  const PosesMetadata truth_meta =
+      PosesMetadata::GroundTruth(motion.source, pm.camera, pm.skeleton, motion.fps);
   const LiftResult truth = pm.TruthResult();
   WritePosesJson(dir / "truth.json", truth, truth_meta);
 

@@ -53,16 +53,9 @@ void RunPose2simTruth(const Pose2simFlags& f) {
   MakeOutputFolder(f.out_dir);
   WriteInitFile(dir / "init.json", init);
 
-  PosesMetadata meta;
-  meta.source = truth.trc_path.string();
-  meta.camera = truth.PinholeCamera();
-  meta.skeleton = truth.skeleton;
-  meta.projection_model = "perspective";
-  meta.sign_policy = "truth";
-  meta.root_scale_mode = "truth";
-  meta.fps = truth.fps;
+  PosesMetadata meta = PosesMetadata::GroundTruth(truth.trc_path.string(), truth.PinholeCamera(),
+                                                  truth.skeleton, truth.fps);
   const CalibratedCamera& c = truth.calibration;
-  meta.extra["ground_truth"] = true;
   meta.extra["pose2sim"] = {
       {"camera", c.name},
       {"video", truth.video_path.string()},

@@ -56,14 +56,7 @@ void RunProject(const ProjectFlags& f) {
   // A real camera does not see joints outside its image: drop them from the
   // keypoints (the truth keeps them) unless asked to keep them.
   int outside = 0;
-  if (!f.keep_outside)
-    for (auto& frame : pm.keypoints.frames)
-      for (auto& j : frame.joints)
-        if (j && (j->px.x() < 0 || j->px.y() < 0 || j->px.x() > pm.keypoints.width ||
-                  j->px.y() > pm.keypoints.height)) {
-          j.reset();
-          ++outside;
-        }
+  if (!f.keep_outside) pm.keypoints = pm.VisibleKeypoints(&outside);
   if (std::none_of(pm.keypoints.frames.begin(), pm.keypoints.frames.end(), HasAnyJoint))
     ThrowInputError(f.bvh, ": no joint of any of the ", pm.keypoints.frames.size(),
                     " frames falls inside the ", pm.keypoints.width, "x", pm.keypoints.height,
@@ -74,21 +67,8 @@ void RunProject(const ProjectFlags& f) {
   WriteKeypointsJson(dir / "keypoints.json", pm.keypoints);
   WriteSkeletonFile(dir / "skeleton.json", pm.skeleton);
   const LiftResult truth = pm.TruthResult();
-  PosesMetadata meta;
-  meta.source = f.bvh;
-  meta.camera = pm.camera;
-  meta.skeleton = pm.skeleton;
-  meta.projection_model = "perspective";
-  meta.sign_policy = "truth";
-  meta.root_scale_mode = "truth";
-  meta.fps = m.fps;
-  meta.extra["ground_truth"] = true;
-  meta.extra["virtual_camera"] = {{"focal_px", f.camera.focal_px},
-                                  {"distance_m", f.camera.distance_m},
-                                  {"azimuth_deg", f.camera.azimuth_deg},
-                                  {"elevation_deg", f.camera.elevation_deg},
-                                  {"noise_px", f.camera.noise_px},
-                                  {"seed", f.camera.seed}};
+  PosesMetadata meta = PosesMetadata::GroundTruth(f.bvh, pm.camera, pm.skeleton, m.fps);
+  meta.extra["virtual_camera"] = f.camera.ToJson();
   WritePosesJson(dir / "truth.json", truth, meta);
   std::cout << "projected " << pm.keypoints.frames.size() << " frames at " << m.fps << " fps";
   if (outside) std::cout << " (" << outside << " joint positions outside the image left out)";

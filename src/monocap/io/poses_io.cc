@@ -302,6 +302,20 @@ void DumpJson(std::ostream& out, const json& value, int indent_step, unsigned cu
 
 }  // namespace
 
+PosesMetadata PosesMetadata::GroundTruth(std::string source, const Camera& camera,
+                                         const Skeleton& skeleton, double fps) {
+  PosesMetadata meta;
+  meta.source = std::move(source);
+  meta.camera = camera;
+  meta.skeleton = skeleton;
+  meta.projection_model = "perspective";
+  meta.sign_policy = "truth";
+  meta.root_scale_mode = "truth";
+  meta.fps = fps;
+  meta.extra["ground_truth"] = true;
+  return meta;
+}
+
 json PosesToJson(const LiftResult& result, const PosesMetadata& metadata) {
   json frames = json::array();
   for (const LiftedFrame& frame : result.frames) frames.push_back(FrameJson(frame));

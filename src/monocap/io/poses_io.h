@@ -70,6 +70,12 @@ struct PosesMetadata {
     std::function<nlohmann::json(size_t)> element;
   };
   std::vector<StreamedArray> streamed_arrays;
+
+  // A ground-truth file's (truth.json of project, synth, demo,
+  // pose2sim-truth): the true signs and root through a perspective camera,
+  // extra.ground_truth true.
+  static PosesMetadata GroundTruth(std::string source, const Camera& camera,
+                                   const Skeleton& skeleton, double fps);
 };
 
 

@@ -262,21 +262,9 @@ SynthResult Synthesize(const SynthOptions& o, const std::filesystem::path& out_d
   WriteInitFile(out_dir / "init.json", init);
 
   const LiftResult truth = pm.TruthResult();
-  PosesMetadata meta;
-  meta.source = motion.source;
-  meta.camera = camera;
-  meta.skeleton = pm.skeleton;
-  meta.projection_model = "perspective";
-  meta.sign_policy = "truth";
-  meta.root_scale_mode = "truth";
-  meta.fps = motion.fps;
-  meta.extra["ground_truth"] = true;
-  meta.extra["virtual_camera"] = {{"focal_px", vc.focal_px},
-                                  {"distance_m", vc.distance_m},
-                                  {"azimuth_deg", vc.azimuth_deg},
-                                  {"elevation_deg", vc.elevation_deg},
-                                  {"noise_px", 0.0},
-                                  {"seed", o.seed}};
+  PosesMetadata meta = PosesMetadata::GroundTruth(motion.source, camera, pm.skeleton, motion.fps);
+  meta.extra["virtual_camera"] = vc.ToJson();
+  meta.extra["virtual_camera"]["seed"] = o.seed;  // the render's (its background), as before
   meta.extra["synth"] = {{"lead_in_frames", o.lead_in_frames},
                          {"video", "video.mp4"},
                          {"renderer", "monocap body renderer"}};
@@ -284,12 +272,7 @@ SynthResult Synthesize(const SynthOptions& o, const std::filesystem::path& out_d
   // As a detector, and `monocap project`, report them: joints outside the
   // image left out (truth.json keeps them), so that `monocap lift` reads the
   // file as it is (it refuses points outside the image).
-  KeypointSequence seen = pm.keypoints;
-  for (KeypointFrame& frame : seen.frames)
-    for (auto& j : frame.joints)
-      if (j && (j->px.x() < 0 || j->px.y() < 0 || j->px.x() > seen.width ||
-                j->px.y() > seen.height))
-        j.reset();
+  const KeypointSequence seen = pm.VisibleKeypoints();
   WriteKeypointsJson(out_dir / "keypoints.json", seen);
   WriteSkeletonFile(out_dir / "skeleton.json", pm.skeleton);
 
