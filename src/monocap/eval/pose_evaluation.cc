@@ -2,11 +2,13 @@
 
 #include <algorithm>
 #include <array>
+#include <cmath>
 #include <iomanip>
 #include <map>
 #include <sstream>
 
 #include "monocap/util/error.h"
+#include "monocap/util/format.h"
 
 namespace monocap {
 
@@ -34,6 +36,10 @@ void CheckScorable(const JointPositions& pose, int frame, const char* which) {
 }  // namespace
 
 PoseEvaluation EvaluatePoses(const PosesFile& est, const PosesFile& truth) {
+  PoseEvaluation r;
+  r.estimate_complete = est.complete;
+  r.estimate_fps = est.fps;
+  r.truth_fps = truth.fps;
   std::map<int, const LiftedFrame*> by_index;
   for (const auto& f : truth.frames) by_index[f.index] = &f;
   std::vector<JointPositions> e3, t3;
@@ -84,7 +90,6 @@ PoseEvaluation EvaluatePoses(const PosesFile& est, const PosesFile& truth) {
     ThrowInputError("evaluation: none of the ", common, " frames in both files has every joint "
                     "valid in both", lacking.empty() ? "" : "; never valid: " + lacking);
   }
-  PoseEvaluation r;
   r.frames = static_cast<int>(e3.size());
   r.estimate_frames = static_cast<int>(est.frames.size());
   r.common_frames = common;
@@ -106,10 +111,57 @@ PoseEvaluation EvaluatePoses(const PosesFile& est, const PosesFile& truth) {
   return r;
 }
 
+namespace {
+
+// metadata.camera.image_size of a poses file, when it has one.
+std::optional<std::pair<double, double>> ImageSizeOf(const PosesFile& file) {
+  const nlohmann::json& m = file.metadata_json;
+  if (!m.is_object() || !m.contains("camera") || !m["camera"].is_object()) return std::nullopt;
+  const nlohmann::json& wh = m["camera"].value("image_size", nlohmann::json());
+  if (!wh.is_array() || wh.size() != 2 || !wh[0].is_number() || !wh[1].is_number())
+    return std::nullopt;
+  return std::make_pair(wh[0].get<double>(), wh[1].get<double>());
+}
+
+}  // namespace
+
+std::optional<std::string> FrameRateMismatch(const std::string& estimate_name,
+                                             const std::optional<double>& estimate_fps,
+                                             const std::string& truth_name,
+                                             const std::optional<double>& truth_fps) {
+  if (!estimate_fps || !truth_fps ||
+      std::abs(*estimate_fps - *truth_fps) <= 1e-4 * std::max(*estimate_fps, *truth_fps))
+    return std::nullopt;
+  return estimate_name + " is at " + Fixed(*estimate_fps, 3) + " frames/s, " + truth_name +
+         " at " + Fixed(*truth_fps, 3) +
+         "; frames are matched by index, so this compares the same instants only if both "
+         "number the same video's frames (give the lifting --input-fps to record the right "
+         "rate)";
+}
+
+PoseEvaluation EvaluatePoses(const PosesFile& estimate, const std::string& estimate_name,
+                             const PosesFile& truth, const std::string& truth_name) {
+  if (const auto a = ImageSizeOf(estimate), b = ImageSizeOf(truth); a && b && *a != *b)
+    ThrowInputError(truth_name, ": metadata.camera.image_size is ", b->first, "x", b->second,
+                    ", ", estimate_name, "'s ", a->first, "x", a->second,
+                    "; expected the ground truth of the same video");
+  PoseEvaluation ev = EvaluatePoses(estimate, truth);
+  // A run stopped early (Ctrl-C) is scored on what it has, and says so.
+  if (!estimate.complete)
+    ev.notes.push_back({"Incomplete run", estimate_name + " is marked `metadata.complete = "
+                                          "false` (stopped early); these figures cover its " +
+                                          std::to_string(estimate.frames.size()) +
+                                          " frames only"});
+  if (const auto note = FrameRateMismatch(estimate_name, estimate.fps, truth_name, truth.fps))
+    ev.notes.push_back({"Frame rates differ", *note});
+  return ev;
+}
+
 std::string PoseEvaluation::ToMarkdown() const {
   const double unit = metric ? 1000.0 : 1.0;
   const std::string u = metric ? "mm" : "units";
   std::ostringstream o;
+  for (const Note& note : notes) o << "**" << note.title << ":** " << note.text << ".\n\n";
   o << std::fixed << std::setprecision(1);
   if (frames == estimate_frames) {
     o << frames << " frames.";
@@ -136,6 +188,13 @@ std::string PoseEvaluation::ToMarkdown() const {
 
 nlohmann::json PoseEvaluation::ToJson() const {
   nlohmann::json j;
+  j["estimate_complete"] = estimate_complete;
+  if (estimate_fps) j["estimate_fps"] = *estimate_fps;
+  if (truth_fps) j["truth_fps"] = *truth_fps;
+  if (!notes.empty()) {
+    j["notes"] = nlohmann::json::array();
+    for (const Note& n : notes) j["notes"].push_back({{"title", n.title}, {"text", n.text}});
+  }
   j["frames"] = frames;
   j["estimate_frames"] = estimate_frames;
   j["common_frames"] = common_frames;

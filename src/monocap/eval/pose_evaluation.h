@@ -8,7 +8,9 @@
 // the ratio of their summed segment lengths (reported as scale_aligned).
 #pragma once
 
+#include <optional>
 #include <string>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -18,6 +20,15 @@
 namespace monocap {
 
 struct PoseEvaluation {
+  // What the figures need said with them (an incomplete run, two frame
+  // rates): a title and a sentence each, before the tables (and on stderr
+  // from `monocap eval`).
+  struct Note {
+    std::string title, text;
+  };
+  std::vector<Note> notes;
+  bool estimate_complete = true;            // the estimate's metadata.complete
+  std::optional<double> estimate_fps, truth_fps;  // their metadata.fps
   int frames = 0;           // scored: in both files, every joint valid in both
   int estimate_frames = 0;  // the run's
   int common_frames = 0;    // the run's with a frame of the truth
@@ -30,5 +41,18 @@ struct PoseEvaluation {
 };
 
 PoseEvaluation EvaluatePoses(const PosesFile& estimate, const PosesFile& truth);
+// The same for files named `estimate_name` and `truth_name` (as `monocap
+// eval` scores them): InputError when both say their image size and the
+// sizes differ (pixel errors of another video's truth mean nothing); notes
+// for an incomplete estimate and for two frame rates.
+PoseEvaluation EvaluatePoses(const PosesFile& estimate, const std::string& estimate_name,
+                             const PosesFile& truth, const std::string& truth_name);
+
+// A sentence when the two rates are known and differ: frames are matched by
+// index, so an index may not be the same instant in both.
+std::optional<std::string> FrameRateMismatch(const std::string& estimate_name,
+                                             const std::optional<double>& estimate_fps,
+                                             const std::string& truth_name,
+                                             const std::optional<double>& truth_fps);
 
 }  // namespace monocap

@@ -19,16 +19,6 @@ struct EvalFlags {
   std::string poses, truth, json_out, markdown_out;
 };
 
-// metadata.camera.image_size of a poses file, when it has one.
-std::optional<std::pair<double, double>> ImageSizeOf(const PosesFile& file) {
-  const nlohmann::json& m = file.metadata_json;
-  if (!m.is_object() || !m.contains("camera") || !m["camera"].is_object()) return std::nullopt;
-  const nlohmann::json& wh = m["camera"].value("image_size", nlohmann::json());
-  if (!wh.is_array() || wh.size() != 2 || !wh[0].is_number() || !wh[1].is_number())
-    return std::nullopt;
-  return std::make_pair(wh[0].get<double>(), wh[1].get<double>());
-}
-
 void RunEval(const EvalFlags& f) {
   RefuseOverlappingPaths({{f.json_out, "--json"}, {f.markdown_out, "--markdown"}},
                          {{f.poses, "poses file"}, {f.truth, "--truth file"}});
@@ -37,32 +27,12 @@ void RunEval(const EvalFlags& f) {
     if (!path.empty()) (void)ResolveOutputFile(path);
   const PosesFile poses = ReadPosesJson(f.poses);
   const PosesFile truth = ReadPosesJson(f.truth);
-  // Pixel errors of another video's truth mean nothing.
-  if (const auto a = ImageSizeOf(poses), b = ImageSizeOf(truth); a && b && *a != *b)
-    ThrowInputError(f.truth, ": metadata.camera.image_size is ", b->first, "x", b->second,
-                    ", ", f.poses, "'s ", a->first, "x", a->second,
-                    "; expected the ground truth of the same video");
-  const PoseEvaluation ev = EvaluatePoses(poses, truth);
-  std::string md = ev.ToMarkdown();
-  // Frames are matched by index: with two frame rates an index may not be
-  // the same instant in both (or only the label differs, as when keypoints
-  // were lifted with the default --input-fps).
-  if (const auto note = FrameRateMismatch(f.poses, poses.fps, f.truth, truth.fps)) {
-    md = "**Frame rates differ:** " + *note + ".\n\n" + md;
-    std::cerr << "monocap eval: warning: " << *note << "\n";
-  }
-  // A run stopped early (Ctrl-C) is scored on what it has, and says so.
-  if (!poses.complete) {
-    md = "**Incomplete run:** " + f.poses + " is marked `metadata.complete = false` (stopped "
-         "early); these figures cover its " + std::to_string(poses.frames.size()) +
-         " frames only.\n\n" + md;
-    std::cerr << "monocap eval: warning: " << f.poses << " is an incomplete run\n";
-  }
+  const PoseEvaluation ev = EvaluatePoses(poses, f.poses, truth, f.truth);
+  for (const PoseEvaluation::Note& note : ev.notes)
+    std::cerr << "monocap eval: warning: " << note.title << ": " << note.text << "\n";
+  const std::string md = ev.ToMarkdown();
   std::cout << md;
-  nlohmann::json js = ev.ToJson();
-  js["estimate_complete"] = poses.complete;
-  if (poses.fps) js["estimate_fps"] = *poses.fps;
-  if (truth.fps) js["truth_fps"] = *truth.fps;
+  const nlohmann::json js = ev.ToJson();
   // Both paths checked before either is written: no half of the outputs.
   for (const std::string& path : {f.json_out, f.markdown_out})
     if (!path.empty()) (void)ResolveOutputFile(path);

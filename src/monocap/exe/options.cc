@@ -191,20 +191,6 @@ void CheckDetectorConfidence(const char* flag, const std::optional<double>& valu
     ThrowInputError(flag, ": ", *value, "; expected a detector confidence in [0, 1]");
 }
 
-std::optional<std::string> FrameRateMismatch(const std::string& estimate_path,
-                                             const std::optional<double>& estimate_fps,
-                                             const std::string& truth_path,
-                                             const std::optional<double>& truth_fps) {
-  if (!estimate_fps || !truth_fps ||
-      std::abs(*estimate_fps - *truth_fps) <= 1e-4 * std::max(*estimate_fps, *truth_fps))
-    return std::nullopt;
-  return estimate_path + " is at " + Fixed(*estimate_fps, 3) + " frames/s, " + truth_path +
-         " at " + Fixed(*truth_fps, 3) +
-         "; frames are matched by index, so this compares the same instants only if both "
-         "number the same video's frames (give the lifting --input-fps to record the right "
-         "rate)";
-}
-
 void CheckVirtualCameraFlags(const VirtualCameraOptions& c) {
   // VirtualCameraOptions::Check's bounds, said with the flags' names.
   using V = VirtualCameraOptions;

@@ -67,12 +67,7 @@ void CheckDetectorConfidence(const char* flag, const std::optional<double>& valu
 // virtual camera whose value VirtualCameraOptions::Check would refuse.
 void CheckVirtualCameraFlags(const VirtualCameraOptions& camera);
 
-// When two poses files' frame rates (metadata.fps) differ by more than
-// 0.01%: what eval and report say (frames are matched by index); else none.
-std::optional<std::string> FrameRateMismatch(const std::string& estimate_path,
-                                             const std::optional<double>& estimate_fps,
-                                             const std::string& truth_path,
-                                             const std::optional<double>& truth_fps);
+
 
 // InputError when an output would overwrite an input or another output:
 // `outputs` and `inputs` are (path, what it is, e.g. "--json") pairs; empty

@@ -9,6 +9,7 @@
 #include "monocap/io/atomic_file.h"
 #include "monocap/render/report.h"
 #include "monocap/util/error.h"
+#include "monocap/eval/pose_evaluation.h"
 #include "monocap/video/video_writer.h"
 #include "options.h"
 
