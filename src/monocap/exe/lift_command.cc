@@ -124,9 +124,11 @@ std::string SkeletonMisfitWarning(const SkeletonFit& fit, const std::string& ske
 }
 
 ProjectionModel ModelFromFlag(const std::string& name) {
-  if (name == "perspective") return ProjectionModel::kPerspective;
-  if (name == "orthographic") return ProjectionModel::kScaledOrthographic;
-  ThrowInputError("--model: expected perspective or orthographic, got '", name, "'");
+  try {
+    return ProjectionModelFromName(name);
+  } catch (const InputError& e) {
+    ThrowInputError("--model: ", e.what());
+  }
 }
 
 // The bytes of a file descriptor (the standard input, a FIFO, a file) as a

@@ -70,9 +70,11 @@ TrackerOptions MakeOptions(const TrackFlags& f) {
   // the other flags then change it one at a time.
   TrackerOptions o = MatcherFromName(f.matcher) == MatcherKind::kPaper ? TrackerOptions::Paper()
                                                                         : TrackerOptions();
-  if (f.model == "perspective") o.model = ProjectionModel::kPerspective;
-  else if (f.model == "orthographic") o.model = ProjectionModel::kScaledOrthographic;
-  else ThrowInputError("--model: expected perspective or orthographic, got '", f.model, "'");
+  try {
+    o.model = ProjectionModelFromName(f.model);
+  } catch (const InputError& e) {
+    ThrowInputError("--model: ", e.what());
+  }
   // Radii given in pixels are used as given.
   if (f.search_floor) o.search_floor_px = *f.search_floor;
   if (f.search_ceiling) o.search_ceiling_px = *f.search_ceiling;

@@ -16,6 +16,12 @@ std::string ProjectionModelName(ProjectionModel model) {
   return model == ProjectionModel::kPerspective ? "perspective" : "orthographic";
 }
 
+ProjectionModel ProjectionModelFromName(const std::string& name) {
+  if (name == "perspective") return ProjectionModel::kPerspective;
+  if (name == "orthographic") return ProjectionModel::kScaledOrthographic;
+  ThrowInputError("expected perspective or orthographic, got '", name, "'");
+}
+
 std::string RootScaleModeName(RootScaleMode mode) {
   switch (mode) {
     case RootScaleMode::kFirstFrameReference: return "first-frame-reference";

@@ -27,6 +27,7 @@ namespace monocap {
 
 enum class ProjectionModel { kPerspective, kScaledOrthographic };
 std::string ProjectionModelName(ProjectionModel model);  // "perspective" / "orthographic"
+ProjectionModel ProjectionModelFromName(const std::string& name);  // InputError if neither
 
 enum class RootScaleMode {
   // The paper (§4.1): s = L_ref / |ref'| of the first frame's reference
