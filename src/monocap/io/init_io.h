@@ -2,8 +2,10 @@
 // first frame): {"image_size": [W, H], "frame": 0, "joints": {"<joint>":
 // [x, y], ...}, "widths": {"<segment>": pixels, ...}} — `widths` optional
 // (rectangle widths of the appearance model; missing segments take default
-// proportions). All 16 joints are required, inside the image. Names and
-// shape fixed (tracking issue); docs/formats.md.
+// proportions). All 16 joints are required, inside the image, in pixels as
+// the keypoint files' (origin at the image's top-left corner, x right, y
+// down; 0 <= x <= W, 0 <= y <= H). Names and shape fixed (tracking issue);
+// docs/formats.md.
 #pragma once
 
 #include <array>
