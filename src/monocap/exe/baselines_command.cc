@@ -270,7 +270,7 @@ void RegisterBaselinesCommand(CLI::App& app) {
   cmd->add_option("--scale", f->scale,
                   "Resize frames by this factor before tracking (errors stay in video pixels)")
       ->capture_default_str();
-  cmd->add_option("--frames", f->max_frames, "Track at most this many frames (default: all)");
+  cmd->add_option("--frames", f->max_frames, "Track at most this many frames (default, or -1: all)");
   cmd->add_option("--height-px", f->height_px,
                   "Person height in pixels (default: head to farther ankle in the truth's init "
                   "frame)");
