@@ -4,6 +4,8 @@
 #include <filesystem>
 #include <fstream>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -216,58 +218,60 @@ TEST(Pose2simTest, HeightIsHeadToFartherAnkle) {
   EXPECT_NEAR(PersonHeightPx(p), std::hypot(30.0, 740.0), 1e-9);
 }
 
+// A pose2sim folder with kToml's calibration and the given TRC files (name,
+// frames) under pose-3d/; the options for its cam01 at 1080x1920.
+fs::path MakePose2simFolder(const std::vector<std::pair<std::string, int>>& trcs) {
+  const fs::path dir = testing::MakeTempDir("monocap-pose2sim");
+  fs::create_directories(dir / "calibration");
+  fs::create_directories(dir / "pose-3d");
+  std::ofstream(dir / "calibration" / "Calib_qualisys.toml") << kToml;
+  for (const auto& [name, frames] : trcs) std::ofstream(dir / "pose-3d" / name) << MakeTrc(frames);
+  return dir;
+}
+
+Pose2simTruthOptions Cam01Options() {
+  Pose2simTruthOptions o;
+  o.camera = "cam01";
+  o.image_width = 1080;
+  o.image_height = 1920;
+  return o;
+}
+
+// The InputError's message of `run`, or "" when it throws none.
+template <typename F>
+std::string InputErrorOf(F&& run) {
+  try {
+    run();
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+
 TEST(TrcTest, NumFramesMustAgreeWithTheRows) {
   std::string text = MakeTrc(3);
   const size_t header = text.find('\n', text.find('\n') + 1) + 1;  // line 3
   const size_t tab = text.find('\t', text.find('\t', header) + 1) + 1;  // NumFrames, 3rd cell
   text.replace(tab, text.find('\t', tab) - tab, "50");
-  try {
-    ParseTrc(text, "x.trc");
-    FAIL() << "expected InputError";
-  } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("x.trc: line 3: NumFrames is 50 but the file has 3"),
-              std::string::npos)
-        << e.what();
-  }
+  const std::string e = InputErrorOf([&] { ParseTrc(text, "x.trc"); });
+  EXPECT_NE(e.find("x.trc: line 3: NumFrames is 50 but the file has 3"), std::string::npos) << e;
 }
 
 TEST(Pose2simTest, SeveralUnfilteredTrcFilesAreNotGuessedBetween) {
-  const fs::path dir = testing::MakeTempDir("monocap-pose2sim");
-  fs::create_directories(dir / "calibration");
-  fs::create_directories(dir / "pose-3d");
-  std::ofstream(dir / "calibration" / "Calib_qualisys.toml") << kToml;
-  std::ofstream(dir / "pose-3d" / "a.trc") << MakeTrc(4);
-  std::ofstream(dir / "pose-3d" / "b.trc") << MakeTrc(4);
-  Pose2simTruthOptions o;
-  o.camera = "cam01";
-  o.image_width = 1080;
-  o.image_height = 1920;
-  try {
-    MakePose2simTruth(dir, o);
-    FAIL() << "expected InputError";
-  } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("2 unfiltered *.trc files (a.trc, b.trc); give the one "
-                                         "to use with --trc"),
-              std::string::npos)
-        << e.what();
-  }
+  const fs::path dir = MakePose2simFolder({{"a.trc", 4}, {"b.trc", 4}});
+  Pose2simTruthOptions o = Cam01Options();
+  const std::string e = InputErrorOf([&] { MakePose2simTruth(dir, o); });
+  EXPECT_NE(e.find("2 unfiltered *.trc files (a.trc, b.trc); give the one to use with --trc"),
+            std::string::npos)
+      << e;
   o.trc = "pose-3d/b.trc";
   EXPECT_EQ(MakePose2simTruth(dir, o).trc_path.filename(), "b.trc");
   fs::remove_all(dir);
 }
 
 TEST(Pose2simTest, SyntheticFolderEndToEnd) {
-  const fs::path dir = testing::MakeTempDir("monocap-pose2sim");
-  fs::create_directories(dir / "calibration");
-  fs::create_directories(dir / "pose-3d");
-  std::ofstream(dir / "calibration" / "Calib_qualisys.toml") << kToml;
-  std::ofstream(dir / "pose-3d" / "a.trc") << MakeTrc(4);
-  std::ofstream(dir / "pose-3d" / "a_filt_butterworth.trc") << MakeTrc(2);
-  Pose2simTruthOptions o;
-  o.camera = "cam01";
-  o.image_width = 1080;
-  o.image_height = 1920;
-  const Pose2simTruth t = MakePose2simTruth(dir, o);
+  const fs::path dir = MakePose2simFolder({{"a.trc", 4}, {"a_filt_butterworth.trc", 2}});
+  const Pose2simTruth t = MakePose2simTruth(dir, Cam01Options());
   EXPECT_EQ(t.trc_path.filename(), "a.trc");  // the unfiltered one
   ASSERT_EQ(t.frame_indices.size(), 4u);
   EXPECT_EQ(t.frame_indices.front(), 0);

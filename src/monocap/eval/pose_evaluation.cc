@@ -111,20 +111,6 @@ PoseEvaluation EvaluatePoses(const PosesFile& est, const PosesFile& truth) {
   return r;
 }
 
-namespace {
-
-// metadata.camera.image_size of a poses file, when it has one.
-std::optional<std::pair<double, double>> ImageSizeOf(const PosesFile& file) {
-  const nlohmann::json& m = file.metadata_json;
-  if (!m.is_object() || !m.contains("camera") || !m["camera"].is_object()) return std::nullopt;
-  const nlohmann::json& wh = m["camera"].value("image_size", nlohmann::json());
-  if (!wh.is_array() || wh.size() != 2 || !wh[0].is_number() || !wh[1].is_number())
-    return std::nullopt;
-  return std::make_pair(wh[0].get<double>(), wh[1].get<double>());
-}
-
-}  // namespace
-
 std::optional<std::string> FrameRateMismatch(const std::string& estimate_name,
                                              const std::optional<double>& estimate_fps,
                                              const std::string& truth_name,
@@ -141,7 +127,7 @@ std::optional<std::string> FrameRateMismatch(const std::string& estimate_name,
 
 PoseEvaluation EvaluatePoses(const PosesFile& estimate, const std::string& estimate_name,
                              const PosesFile& truth, const std::string& truth_name) {
-  if (const auto a = ImageSizeOf(estimate), b = ImageSizeOf(truth); a && b && *a != *b)
+  if (const auto a = estimate.ImageSize(), b = truth.ImageSize(); a && b && *a != *b)
     ThrowInputError(truth_name, ": metadata.camera.image_size is ", b->first, "x", b->second,
                     ", ", estimate_name, "'s ", a->first, "x", a->second,
                     "; expected the ground truth of the same video");

@@ -88,17 +88,11 @@ void RunBaselinesCommand(const BaselinesFlags& f) {
   const InitFile init = ReadInitFile(f.init);
   // A run (or a truth) of another video: its image size is not this one's.
   const auto check_same_video = [&](const std::string& path, const PosesFile& poses) {
-    const auto camera = poses.metadata_json.find("camera");
-    if (camera == poses.metadata_json.end() || !camera->is_object() ||
-        !camera->contains("image_size"))
-      return;
-    const auto& wh = (*camera)["image_size"];
-    if (wh.is_array() && wh.size() == 2 && wh[0].is_number() && wh[1].is_number() &&
-        wh[0].get<double>() > 0 && wh[1].get<double>() > 0 &&
-        (wh[0].get<double>() != init.width || wh[1].get<double>() != init.height))
-      ThrowInputError(path, ": metadata.camera.image_size is ", wh.dump(), "; expected the "
-                      "video's ", init.width, "x", init.height, " (", f.init, "; a file of "
-                      "another video?)");
+    if (const auto wh = poses.ImageSize();
+        wh && (wh->first != init.width || wh->second != init.height))
+      ThrowInputError(path, ": metadata.camera.image_size is [", wh->first, ",", wh->second,
+                      "]; expected the video's ", init.width, "x", init.height, " (", f.init,
+                      "; a file of another video?)");
   };
   const PosesFile truth_file = ReadPosesJson(f.truth);
   check_same_video(f.truth, truth_file);

@@ -302,6 +302,16 @@ void DumpJson(std::ostream& out, const json& value, int indent_step, unsigned cu
 
 }  // namespace
 
+std::optional<std::pair<double, double>> PosesFile::ImageSize() const {
+  const json& m = metadata_json;
+  if (!m.is_object() || !m.contains("camera") || !m["camera"].is_object()) return std::nullopt;
+  const json& wh = m["camera"].value("image_size", json());
+  if (!wh.is_array() || wh.size() != 2 || !wh[0].is_number() || !wh[1].is_number() ||
+      !(wh[0].get<double>() > 0 && wh[1].get<double>() > 0))
+    return std::nullopt;
+  return std::make_pair(wh[0].get<double>(), wh[1].get<double>());
+}
+
 PosesMetadata PosesMetadata::GroundTruth(std::string source, const Camera& camera,
                                          const Skeleton& skeleton, double fps) {
   PosesMetadata meta;

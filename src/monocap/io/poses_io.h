@@ -38,6 +38,7 @@
 #include <optional>
 #include <ostream>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -107,6 +108,8 @@ struct PosesFile {
   bool metric = false;
   bool complete = true;  // metadata.complete: false for a run stopped early
   std::optional<double> fps;  // metadata.fps, when the file has it
+  // metadata.camera.image_size [W, H], when the file has two positive numbers there.
+  std::optional<std::pair<double, double>> ImageSize() const;
 };
 // Frames come out sorted by index; InputError "<source>: <place>: <what>"
 // (e.g. "poses.json: frames[2].joints.left_knee.camera: expected [X, Y, Z] of
